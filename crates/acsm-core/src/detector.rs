@@ -1,0 +1,364 @@
+//! The LSS crack-profile gradient detector (§3.2, Fig 3.2, Fig 3.4).
+//!
+//! §3.2: "If the height difference between two consecutive points is determined to be
+//! greater than the average surface roughness along the profile, the sensor program
+//! determines that the edge of a crack has been found. Once both edges of a crack have been
+//! found, the location of the center of the crack is determined." That is the core here,
+//! made robust for a road:
+//!
+//! 1. dropped points (NaN) are bridged by linear interpolation; a profile with fewer than
+//!    half its points valid is "no crack" ([`NoCrack::TooFewValidPoints`]);
+//! 2. single-point spikes are removed by a 3-point median (a crack ≥ 3 points wide survives);
+//! 3. a tilted or slightly curved road is removed by a least-squares quadratic baseline,
+//!    refitted without the points that lie well below it (the crack itself);
+//! 4. the *average roughness* is the mean |difference| of consecutive residual heights; an
+//!    edge is a run of consecutive steps steeper than `edge_factor` times it;
+//! 5. a candidate is a falling edge followed by a rising edge, `min_width_mm..max_width_mm`
+//!    apart, whose floor lies at least `min_depth_sigma` RMS roughnesses (and
+//!    `min_depth_mm`) below the surface, and whose walls each drop at least 60% of that depth
+//!    (a texture valley has gentle sides: this is what keeps flat profiles "no crack");
+//! 6. of several candidates the one with the largest cross-section (depth × width) wins —
+//!    the main crack rather than a side branch or a pothole-edge sliver.
+//!
+//! Positions: point `i` of `n` lies at `(i − (n−1)/2)·spacing` along the scan line, i.e.
+//! the profile runs along n̂ (see [`crate::geometry`]): offset > 0 = crack on the left.
+
+use core::fmt;
+
+/// Longest profile the detector takes (scratch lives on the stack).
+pub const MAX_POINTS: usize = 1024;
+/// Shortest profile worth analysing.
+pub const MIN_POINTS: usize = 16;
+
+/// Tuning of the detector; defaults suit the MVS-30 (75 mm, < 0.4 mm resolution, §3.2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DetectorConfig {
+    /// An edge step exceeds this many average roughnesses (mean |Δh|).
+    pub edge_factor: f64,
+    /// The crack floor lies at least this many RMS roughnesses below the surface.
+    pub min_depth_sigma: f64,
+    /// ... and at least this deep in millimetres (the sensor's resolution).
+    pub min_depth_mm: f64,
+    pub min_width_mm: f64,
+    pub max_width_mm: f64,
+}
+
+impl Default for DetectorConfig {
+    fn default() -> Self {
+        Self { edge_factor: 4.0, min_depth_sigma: 3.0, min_depth_mm: 0.3, min_width_mm: 0.3, max_width_mm: 40.0 }
+    }
+}
+
+/// A found crack.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrackReading {
+    /// Crack centre along the scan line from the sensor centre (mm, + = left, along n̂).
+    pub offset_mm: f64,
+    pub width_mm: f64,
+    /// Floor depth below the fitted surface (mm).
+    pub depth_mm: f64,
+    /// 0..1: how far the depth stands above the detection threshold, relative to roughness.
+    pub confidence: f64,
+    /// The surface's RMS roughness (mm) the decision was made against.
+    pub roughness_mm: f64,
+}
+
+/// Why there is no crack in a profile.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NoCrack {
+    TooFewValidPoints { valid: usize, needed: usize },
+    /// No falling edge followed by a rising edge passed the width and depth tests.
+    NoEdgePair,
+}
+
+/// The detector's answer for one profile.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Detection {
+    Crack(CrackReading),
+    NoCrack(NoCrack),
+}
+
+impl Detection {
+    pub fn crack(&self) -> Option<&CrackReading> {
+        match self {
+            Self::Crack(c) => Some(c),
+            Self::NoCrack(_) => None,
+        }
+    }
+}
+
+/// A profile the detector cannot take at all (a caller's bug, not a road condition).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ProfileError {
+    Length { len: usize, min: usize, max: usize },
+    Spacing(f64),
+}
+
+impl fmt::Display for ProfileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::Length { len, min, max } => write!(f, "profile has {len} points; the detector takes {min}..={max}"),
+            Self::Spacing(s) => write!(f, "point spacing {s} mm must be positive and finite"),
+        }
+    }
+}
+
+impl core::error::Error for ProfileError {}
+
+/// Analyses one height profile (`heights_mm[i]`, NaN = dropped point) sampled every
+/// `spacing_mm` along the scan line.
+pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Result<Detection, ProfileError> {
+    let n = heights_mm.len();
+    if !(MIN_POINTS..=MAX_POINTS).contains(&n) {
+        return Err(ProfileError::Length { len: n, min: MIN_POINTS, max: MAX_POINTS });
+    }
+    if !(spacing_mm.is_finite() && spacing_mm > 0.0) {
+        return Err(ProfileError::Spacing(spacing_mm));
+    }
+
+    // 1. Bridge dropped points.
+    let mut h = [0f32; MAX_POINTS];
+    let h = &mut h[..n];
+    let mut valid = 0usize;
+    let mut last_valid: Option<usize> = None;
+    for i in 0..n {
+        let v = heights_mm[i];
+        if v.is_finite() {
+            match last_valid {
+                Some(j) if j + 1 < i => {
+                    let (a, b) = (h[j], v);
+                    let span = (i - j) as f32;
+                    for (k, slot) in h[j + 1..i].iter_mut().enumerate() {
+                        *slot = a + (b - a) * (k + 1) as f32 / span;
+                    }
+                }
+                None => h[..i].fill(v),
+                _ => {}
+            }
+            h[i] = v;
+            last_valid = Some(i);
+            valid += 1;
+        }
+    }
+    let needed = n.div_ceil(2);
+    if valid < needed {
+        return Ok(Detection::NoCrack(NoCrack::TooFewValidPoints { valid, needed }));
+    }
+    if let Some(j) = last_valid {
+        let v = h[j];
+        h[j + 1..].fill(v);
+    }
+
+    // 2. Remove single-point spikes: 3-point median.
+    let mut r = [0f32; MAX_POINTS];
+    let r = &mut r[..n];
+    r[0] = h[0];
+    r[n - 1] = h[n - 1];
+    for i in 1..n - 1 {
+        r[i] = median3(h[i - 1], h[i], h[i + 1]);
+    }
+
+    // 3. Quadratic baseline, refitted without the depressed points.
+    let mut fit = Quadratic::fit(r, n, |_| true);
+    // A wide crack bends the first fit into a bowl around itself, so the first refits drop
+    // everything a little below the fit, and later ones only what is clearly below.
+    for below in [1.0, 1.5, 2.0] {
+        let sigma = fit.rms;
+        let f = fit;
+        fit = Quadratic::fit(r, n, |i| {
+            let res = r[i] as f64 - f.at(i, n);
+            res > -below * sigma && res < 3.0 * sigma
+        });
+    }
+    // The trimmed fit's RMS underestimates the roughness; re-measure it over every point
+    // that is not far below the surface (only the crack is excluded).
+    let trim = -3.0 * fit.rms;
+    let (mut sum_abs, mut sum_sq, mut count) = (0.0f64, 0.0f64, 0usize);
+    let mut prev = 0.0f32;
+    for i in 0..n {
+        let d = r[i] as f64 - fit.at(i, n);
+        if d > trim {
+            sum_sq += d * d;
+            count += 1;
+        }
+        let d = d as f32;
+        if i > 0 {
+            sum_abs += (d - prev).abs() as f64;
+        }
+        r[i] = d;
+        prev = d;
+    }
+    let sigma = libm::sqrt(sum_sq / count.max(1) as f64).max(1e-6);
+    // 4. Edge threshold from the report's "average surface roughness".
+    let roughness_step = sum_abs / (n - 1) as f64;
+    let thr = (cfg.edge_factor * roughness_step).max(1e-6) as f32;
+
+    // 5. Walk the edges: a falling wall, then a rising wall.
+    let min_depth = (cfg.min_depth_sigma * sigma).max(cfg.min_depth_mm);
+    let mut best: Option<(f64, CrackReading)> = None;
+    let mut falling: Option<Wall> = None;
+    let mut i = 0;
+    while i + 1 < n {
+        let step = r[i + 1] - r[i];
+        if step.abs() <= thr {
+            i += 1;
+            continue;
+        }
+        // Merge consecutive steep steps of the same sign into one wall.
+        let sign = step.signum();
+        let start = i;
+        let mut drop = 0.0f32;
+        while i + 1 < n {
+            let s = r[i + 1] - r[i];
+            if s.signum() != sign || s.abs() <= thr {
+                break;
+            }
+            drop += s;
+            i += 1;
+        }
+        let wall = Wall { first: start, last: i, height: drop.abs() as f64 };
+        // A wall lower than half the least crack depth cannot bound a crack (step 5).
+        if wall.height < 0.5 * min_depth {
+            continue;
+        }
+        if sign < 0.0 {
+            // Of two falls with no rise between, the higher is the crack's wall; the other
+            // is texture on the crack floor or the surface.
+            if falling.as_ref().is_none_or(|f| wall.height >= f.height) {
+                falling = Some(wall);
+            }
+        } else if let Some(f) = &falling {
+            if let Some(c) = candidate(cfg, r, f, &wall, spacing_mm, n, min_depth, sigma) {
+                let area = c.depth_mm * c.width_mm;
+                if best.as_ref().is_none_or(|(a, _)| area > *a) {
+                    best = Some((area, c));
+                }
+                falling = None;
+            }
+        }
+    }
+    Ok(match best {
+        Some((_, c)) => Detection::Crack(c),
+        None => Detection::NoCrack(NoCrack::NoEdgePair),
+    })
+}
+
+/// Each wall must drop at least this share of the crack's depth: a crack has steep walls,
+/// a texture valley reaches its depth over gentle slopes.
+const WALL_SHARE: f64 = 0.6;
+
+struct Wall {
+    /// Index of the surface point before the wall's first steep step.
+    first: usize,
+    /// Index of the point after the wall's last steep step.
+    last: usize,
+    height: f64,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn candidate(
+    cfg: &DetectorConfig,
+    r: &[f32],
+    fall: &Wall,
+    rise: &Wall,
+    spacing_mm: f64,
+    n: usize,
+    min_depth: f64,
+    sigma: f64,
+) -> Option<CrackReading> {
+    // Edge positions: the middle of each wall.
+    let left = (fall.first + fall.last) as f64 * 0.5;
+    let right = (rise.first + rise.last) as f64 * 0.5;
+    let width_mm = (right - left) * spacing_mm;
+    if width_mm < cfg.min_width_mm || width_mm > cfg.max_width_mm {
+        return None;
+    }
+    // Floor: the mean between the walls; surface: the points just outside them.
+    let (a, b) = (fall.last, rise.first);
+    if b < a {
+        return None;
+    }
+    let floor = r[a..=b].iter().map(|&v| v as f64).sum::<f64>() / (b - a + 1) as f64;
+    let surface = 0.5 * (r[fall.first] as f64 + r[rise.last] as f64);
+    let depth_mm = surface - floor;
+    if depth_mm < min_depth || fall.height < WALL_SHARE * depth_mm || rise.height < WALL_SHARE * depth_mm {
+        return None;
+    }
+    let centre = 0.5 * (left + right);
+    let offset_mm = (centre - (n - 1) as f64 * 0.5) * spacing_mm;
+    let snr = depth_mm / sigma;
+    let confidence = ((snr - cfg.min_depth_sigma) / (4.0 * cfg.min_depth_sigma)).clamp(0.0, 1.0);
+    Some(CrackReading { offset_mm, width_mm, depth_mm, confidence, roughness_mm: sigma })
+}
+
+#[inline]
+fn median3(a: f32, b: f32, c: f32) -> f32 {
+    a.min(b).max(a.max(b).min(c))
+}
+
+/// Least-squares quadratic `c0 + c1·t + c2·t²` in `t ∈ [−1, 1]` over the points `keep` accepts.
+#[derive(Clone, Copy)]
+struct Quadratic {
+    c: [f64; 3],
+    rms: f64,
+}
+
+impl Quadratic {
+    fn fit(r: &[f32], n: usize, keep: impl Fn(usize) -> bool) -> Self {
+        let half = (n - 1) as f64 * 0.5;
+        let (mut s0, mut s1, mut s2, mut s3, mut s4) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let (mut y0, mut y1, mut y2, mut yy) = (0.0, 0.0, 0.0, 0.0);
+        for (i, &v) in r.iter().enumerate().take(n) {
+            if !keep(i) {
+                continue;
+            }
+            let t = (i as f64 - half) / half;
+            let t2 = t * t;
+            let y = v as f64;
+            s0 += 1.0;
+            s1 += t;
+            s2 += t2;
+            s3 += t2 * t;
+            s4 += t2 * t2;
+            y0 += y;
+            y1 += y * t;
+            y2 += y * t2;
+            yy += y * y;
+        }
+        // Normal equations, symmetric 3×3, by Cramer's rule.
+        let m = [[s0, s1, s2], [s1, s2, s3], [s2, s3, s4]];
+        let det = det3(m);
+        if s0 < 3.0 || det.abs() < 1e-12 {
+            let mean = if s0 > 0.0 { y0 / s0 } else { 0.0 };
+            let var = if s0 > 0.0 { (yy / s0 - mean * mean).max(0.0) } else { 0.0 };
+            return Self { c: [mean, 0.0, 0.0], rms: libm::sqrt(var) };
+        }
+        let rhs = [y0, y1, y2];
+        let mut c = [0.0; 3];
+        for (k, ck) in c.iter_mut().enumerate() {
+            let mut mk = m;
+            for row in 0..3 {
+                mk[row][k] = rhs[row];
+            }
+            *ck = det3(mk) / det;
+        }
+        // Residual sum of squares from the moments: Σ(y − ŷ)² = Σy² − cᵀ·rhs at the optimum.
+        let sse = (yy - (c[0] * y0 + c[1] * y1 + c[2] * y2)).max(0.0);
+        Self { c, rms: libm::sqrt(sse / s0) }
+    }
+
+    #[inline]
+    fn at(&self, i: usize, n: usize) -> f64 {
+        let half = (n - 1) as f64 * 0.5;
+        let t = (i as f64 - half) / half;
+        self.c[0] + t * (self.c[1] + t * self.c[2])
+    }
+}
+
+fn det3(m: [[f64; 3]; 3]) -> f64 {
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+}
+
+#[cfg(test)]
+mod tests;

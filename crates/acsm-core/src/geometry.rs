@@ -1,0 +1,59 @@
+//! Poses and the task frame (§4.3.1).
+//!
+//! **Sign convention (one for the whole project; SPEC §1.4 note).** The task frame of a
+//! pose with heading φ has tangent t̂ = (cos φ, sin φ) and normal n̂ = k̂ × t̂ =
+//! (−sin φ, cos φ), i.e. n̂ points to the *left* of travel. The LSS scan line lies along n̂
+//! and an offset is the crack centre's coordinate along n̂: **positive = crack to the left
+//! of the sensor centre**. The crack point is then `sensor + offset·n̂`, which is the
+//! listing's `x − err·sin φ, y + err·cos φ` (App. D). A correction toward the crack moves
+//! *along +n̂* for a positive offset. The listing instead moves `+fg·sin φ, −fg·cos φ`
+//! (along −n̂): that only converges if the sensor was mounted reversed on the A-510, so we
+//! fold that flip into the mounting, not into the law. Tests in `law` check convergence
+//! from both sides.
+
+use nalgebra::Vector2;
+
+/// A planar point in millimetres (world frame of the robot base unless said otherwise).
+pub type Point = Vector2<f64>;
+
+/// Tool pose in the road plane: position (mm) and heading (rad, from world +x, CCW).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Pose {
+    pub x_mm: f64,
+    pub y_mm: f64,
+    pub heading_rad: f64,
+}
+
+impl Pose {
+    pub const fn new(x_mm: f64, y_mm: f64, heading_rad: f64) -> Self {
+        Self { x_mm, y_mm, heading_rad }
+    }
+    pub fn position(&self) -> Point {
+        Point::new(self.x_mm, self.y_mm)
+    }
+    /// t̂: along the heading.
+    pub fn tangent(&self) -> Point {
+        Point::new(libm::cos(self.heading_rad), libm::sin(self.heading_rad))
+    }
+    /// n̂ = k̂ × t̂: to the left of the heading.
+    pub fn normal(&self) -> Point {
+        Point::new(-libm::sin(self.heading_rad), libm::cos(self.heading_rad))
+    }
+    /// The point `ahead_mm` along t̂ and `left_mm` along n̂ from this pose.
+    pub fn at(&self, ahead_mm: f64, left_mm: f64) -> Point {
+        self.position() + self.tangent() * ahead_mm + self.normal() * left_mm
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn normal_is_left_of_travel() {
+        let p = Pose::new(0.0, 0.0, 0.0);
+        assert_eq!(p.normal(), Point::new(-0.0, 1.0));
+        let q = Pose::new(1.0, 2.0, core::f64::consts::FRAC_PI_2);
+        let a = q.at(10.0, 5.0);
+        assert!((a.x - (1.0 - 5.0)).abs() < 1e-12 && (a.y - 12.0).abs() < 1e-12);
+    }
+}
