@@ -17,8 +17,9 @@
 //!    apart, whose floor lies at least `min_depth_sigma` RMS roughnesses (and
 //!    `min_depth_mm`) below the surface, and whose walls each drop at least 60% of that depth
 //!    (a texture valley has gentle sides: this is what keeps flat profiles "no crack");
-//! 6. of several candidates the one with the largest cross-section (depth × width) wins —
-//!    the main crack rather than a side branch or a pothole-edge sliver.
+//! 6. of several candidates the deepest wins: depth is what sets a crack apart from texture
+//!    (a wide shallow valley can out-area a narrow real crack), and the main crack is deeper
+//!    than a hairline side branch.
 //!
 //! Positions: point `i` of `n` lies at `(i − (n−1)/2)·spacing` along the scan line, i.e.
 //! the profile runs along n̂ (see [`crate::geometry`]): offset > 0 = crack on the left.
@@ -158,35 +159,109 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
         r[i] = median3(h[i - 1], h[i], h[i + 1]);
     }
 
-    // 3. Quadratic baseline, refitted without the depressed points.
-    let mut fit = Quadratic::fit(r, n, |_| true);
-    // A wide crack bends the first fit into a bowl around itself, so the first refits drop
-    // everything a little below the fit, and later ones only what is clearly below.
-    for below in [1.0, 1.5, 2.0] {
+    // 3.–5. Baseline, residual and edge walk; then once more with a baseline fitted around
+    // the best candidate, so that a wide crack cannot bend the baseline into itself and hide.
+    let mut d = [0f32; MAX_POINTS];
+    let d = &mut d[..n];
+    let first = analyse(cfg, r, d, spacing_mm, 0.5, &Spans::NONE);
+    if first.len == 0 {
+        return Ok(Detection::NoCrack(NoCrack::NoEdgePair));
+    }
+    let again = analyse(cfg, r, d, spacing_mm, 1.0, &first.widened(2, n));
+    Ok(match again.best {
+        Some(c) => Detection::Crack(c),
+        None => Detection::NoCrack(NoCrack::NoEdgePair),
+    })
+}
+
+/// The deepest candidates of a first look, whose spans the second baseline leaves out.
+#[derive(Clone, Copy)]
+struct Spans {
+    span: [(usize, usize); 4],
+    area: [f64; 4],
+    len: usize,
+    best: Option<CrackReading>,
+}
+
+impl Spans {
+    const NONE: Self = Self { span: [(0, 0); 4], area: [0.0; 4], len: 0, best: None };
+
+    fn contains(&self, i: usize) -> bool {
+        self.span[..self.len].iter().any(|&(a, b)| i >= a && i <= b)
+    }
+
+    /// Keeps the four deepest; tracks the deepest reading.
+    fn offer(&mut self, area: f64, span: (usize, usize), c: CrackReading) {
+        if self.best.is_none() || area > self.area[..self.len].iter().copied().fold(0.0, f64::max) {
+            self.best = Some(c);
+        }
+        if self.len < 4 {
+            self.span[self.len] = span;
+            self.area[self.len] = area;
+            self.len += 1;
+        } else if let Some(k) = (0..4).min_by(|&a, &b| self.area[a].total_cmp(&self.area[b])) {
+            if area > self.area[k] {
+                self.span[k] = span;
+                self.area[k] = area;
+            }
+        }
+    }
+
+    fn widened(&self, margin: usize, n: usize) -> Self {
+        let mut w = *self;
+        for s in &mut w.span[..w.len] {
+            *s = (s.0.saturating_sub(margin), (s.1 + margin).min(n - 1));
+        }
+        w.best = None;
+        w.len = self.len;
+        w
+    }
+}
+
+
+/// Fits the baseline to `r` (without the points in `exclude`), writes the residual to `d`
+/// and walks its edges. `depth_scale` relaxes the depth test for the first look.
+fn analyse(
+    cfg: &DetectorConfig,
+    r: &[f32],
+    d: &mut [f32],
+    spacing_mm: f64,
+    depth_scale: f64,
+    exclude: &Spans,
+) -> Spans {
+    let n = r.len();
+    let outside = |i: usize| !exclude.contains(i);
+    // 3. Quadratic baseline. A wide crack bends the first fit into a bowl around itself, so
+    // the first refits drop everything a little below the fit, later ones only what is
+    // clearly below.
+    // With the candidate excluded, one symmetric trim (spikes the median missed) is enough.
+    let mut fit = Quadratic::fit(r, n, outside);
+    let below: &[f64] = if exclude.len > 0 { &[3.0] } else { &[1.0, 1.5, 2.0] };
+    for &below in below {
         let sigma = fit.rms;
         let f = fit;
         fit = Quadratic::fit(r, n, |i| {
             let res = r[i] as f64 - f.at(i, n);
-            res > -below * sigma && res < 3.0 * sigma
+            outside(i) && res > -below * sigma && res < 3.0 * sigma
         });
     }
     // The trimmed fit's RMS underestimates the roughness; re-measure it over every point
-    // that is not far below the surface (only the crack is excluded).
-    let trim = -3.0 * fit.rms;
+    // but the crack: the excluded candidate, or (first look) what lies far below.
+    let trim = if exclude.len > 0 { f64::NEG_INFINITY } else { -3.0 * fit.rms };
     let (mut sum_abs, mut sum_sq, mut count) = (0.0f64, 0.0f64, 0usize);
     let mut prev = 0.0f32;
     for i in 0..n {
-        let d = r[i] as f64 - fit.at(i, n);
-        if d > trim {
-            sum_sq += d * d;
+        let res = r[i] as f64 - fit.at(i, n);
+        if res > trim && outside(i) {
+            sum_sq += res * res;
             count += 1;
         }
-        let d = d as f32;
+        let res = res as f32;
         if i > 0 {
-            sum_abs += (d - prev).abs() as f64;
+            sum_abs += (res - prev).abs() as f64;
         }
-        r[i] = d;
-        prev = d;
+        d[i] = res;
+        prev = res;
     }
     let sigma = libm::sqrt(sum_sq / count.max(1) as f64).max(1e-6);
     // 4. Edge threshold from the report's "average surface roughness".
@@ -194,12 +269,12 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
     let thr = (cfg.edge_factor * roughness_step).max(1e-6) as f32;
 
     // 5. Walk the edges: a falling wall, then a rising wall.
-    let min_depth = (cfg.min_depth_sigma * sigma).max(cfg.min_depth_mm);
-    let mut best: Option<(f64, CrackReading)> = None;
+    let min_depth = depth_scale * (cfg.min_depth_sigma * sigma).max(cfg.min_depth_mm);
+    let mut found = Spans::NONE;
     let mut falling: Option<Wall> = None;
     let mut i = 0;
     while i + 1 < n {
-        let step = r[i + 1] - r[i];
+        let step = d[i + 1] - d[i];
         if step.abs() <= thr {
             i += 1;
             continue;
@@ -209,7 +284,7 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
         let start = i;
         let mut drop = 0.0f32;
         while i + 1 < n {
-            let s = r[i + 1] - r[i];
+            let s = d[i + 1] - d[i];
             if s.signum() != sign || s.abs() <= thr {
                 break;
             }
@@ -228,24 +303,21 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
                 falling = Some(wall);
             }
         } else if let Some(f) = &falling {
-            if let Some(c) = candidate(cfg, r, f, &wall, spacing_mm, n, min_depth, sigma) {
-                let area = c.depth_mm * c.width_mm;
-                if best.as_ref().is_none_or(|(a, _)| area > *a) {
-                    best = Some((area, c));
-                }
+            if let Some(c) = candidate(cfg, d, f, &wall, spacing_mm, min_depth, sigma) {
+                found.offer(c.depth_mm, (f.first, wall.last), c);
                 falling = None;
             }
         }
     }
-    Ok(match best {
-        Some((_, c)) => Detection::Crack(c),
-        None => Detection::NoCrack(NoCrack::NoEdgePair),
-    })
+    found
 }
 
 /// Each wall must drop at least this share of the crack's depth: a crack has steep walls,
 /// a texture valley reaches its depth over gentle slopes.
 const WALL_SHARE: f64 = 0.6;
+
+/// Points on each side of a candidate that set the surface level.
+const SURFACE_POINTS: usize = 6;
 
 struct Wall {
     /// Index of the surface point before the wall's first steep step.
@@ -262,10 +334,10 @@ fn candidate(
     fall: &Wall,
     rise: &Wall,
     spacing_mm: f64,
-    n: usize,
     min_depth: f64,
     sigma: f64,
 ) -> Option<CrackReading> {
+    let n = r.len();
     // Edge positions: the middle of each wall.
     let left = (fall.first + fall.last) as f64 * 0.5;
     let right = (rise.first + rise.last) as f64 * 0.5;
@@ -279,7 +351,12 @@ fn candidate(
         return None;
     }
     let floor = r[a..=b].iter().map(|&v| v as f64).sum::<f64>() / (b - a + 1) as f64;
-    let surface = 0.5 * (r[fall.first] as f64 + r[rise.last] as f64);
+    // Surface: a few points outside each wall, so one bump of texture does not set it.
+    let k = SURFACE_POINTS;
+    let lo = fall.first.saturating_sub(k - 1);
+    let hi = (rise.last + k).min(n);
+    let side = |s: &[f32]| s.iter().map(|&v| v as f64).sum::<f64>() / s.len() as f64;
+    let surface = 0.5 * (side(&r[lo..=fall.first]) + side(&r[rise.last..hi]));
     let depth_mm = surface - floor;
     if depth_mm < min_depth || fall.height < WALL_SHARE * depth_mm || rise.height < WALL_SHARE * depth_mm {
         return None;

@@ -1,0 +1,329 @@
+//! The path-memory tracker: our law for a sensor that leads the tool (beyond the report).
+//!
+//! The report closes a loop on the offset at the tool and differentiates crack points for the
+//! direction (§4.7.1); its own conclusions name the weak spots: the noisy numerical
+//! derivative, sensor data older than the pose (§4.7.5), and turns over 45° (§6). Here the
+//! LSS scan line is mounted `lookahead_mm` ahead of the tool along t̂, so every reading is a
+//! crack point *in the world frame* (`sensor pose + offset·n̂`) that the tool has not reached
+//! yet. The tracker keeps the last [`CAPACITY`] of them as a polyline — the crack as sensed —
+//! and each cycle:
+//!
+//! * **tangential**: walks `step_mm` along that polyline from the projection of the last
+//!   commanded target (feed-forward along the crack, not along the heading);
+//! * **normal**: the projection itself is the normal correction — the target lies on the
+//!   sensed crack, so an offset is removed in one step without a gain to tune;
+//! * **orientation**: heads the tool at the crack point `lookahead_mm` further on, which keeps
+//!   the scan line across the crack through a turn; past the newest point the polyline is
+//!   extended along the least-squares direction of the points within `fit_span_mm` (§4.7.5).
+//!
+//! A reading of "no crack" (or a saturated one, §3.3.3) adds nothing: the tool coasts along
+//! the extension, which crosses gaps; after `max_coast_mm` without a crack the tracker says
+//! [`TrackState::Lost`] and holds, for the supervisor to search (§4.8.7, App. G).
+//! Sensor lag is compensated by giving [`PathTracker::step`] the pose the profile was
+//! *taken* at, not the pose when the reading arrived.
+
+use super::line_fit::fit_direction;
+use crate::angle::wrap_rad;
+use crate::geometry::{Point, Pose};
+
+/// Crack points remembered.
+pub const CAPACITY: usize = 32;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackerConfig {
+    /// Scan line ahead of the tool centre along t̂ (mm).
+    pub lookahead_mm: f64,
+    /// Arc length advanced per cycle (mm).
+    pub step_mm: f64,
+    /// Crack points within this distance of the newest set the extension's direction.
+    pub fit_span_mm: f64,
+    /// Distance travelled without a crack before [`TrackState::Lost`].
+    pub max_coast_mm: f64,
+    /// A new crack point closer than this to the newest one is not stored.
+    pub min_point_spacing_mm: f64,
+    /// Largest heading change per cycle (deg).
+    pub max_turn_per_step_deg: f64,
+    /// Readings at or beyond this |offset| are saturation, not a crack (§3.3.3).
+    pub saturation_mm: f64,
+}
+
+impl Default for TrackerConfig {
+    fn default() -> Self {
+        Self {
+            lookahead_mm: 50.0,
+            step_mm: 14.0,
+            fit_span_mm: 20.0,
+            max_coast_mm: 60.0,
+            min_point_spacing_mm: 2.0,
+            max_turn_per_step_deg: 25.0,
+            saturation_mm: 36.0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TrackState {
+    Following,
+    /// No crack under the scan line for this distance; moving along the extension.
+    Coasting { distance_mm: f64 },
+    /// Coasted past `max_coast_mm`: the target holds the last commanded pose.
+    Lost,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackerStep {
+    pub target: Pose,
+    pub state: TrackState,
+}
+
+#[derive(Clone, Debug)]
+pub struct PathTracker {
+    cfg: TrackerConfig,
+    points: [Point; CAPACITY],
+    /// Index of the oldest point and the number stored.
+    head: usize,
+    len: usize,
+    /// Direction of the extension past the newest point (rad).
+    extension_rad: f64,
+    coast_mm: f64,
+}
+
+impl PathTracker {
+    /// Starts with the taught start pose's heading as the crack direction (Mode 2, §4.8.5).
+    pub fn new(cfg: TrackerConfig, start: &Pose) -> Self {
+        Self { cfg, points: [Point::zeros(); CAPACITY], head: 0, len: 0, extension_rad: start.heading_rad, coast_mm: 0.0 }
+    }
+
+    pub fn config(&self) -> &TrackerConfig {
+        &self.cfg
+    }
+
+    /// Forgets the sensed crack (after a search has re-centred the tool, say).
+    pub fn reset(&mut self, start: &Pose) {
+        *self = Self::new(self.cfg, start);
+    }
+
+    fn point(&self, k: usize) -> Point {
+        self.points[(self.head + k) % CAPACITY]
+    }
+
+    fn push(&mut self, p: Point) {
+        if self.len == CAPACITY {
+            self.points[self.head] = p;
+            self.head = (self.head + 1) % CAPACITY;
+        } else {
+            self.points[(self.head + self.len) % CAPACITY] = p;
+            self.len += 1;
+        }
+    }
+
+    /// The newest sensed crack point, if any.
+    pub fn newest(&self) -> Option<Point> {
+        (self.len > 0).then(|| self.point(self.len - 1))
+    }
+
+    /// One cycle. `sensed_at` is the tool pose when the profile was taken, `offset_mm` the
+    /// reading (`None` = no crack), `from` the last commanded target (where the next move
+    /// starts). Returns the next target.
+    pub fn step(&mut self, sensed_at: &Pose, offset_mm: Option<f64>, from: &Pose) -> TrackerStep {
+        let cfg = self.cfg;
+        match offset_mm.filter(|o| o.abs() < cfg.saturation_mm) {
+            Some(o) => {
+                let c = sensed_at.at(cfg.lookahead_mm, o);
+                if self.newest().is_none_or(|n| (c - n).norm() >= cfg.min_point_spacing_mm) {
+                    self.push(c);
+                }
+                self.coast_mm = 0.0;
+                self.update_extension();
+            }
+            None => self.coast_mm += cfg.step_mm,
+        }
+        if self.coast_mm > cfg.max_coast_mm {
+            return TrackerStep { target: *from, state: TrackState::Lost };
+        }
+        let state = if self.coast_mm > 0.0 { TrackState::Coasting { distance_mm: self.coast_mm } } else { TrackState::Following };
+
+        let (seg, at) = self.project(from.position());
+        let (seg, target) = self.walk(seg, at, cfg.step_mm);
+        let (_, look) = self.walk(seg, target, cfg.lookahead_mm);
+        let d = look - target;
+        let mut heading = if d.norm() > 1e-9 { libm::atan2(d.y, d.x) } else { from.heading_rad };
+        let max_turn = cfg.max_turn_per_step_deg.to_radians();
+        let turn = wrap_rad(heading - from.heading_rad).clamp(-max_turn, max_turn);
+        heading = wrap_rad(from.heading_rad + turn);
+        TrackerStep { target: Pose::new(target.x, target.y, heading), state }
+    }
+
+    fn update_extension(&mut self) {
+        let Some(newest) = self.newest() else { return };
+        // The newest points within fit_span_mm (at least two when there are two).
+        let mut first = self.len - 1;
+        while first > 0 && ((newest - self.point(first - 1)).norm() <= self.cfg.fit_span_mm || self.len - first < 2) {
+            first -= 1;
+        }
+        if let Some(d) = fit_direction((first..self.len).map(|k| self.point(k))) {
+            self.extension_rad = d;
+        }
+    }
+
+    /// Segment `k` runs from point k to k+1; segment `len − 1` is the extension ray from the
+    /// newest point; with no points the path is the ray from `p` itself. Returns the segment
+    /// and the closest point on it to `p`.
+    fn project(&self, p: Point) -> (usize, Point) {
+        if self.len == 0 {
+            return (usize::MAX, p);
+        }
+        let mut best = (f64::INFINITY, 0usize, p);
+        // Before the first point: the path starts at `p` itself, heading for point 0.
+        let first_dir = if self.len > 1 { self.point(1) - self.point(0) } else { self.extension() };
+        if (p - self.point(0)).dot(&first_dir) < 0.0 {
+            return (usize::MAX - 1, p);
+        }
+        let start = self.len.saturating_sub(16);
+        for k in start..self.len {
+            let a = self.point(k);
+            let (q, on_ray) = if k + 1 < self.len {
+                let b = self.point(k + 1);
+                let ab = b - a;
+                let t = ((p - a).dot(&ab) / ab.norm_squared().max(1e-12)).clamp(0.0, 1.0);
+                (a + ab * t, false)
+            } else {
+                let e = self.extension();
+                (a + e * (p - a).dot(&e).max(0.0), true)
+            };
+            let dist = (p - q).norm();
+            // Prefer the later segment on ties, so progress never goes backward.
+            if dist <= best.0 + 1e-9 || (on_ray && dist < best.0 + 1e-6) {
+                best = (dist, k, q);
+            }
+        }
+        (best.1, best.2)
+    }
+
+    fn extension(&self) -> Point {
+        Point::new(libm::cos(self.extension_rad), libm::sin(self.extension_rad))
+    }
+
+    /// Moves `dist` along the path from `at` on segment `seg`.
+    fn walk(&self, mut seg: usize, mut at: Point, mut dist: f64) -> (usize, Point) {
+        if seg == usize::MAX {
+            return (seg, at + self.extension() * dist);
+        }
+        if seg == usize::MAX - 1 {
+            // Not yet at the first sensed point: head straight for it.
+            let to = self.point(0) - at;
+            let l = to.norm();
+            if dist <= l {
+                return (seg, at + to * (dist / l.max(1e-12)));
+            }
+            dist -= l;
+            at = self.point(0);
+            seg = 0;
+        }
+        while seg + 1 < self.len {
+            let b = self.point(seg + 1);
+            let l = (b - at).norm();
+            if dist <= l {
+                return (seg, at + (b - at) * (dist / l.max(1e-12)));
+            }
+            dist -= l;
+            at = b;
+            seg += 1;
+        }
+        (seg, at + self.extension() * dist)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Offset of the crack polyline `crack` along the scan line of the sensor at `pose`.
+    fn sense(crack: &[Point], pose: &Pose, lookahead: f64) -> Option<f64> {
+        let s = pose.at(lookahead, 0.0);
+        let n = pose.normal();
+        let mut best: Option<f64> = None;
+        for w in crack.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            // Solve s + u·n = a + t·(b − a).
+            let ab = b - a;
+            let det = n.x * (-ab.y) - n.y * (-ab.x);
+            if det.abs() < 1e-12 {
+                continue;
+            }
+            let r = a - s;
+            let u = (r.x * (-ab.y) - r.y * (-ab.x)) / det;
+            let t = (n.x * r.y - n.y * r.x) / det;
+            if (0.0..=1.0).contains(&t) && u.abs() < 37.5 && best.is_none_or(|o| u.abs() < o.abs()) {
+                best = Some(u);
+            }
+        }
+        best
+    }
+
+    fn distance_to(crack: &[Point], p: Point) -> f64 {
+        crack
+            .windows(2)
+            .map(|w| {
+                let ab = w[1] - w[0];
+                let t = ((p - w[0]).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+                (p - (w[0] + ab * t)).norm()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    fn follow(crack: &[Point], start: Pose, steps: usize) -> (f64, Pose) {
+        let cfg = TrackerConfig::default();
+        let mut tr = PathTracker::new(cfg, &start);
+        let mut pose = start;
+        let mut worst = 0.0f64;
+        for _ in 0..steps {
+            let o = sense(crack, &pose, cfg.lookahead_mm);
+            let s = tr.step(&pose, o, &pose);
+            assert_ne!(s.state, TrackState::Lost);
+            pose = s.target;
+            worst = worst.max(distance_to(crack, pose.position()));
+        }
+        (worst, pose)
+    }
+
+    #[test]
+    fn follows_a_sixty_degree_turn() {
+        let a = 60f64.to_radians();
+        let crack = [Point::new(0.0, 0.0), Point::new(300.0, 0.0), Point::new(300.0 + 400.0 * a.cos(), 400.0 * a.sin())];
+        let (worst, end) = follow(&crack, Pose::new(0.0, 0.0, 0.0), 40);
+        assert!(worst < 4.0, "worst distance {worst}");
+        assert!(end.y_mm > 100.0 && wrap_rad(end.heading_rad - a).abs() < 0.1, "{end:?}");
+    }
+
+    #[test]
+    fn converges_from_either_side() {
+        let crack = [Point::new(-100.0, 0.0), Point::new(1000.0, 0.0)];
+        for side in [-15.0, 15.0] {
+            let (_, end) = follow(&crack, Pose::new(0.0, side, 0.0), 20);
+            assert!(end.y_mm.abs() < 0.5, "from {side}: {end:?}");
+        }
+    }
+
+    #[test]
+    fn coasts_over_a_gap_then_is_lost() {
+        let cfg = TrackerConfig::default();
+        let start = Pose::new(0.0, 0.0, 0.2);
+        let mut tr = PathTracker::new(cfg, &start);
+        let mut pose = start;
+        for k in 0..5 {
+            let s = tr.step(&pose, Some(0.0), &pose);
+            pose = s.target;
+            assert_eq!(s.state, TrackState::Following, "{k}");
+        }
+        let mut states = Vec::new();
+        for _ in 0..6 {
+            let s = tr.step(&pose, None, &pose);
+            pose = s.target;
+            states.push(s.state);
+        }
+        assert!(matches!(states[0], TrackState::Coasting { .. }));
+        assert_eq!(*states.last().unwrap(), TrackState::Lost);
+        assert!((pose.heading_rad - 0.2).abs() < 1e-9);
+    }
+}
