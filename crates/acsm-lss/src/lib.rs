@@ -1,1 +1,18 @@
-//! ACSM LSS
+//! # acsm-lss — the Local Sensing System
+//!
+//! The laser-line sensor at the end-effector (§3.2–3.3): a [`crack::Crack`] world with
+//! [`texture::Texture`] pavement, an [`emulator::LssEmulator`] that scans it along the tool's
+//! scan line into height profiles, and the [`pipeline::LssPipeline`] that runs every profile
+//! through the acsm-core detector, saturation (§3.3.3) and the Chebyshev filter (§3.3.2),
+//! keeping the latest filtered offset for the controller. The same pipeline serves emulated
+//! and recorded profiles.
+
+pub mod crack;
+pub mod emulator;
+pub mod pipeline;
+pub mod rng;
+pub mod texture;
+
+pub use crack::{Crack, CrackFileError, Segment};
+pub use emulator::{LssEmulator, ScanConfig};
+pub use pipeline::{LssPipeline, LssReading, PipelineConfig};

@@ -1,0 +1,249 @@
+//! The crack world: a centreline polyline with a cross-section per segment (SPEC §2.1).
+//!
+//! CSV: a header row, then `x_mm,y_mm[,width_mm[,depth_mm]]` per vertex in the world frame
+//! of the robot base; width (default 6) and depth (default 10) apply to the segment that
+//! starts at that vertex; width 0 makes that segment invisible (a gap: sealed, filled or
+//! worn); `#` starts a comment line. Errors name the line and the problem.
+
+use acsm_core::geometry::Point;
+use std::fmt;
+
+pub const DEFAULT_WIDTH_MM: f64 = 6.0;
+pub const DEFAULT_DEPTH_MM: f64 = 10.0;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    pub a: Point,
+    pub b: Point,
+    pub width_mm: f64,
+    pub depth_mm: f64,
+    /// Arc length of the crack at `a`.
+    pub start_mm: f64,
+}
+
+impl Segment {
+    pub fn length_mm(&self) -> f64 {
+        (self.b - self.a).norm()
+    }
+    /// Closest point parameter (0..1) and distance.
+    pub fn closest(&self, p: Point) -> (f64, f64) {
+        let ab = self.b - self.a;
+        let t = ((p - self.a).dot(&ab) / ab.norm_squared().max(1e-12)).clamp(0.0, 1.0);
+        (t, (p - (self.a + ab * t)).norm())
+    }
+    pub fn visible(&self) -> bool {
+        self.width_mm > 0.0
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Crack {
+    pub segments: Vec<Segment>,
+}
+
+/// A crack file that cannot be read: where (1-based line) and what.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CrackFileError {
+    #[error("line {line}: {problem}")]
+    Line { line: usize, problem: String },
+    #[error("crack file has {vertices} vertices; a crack needs at least 2")]
+    TooFewVertices { vertices: usize },
+    #[error("crack file has no header row")]
+    NoHeader,
+}
+
+impl Crack {
+    /// A crack through `vertices` with one cross-section throughout.
+    pub fn from_vertices(vertices: &[Point], width_mm: f64, depth_mm: f64) -> Self {
+        let rows: Vec<(Point, f64, f64)> = vertices.iter().map(|&p| (p, width_mm, depth_mm)).collect();
+        Self::from_rows(&rows)
+    }
+
+    /// From `(vertex, width, depth)` rows; the last row's cross-section is unused.
+    pub fn from_rows(rows: &[(Point, f64, f64)]) -> Self {
+        let mut segments = Vec::with_capacity(rows.len().saturating_sub(1));
+        let mut s = 0.0;
+        for w in rows.windows(2) {
+            let seg = Segment { a: w[0].0, b: w[1].0, width_mm: w[0].1, depth_mm: w[0].2, start_mm: s };
+            s += seg.length_mm();
+            segments.push(seg);
+        }
+        Self { segments }
+    }
+
+    pub fn parse_csv(text: &str) -> Result<Self, CrackFileError> {
+        let mut rows: Vec<(Point, f64, f64)> = Vec::new();
+        let mut header_seen = false;
+        for (k, raw) in text.lines().enumerate() {
+            let line = k + 1;
+            let l = raw.trim();
+            if l.is_empty() || l.starts_with('#') {
+                continue;
+            }
+            if !header_seen {
+                header_seen = true;
+                let cols: Vec<&str> = l.split(',').map(str::trim).collect();
+                if cols.len() < 2 || cols[0] != "x_mm" || cols[1] != "y_mm" {
+                    return Err(CrackFileError::Line { line, problem: format!("header must start with x_mm,y_mm (found {l:?})") });
+                }
+                let known = ["x_mm", "y_mm", "width_mm", "depth_mm"];
+                for (c, want) in cols.iter().zip(known.iter()).skip(2) {
+                    if c != want {
+                        return Err(CrackFileError::Line { line, problem: format!("column {c:?} where {want:?} was expected") });
+                    }
+                }
+                if cols.len() > 4 {
+                    return Err(CrackFileError::Line { line, problem: format!("{} columns; at most 4 (x_mm,y_mm,width_mm,depth_mm)", cols.len()) });
+                }
+                continue;
+            }
+            let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+            if fields.len() < 2 || fields.len() > 4 {
+                return Err(CrackFileError::Line { line, problem: format!("{} fields; expected 2 to 4", fields.len()) });
+            }
+            let num = |i: usize, name: &str| -> Result<f64, CrackFileError> {
+                let v: f64 = fields[i].parse().map_err(|_| CrackFileError::Line { line, problem: format!("{name} {:?} is not a number", fields[i]) })?;
+                if !v.is_finite() {
+                    return Err(CrackFileError::Line { line, problem: format!("{name} {v} is not finite") });
+                }
+                Ok(v)
+            };
+            let x = num(0, "x_mm")?;
+            let y = num(1, "y_mm")?;
+            let w = if fields.len() > 2 && !fields[2].is_empty() { num(2, "width_mm")? } else { DEFAULT_WIDTH_MM };
+            let d = if fields.len() > 3 && !fields[3].is_empty() { num(3, "depth_mm")? } else { DEFAULT_DEPTH_MM };
+            if w < 0.0 {
+                return Err(CrackFileError::Line { line, problem: format!("width_mm {w} is negative") });
+            }
+            if d < 0.0 {
+                return Err(CrackFileError::Line { line, problem: format!("depth_mm {d} is negative") });
+            }
+            let p = Point::new(x, y);
+            if let Some((q, _, _)) = rows.last() {
+                if (p - *q).norm() < 1e-9 {
+                    return Err(CrackFileError::Line { line, problem: format!("vertex ({x}, {y}) repeats the previous one") });
+                }
+            }
+            rows.push((p, w, d));
+        }
+        if !header_seen {
+            return Err(CrackFileError::NoHeader);
+        }
+        if rows.len() < 2 {
+            return Err(CrackFileError::TooFewVertices { vertices: rows.len() });
+        }
+        Ok(Self::from_rows(&rows))
+    }
+
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from("x_mm,y_mm,width_mm,depth_mm\n");
+        for seg in &self.segments {
+            s += &format!("{:.3},{:.3},{:.3},{:.3}\n", seg.a.x, seg.a.y, seg.width_mm, seg.depth_mm);
+        }
+        if let Some(last) = self.segments.last() {
+            s += &format!("{:.3},{:.3},{:.3},{:.3}\n", last.b.x, last.b.y, last.width_mm, last.depth_mm);
+        }
+        s
+    }
+
+    pub fn length_mm(&self) -> f64 {
+        self.segments.last().map_or(0.0, |s| s.start_mm + s.length_mm())
+    }
+
+    pub fn start(&self) -> Point {
+        self.segments[0].a
+    }
+
+    pub fn end(&self) -> Point {
+        self.segments[self.segments.len() - 1].b
+    }
+
+    /// Heading of the first segment (rad).
+    pub fn start_heading(&self) -> f64 {
+        let d = self.segments[0].b - self.segments[0].a;
+        d.y.atan2(d.x)
+    }
+
+    /// Distance from `p` to the centreline (gaps included: the crack is still there) and the
+    /// arc length of the closest point.
+    pub fn locate(&self, p: Point) -> (f64, f64) {
+        let mut best = (f64::INFINITY, 0.0);
+        for s in &self.segments {
+            let (t, d) = s.closest(p);
+            if d < best.0 {
+                best = (d, s.start_mm + t * s.length_mm());
+            }
+        }
+        best
+    }
+
+    /// Point and heading at arc length `s_mm` (clamped to the crack).
+    pub fn at(&self, s_mm: f64) -> (Point, f64) {
+        let s_mm = s_mm.clamp(0.0, self.length_mm());
+        let seg = self.segments.iter().find(|g| s_mm <= g.start_mm + g.length_mm()).unwrap_or(self.segments.last().expect("a crack has segments"));
+        let d = seg.b - seg.a;
+        let t = ((s_mm - seg.start_mm) / seg.length_mm().max(1e-12)).clamp(0.0, 1.0);
+        (seg.a + d * t, d.y.atan2(d.x))
+    }
+
+    /// Bounding box (min, max).
+    pub fn bounds(&self) -> (Point, Point) {
+        let mut lo = Point::new(f64::INFINITY, f64::INFINITY);
+        let mut hi = -lo;
+        for s in &self.segments {
+            for p in [s.a, s.b] {
+                lo = lo.inf(&p);
+                hi = hi.sup(&p);
+            }
+        }
+        (lo, hi)
+    }
+}
+
+impl fmt::Display for Crack {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} segments, {:.0} mm", self.segments.len(), self.length_mm())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_defaults_comments_and_gaps() {
+        let c = Crack::parse_csv("# a crack\nx_mm,y_mm,width_mm,depth_mm\n0,0\n100,0,0\n200,0,4,3\n300,10\n").unwrap();
+        assert_eq!(c.segments.len(), 3);
+        assert_eq!((c.segments[0].width_mm, c.segments[0].depth_mm), (DEFAULT_WIDTH_MM, DEFAULT_DEPTH_MM));
+        assert!(!c.segments[1].visible());
+        assert_eq!((c.segments[2].width_mm, c.segments[2].depth_mm), (4.0, 3.0));
+        assert!((c.length_mm() - (300.0 + 10.0f64.hypot(100.0) - 100.0)).abs() < 1e-9);
+        let back = Crack::parse_csv(&c.to_csv()).unwrap();
+        assert_eq!(back.segments.len(), 3);
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let e = Crack::parse_csv("x_mm,y_mm\n0,0\n10,abc\n").unwrap_err();
+        assert_eq!(e.to_string(), "line 3: y_mm \"abc\" is not a number");
+        let e = Crack::parse_csv("x,y\n0,0\n").unwrap_err();
+        assert!(e.to_string().starts_with("line 1: header"), "{e}");
+        let e = Crack::parse_csv("x_mm,y_mm\n0,0\n1,1,-2\n").unwrap_err();
+        assert_eq!(e.to_string(), "line 3: width_mm -2 is negative");
+        assert_eq!(Crack::parse_csv("x_mm,y_mm\n0,0\n"), Err(CrackFileError::TooFewVertices { vertices: 1 }));
+        assert_eq!(Crack::parse_csv("# nothing\n"), Err(CrackFileError::NoHeader));
+        let e = Crack::parse_csv("x_mm,y_mm\n0,0\n0,0\n").unwrap_err();
+        assert!(e.to_string().contains("line 3") && e.to_string().contains("repeats"));
+        let e = Crack::parse_csv("x_mm,y_mm\n0,0,1,2,3\n").unwrap_err();
+        assert!(e.to_string().starts_with("line 2: 5 fields"));
+    }
+
+    #[test]
+    fn locate_and_at_agree() {
+        let c = Crack::from_vertices(&[Point::new(0.0, 0.0), Point::new(100.0, 0.0), Point::new(100.0, 50.0)], 6.0, 10.0);
+        let (p, h) = c.at(120.0);
+        assert!((p - Point::new(100.0, 20.0)).norm() < 1e-9 && (h - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        let (d, s) = c.locate(Point::new(103.0, 20.0));
+        assert!((d - 3.0).abs() < 1e-9 && (s - 120.0).abs() < 1e-9);
+    }
+}
