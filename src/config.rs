@@ -1,0 +1,312 @@
+//! Every gain, rate and limit of a simulation, loaded from TOML at the edge.
+//!
+//! Defaults are the report's GMF A-510 set-up — arm, slide, KAREL plant (App. A dynamics),
+//! LSS (75 mm, 33 Hz), serial timing (4800 baud) — driven by our path-memory tracker with
+//! the scan line 50 mm ahead of the tool. `law.kind = "report-gmf"` (or the
+//! `--preset report-gmf` flag) runs the report's own program, `lssint` of App. D, with its
+//! gains and its 4 Hz Chebyshev filter.
+
+use acsm_core::detector::DetectorConfig;
+use acsm_core::filter::{FilterKind, LowpassSpec};
+use acsm_core::law::{Orientation, ReportGains, TrackerConfig};
+use acsm_lss::ScanConfig;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimConfig {
+    pub scan: ScanConfig,
+    pub detector: DetectorToml,
+    pub filter: FilterToml,
+    pub law: LawToml,
+    pub plant: PlantConfig,
+    pub timing: TimingConfig,
+    pub slide: SlideToml,
+    pub run: RunConfig,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            scan: ScanConfig::default(),
+            detector: DetectorToml::default(),
+            filter: FilterToml { enabled: false, ..FilterToml::default() },
+            law: LawToml::default(),
+            plant: PlantConfig::default(),
+            timing: TimingConfig::default(),
+            slide: SlideToml::default(),
+            run: RunConfig::default(),
+        }
+    }
+}
+
+impl SimConfig {
+    /// The report's own set-up: App. D's `lssint` with the GMF gains, the LSS filter on, the
+    /// scan line at the tool (no lookahead), `$SPEED` 400.
+    pub fn report_gmf() -> Self {
+        let mut c = Self::default();
+        c.law.kind = LawKind::ReportGmf;
+        c.filter.enabled = true;
+        c.scan.lookahead_mm = 0.0;
+        c
+    }
+
+    pub fn from_toml(text: &str) -> Result<Self, toml::de::Error> {
+        toml::from_str(text)
+    }
+
+    pub fn filter_spec(&self) -> Option<LowpassSpec> {
+        self.filter.enabled.then(|| LowpassSpec {
+            kind: match self.filter.kind {
+                FilterFamily::Chebyshev1 => FilterKind::Chebyshev1 { ripple_db: self.filter.ripple_db },
+                FilterFamily::Butterworth => FilterKind::Butterworth,
+            },
+            order: self.filter.order,
+            cutoff_hz: self.filter.cutoff_hz,
+            sample_rate_hz: self.scan.rate_hz,
+        })
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DetectorToml {
+    pub edge_factor: f64,
+    pub min_depth_sigma: f64,
+    pub min_depth_mm: f64,
+    pub min_width_mm: f64,
+    pub max_width_mm: f64,
+}
+
+impl Default for DetectorToml {
+    fn default() -> Self {
+        let d = DetectorConfig::default();
+        Self { edge_factor: d.edge_factor, min_depth_sigma: d.min_depth_sigma, min_depth_mm: d.min_depth_mm, min_width_mm: d.min_width_mm, max_width_mm: d.max_width_mm }
+    }
+}
+
+impl From<DetectorToml> for DetectorConfig {
+    fn from(d: DetectorToml) -> Self {
+        Self { edge_factor: d.edge_factor, min_depth_sigma: d.min_depth_sigma, min_depth_mm: d.min_depth_mm, min_width_mm: d.min_width_mm, max_width_mm: d.max_width_mm }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FilterFamily {
+    Chebyshev1,
+    Butterworth,
+}
+
+/// The LSS low-pass (§3.3.2). Off by default for the tracker, which places every raw
+/// reading in the world frame (a 4 Hz filter delays the offset ≈ 70 ms, 28 mm at 400 mm/s);
+/// on for the report's law, which needs it (§4.7.4).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FilterToml {
+    pub enabled: bool,
+    pub kind: FilterFamily,
+    pub order: usize,
+    pub cutoff_hz: f64,
+    pub ripple_db: f64,
+}
+
+impl Default for FilterToml {
+    fn default() -> Self {
+        Self { enabled: true, kind: FilterFamily::Chebyshev1, order: 2, cutoff_hz: 4.0, ripple_db: 0.5 }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawKind {
+    Tracker,
+    ReportGmf,
+    ReportAdept,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LawToml {
+    pub kind: LawKind,
+    /// Tracker: arc length per cycle (mm).
+    pub step_mm: f64,
+    pub fit_span_mm: f64,
+    pub max_coast_mm: f64,
+    pub max_turn_per_step_deg: f64,
+    /// Tracker: use the pose when the profile was taken (lag compensation, §4.7.5).
+    pub lag_compensation: bool,
+    /// Report law: override the preset's step `vg` (mm); 0 keeps the preset's.
+    pub report_step_mm: f64,
+    /// Report law: 0 = the listing's secant; N ≥ 2 = least squares through N points.
+    pub report_fit_points: usize,
+}
+
+impl Default for LawToml {
+    fn default() -> Self {
+        let t = TrackerConfig::default();
+        Self {
+            kind: LawKind::Tracker,
+            step_mm: t.step_mm,
+            fit_span_mm: t.fit_span_mm,
+            max_coast_mm: t.max_coast_mm,
+            max_turn_per_step_deg: t.max_turn_per_step_deg,
+            lag_compensation: true,
+            report_step_mm: 0.0,
+            report_fit_points: 0,
+        }
+    }
+}
+
+impl LawToml {
+    pub fn tracker(&self, scan: &ScanConfig, saturation_mm: f64) -> TrackerConfig {
+        TrackerConfig {
+            lookahead_mm: scan.lookahead_mm,
+            step_mm: self.step_mm,
+            fit_span_mm: self.fit_span_mm,
+            max_coast_mm: self.max_coast_mm,
+            min_point_spacing_mm: TrackerConfig::default().min_point_spacing_mm,
+            max_turn_per_step_deg: self.max_turn_per_step_deg,
+            saturation_mm: saturation_mm - 1.0,
+        }
+    }
+
+    pub fn report(&self) -> ReportGains {
+        let mut g = match self.kind {
+            LawKind::ReportAdept => ReportGains::ADEPT,
+            _ => ReportGains::GMF,
+        };
+        if self.report_step_mm > 0.0 {
+            g.step_mm = self.report_step_mm;
+        }
+        if self.report_fit_points >= 2 {
+            g.orientation = Orientation::LeastSquares { points: self.report_fit_points };
+        }
+        g
+    }
+}
+
+/// How the robot takes motion commands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Interface {
+    /// KAREL point-to-point moves, two pending at most (§4.5, §4.7.1).
+    PointToPoint,
+    /// A corrected setpoint every `stream_period_s` (VAL II `ALTER`, 28 ms; RSI/EGM, 4 ms).
+    Streaming,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlantConfig {
+    pub interface: Interface,
+    /// `$SPEED` (mm/s; App. D: 400).
+    pub speed_mm_s: f64,
+    pub accel_mm_s2: f64,
+    /// Wrist rate (App. H: 300°/s).
+    pub rotation_deg_s: f64,
+    /// Per-axis second-order dynamics of App. A: 36864 / (s² + 105.6 s + 36864).
+    pub natural_frequency_rad_s: f64,
+    pub damping: f64,
+    pub max_pending_moves: usize,
+    pub stream_period_s: f64,
+    /// Integration step of the plant (and the metric's sampling).
+    pub dt_s: f64,
+}
+
+impl Default for PlantConfig {
+    fn default() -> Self {
+        Self {
+            interface: Interface::PointToPoint,
+            speed_mm_s: 400.0,
+            accel_mm_s2: 4000.0,
+            rotation_deg_s: 300.0,
+            natural_frequency_rad_s: 192.0,
+            damping: 105.6 / (2.0 * 192.0),
+            max_pending_moves: 2,
+            stream_period_s: 0.004,
+            dt_s: 0.001,
+        }
+    }
+}
+
+/// The multirate loop's delays (§4.7.2–4.7.3).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TimingConfig {
+    pub baud: f64,
+    /// Bits per byte on the wire: start, 8 data, odd parity, stop.
+    pub bits_per_byte: f64,
+    /// LSS PC time to analyse and filter a profile (s).
+    pub lss_processing_s: f64,
+    /// Controller time to compute a target (KAREL is slow, §4.7.3).
+    pub controller_compute_s: f64,
+}
+
+impl Default for TimingConfig {
+    fn default() -> Self {
+        Self { baud: 4800.0, bits_per_byte: 11.0, lss_processing_s: 0.005, controller_compute_s: 0.002 }
+    }
+}
+
+impl TimingConfig {
+    pub fn byte_time_s(&self) -> f64 {
+        self.bits_per_byte / self.baud
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SlideToml {
+    pub min_mm: f64,
+    pub max_mm: f64,
+    pub arc_radius_mm: f64,
+    pub monotonic_tolerance_mm: f64,
+}
+
+impl Default for SlideToml {
+    fn default() -> Self {
+        let s = acsm_core::kinematics::SlideLimits::default();
+        // App. F's monotonic-x rule is for planned paths; sensor-driven corrections (the
+        // report's PD kick on a 1 in start error is 18 mm along n̂) may step back a little.
+        Self { min_mm: s.min_mm, max_mm: s.max_mm, arc_radius_mm: s.arc_radius_mm, monotonic_tolerance_mm: 30.0 }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunConfig {
+    /// The tool starts this far to the left of the crack start (mm), as if badly taught.
+    pub start_offset_mm: f64,
+    /// Give up after this multiple of the crack's length at `$SPEED`, plus 5 s.
+    pub timeout_factor: f64,
+    /// Within this distance of the crack's end the crack counts as followed (mm).
+    pub end_tolerance_mm: f64,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self { start_offset_mm: 0.0, timeout_factor: 4.0, end_tolerance_mm: 15.0 }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn toml_overrides_and_rejects_unknown_keys() {
+        let c = SimConfig::from_toml("[plant]\nspeed_mm_s = 250\n[law]\nkind = \"report-gmf\"\n").unwrap();
+        assert_eq!(c.plant.speed_mm_s, 250.0);
+        assert_eq!(c.law.kind, LawKind::ReportGmf);
+        assert_eq!(c.scan.fov_mm, 75.0);
+        let e = SimConfig::from_toml("[plant]\nsped = 1\n").unwrap_err();
+        assert!(e.to_string().contains("sped"), "{e}");
+        // The default file round-trips.
+        let text = toml::to_string(&SimConfig::default()).unwrap();
+        assert_eq!(SimConfig::from_toml(&text).unwrap(), SimConfig::default());
+    }
+    #[test]
+    fn damping_is_the_reports() {
+        assert!((PlantConfig::default().damping - 0.275).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,283 @@
+//! The industrial controller as plant (§4.4.1, §4.5, §4.7.1, App. A).
+//!
+//! KAREL point-to-point semantics: a move's destination cannot change once issued; at most
+//! two moves whose destinations are not yet reached; a third move command blocks the
+//! program until one completes ([`KarelPlant::issue`] answers [`Busy`]). Termination
+//! NODECEL: with a next move queued the interpolator carries its speed through the corner;
+//! with none it decelerates to stop at the destination. The interpolated reference then
+//! passes through the per-axis second-order dynamics of App. A (ωn = 192 rad/s, ζ = 0.275),
+//! which is where the tool actually is. Every destination goes through the App. F slide
+//! solver first; an unreachable one is a controller error, as on the robot.
+//! [`Interface::Streaming`] instead takes a new setpoint every period (VAL II `ALTER`).
+
+use crate::config::{Interface, PlantConfig};
+use acsm_core::angle::wrap_rad;
+use acsm_core::geometry::Pose;
+use acsm_core::kinematics::{SlideError, SlideMove, SlideSolver};
+use std::collections::VecDeque;
+
+/// The program must wait: two moves are pending.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Busy;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum IssueError {
+    Busy,
+    /// The controller refused the point (out of range, non-monotonic, step too far).
+    Controller(SlideError),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Move {
+    from: Pose,
+    to: Pose,
+    length_mm: f64,
+    /// Heading change (rad, shortest way).
+    turn_rad: f64,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Axis {
+    pos: f64,
+    vel: f64,
+}
+
+impl Axis {
+    fn step(&mut self, reference: f64, wn: f64, zeta: f64, dt: f64) {
+        // Semi-implicit Euler of x'' = ωn²(r − x) − 2ζωn x'.
+        let acc = wn * wn * (reference - self.pos) - 2.0 * zeta * wn * self.vel;
+        self.vel += acc * dt;
+        self.pos += self.vel * dt;
+    }
+}
+
+pub struct KarelPlant {
+    pub cfg: PlantConfig,
+    solver: SlideSolver,
+    queue: VecDeque<Move>,
+    /// Progress along the front move (mm) and the interpolator's speed.
+    progress_mm: f64,
+    speed_mm_s: f64,
+    reference: Pose,
+    /// Unwrapped reference heading, so the dynamics never see a ±π jump.
+    reference_heading: f64,
+    axes: [Axis; 3],
+    last_target: Pose,
+    last_solution: Option<SlideMove>,
+    moves_completed: u64,
+}
+
+/// Integration substeps per plant step: ωn·dt must stay small for the explicit scheme.
+const SUBSTEPS: usize = 4;
+
+impl KarelPlant {
+    /// A plant at rest with the tool at `start` (after `startslide`).
+    pub fn new(cfg: PlantConfig, mut solver: SlideSolver, start: Pose) -> Result<Self, SlideError> {
+        let sol = solver.start(start.x_mm, start.y_mm, start.heading_rad)?;
+        Ok(Self {
+            cfg,
+            solver,
+            queue: VecDeque::with_capacity(cfg.max_pending_moves.max(1)),
+            progress_mm: 0.0,
+            speed_mm_s: 0.0,
+            reference: start,
+            reference_heading: start.heading_rad,
+            axes: [Axis { pos: start.x_mm, vel: 0.0 }, Axis { pos: start.y_mm, vel: 0.0 }, Axis { pos: start.heading_rad, vel: 0.0 }],
+            last_target: start,
+            last_solution: Some(sol),
+            moves_completed: 0,
+        })
+    }
+
+    /// Where the tool is (`curpos`).
+    pub fn pose(&self) -> Pose {
+        Pose::new(self.axes[0].pos, self.axes[1].pos, wrap_rad(self.axes[2].pos))
+    }
+
+    /// The interpolator's reference pose.
+    pub fn reference(&self) -> Pose {
+        self.reference
+    }
+
+    /// The last destination issued.
+    pub fn last_target(&self) -> Pose {
+        self.last_target
+    }
+
+    pub fn slide_mm(&self) -> f64 {
+        self.last_solution.map_or(0.0, |s| s.slide_mm)
+    }
+
+    /// Moves not yet completed (the executing one included).
+    pub fn pending(&self) -> usize {
+        self.queue.len()
+    }
+
+    pub fn moves_completed(&self) -> u64 {
+        self.moves_completed
+    }
+
+    /// True when nothing is queued and the interpolator has stopped.
+    pub fn idle(&self) -> bool {
+        self.queue.is_empty()
+    }
+
+    /// Issues a move to `to` (point-to-point), or replaces the setpoint (streaming).
+    pub fn issue(&mut self, to: Pose) -> Result<(), IssueError> {
+        if self.cfg.interface == Interface::PointToPoint && self.queue.len() >= self.cfg.max_pending_moves {
+            return Err(IssueError::Busy);
+        }
+        let sol = self.solver.step(to.x_mm, to.y_mm, to.heading_rad).map_err(IssueError::Controller)?;
+        self.last_solution = Some(sol);
+        match self.cfg.interface {
+            Interface::PointToPoint => {
+                let from = self.last_target;
+                let length_mm = (to.position() - from.position()).norm();
+                self.queue.push_back(Move { from, to, length_mm, turn_rad: wrap_rad(to.heading_rad - from.heading_rad) });
+            }
+            Interface::Streaming => {
+                // The new setpoint supersedes whatever was not reached.
+                let from = self.reference;
+                let length_mm = (to.position() - from.position()).norm();
+                self.queue.clear();
+                self.progress_mm = 0.0;
+                self.queue.push_back(Move { from, to, length_mm, turn_rad: wrap_rad(to.heading_rad - from.heading_rad) });
+            }
+        }
+        self.last_target = to;
+        Ok(())
+    }
+
+    /// Advances the plant by one step of `cfg.dt_s`.
+    pub fn step(&mut self) {
+        let dt = self.cfg.dt_s;
+        self.interpolate(dt);
+        let sub = dt / SUBSTEPS as f64;
+        let (wn, z) = (self.cfg.natural_frequency_rad_s, self.cfg.damping);
+        let r = [self.reference.x_mm, self.reference.y_mm, self.reference_heading];
+        for _ in 0..SUBSTEPS {
+            for (a, &ri) in self.axes.iter_mut().zip(&r) {
+                a.step(ri, wn, z, sub);
+            }
+        }
+    }
+
+    fn interpolate(&mut self, dt: f64) {
+        let mut budget = dt;
+        while let Some(m) = self.queue.front().copied() {
+            // Speed limit of this move: translation, or the wrist if the turn dominates.
+            let rot = self.cfg.rotation_deg_s.to_radians();
+            let vmax = if m.turn_rad.abs() > 1e-9 {
+                self.cfg.speed_mm_s.min(m.length_mm.max(1e-6) * rot / m.turn_rad.abs())
+            } else {
+                self.cfg.speed_mm_s
+            };
+            let remaining = m.length_mm - self.progress_mm;
+            // NODECEL: decelerate only for the last queued move.
+            let last = self.queue.len() == 1;
+            let a = self.cfg.accel_mm_s2;
+            let v_stop = if last { (2.0 * a * remaining.max(0.0)).sqrt() } else { f64::INFINITY };
+            let target_v = vmax.min(v_stop);
+            let dv = (target_v - self.speed_mm_s).clamp(-a * budget, a * budget);
+            self.speed_mm_s = (self.speed_mm_s + dv).max(if last { 0.0 } else { 1.0 });
+            let advance = self.speed_mm_s * budget;
+            if advance >= remaining || m.length_mm < 1e-9 || (last && remaining < 1e-3) {
+                // Destination reached: the move completes; carry the rest of the step on.
+                let used = if self.speed_mm_s > 0.0 { (remaining.max(0.0) / self.speed_mm_s).min(budget) } else { budget };
+                budget -= used;
+                self.set_reference(&m, 1.0);
+                self.queue.pop_front();
+                self.progress_mm = 0.0;
+                self.moves_completed += 1;
+                if self.queue.is_empty() {
+                    self.speed_mm_s = 0.0;
+                }
+                if budget <= 1e-12 {
+                    break;
+                }
+            } else {
+                self.progress_mm += advance;
+                self.set_reference(&m, self.progress_mm / m.length_mm);
+                break;
+            }
+        }
+    }
+
+    fn set_reference(&mut self, m: &Move, f: f64) {
+        let p = m.from.position() + (m.to.position() - m.from.position()) * f;
+        let prev = self.reference.heading_rad;
+        let h = wrap_rad(m.from.heading_rad + m.turn_rad * f);
+        self.reference_heading += wrap_rad(h - prev);
+        self.reference = Pose::new(p.x, p.y, h);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use acsm_core::kinematics::{Scara, SlideLimits};
+
+    fn plant() -> KarelPlant {
+        KarelPlant::new(PlantConfig::default(), SlideSolver::new(Scara::default(), SlideLimits::default()), Pose::new(0.0, 0.0, 0.0)).unwrap()
+    }
+
+    #[test]
+    fn two_moves_pend_and_the_third_blocks() {
+        let mut p = plant();
+        p.issue(Pose::new(10.0, 0.0, 0.0)).unwrap();
+        p.issue(Pose::new(20.0, 0.0, 0.0)).unwrap();
+        assert_eq!(p.issue(Pose::new(30.0, 0.0, 0.0)), Err(IssueError::Busy));
+        assert_eq!(p.pending(), 2);
+        let mut t = 0;
+        while p.pending() == 2 {
+            p.step();
+            t += 1;
+        }
+        // The first 10 mm from rest at 4000 mm/s²: 2·√(10/4000)... accelerating the whole
+        // way (v reaches 283 mm/s < 400): t = √(2·10/4000) = 70.7 ms.
+        assert!((69..=73).contains(&t), "first move took {t} ms");
+        p.issue(Pose::new(30.0, 0.0, 0.0)).unwrap();
+    }
+
+    #[test]
+    fn move_time_follows_speed_and_acceleration() {
+        let mut p = plant();
+        p.issue(Pose::new(150.0, 0.0, 0.0)).unwrap();
+        let mut t = 0.0f64;
+        while !p.idle() {
+            p.step();
+            t += 0.001;
+        }
+        // Trapezoid: d/v + v/a = 0.375 + 0.1 = 0.475 s (the 1 ms interpolator ends the
+        // deceleration ramp up to a couple of percent early).
+        assert!((t - 0.475).abs() < 0.012, "{t}");
+        // The tool settles on the destination through the App. A dynamics.
+        for _ in 0..200 {
+            p.step();
+        }
+        assert!((p.pose().x_mm - 150.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn destination_cannot_change_and_out_of_range_is_an_error() {
+        let mut p = plant();
+        p.issue(Pose::new(10.0, 0.0, 0.0)).unwrap();
+        // A point beyond the arm's reach from the slide: a controller error, nothing queued.
+        assert!(matches!(p.issue(Pose::new(10.0, 900.0, 0.0)), Err(IssueError::Controller(_))));
+        assert_eq!(p.pending(), 1);
+        assert_eq!(p.last_target(), Pose::new(10.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn app_a_step_response_overshoots_as_zeta_says() {
+        // ζ = 0.275: overshoot exp(−ζπ/√(1−ζ²)) = 40.7%.
+        let mut a = Axis::default();
+        let mut peak: f64 = 0.0;
+        for _ in 0..4000 {
+            a.step(1.0, 192.0, 0.275, 0.00025);
+            peak = peak.max(a.pos);
+        }
+        let want = (-0.275 * std::f64::consts::PI / (1.0f64 - 0.275 * 0.275).sqrt()).exp();
+        assert!((peak - 1.0 - want).abs() < 0.01, "overshoot {}", peak - 1.0);
+    }
+}

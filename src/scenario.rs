@@ -1,0 +1,117 @@
+//! Built-in cracks. All lie in the GMF A-510 + slide workspace (x ≈ −50..1150 mm at y = 0,
+//! |y| ≤ 561 mm) and are monotonic in x, as App. F requires.
+
+use acsm_core::geometry::Point;
+use acsm_lss::rng::Rng;
+use acsm_lss::Crack;
+
+pub const NAMES: &[(&str, &str)] = &[
+    ("wandering", "the default: a gently wandering crack with a 45° bend and a 20 mm gap"),
+    ("report-yx", "Fig 4.12a: the line y = x, the tool starting 1 in off it"),
+    ("report-kink", "Fig 4.12b: y = x, then slope 0.5 (continuous)"),
+    ("straight", "a straight crack along x"),
+    ("turn25", "a 25° turn (the largest the report expects, §6)"),
+    ("turn45", "a 45° turn (very hard for the report's loop, §6)"),
+    ("turn60", "a 60° turn"),
+    ("rough", "a rough random-walk crack with 45–60° kinks (seeded)"),
+    ("gap", "a straight crack with gaps of 20 and 40 mm"),
+];
+
+#[derive(Debug, thiserror::Error)]
+#[error("unknown scenario {0:?}; built in: {list}", list = NAMES.iter().map(|n| n.0).collect::<Vec<_>>().join(", "))]
+pub struct UnknownScenario(pub String);
+
+/// The crack and the start offset (mm, + = left) a scenario prescribes.
+pub fn build(name: &str, seed: u64) -> Result<(Crack, f64), UnknownScenario> {
+    let p = Point::new;
+    Ok(match name {
+        "straight" => (Crack::from_vertices(&[p(0.0, 0.0), p(1000.0, 0.0)], 6.0, 10.0), 0.0),
+        "report-yx" => (Crack::from_vertices(&[p(0.0, -350.0), p(650.0, 300.0)], 6.0, 10.0), 25.4),
+        "report-kink" => (Crack::from_vertices(&[p(0.0, -350.0), p(400.0, 50.0), p(1000.0, 350.0)], 6.0, 10.0), 0.0),
+        "turn25" => (turn(25.0), 0.0),
+        "turn45" => (turn(45.0), 0.0),
+        "turn60" => (turn(60.0), 0.0),
+        "gap" => {
+            let rows = [
+                (p(0.0, 0.0), 6.0, 10.0),
+                (p(350.0, 0.0), 0.0, 10.0),
+                (p(370.0, 0.0), 6.0, 10.0),
+                (p(650.0, 0.0), 0.0, 10.0),
+                (p(690.0, 0.0), 6.0, 10.0),
+                (p(1000.0, 0.0), 6.0, 10.0),
+            ];
+            (Crack::from_rows(&rows), 0.0)
+        }
+        "wandering" => {
+            let mut rows = Vec::new();
+            for k in 0..=100 {
+                let x = k as f64 * 10.0;
+                // A slow meander, then a 45° bend at x = 550 flattening out again.
+                let mut y = -150.0 + 25.0 * (x / 130.0).sin() + 10.0 * (x / 47.0).sin();
+                if x > 550.0 {
+                    y += (x - 550.0).min(180.0);
+                }
+                let w = if (450.0..470.0).contains(&x) { 0.0 } else { 5.0 + 2.0 * (x / 90.0).sin() };
+                rows.push((p(x, y), w, 8.0));
+            }
+            (Crack::from_rows(&rows), 0.0)
+        }
+        "rough" => (rough(seed), 0.0),
+        other => return Err(UnknownScenario(other.to_string())),
+    })
+}
+
+fn turn(deg: f64) -> Crack {
+    let a = deg.to_radians();
+    let c = Point::new(450.0, -150.0);
+    Crack::from_vertices(&[Point::new(0.0, -150.0), c, c + Point::new(a.cos(), a.sin()) * 500.0], 6.0, 10.0)
+}
+
+/// A random walk in heading with small steps and occasional 45–60° kinks, kept in the
+/// workspace and monotonic in x.
+pub fn rough(seed: u64) -> Crack {
+    let mut rng = Rng::new(seed ^ 0xC0FF_EE);
+    let mut pt = Point::new(0.0, -100.0 + 200.0 * rng.uniform());
+    let mut heading: f64 = 0.3 * (rng.uniform() - 0.5);
+    let mut rows = vec![(pt, 6.0, 10.0)];
+    let mut next_kink = 200.0 + 150.0 * rng.uniform();
+    let mut s = 0.0;
+    while pt.x < 1000.0 {
+        let step = 6.0;
+        heading += 0.08 * rng.gauss();
+        if s > next_kink {
+            let sign = if pt.y > 0.0 { -1.0 } else if pt.y < -0.0 { 1.0 } else if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+            heading += sign * (45.0 + 15.0 * rng.uniform()).to_radians();
+            next_kink = s + 200.0 + 200.0 * rng.uniform();
+        }
+        // Keep it x-monotonic and inside |y| < 300 by leaning back toward the axis.
+        heading = heading.clamp(-1.2, 1.2);
+        if pt.y.abs() > 250.0 {
+            heading -= 0.2 * pt.y.signum();
+        }
+        pt += Point::new(heading.cos(), heading.sin()) * step;
+        s += step;
+        let width = if rng.uniform() < 0.01 { 0.0 } else { 3.0 + 5.0 * rng.uniform() };
+        rows.push((pt, width, 4.0 + 8.0 * rng.uniform()));
+    }
+    Crack::from_rows(&rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn every_scenario_is_monotonic_in_x_and_in_the_workspace() {
+        for (name, _) in NAMES {
+            for seed in 0..5 {
+                let (c, _) = build(name, seed).unwrap();
+                for s in &c.segments {
+                    assert!(s.b.x > s.a.x, "{name}: not monotonic");
+                    assert!(s.a.y.abs() < 450.0, "{name}: y {}", s.a.y);
+                }
+                assert!(c.length_mm() > 500.0);
+            }
+        }
+        assert!(build("nope", 0).unwrap_err().to_string().contains("wandering"));
+    }
+}

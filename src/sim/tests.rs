@@ -1,0 +1,46 @@
+use super::*;
+use crate::scenario;
+
+fn go(name: &str, cfg: &SimConfig) -> Summary {
+    let (crack, off) = scenario::build(name, 1).unwrap();
+    let mut cfg = cfg.clone();
+    cfg.run.start_offset_mm = off;
+    run(&crack, &cfg, 1, &mut NoRecorder).unwrap().summary
+}
+
+#[test]
+fn default_scenario_completes_within_the_reports_tolerance() {
+    let s = go("wandering", &SimConfig::default());
+    assert!(s.completed, "{s:?}");
+    assert!(s.max_offset_mm < 25.4, "{s:?}");
+}
+
+#[test]
+fn report_yx_converges_from_one_inch_off() {
+    for cfg in [SimConfig::default(), SimConfig::report_gmf()] {
+        let (crack, _) = scenario::build("report-yx", 1).unwrap();
+        let mut c = cfg.clone();
+        c.run.start_offset_mm = 25.4;
+        let out = run(&crack, &c, 1, &mut NoRecorder).unwrap();
+        assert!(out.summary.completed, "{:?}", out.summary);
+        // After the first third of the crack the tool stays within a few mm.
+        let n = out.series.true_offset_mm.len();
+        let tail = &out.series.true_offset_mm[n / 2..];
+        let worst = tail.iter().cloned().fold(0.0, f64::max);
+        assert!(worst < 6.0, "{}: worst tail offset {worst}", out.summary.law);
+        assert!(out.series.true_offset_mm[0] > 25.0);
+    }
+}
+
+#[test]
+fn same_seed_same_result() {
+    let a = go("rough", &SimConfig::default());
+    let b = go("rough", &SimConfig::default());
+    assert_eq!(a, b);
+}
+
+#[test]
+fn unreachable_start_is_an_error() {
+    let crack = Crack::from_vertices(&[acsm_core::geometry::Point::new(0.0, 900.0), acsm_core::geometry::Point::new(100.0, 900.0)], 6.0, 10.0);
+    assert!(matches!(run(&crack, &SimConfig::default(), 1, &mut NoRecorder), Err(SimError::Start(_))));
+}
