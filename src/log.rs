@@ -1,1 +1,138 @@
-//! placeholder
+//! MCAP logs with JSON channels that Foxglove opens and plots (SPEC §2.3).
+//!
+//! Channels: `/crack` (ground-truth centreline, once), `/tool/pose` (foxglove.PoseInFrame),
+//! `/tool/true_offset`, `/lss/profile` (heights), `/lss/offset` (raw and filtered), `/command`
+//! (targets and program state), `/events`. The file is flushed every [`FLUSH_EVERY_S`] of
+//! simulated time so that a crash loses at most the open chunk; [`McapRecorder::finish`]
+//! writes the summary section.
+
+use crate::sim::Recorder;
+use acsm_core::geometry::Pose;
+use acsm_lss::{Crack, LssReading};
+use mcap::records::MessageHeader;
+use serde_json::json;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+pub const FLUSH_EVERY_S: f64 = 1.0;
+/// Plant samples are logged at this period (the plant steps at 1 ms).
+const POSE_PERIOD_S: f64 = 0.01;
+
+pub struct McapRecorder {
+    w: mcap::Writer<BufWriter<File>>,
+    ch: BTreeMap<&'static str, u16>,
+    seq: u32,
+    last_flush_s: f64,
+    last_pose_s: f64,
+    error: Option<mcap::McapError>,
+}
+
+fn schema(props: serde_json::Value) -> Vec<u8> {
+    serde_json::to_vec(&json!({"type": "object", "properties": props})).expect("static schema")
+}
+
+impl McapRecorder {
+    pub fn create(path: &Path, crack: &Crack) -> Result<Self, mcap::McapError> {
+        let file = File::create(path)?;
+        let mut w = mcap::WriteOptions::new().compression(None).profile("").create(BufWriter::new(file))?;
+        let num = json!({"type": "number"});
+        let defs: [(&'static str, &str, serde_json::Value); 7] = [
+            ("/crack", "acsm.Crack", json!({"points": {"type": "array"}, "length_mm": num})),
+            (
+                "/tool/pose",
+                "foxglove.PoseInFrame",
+                json!({"timestamp": {"type": "object"}, "frame_id": {"type": "string"}, "pose": {"type": "object"}}),
+            ),
+            ("/tool/true_offset", "acsm.TrueOffset", json!({"t_s": num, "true_offset_mm": num, "x_mm": num, "y_mm": num, "heading_deg": num})),
+            ("/lss/profile", "acsm.Profile", json!({"t_s": num, "heights_mm": {"type": "array"}, "tool_x_mm": num, "tool_y_mm": num})),
+            ("/lss/offset", "acsm.LssOffset", json!({"t_s": num, "filtered_mm": num, "raw_mm": num, "in_view": {"type": "boolean"}})),
+            ("/command", "acsm.Command", json!({"t_s": num, "x_mm": num, "y_mm": num, "heading_deg": num, "state": {"type": "string"}})),
+            ("/events", "acsm.Event", json!({"t_s": num, "text": {"type": "string"}})),
+        ];
+        let mut ch = BTreeMap::new();
+        for (topic, name, props) in defs {
+            let sid = w.add_schema(name, "jsonschema", &schema(props))?;
+            let cid = w.add_channel(sid, topic, "json", &BTreeMap::new())?;
+            ch.insert(topic, cid);
+        }
+        let mut r = Self { w, ch, seq: 0, last_flush_s: 0.0, last_pose_s: f64::NEG_INFINITY, error: None };
+        let pts: Vec<[f64; 2]> = std::iter::once(crack.start()).chain(crack.segments.iter().map(|s| s.b)).map(|p| [p.x, p.y]).collect();
+        r.write("/crack", 0.0, &json!({"points": pts, "length_mm": crack.length_mm()}));
+        Ok(r)
+    }
+
+    fn write(&mut self, topic: &'static str, t_s: f64, v: &serde_json::Value) {
+        if self.error.is_some() {
+            return;
+        }
+        let ns = (t_s.max(0.0) * 1e9) as u64;
+        self.seq += 1;
+        let header = MessageHeader { channel_id: self.ch[topic], sequence: self.seq, log_time: ns, publish_time: ns };
+        let data = serde_json::to_vec(v).expect("json values serialise");
+        if let Err(e) = self.w.write_to_known_channel(&header, &data) {
+            self.error = Some(e);
+            return;
+        }
+        if t_s - self.last_flush_s >= FLUSH_EVERY_S {
+            self.last_flush_s = t_s;
+            if let Err(e) = self.w.flush() {
+                self.error = Some(e);
+            }
+        }
+    }
+
+    /// Writes the summary section and closes the file; reports the first write error.
+    pub fn finish(mut self) -> Result<(), mcap::McapError> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.w.finish()?;
+        Ok(())
+    }
+}
+
+impl Recorder for McapRecorder {
+    fn profile(&mut self, t_s: f64, tool: &Pose, heights: &[f32], r: &LssReading) {
+        let hs: Vec<Option<f32>> = heights.iter().map(|h| h.is_finite().then_some(*h)).collect();
+        self.write("/lss/profile", t_s, &json!({"t_s": t_s, "heights_mm": hs, "tool_x_mm": tool.x_mm, "tool_y_mm": tool.y_mm}));
+        self.write(
+            "/lss/offset",
+            t_s,
+            &json!({"t_s": t_s, "filtered_mm": r.offset_mm, "raw_mm": r.raw.map(|c| c.offset_mm), "in_view": r.crack_in_view()}),
+        );
+    }
+    fn plant(&mut self, t_s: f64, p: &Pose, true_offset_mm: f64) {
+        if t_s - self.last_pose_s < POSE_PERIOD_S - 1e-9 {
+            return;
+        }
+        self.last_pose_s = t_s;
+        let (s, c) = (p.heading_rad / 2.0).sin_cos();
+        let sec = t_s.floor();
+        self.write(
+            "/tool/pose",
+            t_s,
+            &json!({
+                "timestamp": {"sec": sec as u64, "nsec": ((t_s - sec) * 1e9) as u64},
+                "frame_id": "world",
+                "pose": {"position": {"x": p.x_mm / 1000.0, "y": p.y_mm / 1000.0, "z": 0.0}, "orientation": {"x": 0.0, "y": 0.0, "z": s, "w": c}}
+            }),
+        );
+        self.write(
+            "/tool/true_offset",
+            t_s,
+            &json!({"t_s": t_s, "true_offset_mm": true_offset_mm, "x_mm": p.x_mm, "y_mm": p.y_mm, "heading_deg": p.heading_rad.to_degrees()}),
+        );
+    }
+    fn command(&mut self, t_s: f64, target: &Pose, state: &str) {
+        self.write(
+            "/command",
+            t_s,
+            &json!({"t_s": t_s, "x_mm": target.x_mm, "y_mm": target.y_mm, "heading_deg": target.heading_rad.to_degrees(), "state": state}),
+        );
+    }
+    fn event(&mut self, t_s: f64, text: &str) {
+        self.write("/events", t_s, &json!({"t_s": t_s, "text": text}));
+    }
+}

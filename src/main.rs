@@ -1,1 +1,163 @@
-fn main() {}
+//! `acsm` — the ACSM RPS command line. `acsm sim` runs the closed loop in simulation
+//! (SPEC §2.2); with no arguments it runs the built-in default scenario.
+
+use acsm::config::{LawKind, SimConfig};
+use acsm::log::McapRecorder;
+use acsm::sim::{run, NoRecorder, Recorder, SimOutput};
+use acsm::{plot, scenario};
+use acsm_lss::Crack;
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "acsm", version, about = "ACSM Robot Positioning System: crack following with a SCARA arm on a slide, guided by a laser line sensor")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Follow a crack in simulation and report how well (the default command).
+    Sim(SimArgs),
+    /// List the built-in scenarios.
+    Scenarios,
+    /// Print the default configuration as TOML (every gain, rate and limit).
+    Config {
+        #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
+        preset: String,
+    },
+}
+
+#[derive(clap::Args, Default)]
+struct SimArgs {
+    /// A crack file (CSV: x_mm,y_mm[,width_mm[,depth_mm]]).
+    #[arg(long, conflicts_with = "scenario")]
+    crack: Option<PathBuf>,
+    /// A built-in scenario (see `acsm scenarios`); default: wandering.
+    #[arg(long)]
+    scenario: Option<String>,
+    /// Control mode. This release implements Mode 2 (LSS for position and orientation).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=3))]
+    mode: u8,
+    /// TOML overrides of the configuration (see `acsm config`).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Start from the report's own set-up (App. D `lssint`, GMF gains, 4 Hz filter).
+    #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
+    preset: String,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[arg(long)]
+    summary_json: Option<PathBuf>,
+    #[arg(long)]
+    mcap: Option<PathBuf>,
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command.unwrap_or(Command::Sim(SimArgs { mode: 2, preset: "default".into(), seed: 1, ..Default::default() })) {
+        Command::Sim(a) => sim(a),
+        Command::Scenarios => {
+            for (n, d) in scenario::NAMES {
+                println!("{n:12} {d}");
+            }
+            Ok(())
+        }
+        Command::Config { preset } => {
+            let c = if preset == "report-gmf" { SimConfig::report_gmf() } else { SimConfig::default() };
+            print!("{}", toml::to_string(&c).expect("config serialises"));
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("acsm: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn sim(a: SimArgs) -> Result<(), String> {
+    if a.mode != 2 {
+        return Err(format!("--mode {}: Modes 1 and 3 need the ICU/VSS supervisor (issue #5); this release runs Mode 2", a.mode));
+    }
+    let mut cfg = if a.preset == "report-gmf" { SimConfig::report_gmf() } else { SimConfig::default() };
+    if let Some(p) = &a.config {
+        let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+        // The file overrides the preset key by key.
+        let mut base = toml::Value::try_from(&cfg).map_err(|e| e.to_string())?;
+        let over: toml::Value = toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?;
+        merge(&mut base, over);
+        cfg = base.try_into().map_err(|e: toml::de::Error| format!("{}: {e}", p.display()))?;
+    }
+    let (crack, name, start_offset) = match (&a.crack, &a.scenario) {
+        (Some(path), _) => {
+            let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let c = Crack::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+            (c, path.display().to_string(), cfg.run.start_offset_mm)
+        }
+        (None, s) => {
+            let name = s.clone().unwrap_or_else(|| "wandering".into());
+            let (c, off) = scenario::build(&name, a.seed).map_err(|e| e.to_string())?;
+            (c, name, if cfg.run.start_offset_mm != 0.0 { cfg.run.start_offset_mm } else { off })
+        }
+    };
+    cfg.run.start_offset_mm = start_offset;
+    let started = std::time::Instant::now();
+    let out: SimOutput = match &a.mcap {
+        Some(p) => {
+            let mut rec = McapRecorder::create(p, &crack).map_err(|e| format!("{}: {e}", p.display()))?;
+            let out = run(&crack, &cfg, a.seed, &mut rec as &mut dyn Recorder).map_err(|e| e.to_string())?;
+            rec.finish().map_err(|e| format!("{}: {e}", p.display()))?;
+            out
+        }
+        None => run(&crack, &cfg, a.seed, &mut NoRecorder).map_err(|e| e.to_string())?,
+    };
+    let wall = started.elapsed().as_secs_f64();
+    let s = &out.summary;
+    let law = match cfg.law.kind {
+        LawKind::Tracker => "path-memory tracker (scan line 50 mm ahead)",
+        LawKind::ReportGmf => "report's lssint, GMF gains (App. D)",
+        LawKind::ReportAdept => "report's law, Adept gains (App. C)",
+    };
+    println!("acsm sim — {name} (seed {}), Mode 2, {law}", a.seed);
+    println!("  crack            {:.0} mm ({} segments)", s.crack_length_mm, crack.segments.len());
+    println!("  completed        {}  ({})", if s.completed { "yes" } else { "NO" }, s.end_reason);
+    println!("  true offset      RMS {:.2} mm, max {:.2} mm  (report's tolerance 25.4 mm)", s.rms_offset_mm, s.max_offset_mm);
+    println!("  speed            {:.0} mm/s along the crack over {:.2} s", s.mean_speed_mm_s, s.duration_s);
+    println!("  cycles           {} moves, {} LSS profiles, lost {} times, {} searches", s.cycles, s.profiles, s.lost_events, s.searches);
+    println!("  simulated        {:.2} s in {:.1} ms ({:.0}× real time)", s.duration_s, wall * 1e3, s.duration_s / wall.max(1e-9));
+    if let Some(p) = &a.summary_json {
+        std::fs::write(p, serde_json::to_string_pretty(s).expect("summary serialises")).map_err(|e| format!("{}: {e}", p.display()))?;
+        println!("  summary          {}", p.display());
+    }
+    if let Some(p) = &a.mcap {
+        println!("  log              {}", p.display());
+    }
+    if let Some(p) = &a.plot {
+        std::fs::write(p, plot::svg(&crack, &out, &name)).map_err(|e| format!("{}: {e}", p.display()))?;
+        println!("  plot             {}", p.display());
+    }
+    Ok(())
+}
+
+fn merge(base: &mut toml::Value, over: toml::Value) {
+    match (base, over) {
+        (toml::Value::Table(b), toml::Value::Table(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
