@@ -1,1 +1,74 @@
-fn main(){}
+//! Latency of one control cycle and its stages (issue #2). `full`: a 512-point profile →
+//! detect → filter → tracker law → slide/IK; `profile_floor`: one pass that only reads the
+//! same profile (the memory floor).
+
+use acsm_core::detector::{detect, DetectorConfig};
+use acsm_core::filter::{design, LowpassSpec, SosState};
+use acsm_core::geometry::Pose;
+use acsm_core::kinematics::{Scara, SlideLimits, SlideSolver};
+use acsm_core::law::{PathTracker, ReportGains, ReportLaw, TrackerConfig};
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+
+fn profile() -> Vec<f32> {
+    let mut state = 0x1234_5678u64;
+    (0..512)
+        .map(|i| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let noise = ((state >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 0.3;
+            let x = (i as f32 - 255.5) * (75.0 / 511.0);
+            noise + 0.01 * x - if (x - 7.0).abs() < 3.0 { 6.0 } else { 0.0 }
+        })
+        .collect()
+}
+
+fn benches(c: &mut Criterion) {
+    let prof = profile();
+    let spacing = 75.0 / 511.0;
+    let det = DetectorConfig::default();
+    let sos = design(&LowpassSpec::default()).unwrap();
+    let mut g = c.benchmark_group("stage");
+    g.bench_function("detect", |b| b.iter(|| detect(&det, black_box(&prof), spacing)));
+    let mut st = SosState::new();
+    g.bench_function("filter", |b| b.iter(|| sos.process(&mut st, black_box(1.0))));
+    let mut tr = PathTracker::new(TrackerConfig::default(), &Pose::new(0.0, 0.0, 0.0));
+    let mut pose = Pose::new(0.0, 0.0, 0.0);
+    g.bench_function("tracker", |b| {
+        b.iter(|| {
+            let s = tr.step(&pose, Some(black_box(0.5)), &pose);
+            pose = Pose::new(s.target.x_mm % 500.0, s.target.y_mm, s.target.heading_rad);
+        })
+    });
+    let mut law = ReportLaw::new(ReportGains::GMF, 0.0);
+    g.bench_function("report_law", |b| b.iter(|| law.step(black_box(&Pose::new(1.0, 2.0, 0.1)), Some(0.5))));
+    let mut slide = SlideSolver::new(Scara::default(), SlideLimits::default());
+    slide.start(0.0, 0.0, 0.0).unwrap();
+    g.bench_function("slide_ik", |b| {
+        b.iter(|| {
+            slide.start(0.0, 0.0, 0.0).unwrap();
+            slide.step(black_box(10.0), 1.0, 0.05)
+        })
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("cycle");
+    g.bench_function("profile_floor", |b| b.iter(|| black_box(&prof).iter().fold(0.0f32, |a, &h| a + h)));
+    let mut st = SosState::new();
+    let mut tr = PathTracker::new(TrackerConfig::default(), &Pose::new(0.0, 0.0, 0.0));
+    let mut slide = SlideSolver::new(Scara::default(), SlideLimits::default());
+    g.bench_function("full", |b| {
+        b.iter(|| {
+            let d = detect(&det, black_box(&prof), spacing).unwrap();
+            let raw = d.crack().map(|c| c.offset_mm);
+            let f = raw.map(|o| sos.process(&mut st, o));
+            let from = Pose::new(0.0, 0.0, 0.0);
+            let s = tr.step(&from, f, &from);
+            slide.start(0.0, 0.0, 0.0).unwrap();
+            black_box(slide.step(s.target.x_mm, s.target.y_mm, s.target.heading_rad))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(cycle, benches);
+criterion_main!(cycle);

@@ -1,1 +1,18 @@
-fn main(){}
+//! Simulating the default scenario end to end (issue #3: ≥ 1000× faster than real time).
+
+use acsm::config::SimConfig;
+use acsm::scenario;
+use acsm::sim::{run, NoRecorder};
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn benches(c: &mut Criterion) {
+    let (crack, _) = scenario::build("wandering", 1).unwrap();
+    let cfg = SimConfig::default();
+    let mut g = c.benchmark_group("sim");
+    g.sample_size(20);
+    g.bench_function("default_scenario", |b| b.iter(|| run(&crack, &cfg, 1, &mut NoRecorder).unwrap().summary));
+    g.finish();
+}
+
+criterion_group!(sim, benches);
+criterion_main!(sim);
