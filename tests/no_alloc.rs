@@ -50,3 +50,4 @@ fn control_cycle_allocates_nothing() {
     }
     assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0);
 }
+
