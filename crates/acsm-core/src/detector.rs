@@ -161,8 +161,8 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
 
     // 3.–5. Baseline, residual and edge walk; then once more with a baseline fitted around
     // the best candidate, so that a wide crack cannot bend the baseline into itself and hide.
-    let mut d = [0f32; MAX_POINTS];
-    let d = &mut d[..n];
+    // The bridged heights are no longer needed: their buffer takes the residual.
+    let d = h;
     let first = analyse(cfg, r, d, spacing_mm, 0.5, &Spans::NONE);
     if first.len == 0 {
         return Ok(Detection::NoCrack(NoCrack::NoEdgePair));
@@ -185,10 +185,6 @@ struct Spans {
 
 impl Spans {
     const NONE: Self = Self { span: [(0, 0); 4], area: [0.0; 4], len: 0, best: None };
-
-    fn contains(&self, i: usize) -> bool {
-        self.span[..self.len].iter().any(|&(a, b)| i >= a && i <= b)
-    }
 
     /// Keeps the four deepest; tracks the deepest reading.
     fn offer(&mut self, area: f64, span: (usize, usize), c: CrackReading) {
@@ -230,40 +226,67 @@ fn analyse(
     exclude: &Spans,
 ) -> Spans {
     let n = r.len();
-    let outside = |i: usize| !exclude.contains(i);
+    // 1 where a point may set the baseline and the roughness, 0 inside an excluded span.
+    let mut keep = [1f32; MAX_POINTS];
+    for &(a, b) in &exclude.span[..exclude.len] {
+        keep[a..=b.min(n - 1)].fill(0.0);
+    }
+    let outside = |i: usize| keep[i] > 0.0;
     // 3. Quadratic baseline. A wide crack bends the first fit into a bowl around itself, so
     // the first refits drop everything a little below the fit, later ones only what is
     // clearly below.
     // With the candidate excluded, one symmetric trim (spikes the median missed) is enough.
-    let mut fit = Quadratic::fit(r, n, outside);
+    // The baseline is smooth, so it is fitted to every FIT_STRIDE-th point: a quarter of the
+    // work for a baseline error far below the roughness.
+    let mut fit = Quadratic::fit(r, n, FIT_STRIDE, |i, _, _| outside(i));
     let below: &[f64] = if exclude.len > 0 { &[3.0] } else { &[1.0, 1.5, 2.0] };
     for &below in below {
-        let sigma = fit.rms;
-        let f = fit;
-        fit = Quadratic::fit(r, n, |i| {
-            let res = r[i] as f64 - f.at(i, n);
-            outside(i) && res > -below * sigma && res < 3.0 * sigma
+        let (lo, hi) = (-below * fit.rms, 3.0 * fit.rms);
+        let c = fit.c;
+        fit = Quadratic::fit(r, n, FIT_STRIDE, |i, t, y| {
+            let res = y - (c[0] + t * (c[1] + t * c[2]));
+            outside(i) && res > lo && res < hi
         });
     }
     // The trimmed fit's RMS underestimates the roughness; re-measure it over every point
     // but the crack: the excluded candidate, or (first look) what lies far below.
-    let trim = if exclude.len > 0 { f64::NEG_INFINITY } else { -3.0 * fit.rms };
-    let (mut sum_abs, mut sum_sq, mut count) = (0.0f64, 0.0f64, 0usize);
-    let mut prev = 0.0f32;
-    for i in 0..n {
-        let res = r[i] as f64 - fit.at(i, n);
-        if res > trim && outside(i) {
-            sum_sq += res * res;
-            count += 1;
-        }
-        let res = res as f32;
-        if i > 0 {
-            sum_abs += (res - prev).abs() as f64;
-        }
-        d[i] = res;
-        prev = res;
+    let trim = (if exclude.len > 0 { f64::NEG_INFINITY } else { -3.0 * fit.rms }) as f32;
+    // Residual in f32 (heights are f32 and the baseline is smooth): the loop vectorises.
+    let inv_half = (2.0 / (n - 1) as f64) as f32;
+    let (c0, c1, c2) = (fit.c[0] as f32, fit.c[1] as f32, fit.c[2] as f32);
+    for (i, (di, &ri)) in d.iter_mut().zip(r.iter()).enumerate() {
+        let t = i as i32 as f32 * inv_half - 1.0;
+        *di = ri - (c0 + t * (c1 + t * c2));
     }
-    let sigma = libm::sqrt(sum_sq / count.max(1) as f64).max(1e-6);
+    // Reductions in eight lanes: a single running sum is bound by the adder's latency.
+    const L: usize = 8;
+    let mut abs = [0f32; L];
+    for (a, b) in d[..n - 1].chunks_exact(L).zip(d[1..].chunks_exact(L)) {
+        for j in 0..L {
+            abs[j] += (b[j] - a[j]).abs();
+        }
+    }
+    let mut sum_abs: f64 = abs.iter().map(|&v| v as f64).sum();
+    let done = (n - 1) / L * L;
+    for i in done..n - 1 {
+        sum_abs += (d[i + 1] - d[i]).abs() as f64;
+    }
+    let (mut sq, mut cnt) = ([0f32; L], [0f32; L]);
+    for (cd, ck) in d.chunks_exact(L).zip(keep[..n].chunks_exact(L)) {
+        for j in 0..L {
+            let w = if cd[j] > trim { ck[j] } else { 0.0 };
+            sq[j] += w * cd[j] * cd[j];
+            cnt[j] += w;
+        }
+    }
+    let (mut sum_sq, mut count): (f64, f64) = (sq.iter().map(|&v| v as f64).sum(), cnt.iter().map(|&v| v as f64).sum());
+    for i in n / L * L..n {
+        if d[i] > trim && keep[i] > 0.0 {
+            sum_sq += (d[i] * d[i]) as f64;
+            count += 1.0;
+        }
+    }
+    let sigma = libm::sqrt(sum_sq / count.max(1.0)).max(1e-6);
     // 4. Edge threshold from the report's "average surface roughness".
     let roughness_step = sum_abs / (n - 1) as f64;
     let thr = (cfg.edge_factor * roughness_step).max(1e-6) as f32;
@@ -274,6 +297,17 @@ fn analyse(
     let mut falling: Option<Wall> = None;
     let mut i = 0;
     while i + 1 < n {
+        // Most of a profile is surface: skip eight flat steps at a time.
+        if i + L < n {
+            let mut steep = false;
+            for j in 0..L {
+                steep |= (d[i + j + 1] - d[i + j]).abs() > thr;
+            }
+            if !steep {
+                i += L;
+                continue;
+            }
+        }
         let step = d[i + 1] - d[i];
         if step.abs() <= thr {
             i += 1;
@@ -315,6 +349,9 @@ fn analyse(
 /// Each wall must drop at least this share of the crack's depth: a crack has steep walls,
 /// a texture valley reaches its depth over gentle slopes.
 const WALL_SHARE: f64 = 0.6;
+
+/// The baseline is fitted to every this-many-th point.
+const FIT_STRIDE: usize = 4;
 
 /// Points on each side of a candidate that set the surface level.
 const SURFACE_POINTS: usize = 6;
@@ -381,17 +418,19 @@ struct Quadratic {
 }
 
 impl Quadratic {
-    fn fit(r: &[f32], n: usize, keep: impl Fn(usize) -> bool) -> Self {
+    /// `keep(i, t, y)` says whether point `i` (at `t`, height `y`) takes part.
+    fn fit(r: &[f32], n: usize, stride: usize, keep: impl Fn(usize, f64, f64) -> bool) -> Self {
         let half = (n - 1) as f64 * 0.5;
+        let inv_half = 1.0 / half;
         let (mut s0, mut s1, mut s2, mut s3, mut s4) = (0.0, 0.0, 0.0, 0.0, 0.0);
         let (mut y0, mut y1, mut y2, mut yy) = (0.0, 0.0, 0.0, 0.0);
-        for (i, &v) in r.iter().enumerate().take(n) {
-            if !keep(i) {
+        for (i, &v) in r.iter().enumerate().take(n).step_by(stride) {
+            let t = (i as f64 - half) * inv_half;
+            let y = v as f64;
+            if !keep(i, t, y) {
                 continue;
             }
-            let t = (i as f64 - half) / half;
             let t2 = t * t;
-            let y = v as f64;
             s0 += 1.0;
             s1 += t;
             s2 += t2;
@@ -422,13 +461,6 @@ impl Quadratic {
         // Residual sum of squares from the moments: Σ(y − ŷ)² = Σy² − cᵀ·rhs at the optimum.
         let sse = (yy - (c[0] * y0 + c[1] * y1 + c[2] * y2)).max(0.0);
         Self { c, rms: libm::sqrt(sse / s0) }
-    }
-
-    #[inline]
-    fn at(&self, i: usize, n: usize) -> f64 {
-        let half = (n - 1) as f64 * 0.5;
-        let t = (i as f64 - half) / half;
-        self.c[0] + t * (self.c[1] + t * self.c[2])
     }
 }
 
