@@ -164,6 +164,7 @@ pub fn run(crack: &Crack, cfg: &SimConfig, seed: u64, recorder: &mut dyn Recorde
     let mut profiles = 0u64;
     let (mut sum_sq, mut n_samples, mut max_off) = (0.0f64, 0u64, 0.0f64);
     let mut best_arc = 0.0f64;
+    let mut nearest_segment = 0usize;
     let mut end_reason = String::from("timeout");
     let mut completed = false;
     let streaming = cfg.plant.interface == Interface::Streaming;
@@ -174,10 +175,19 @@ pub fn run(crack: &Crack, cfg: &SimConfig, seed: u64, recorder: &mut dyn Recorde
         steps += 1;
         let pose = plant.pose();
 
-        // True error: distance to the centreline while the crack is being followed.
-        let (dist, arc) = crack.locate(pose.position());
+        // True error: distance to the centreline while the crack is being followed. The
+        // search starts from the last nearest segment (a full search every 100 steps keeps
+        // it honest should the tool ever jump).
+        let (dist, arc, seg) = if steps % 100 == 1 {
+            let (d, a) = crack.locate(pose.position());
+            let k = crack.segments.iter().position(|g| a <= g.start_mm + g.length_mm()).unwrap_or(0);
+            (d, a, k)
+        } else {
+            crack.locate_near(pose.position(), nearest_segment, 8)
+        };
+        nearest_segment = seg;
         best_arc = best_arc.max(arc);
-        let crack_heading = crack.at(arc).1;
+        let crack_heading = crack.heading_of(seg);
         sum_sq += dist * dist;
         n_samples += 1;
         max_off = max_off.max(dist);

@@ -177,6 +177,29 @@ impl Crack {
         best
     }
 
+    /// As [`Crack::locate`], searching only `window` segments either side of segment `hint`
+    /// (the caller's last answer: a tool moves along the crack, not across it). Returns the
+    /// segment index too, for the next call.
+    pub fn locate_near(&self, p: Point, hint: usize, window: usize) -> (f64, f64, usize) {
+        let lo = hint.saturating_sub(window);
+        let hi = (hint + window + 1).min(self.segments.len());
+        let mut best = (f64::INFINITY, 0.0, hint);
+        for (k, s) in self.segments[lo..hi].iter().enumerate() {
+            let (t, d) = s.closest(p);
+            if d < best.0 {
+                best = (d, s.start_mm + t * s.length_mm(), lo + k);
+            }
+        }
+        best
+    }
+
+    /// Heading of segment `k` (rad).
+    pub fn heading_of(&self, k: usize) -> f64 {
+        let s = &self.segments[k.min(self.segments.len() - 1)];
+        let d = s.b - s.a;
+        d.y.atan2(d.x)
+    }
+
     /// Point and heading at arc length `s_mm` (clamped to the crack).
     pub fn at(&self, s_mm: f64) -> (Point, f64) {
         let s_mm = s_mm.clamp(0.0, self.length_mm());
@@ -236,6 +259,20 @@ mod tests {
         assert!(e.to_string().contains("line 3") && e.to_string().contains("repeats"));
         let e = Crack::parse_csv("x_mm,y_mm\n0,0,1,2,3\n").unwrap_err();
         assert!(e.to_string().starts_with("line 2: 5 fields"));
+    }
+
+    #[test]
+    fn locate_near_agrees_with_locate() {
+        let pts: Vec<Point> = (0..200).map(|k| Point::new(k as f64 * 5.0, 20.0 * (k as f64 / 7.0).sin())).collect();
+        let c = Crack::from_vertices(&pts, 6.0, 10.0);
+        let mut hint = 0;
+        for k in 0..300 {
+            let p = Point::new(k as f64 * 3.3, 5.0 * (k as f64 / 3.0).cos());
+            let (d, s) = c.locate(p);
+            let (dn, sn, h) = c.locate_near(p, hint, 16);
+            assert!((d - dn).abs() < 1e-9 && (s - sn).abs() < 1e-9, "{k}");
+            hint = h;
+        }
     }
 
     #[test]

@@ -9,8 +9,8 @@
 
 use crate::crack::Crack;
 use crate::rng::Rng;
-use crate::texture::Texture;
-use acsm_core::geometry::Pose;
+use crate::texture::{Texture, TextureCache};
+use acsm_core::geometry::{Point, Pose};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -60,12 +60,19 @@ pub struct LssEmulator {
     pub cfg: ScanConfig,
     texture: Texture,
     rng: Rng,
+    /// Standard normals drawn once; each profile reads them from a random start with a
+    /// random odd stride, so that noise costs no transcendental per point.
+    noise: Vec<f64>,
 }
+
+const NOISE_TABLE: usize = 1 << 14;
 
 impl LssEmulator {
     pub fn new(cfg: ScanConfig, seed: u64) -> Self {
         let texture = Texture { seed, roughness_mm: cfg.roughness_mm, correlation_mm: cfg.correlation_mm };
-        Self { cfg, texture, rng: Rng::new(seed.wrapping_add(1)) }
+        let mut rng = Rng::new(seed.wrapping_add(1));
+        let noise = (0..NOISE_TABLE).map(|_| rng.gauss()).collect();
+        Self { cfg, texture, rng, noise }
     }
 
     /// Centre of the scan line for a tool at `tool`.
@@ -90,12 +97,28 @@ impl LssEmulator {
             }
         }
         let spacing = self.cfg.spacing_mm();
+        // Where along the scan line each near segment's cross-section can reach: the line
+        // crosses the segment's band (half-width plus wall) only over [u_lo, u_hi].
+        let mut reach = [(0.0f64, 0.0f64); 16];
+        for (slot, &k) in reach.iter_mut().zip(&near[..count]) {
+            let s = &crack.segments[k];
+            *slot = band_interval(s.a, s.b, s.width_mm / 2.0 + self.cfg.wall_mm, centre, normal);
+        }
+        let mut cache = TextureCache::default();
+        let mut k_noise = (self.rng.next_u64() as usize) % NOISE_TABLE;
+        let stride = (self.rng.next_u64() as usize % (NOISE_TABLE / 2)) | 1;
+        // Dropouts: 16 bits of a random word per point, so probabilities resolve to 1/65536.
+        let drop_below = (self.cfg.dropout.clamp(0.0, 1.0) * 65536.0) as u64;
+        let mut bits = 0u64;
         for (i, h) in out.iter_mut().enumerate() {
             let u = -half + i as f64 * spacing;
             let p = centre + normal * u;
-            let mut z = self.texture.height_mm(p.x, p.y);
+            let mut z = self.texture.height_cached(p.x, p.y, &mut cache);
             let mut cut: f64 = 0.0;
-            for &k in &near[..count] {
+            for (&k, &(lo, hi)) in near[..count].iter().zip(&reach) {
+                if u < lo || u > hi {
+                    continue;
+                }
                 let s = &crack.segments[k];
                 let (_, d) = s.closest(p);
                 let hw = s.width_mm / 2.0;
@@ -109,16 +132,90 @@ impl LssEmulator {
                 cut = cut.max(depth);
             }
             z -= cut;
-            z += self.cfg.noise_mm * self.rng.gauss();
-            *h = if self.rng.uniform() < self.cfg.dropout { f32::NAN } else { z as f32 };
+            z += self.cfg.noise_mm * self.noise[k_noise];
+            k_noise = (k_noise + stride) % NOISE_TABLE;
+            if i % 4 == 0 {
+                bits = self.rng.next_u64();
+            }
+            let drop = (bits & 0xFFFF) < drop_below;
+            bits >>= 16;
+            *h = if drop { f32::NAN } else { z as f32 };
         }
     }
+}
+
+/// The interval of `u` for which `c + u·n` lies within `r` of the segment `a–b` (a capsule:
+/// the union of a rectangle and two discs, convex, so the answer is one interval), or an
+/// empty interval (lo > hi).
+fn band_interval(a: Point, b: Point, r: f64, c: Point, n: Point) -> (f64, f64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    // Discs at the ends: |c + u n − e|² = r².
+    for e in [a, b] {
+        let q = c - e;
+        let bq = q.dot(&n);
+        let disc = bq * bq - (q.norm_squared() - r * r);
+        if disc >= 0.0 {
+            let s = disc.sqrt();
+            lo = lo.min(-bq - s);
+            hi = hi.max(-bq + s);
+        }
+    }
+    // The rectangle: along-segment coordinate in [0, L], across in [−r, r] (slab clipping).
+    let ab = b - a;
+    let len = ab.norm();
+    if len > 1e-12 {
+        let t = ab / len;
+        let m = Point::new(-t.y, t.x);
+        let (mut ulo, mut uhi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for (axis, min, max) in [(t, 0.0, len), (m, -r, r)] {
+            let p0 = (c - a).dot(&axis);
+            let dp = n.dot(&axis);
+            if dp.abs() < 1e-12 {
+                if p0 < min || p0 > max {
+                    ulo = f64::INFINITY;
+                }
+            } else {
+                let (u1, u2) = ((min - p0) / dp, (max - p0) / dp);
+                ulo = ulo.max(u1.min(u2));
+                uhi = uhi.min(u1.max(u2));
+            }
+        }
+        if ulo <= uhi {
+            lo = lo.min(ulo);
+            hi = hi.max(uhi);
+        }
+    }
+    (lo - 1e-9, hi + 1e-9)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use acsm_core::detector::{detect, DetectorConfig};
+
+    /// The analytic band interval agrees with brute force along the line.
+    #[test]
+    fn band_interval_matches_sampling() {
+        let mut rng = Rng::new(9);
+        for _ in 0..500 {
+            let p = |rng: &mut Rng| Point::new(100.0 * rng.uniform() - 50.0, 100.0 * rng.uniform() - 50.0);
+            let (a, b, c) = (p(&mut rng), p(&mut rng), p(&mut rng));
+            let ang = 6.3 * rng.uniform();
+            let n = Point::new(ang.cos(), ang.sin());
+            let r = 1.0 + 5.0 * rng.uniform();
+            let (lo, hi) = band_interval(a, b, r, c, n);
+            let seg = crate::crack::Segment { a, b, width_mm: 2.0 * r, depth_mm: 1.0, start_mm: 0.0 };
+            for k in 0..2000 {
+                let u = -200.0 + 0.2 * k as f64;
+                let inside = seg.closest(c + n * u).1 <= r;
+                assert!(!inside || (lo <= u && u <= hi), "u {u} inside but outside [{lo}, {hi}]");
+                if u < lo - 0.3 || u > hi + 0.3 {
+                    assert!(!inside);
+                }
+            }
+        }
+    }
     use acsm_core::geometry::Point;
 
     /// The detector finds the true crack in emulated profiles, at any heading and offset.

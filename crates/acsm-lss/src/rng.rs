@@ -3,11 +3,11 @@
 //! guarantees and an external crate's algorithm choice does not.
 
 #[derive(Clone, Debug)]
-pub struct Rng(u64);
+pub struct Rng(u64, Option<f64>);
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
-        Self(seed ^ 0x5DEE_CE66_D1A4_F87D)
+        Self(seed ^ 0x5DEE_CE66_D1A4_F87D, None)
     }
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -20,11 +20,40 @@ impl Rng {
     pub fn uniform(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
-    /// Standard normal (Box–Muller).
+    /// Standard normal (Marsaglia's polar method: two normals per accepted pair, no trig).
     pub fn gauss(&mut self) -> f64 {
-        let u1 = self.uniform().max(1e-300);
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        if let Some(g) = self.1.take() {
+            return g;
+        }
+        loop {
+            let u = 2.0 * self.uniform() - 1.0;
+            let v = 2.0 * self.uniform() - 1.0;
+            let s = u * u + v * v;
+            if s > 0.0 && s < 1.0 {
+                let k = (-2.0 * s.ln() / s).sqrt();
+                self.1 = Some(v * k);
+                return u * k;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn gauss_has_unit_moments() {
+        let mut r = Rng::new(1);
+        let n = 200_000;
+        let (mut m1, mut m2, mut m4) = (0.0, 0.0, 0.0);
+        for _ in 0..n {
+            let g = r.gauss();
+            m1 += g;
+            m2 += g * g;
+            m4 += g * g * g * g;
+        }
+        let (m1, m2, m4) = (m1 / n as f64, m2 / n as f64, m4 / n as f64);
+        assert!(m1.abs() < 0.01 && (m2 - 1.0).abs() < 0.01 && (m4 - 3.0).abs() < 0.05, "{m1} {m2} {m4}");
     }
 }
 

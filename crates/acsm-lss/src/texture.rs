@@ -21,24 +21,53 @@ const OCTAVE_RMS: f64 = 0.428889;
 
 impl Texture {
     pub fn height_mm(&self, x_mm: f64, y_mm: f64) -> f64 {
-        let a = octave(self.seed, x_mm / self.correlation_mm, y_mm / self.correlation_mm);
-        let b = octave(self.seed.wrapping_add(0x51_7CC1), 3.0 * x_mm / self.correlation_mm, 3.0 * y_mm / self.correlation_mm);
+        self.height_cached(x_mm, y_mm, &mut TextureCache::default())
+    }
+
+    /// As [`Texture::height_mm`], reusing the lattice corners of the previous call: points
+    /// along a scan line fall in the same cell ten or more times running.
+    pub fn height_cached(&self, x_mm: f64, y_mm: f64, cache: &mut TextureCache) -> f64 {
+        let k = 1.0 / self.correlation_mm;
+        let a = cache.fine[0].sample(self.seed, x_mm * k, y_mm * k);
+        let b = cache.fine[1].sample(self.seed.wrapping_add(0x51_7CC1), 3.0 * x_mm * k, 3.0 * y_mm * k);
         // Weights 1 and 0.5: total RMS √(1 + 0.25)·OCTAVE_RMS.
         (a + 0.5 * b) * self.roughness_mm / (OCTAVE_RMS * 1.25f64.sqrt())
     }
 }
 
-fn octave(seed: u64, u: f64, v: f64) -> f64 {
-    let (i, j) = (u.floor(), v.floor());
-    let (fu, fv) = (smooth(u - i), smooth(v - j));
-    let (i, j) = (i as i64, j as i64);
-    let a = lattice(seed, i, j);
-    let b = lattice(seed, i + 1, j);
-    let c = lattice(seed, i, j + 1);
-    let d = lattice(seed, i + 1, j + 1);
-    let top = a + (b - a) * fu;
-    let bottom = c + (d - c) * fu;
-    top + (bottom - top) * fv
+/// The lattice corners of the last cell sampled, per octave.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TextureCache {
+    fine: [Cell; 2],
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Cell {
+    key: Option<(i64, i64)>,
+    corners: [f64; 4],
+}
+
+impl Cell {
+    fn sample(&mut self, seed: u64, u: f64, v: f64) -> f64 {
+        let (fi, fj) = (floor(u), floor(v));
+        let (fu, fv) = (smooth(u - fi), smooth(v - fj));
+        let (i, j) = (fi as i64, fj as i64);
+        if self.key != Some((i, j)) {
+            self.key = Some((i, j));
+            self.corners = [lattice(seed, i, j), lattice(seed, i + 1, j), lattice(seed, i, j + 1), lattice(seed, i + 1, j + 1)];
+        }
+        let [a, b, c, d] = self.corners;
+        let top = a + (b - a) * fu;
+        let bottom = c + (d - c) * fu;
+        top + (bottom - top) * fv
+    }
+}
+
+/// `f64::floor` without the libm call that baseline x86-64 (no SSE4.1 `roundsd`) makes.
+#[inline]
+fn floor(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x { t - 1.0 } else { t }
 }
 
 fn smooth(t: f64) -> f64 {
