@@ -134,6 +134,15 @@ pub struct LawToml {
     pub fit_span_mm: f64,
     pub max_coast_mm: f64,
     pub max_turn_per_step_deg: f64,
+    /// Tracker: a newest segment this far (deg) off the fitted direction is a kink.
+    pub kink_deg: f64,
+    /// Tracker: step factor while turning hard.
+    pub turn_slowdown: f64,
+    /// Tracker: a crack lost after a reading this far off centre (mm) is searched for by
+    /// turning in place toward that side, `recover_turn_deg` per cycle up to `recover_max_deg`.
+    pub recover_offset_mm: f64,
+    pub recover_turn_deg: f64,
+    pub recover_max_deg: f64,
     /// Tracker: use the pose when the profile was taken (lag compensation, §4.7.5).
     pub lag_compensation: bool,
     /// Report law: override the preset's step `vg` (mm); 0 keeps the preset's.
@@ -151,6 +160,11 @@ impl Default for LawToml {
             fit_span_mm: t.fit_span_mm,
             max_coast_mm: t.max_coast_mm,
             max_turn_per_step_deg: t.max_turn_per_step_deg,
+            kink_deg: t.kink_deg,
+            turn_slowdown: t.turn_slowdown,
+            recover_offset_mm: t.recover_offset_mm,
+            recover_turn_deg: t.recover_turn_deg,
+            recover_max_deg: t.recover_max_deg,
             lag_compensation: true,
             report_step_mm: 0.0,
             report_fit_points: 0,
@@ -168,6 +182,11 @@ impl LawToml {
             min_point_spacing_mm: TrackerConfig::default().min_point_spacing_mm,
             max_turn_per_step_deg: self.max_turn_per_step_deg,
             saturation_mm: saturation_mm - 1.0,
+            kink_deg: self.kink_deg,
+            turn_slowdown: self.turn_slowdown,
+            recover_offset_mm: self.recover_offset_mm,
+            recover_turn_deg: self.recover_turn_deg,
+            recover_max_deg: self.recover_max_deg,
         }
     }
 

@@ -21,6 +21,9 @@ struct Cli {
 enum Command {
     /// Follow a crack in simulation and report how well (the default command).
     Sim(SimArgs),
+    /// Run a scenario over many seeds (rough cracks differ per seed) and summarise, with a
+    /// progress bar.
+    Sweep(SweepArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// Print the default configuration as TOML (every gain, rate and limit).
@@ -57,10 +60,30 @@ struct SimArgs {
     plot: Option<PathBuf>,
 }
 
+#[derive(clap::Args)]
+struct SweepArgs {
+    #[arg(long, default_value = "rough")]
+    scenario: String,
+    /// Number of seeds.
+    #[arg(long, default_value_t = 100)]
+    seeds: u64,
+    /// The first seed (seeds run from here on; pick unseen ones to judge a change).
+    #[arg(long, default_value_t = 1)]
+    first_seed: u64,
+    #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
+    preset: String,
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Write every run's summary as JSON lines.
+    #[arg(long)]
+    jsonl: Option<PathBuf>,
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command.unwrap_or(Command::Sim(SimArgs { mode: 2, preset: "default".into(), seed: 1, ..Default::default() })) {
         Command::Sim(a) => sim(a),
+        Command::Sweep(a) => sweep(a),
         Command::Scenarios => {
             for (n, d) in scenario::NAMES {
                 println!("{n:12} {d}");
@@ -82,12 +105,9 @@ fn main() -> ExitCode {
     }
 }
 
-fn sim(a: SimArgs) -> Result<(), String> {
-    if a.mode != 2 {
-        return Err(format!("--mode {}: Modes 1 and 3 need the ICU/VSS supervisor (issue #5); this release runs Mode 2", a.mode));
-    }
-    let mut cfg = if a.preset == "report-gmf" { SimConfig::report_gmf() } else { SimConfig::default() };
-    if let Some(p) = &a.config {
+fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<SimConfig, String> {
+    let mut cfg = if preset == "report-gmf" { SimConfig::report_gmf() } else { SimConfig::default() };
+    if let Some(p) = file {
         let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
         // The file overrides the preset key by key.
         let mut base = toml::Value::try_from(&cfg).map_err(|e| e.to_string())?;
@@ -95,6 +115,54 @@ fn sim(a: SimArgs) -> Result<(), String> {
         merge(&mut base, over);
         cfg = base.try_into().map_err(|e: toml::de::Error| format!("{}: {e}", p.display()))?;
     }
+    Ok(cfg)
+}
+
+fn sweep(a: SweepArgs) -> Result<(), String> {
+    use std::io::Write;
+    let cfg = load_config(&a.preset, a.config.as_ref())?;
+    let bar = indicatif::ProgressBar::new(a.seeds);
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} seeds, {elapsed} ({eta} left)").map_err(|e| e.to_string())?);
+    let mut out = match &a.jsonl {
+        Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?)),
+        None => None,
+    };
+    let started = std::time::Instant::now();
+    let mut runs = Vec::new();
+    for seed in a.first_seed..a.first_seed + a.seeds {
+        let (crack, off) = scenario::build(&a.scenario, seed).map_err(|e| e.to_string())?;
+        let mut c = cfg.clone();
+        if c.run.start_offset_mm == 0.0 {
+            c.run.start_offset_mm = off;
+        }
+        let s = run(&crack, &c, seed, &mut NoRecorder).map_err(|e| e.to_string())?.summary;
+        if let Some(w) = out.as_mut() {
+            writeln!(w, "{}", serde_json::json!({"seed": seed, "summary": s})).map_err(|e| e.to_string())?;
+        }
+        runs.push(s);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let n = runs.len() as f64;
+    let done = runs.iter().filter(|s| s.completed).count();
+    let mut maxes: Vec<f64> = runs.iter().map(|s| s.max_offset_mm).collect();
+    maxes.sort_by(f64::total_cmp);
+    let rms = runs.iter().map(|s| s.rms_offset_mm).sum::<f64>() / n;
+    let speed = runs.iter().map(|s| s.mean_speed_mm_s).sum::<f64>() / n;
+    let simulated: f64 = runs.iter().map(|s| s.duration_s).sum();
+    println!("acsm sweep — {} × {} seeds from {}, preset {}", a.scenario, a.seeds, a.first_seed, a.preset);
+    println!("  completed        {done} of {}", runs.len());
+    println!("  true offset      mean RMS {rms:.2} mm; max per run: median {:.2}, 90th {:.2}, worst {:.2} mm", maxes[maxes.len() / 2], maxes[(maxes.len() * 9 / 10).min(maxes.len() - 1)], maxes[maxes.len() - 1]);
+    println!("  speed            {speed:.0} mm/s mean");
+    println!("  simulated        {simulated:.1} s in {:.2} s", started.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn sim(a: SimArgs) -> Result<(), String> {
+    if a.mode != 2 {
+        return Err(format!("--mode {}: Modes 1 and 3 need the ICU/VSS supervisor (issue #5); this release runs Mode 2", a.mode));
+    }
+    let mut cfg = load_config(&a.preset, a.config.as_ref())?;
     let (crack, name, start_offset) = match (&a.crack, &a.scenario) {
         (Some(path), _) => {
             let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;

@@ -165,23 +165,20 @@ impl KarelPlant {
     fn interpolate(&mut self, dt: f64) {
         let mut budget = dt;
         while let Some(m) = self.queue.front().copied() {
-            // Speed limit of this move: translation, or the wrist if the turn dominates.
+            // Progress runs along an effective length: the translation, or the wrist's turn
+            // at $SPEED-equivalent rate if that takes longer (a pure rotation takes time).
             let rot = self.cfg.rotation_deg_s.to_radians();
-            let vmax = if m.turn_rad.abs() > 1e-9 {
-                self.cfg.speed_mm_s.min(m.length_mm.max(1e-6) * rot / m.turn_rad.abs())
-            } else {
-                self.cfg.speed_mm_s
-            };
-            let remaining = m.length_mm - self.progress_mm;
+            let length = m.length_mm.max(m.turn_rad.abs() * self.cfg.speed_mm_s / rot);
+            let remaining = length - self.progress_mm;
             // NODECEL: decelerate only for the last queued move.
             let last = self.queue.len() == 1;
             let a = self.cfg.accel_mm_s2;
             let v_stop = if last { (2.0 * a * remaining.max(0.0)).sqrt() } else { f64::INFINITY };
-            let target_v = vmax.min(v_stop);
+            let target_v = self.cfg.speed_mm_s.min(v_stop);
             let dv = (target_v - self.speed_mm_s).clamp(-a * budget, a * budget);
             self.speed_mm_s = (self.speed_mm_s + dv).max(if last { 0.0 } else { 1.0 });
             let advance = self.speed_mm_s * budget;
-            if advance >= remaining || m.length_mm < 1e-9 || (last && remaining < 1e-3) {
+            if advance >= remaining || length < 1e-9 || (last && remaining < 1e-3) {
                 // Destination reached: the move completes; carry the rest of the step on.
                 let used = if self.speed_mm_s > 0.0 { (remaining.max(0.0) / self.speed_mm_s).min(budget) } else { budget };
                 budget -= used;
@@ -197,7 +194,7 @@ impl KarelPlant {
                 }
             } else {
                 self.progress_mm += advance;
-                self.set_reference(&m, self.progress_mm / m.length_mm);
+                self.set_reference(&m, self.progress_mm / length);
                 break;
             }
         }
@@ -256,6 +253,19 @@ mod tests {
             p.step();
         }
         assert!((p.pose().x_mm - 150.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn a_pure_rotation_takes_wrist_time() {
+        let mut p = plant();
+        p.issue(Pose::new(0.0, 0.0, 90f64.to_radians())).unwrap();
+        let mut t = 0.0f64;
+        while !p.idle() {
+            p.step();
+            t += 0.001;
+        }
+        // 90° at 300°/s is 0.3 s, plus the speed ramp (0.1 s at 4000 mm/s²).
+        assert!(t > 0.3 && t < 0.42, "{t}");
     }
 
     #[test]

@@ -67,31 +67,39 @@ fn turn(deg: f64) -> Crack {
     Crack::from_vertices(&[Point::new(0.0, -150.0), c, c + Point::new(a.cos(), a.sin()) * 500.0], 6.0, 10.0)
 }
 
-/// A random walk in heading with small steps and occasional 45–60° kinks, kept in the
-/// workspace and monotonic in x.
+/// A rough crack: a random walk in heading (6 mm steps, 0.04 rad RMS per step, pulled gently
+/// back toward the mean direction), kinks of 45–60° every 200–400 mm, width 3–8 mm, depth
+/// 4–12 mm, and gaps of 6–30 mm every 300–600 mm. Kept monotonic in x (|heading| ≤ 65°) and within |y| ≤ 300 mm
+/// by choosing each kink's side toward the middle of the lane.
 pub fn rough(seed: u64) -> Crack {
     let mut rng = Rng::new(seed ^ 0xC0FF_EE);
     let mut pt = Point::new(0.0, -100.0 + 200.0 * rng.uniform());
     let mut heading: f64 = 0.3 * (rng.uniform() - 0.5);
     let mut rows = vec![(pt, 6.0, 10.0)];
-    let mut next_kink = 200.0 + 150.0 * rng.uniform();
+    let mut next_kink = 150.0 + 150.0 * rng.uniform();
+    let mut next_gap = 150.0 + 300.0 * rng.uniform();
+    let mut gap_left = 0.0;
     let mut s = 0.0;
+    let limit = 65f64.to_radians();
     while pt.x < 1000.0 {
         let step = 6.0;
-        heading += 0.08 * rng.gauss();
+        // Wander, with a weak pull back toward heading 0 and toward y = 0.
+        heading += 0.04 * rng.gauss() - 0.02 * heading - 0.00003 * pt.y;
         if s > next_kink {
-            let sign = if pt.y > 0.0 { -1.0 } else if pt.y < -0.0 { 1.0 } else if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+            // Turn toward the side with room, and never past the monotonic limit.
+            let sign = if heading > 0.15 || pt.y > 120.0 { -1.0 } else if heading < -0.15 || pt.y < -120.0 { 1.0 } else if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
             heading += sign * (45.0 + 15.0 * rng.uniform()).to_radians();
             next_kink = s + 200.0 + 200.0 * rng.uniform();
         }
-        // Keep it x-monotonic and inside |y| < 300 by leaning back toward the axis.
-        heading = heading.clamp(-1.2, 1.2);
-        if pt.y.abs() > 250.0 {
-            heading -= 0.2 * pt.y.signum();
-        }
+        heading = heading.clamp(-limit, limit);
         pt += Point::new(heading.cos(), heading.sin()) * step;
         s += step;
-        let width = if rng.uniform() < 0.01 { 0.0 } else { 3.0 + 5.0 * rng.uniform() };
+        if s > next_gap {
+            gap_left = 6.0 + 24.0 * rng.uniform();
+            next_gap = s + 300.0 + 300.0 * rng.uniform();
+        }
+        let width = if gap_left > 0.0 { 0.0 } else { 3.0 + 5.0 * rng.uniform() };
+        gap_left -= step;
         rows.push((pt, width, 4.0 + 8.0 * rng.uniform()));
     }
     Crack::from_rows(&rows)
@@ -113,5 +121,26 @@ mod tests {
             }
         }
         assert!(build("nope", 0).unwrap_err().to_string().contains("wandering"));
+    }
+
+    /// The rough cracks keep to the spec: kinks of 45–60°, which with the wander make local
+    /// turns of up to 85° over 48 mm; most cracks have a turn of 45° or more; all have gaps.
+    #[test]
+    fn rough_cracks_turn_45_to_60_degrees() {
+        let mut sharp = 0;
+        for seed in 0..50 {
+            let c = rough(seed);
+            let h: Vec<f64> = c.segments.iter().map(|g| (g.b.y - g.a.y).atan2(g.b.x - g.a.x)).collect();
+            let mut worst: f64 = 0.0;
+            for w in h.windows(9) {
+                worst = worst.max((w[8] - w[0]).abs().to_degrees());
+            }
+            assert!(worst < 85.0, "seed {seed}: a {worst:.0}° turn");
+            if worst >= 45.0 {
+                sharp += 1;
+            }
+            assert!(c.segments.iter().any(|g| !g.visible()), "seed {seed}: no gap");
+        }
+        assert!(sharp >= 40, "only {sharp} of 50 rough cracks have a 45° turn");
     }
 }

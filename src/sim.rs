@@ -334,6 +334,7 @@ fn decide(program: &mut Program, cfg: &SimConfig, plant: &KarelPlant, r: &LssRea
             match s.state {
                 TrackState::Following => Decision::Move(s.target, "following"),
                 TrackState::Coasting { .. } => Decision::Move(s.target, "coasting"),
+                TrackState::Turning { .. } => Decision::Move(s.target, "turning"),
                 TrackState::Lost => {
                     *lost += 1;
                     Decision::Lost

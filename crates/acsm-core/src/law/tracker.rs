@@ -45,6 +45,18 @@ pub struct TrackerConfig {
     pub max_turn_per_step_deg: f64,
     /// Readings at or beyond this |offset| are saturation, not a crack (§3.3.3).
     pub saturation_mm: f64,
+    /// When the newest segment turns more than this from the fitted direction, it is a kink
+    /// and the extension follows the newest segment alone (deg).
+    pub kink_deg: f64,
+    /// While the commanded heading turns faster than `max_turn_per_step_deg / 2` per cycle,
+    /// the step shrinks by this factor, so the sensor scans a sharp turn more densely.
+    pub turn_slowdown: f64,
+    /// A crack lost right after a reading this far off centre (mm) left the field of view
+    /// sideways — a turn, not a gap: the tool holds its position and turns toward that side.
+    pub recover_offset_mm: f64,
+    /// Heading change per cycle while turning to find it again (deg), and the most in all.
+    pub recover_turn_deg: f64,
+    pub recover_max_deg: f64,
 }
 
 impl Default for TrackerConfig {
@@ -57,6 +69,11 @@ impl Default for TrackerConfig {
             min_point_spacing_mm: 2.0,
             max_turn_per_step_deg: 25.0,
             saturation_mm: 36.0,
+            kink_deg: 15.0,
+            turn_slowdown: 0.5,
+            recover_offset_mm: 28.0,
+            recover_turn_deg: 12.0,
+            recover_max_deg: 100.0,
         }
     }
 }
@@ -66,7 +83,10 @@ pub enum TrackState {
     Following,
     /// No crack under the scan line for this distance; moving along the extension.
     Coasting { distance_mm: f64 },
-    /// Coasted past `max_coast_mm`: the target holds the last commanded pose.
+    /// The crack left the field of view sideways; turning in place toward it.
+    Turning { turned_deg: f64 },
+    /// Coasted past `max_coast_mm`, or turned `recover_max_deg` without finding the crack:
+    /// the target holds the last commanded pose.
     Lost,
 }
 
@@ -86,12 +106,25 @@ pub struct PathTracker {
     /// Direction of the extension past the newest point (rad).
     extension_rad: f64,
     coast_mm: f64,
+    /// Offset of the last crack reading (for the side a lost crack went to).
+    last_offset_mm: f64,
+    /// While turning to find the crack: the signed turn so far (rad).
+    turning: Option<f64>,
 }
 
 impl PathTracker {
     /// Starts with the taught start pose's heading as the crack direction (Mode 2, §4.8.5).
     pub fn new(cfg: TrackerConfig, start: &Pose) -> Self {
-        Self { cfg, points: [Point::zeros(); CAPACITY], head: 0, len: 0, extension_rad: start.heading_rad, coast_mm: 0.0 }
+        Self {
+            cfg,
+            points: [Point::zeros(); CAPACITY],
+            head: 0,
+            len: 0,
+            extension_rad: start.heading_rad,
+            coast_mm: 0.0,
+            last_offset_mm: 0.0,
+            turning: None,
+        }
     }
 
     pub fn config(&self) -> &TrackerConfig {
@@ -134,24 +167,58 @@ impl PathTracker {
                     self.push(c);
                 }
                 self.coast_mm = 0.0;
+                self.last_offset_mm = o;
+                self.turning = None;
                 self.update_extension();
             }
-            None => self.coast_mm += cfg.step_mm,
+            None => {
+                // Lost sideways (the last reading was well off centre): turn toward it in
+                // place, sweeping the scan line, which leads the tool, across the turn.
+                if self.turning.is_some() || (self.coast_mm == 0.0 && self.last_offset_mm.abs() >= cfg.recover_offset_mm) {
+                    let side = if self.last_offset_mm >= 0.0 { 1.0 } else { -1.0 };
+                    let turned = self.turning.unwrap_or(0.0) + side * cfg.recover_turn_deg.to_radians();
+                    if turned.abs() > cfg.recover_max_deg.to_radians() {
+                        self.turning = None;
+                        return TrackerStep { target: *from, state: TrackState::Lost };
+                    }
+                    self.turning = Some(turned);
+                    let heading = wrap_rad(from.heading_rad + side * cfg.recover_turn_deg.to_radians());
+                    return TrackerStep {
+                        target: Pose::new(from.x_mm, from.y_mm, heading),
+                        state: TrackState::Turning { turned_deg: turned.to_degrees() },
+                    };
+                }
+                self.coast_mm += cfg.step_mm;
+            }
         }
         if self.coast_mm > cfg.max_coast_mm {
             return TrackerStep { target: *from, state: TrackState::Lost };
         }
         let state = if self.coast_mm > 0.0 { TrackState::Coasting { distance_mm: self.coast_mm } } else { TrackState::Following };
 
-        let (seg, at) = self.project(from.position());
-        let (seg, target) = self.walk(seg, at, cfg.step_mm);
+        let (seg0, at) = self.project(from.position());
+        let mut step = cfg.step_mm;
+        let mut out = self.aim(seg0, at, step, from);
+        // A sharp turn ahead: take it in shorter steps (the sensor's 33 Hz then samples it
+        // more densely, and the scan line stays across the crack).
+        if wrap_rad(out.heading_rad - from.heading_rad).abs() > 0.5 * cfg.max_turn_per_step_deg.to_radians() {
+            step *= cfg.turn_slowdown;
+            out = self.aim(seg0, at, step, from);
+        }
+        TrackerStep { target: out, state }
+    }
+
+    /// The target `step` along the path from `at` on `seg`, headed at the point a lookahead
+    /// further on, with the turn limited relative to `from`.
+    fn aim(&self, seg: usize, at: Point, step: f64, from: &Pose) -> Pose {
+        let cfg = self.cfg;
+        let (seg, target) = self.walk(seg, at, step);
         let (_, look) = self.walk(seg, target, cfg.lookahead_mm);
         let d = look - target;
-        let mut heading = if d.norm() > 1e-9 { libm::atan2(d.y, d.x) } else { from.heading_rad };
+        let heading = if d.norm() > 1e-9 { libm::atan2(d.y, d.x) } else { from.heading_rad };
         let max_turn = cfg.max_turn_per_step_deg.to_radians();
         let turn = wrap_rad(heading - from.heading_rad).clamp(-max_turn, max_turn);
-        heading = wrap_rad(from.heading_rad + turn);
-        TrackerStep { target: Pose::new(target.x, target.y, heading), state }
+        Pose::new(target.x, target.y, wrap_rad(from.heading_rad + turn))
     }
 
     fn update_extension(&mut self) {
@@ -163,6 +230,14 @@ impl PathTracker {
         }
         if let Some(d) = fit_direction((first..self.len).map(|k| self.point(k))) {
             self.extension_rad = d;
+            // A kink: the newest segment leaves the fitted line; extend along it alone.
+            if self.len >= 2 {
+                let last = newest - self.point(self.len - 2);
+                let seg = libm::atan2(last.y, last.x);
+                if wrap_rad(seg - d).abs() > self.cfg.kink_deg.to_radians() {
+                    self.extension_rad = seg;
+                }
+            }
         }
     }
 
@@ -303,6 +378,48 @@ mod tests {
             let (_, end) = follow(&crack, Pose::new(0.0, side, 0.0), 20);
             assert!(end.y_mm.abs() < 0.5, "from {side}: {end:?}");
         }
+    }
+
+    /// A crack lost right after a reading far to the right: the tracker holds position and
+    /// turns right (clockwise) step by step, resumes when the crack reappears, and gives up
+    /// after `recover_max_deg`.
+    #[test]
+    fn turns_toward_the_side_a_crack_was_lost_on() {
+        let cfg = TrackerConfig::default();
+        let mut tr = PathTracker::new(cfg, &Pose::new(0.0, 0.0, 0.0));
+        let mut pose = Pose::new(0.0, 0.0, 0.0);
+        for o in [0.0, 0.0, 0.0, -32.0] {
+            pose = tr.step(&pose, Some(o), &pose).target;
+        }
+        let held = pose;
+        let s = tr.step(&pose, None, &pose);
+        assert!(matches!(s.state, TrackState::Turning { turned_deg } if (turned_deg + cfg.recover_turn_deg).abs() < 1e-9), "{:?}", s.state);
+        assert_eq!((s.target.x_mm, s.target.y_mm), (held.x_mm, held.y_mm));
+        assert!((s.target.heading_rad - (held.heading_rad - cfg.recover_turn_deg.to_radians())).abs() < 1e-12);
+        let s2 = tr.step(&s.target, Some(-5.0), &s.target);
+        assert_eq!(s2.state, TrackState::Following);
+        // Never found: Lost after recover_max_deg of turning.
+        let mut p = s2.target;
+        tr.step(&p, Some(-33.0), &p);
+        let mut n = 0;
+        loop {
+            let s = tr.step(&p, None, &p);
+            if s.state == TrackState::Lost {
+                break;
+            }
+            p = s.target;
+            n += 1;
+            assert!(n < 20);
+        }
+        assert_eq!(n, (cfg.recover_max_deg / cfg.recover_turn_deg) as usize);
+    }
+
+    #[test]
+    fn follows_a_seventy_five_degree_corner() {
+        let a = (-75f64).to_radians();
+        let crack = [Point::new(0.0, 0.0), Point::new(200.0, 0.0), Point::new(200.0 + 400.0 * a.cos(), 400.0 * a.sin())];
+        let (worst, end) = follow(&crack, Pose::new(0.0, 0.0, 0.0), 38);
+        assert!(worst < 6.0 && end.y_mm < -250.0, "worst {worst}, end {end:?}");
     }
 
     #[test]
