@@ -8,6 +8,7 @@
 //! §4.7.1) through the slide solver of App. F. Metrics use the true distance from the tool
 //! to the crack centreline at every plant step.
 
+pub mod compare;
 pub mod config;
 pub mod log;
 pub mod plant;

@@ -24,6 +24,13 @@ enum Command {
     /// Run a scenario over many seeds (rough cracks differ per seed) and summarise, with a
     /// progress bar.
     Sweep(SweepArgs),
+    /// The report's comparison of force, absolute and relative proximity sensing on the
+    /// App. A plant (§5.1, Fig 5.1–5.3).
+    Compare {
+        /// Write one SVG per path into this folder.
+        #[arg(long)]
+        plots: Option<PathBuf>,
+    },
     /// List the built-in scenarios.
     Scenarios,
     /// Print the default configuration as TOML (every gain, rate and limit).
@@ -84,6 +91,7 @@ fn main() -> ExitCode {
     let result = match cli.command.unwrap_or(Command::Sim(SimArgs { mode: 2, preset: "default".into(), seed: 1, ..Default::default() })) {
         Command::Sim(a) => sim(a),
         Command::Sweep(a) => sweep(a),
+        Command::Compare { plots } => compare(plots),
         Command::Scenarios => {
             for (n, d) in scenario::NAMES {
                 println!("{n:12} {d}");
@@ -116,6 +124,27 @@ fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<SimConfig, String
         cfg = base.try_into().map_err(|e: toml::de::Error| format!("{}: {e}", p.display()))?;
     }
     Ok(cfg)
+}
+
+fn compare(plots: Option<PathBuf>) -> Result<(), String> {
+    use acsm::compare::{path, simulate, svg, Sensor};
+    use acsm_core::geometry::Point;
+    println!("App. A plant, dt 0.02 s, PID kp 20 ki 10, 5 in/s, start (0, 1) in, heading 0.754 rad");
+    println!("{:6} {:26} {:>10} {:>11} {:>9}", "path", "sensor", "overshoot", "settling s", "RMS in");
+    for p in ["yx", "kink"] {
+        let crack = path(p).expect("built-in path");
+        let traces: Vec<_> = Sensor::ALL.iter().map(|&s| simulate(&crack, s, Point::new(0.0, 1.0), 0.754, 5.0, 120)).collect();
+        for t in &traces {
+            let settle = t.settling_s.map_or("never".to_string(), |s| format!("{s:.2}"));
+            println!("{:6} {:26} {:>9.1}% {:>11} {:>9.4}", p, t.sensor.name(), 100.0 * t.overshoot, settle, t.rms_in);
+        }
+        if let Some(dir) = &plots {
+            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            let f = dir.join(format!("compare-{p}.svg"));
+            std::fs::write(&f, svg(&crack, &traces, &format!("Three sensors on the App. A plant — path {p}"))).map_err(|e| format!("{}: {e}", f.display()))?;
+        }
+    }
+    Ok(())
 }
 
 fn sweep(a: SweepArgs) -> Result<(), String> {

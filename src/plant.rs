@@ -136,12 +136,11 @@ impl KarelPlant {
                 self.queue.push_back(Move { from, to, length_mm, turn_rad: wrap_rad(to.heading_rad - from.heading_rad) });
             }
             Interface::Streaming => {
-                // The new setpoint supersedes whatever was not reached.
-                let from = self.reference;
-                let length_mm = (to.position() - from.position()).norm();
-                self.queue.clear();
-                self.progress_mm = 0.0;
-                self.queue.push_back(Move { from, to, length_mm, turn_rad: wrap_rad(to.heading_rad - from.heading_rad) });
+                // RSI/EGM/ALTER: each setpoint goes straight to the servo loops (the App. A
+                // dynamics); the program streams small steps, so there is no interpolator.
+                let prev = self.reference.heading_rad;
+                self.reference_heading += wrap_rad(to.heading_rad - prev);
+                self.reference = to;
             }
         }
         self.last_target = to;
@@ -253,6 +252,25 @@ mod tests {
             p.step();
         }
         assert!((p.pose().x_mm - 150.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn streaming_setpoints_go_straight_to_the_servo() {
+        let cfg = PlantConfig { interface: Interface::Streaming, ..PlantConfig::default() };
+        let mut p = KarelPlant::new(cfg, SlideSolver::new(Scara::default(), SlideLimits::default()), Pose::new(0.0, 0.0, 0.0)).unwrap();
+        for k in 1..=100 {
+            // 1.6 mm every 4 ms: 400 mm/s.
+            p.issue(Pose::new(1.6 * k as f64, 0.0, 0.0)).unwrap();
+            assert_eq!(p.reference().x_mm, 1.6 * k as f64);
+            for _ in 0..4 {
+                p.step();
+            }
+        }
+        // Mid-stream the servo trails the staircase of setpoints (a ramp lag of 2ζ/ωn·v ≈
+        // 1.1 mm less half a step); at the end it has had one period to close in.
+        let lag = 160.0 - p.pose().x_mm;
+        assert!(lag > 0.1 && lag < 3.5, "lag {lag}");
+        assert!(p.idle());
     }
 
     #[test]
