@@ -44,3 +44,31 @@ fn unreachable_start_is_an_error() {
     let crack = Crack::from_vertices(&[acsm_core::geometry::Point::new(0.0, 900.0), acsm_core::geometry::Point::new(100.0, 900.0)], 6.0, 10.0);
     assert!(matches!(run(&crack, &SimConfig::default(), 1, &mut NoRecorder), Err(SimError::Start(_))));
 }
+
+/// Issue #3 (b): the streaming interface (a setpoint every 4 ms, as RSI/EGM) follows too.
+#[test]
+fn streaming_interface_follows_a_sixty_degree_turn() {
+    let mut cfg = SimConfig::default();
+    cfg.plant.interface = crate::config::Interface::Streaming;
+    cfg.plant.stream_period_s = 0.004;
+    cfg.law.step_mm = cfg.plant.speed_mm_s * cfg.plant.stream_period_s;
+    let s = go("turn60", &cfg);
+    assert!(s.completed && s.max_offset_mm < 6.0 && s.mean_speed_mm_s > 350.0, "{s:?}");
+}
+
+/// Issue #3: held-out rough cracks — most are followed end to end within the report's
+/// tolerance (Mode 2 has no search yet, so a few are lost at kinks).
+#[test]
+fn most_rough_cracks_are_followed() {
+    let cfg = SimConfig::default();
+    let mut done = 0;
+    for seed in 501..541 {
+        let (crack, _) = scenario::build("rough", seed).unwrap();
+        let s = run(&crack, &cfg, seed, &mut NoRecorder).unwrap().summary;
+        assert!(s.max_offset_mm < 40.0, "seed {seed}: {s:?}");
+        if s.completed && s.max_offset_mm < 25.4 {
+            done += 1;
+        }
+    }
+    assert!(done >= 28, "{done} of 40 rough cracks followed");
+}
