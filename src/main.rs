@@ -205,6 +205,11 @@ fn sim(a: SimArgs) -> Result<(), String> {
         }
     };
     cfg.run.start_offset_mm = start_offset;
+    for p in [&a.summary_json, &a.mcap, &a.plot].into_iter().flatten() {
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        }
+    }
     let started = std::time::Instant::now();
     let out: SimOutput = match &a.mcap {
         Some(p) => {
