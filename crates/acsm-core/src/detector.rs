@@ -10,7 +10,7 @@
 //!    half its points valid is "no crack" ([`NoCrack::TooFewValidPoints`]);
 //! 2. single-point spikes are removed by a 3-point median (a crack ≥ 3 points wide survives);
 //! 3. a tilted or slightly curved road is removed by a least-squares quadratic baseline,
-//!    refitted without the points that lie well below it (the crack itself);
+//!    refitted without the points that lie below it (the crack itself);
 //! 4. the *average roughness* is the mean |difference| of consecutive residual heights; an
 //!    edge is a run of consecutive steps steeper than `edge_factor` times it;
 //! 5. a candidate is a falling edge followed by a rising edge, `min_width_mm..max_width_mm`
@@ -159,152 +159,142 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
         r[i] = median3(h[i - 1], h[i], h[i + 1]);
     }
 
-    // 3.–5. Baseline, residual and edge walk; then once more with a baseline fitted around
-    // the best candidate, so that a wide crack cannot bend the baseline into itself and hide.
     // The bridged heights are no longer needed: their buffer takes the residual.
     let d = h;
-    let first = analyse(cfg, r, d, spacing_mm, 0.5, &Spans::NONE);
-    if first.len == 0 {
-        return Ok(Detection::NoCrack(NoCrack::NoEdgePair));
-    }
-    let again = analyse(cfg, r, d, spacing_mm, 1.0, &first.widened(2, n));
-    Ok(match again.best {
-        Some(c) => Detection::Crack(c),
-        None => Detection::NoCrack(NoCrack::NoEdgePair),
-    })
-}
 
-/// The deepest candidates of a first look, whose spans the second baseline leaves out.
-#[derive(Clone, Copy)]
-struct Spans {
-    span: [(usize, usize); 4],
-    area: [f64; 4],
-    len: usize,
-    best: Option<CrackReading>,
-}
-
-impl Spans {
-    const NONE: Self = Self { span: [(0, 0); 4], area: [0.0; 4], len: 0, best: None };
-
-    /// Keeps the four deepest; tracks the deepest reading.
-    fn offer(&mut self, area: f64, span: (usize, usize), c: CrackReading) {
-        if self.best.is_none() || area > self.area[..self.len].iter().copied().fold(0.0, f64::max) {
-            self.best = Some(c);
-        }
-        if self.len < 4 {
-            self.span[self.len] = span;
-            self.area[self.len] = area;
-            self.len += 1;
-        } else if let Some(k) = (0..4).min_by(|&a, &b| self.area[a].total_cmp(&self.area[b])) {
-            if area > self.area[k] {
-                self.span[k] = span;
-                self.area[k] = area;
-            }
-        }
-    }
-
-    fn widened(&self, margin: usize, n: usize) -> Self {
-        let mut w = *self;
-        for s in &mut w.span[..w.len] {
-            *s = (s.0.saturating_sub(margin), (s.1 + margin).min(n - 1));
-        }
-        w.best = None;
-        w.len = self.len;
-        w
-    }
-}
-
-
-/// Fits the baseline to `r` (without the points in `exclude`), writes the residual to `d`
-/// and walks its edges. `depth_scale` relaxes the depth test for the first look.
-fn analyse(
-    cfg: &DetectorConfig,
-    r: &[f32],
-    d: &mut [f32],
-    spacing_mm: f64,
-    depth_scale: f64,
-    exclude: &Spans,
-) -> Spans {
-    let n = r.len();
-    // 1 where a point may set the baseline and the roughness, 0 inside an excluded span.
-    let mut keep = [1f32; MAX_POINTS];
-    for &(a, b) in &exclude.span[..exclude.len] {
-        keep[a..=b.min(n - 1)].fill(0.0);
-    }
-    let outside = |i: usize| keep[i] > 0.0;
-    // 3. Quadratic baseline. A wide crack bends the first fit into a bowl around itself, so
-    // the first refits drop everything a little below the fit, later ones only what is
-    // clearly below.
-    // With the candidate excluded, one symmetric trim (spikes the median missed) is enough.
-    // The baseline is smooth, so it is fitted to every FIT_STRIDE-th point: a quarter of the
-    // work for a baseline error far below the roughness.
-    let mut fit = Quadratic::fit(r, n, FIT_STRIDE, |i, _, _| outside(i));
-    let below: &[f64] = if exclude.len > 0 { &[3.0] } else { &[1.0, 1.5, 2.0] };
-    for &below in below {
+    // 3. Quadratic baseline on every FIT_STRIDE-th point (it is smooth: a quarter of the work
+    // for an error far below the roughness). A wide crack bends the first fit into a bowl
+    // around itself, so the refits drop what lies a little below, then what lies clearly below.
+    let mut fit = Quadratic::fit(r, n, FIT_STRIDE, |_, _| true);
+    for below in [1.0, 1.5, 2.0] {
         let (lo, hi) = (-below * fit.rms, 3.0 * fit.rms);
         let c = fit.c;
-        fit = Quadratic::fit(r, n, FIT_STRIDE, |i, t, y| {
+        fit = Quadratic::fit(r, n, FIT_STRIDE, |t, y| {
             let res = y - (c[0] + t * (c[1] + t * c[2]));
-            outside(i) && res > lo && res < hi
+            res > lo && res < hi
         });
     }
-    // The trimmed fit's RMS underestimates the roughness; re-measure it over every point
-    // but the crack: the excluded candidate, or (first look) what lies far below.
-    let trim = (if exclude.len > 0 { f64::NEG_INFINITY } else { -3.0 * fit.rms }) as f32;
-    // Residual in f32 (heights are f32 and the baseline is smooth): the loop vectorises.
+    // Residual in f32 (heights are f32): the loop vectorises.
     let inv_half = (2.0 / (n - 1) as f64) as f32;
     let (c0, c1, c2) = (fit.c[0] as f32, fit.c[1] as f32, fit.c[2] as f32);
     for (i, (di, &ri)) in d.iter_mut().zip(r.iter()).enumerate() {
         let t = i as i32 as f32 * inv_half - 1.0;
         *di = ri - (c0 + t * (c1 + t * c2));
     }
-    // Reductions in eight lanes: a single running sum is bound by the adder's latency.
-    const L: usize = 8;
-    let mut abs = [0f32; L];
-    for (a, b) in d[..n - 1].chunks_exact(L).zip(d[1..].chunks_exact(L)) {
-        for j in 0..L {
+
+    // 4. Edge threshold from the report's "average surface roughness": mean |Δh|, summed in
+    // eight lanes (one running sum is bound by the adder's latency).
+    let mut abs = [0f32; LANES];
+    for (a, b) in d[..n - 1].chunks_exact(LANES).zip(d[1..].chunks_exact(LANES)) {
+        for j in 0..LANES {
             abs[j] += (b[j] - a[j]).abs();
         }
     }
     let mut sum_abs: f64 = abs.iter().map(|&v| v as f64).sum();
-    let done = (n - 1) / L * L;
-    for i in done..n - 1 {
+    for i in (n - 1) / LANES * LANES..n - 1 {
         sum_abs += (d[i + 1] - d[i]).abs() as f64;
     }
-    let (mut sq, mut cnt) = ([0f32; L], [0f32; L]);
-    for (cd, ck) in d.chunks_exact(L).zip(keep[..n].chunks_exact(L)) {
-        for j in 0..L {
-            let w = if cd[j] > trim { ck[j] } else { 0.0 };
-            sq[j] += w * cd[j] * cd[j];
-            cnt[j] += w;
-        }
-    }
-    let (mut sum_sq, mut count): (f64, f64) = (sq.iter().map(|&v| v as f64).sum(), cnt.iter().map(|&v| v as f64).sum());
-    for i in n / L * L..n {
-        if d[i] > trim && keep[i] > 0.0 {
-            sum_sq += (d[i] * d[i]) as f64;
-            count += 1.0;
-        }
-    }
-    let sigma = libm::sqrt(sum_sq / count.max(1.0)).max(1e-6);
-    // 4. Edge threshold from the report's "average surface roughness".
-    let roughness_step = sum_abs / (n - 1) as f64;
-    let thr = (cfg.edge_factor * roughness_step).max(1e-6) as f32;
+    let thr = (cfg.edge_factor * sum_abs / (n - 1) as f64).max(1e-6) as f32;
 
-    // 5. Walk the edges: a falling wall, then a rising wall.
-    let min_depth = depth_scale * (cfg.min_depth_sigma * sigma).max(cfg.min_depth_mm);
-    let mut found = Spans::NONE;
+    // 5. Walk the edges for candidates. The trimmed fit's RMS is a lower bound of the
+    // roughness, so it sets a relaxed depth here; the real test comes after step 6.
+    let relaxed = 0.5 * (cfg.min_depth_sigma * fit.rms).max(cfg.min_depth_mm);
+    let found = walk(cfg, d, thr, relaxed, spacing_mm);
+    if found.len == 0 {
+        return Ok(Detection::NoCrack(NoCrack::NoEdgePair));
+    }
+
+    // 6. Roughness: the spread of the residual over every point but the candidates (and
+    // two points around them).
+    let mut keep = [1f32; MAX_POINTS];
+    for c in &found.list[..found.len] {
+        keep[c.first.saturating_sub(2)..=(c.last + 2).min(n - 1)].fill(0.0);
+    }
+    let (mut sm, mut sq, mut cnt) = ([0f32; LANES], [0f32; LANES], [0f32; LANES]);
+    for (cd, ck) in d.chunks_exact(LANES).zip(keep[..n].chunks_exact(LANES)) {
+        for j in 0..LANES {
+            sm[j] += ck[j] * cd[j];
+            sq[j] += ck[j] * cd[j] * cd[j];
+            cnt[j] += ck[j];
+        }
+    }
+    let total = |v: &[f32; LANES]| v.iter().map(|&x| x as f64).sum::<f64>();
+    let (mut sum, mut sum_sq, mut count) = (total(&sm), total(&sq), total(&cnt));
+    for i in n / LANES * LANES..n {
+        let (k, v) = (keep[i] as f64, d[i] as f64);
+        sum += k * v;
+        sum_sq += k * v * v;
+        count += k;
+    }
+    // The trimmed baseline sits a little above the surface: take the spread about the mean.
+    let count = count.max(1.0);
+    let mean = sum / count;
+    let sigma = libm::sqrt((sum_sq / count - mean * mean).max(0.0)).max(1e-6);
+
+    // 7. The deepest candidate that is deep enough against the real roughness wins.
+    let min_depth = (cfg.min_depth_sigma * sigma).max(cfg.min_depth_mm);
+    let best = found.list[..found.len].iter().filter(|c| c.depth_mm >= min_depth).max_by(|a, b| a.depth_mm.total_cmp(&b.depth_mm));
+    Ok(match best {
+        Some(c) => {
+            let snr = c.depth_mm / sigma;
+            let confidence = ((snr - cfg.min_depth_sigma) / (4.0 * cfg.min_depth_sigma)).clamp(0.0, 1.0);
+            Detection::Crack(CrackReading { offset_mm: c.offset_mm, width_mm: c.width_mm, depth_mm: c.depth_mm, confidence, roughness_mm: sigma })
+        }
+        None => Detection::NoCrack(NoCrack::NoEdgePair),
+    })
+}
+
+/// Lanes of the vectorised reductions.
+const LANES: usize = 8;
+
+/// A candidate of the edge walk.
+#[derive(Clone, Copy, Default)]
+struct Candidate {
+    offset_mm: f64,
+    width_mm: f64,
+    depth_mm: f64,
+    /// First and last index of its walls.
+    first: usize,
+    last: usize,
+}
+
+/// The deepest candidates of a profile (at most [`Candidates::CAP`]).
+#[derive(Clone, Copy)]
+struct Candidates {
+    list: [Candidate; Candidates::CAP],
+    len: usize,
+}
+
+impl Candidates {
+    const CAP: usize = 8;
+
+    fn offer(&mut self, c: Candidate) {
+        if self.len < Self::CAP {
+            self.list[self.len] = c;
+            self.len += 1;
+        } else if let Some(k) = (0..Self::CAP).min_by(|&a, &b| self.list[a].depth_mm.total_cmp(&self.list[b].depth_mm)) {
+            if c.depth_mm > self.list[k].depth_mm {
+                self.list[k] = c;
+            }
+        }
+    }
+}
+
+/// Step 5: falling walls followed by rising walls, in one pass over the residual `d`.
+fn walk(cfg: &DetectorConfig, d: &[f32], thr: f32, min_depth: f64, spacing_mm: f64) -> Candidates {
+    let n = d.len();
+    let mut found = Candidates { list: [Candidate::default(); Candidates::CAP], len: 0 };
     let mut falling: Option<Wall> = None;
     let mut i = 0;
     while i + 1 < n {
         // Most of a profile is surface: skip eight flat steps at a time.
-        if i + L < n {
+        if i + LANES < n {
             let mut steep = false;
-            for j in 0..L {
+            for j in 0..LANES {
                 steep |= (d[i + j + 1] - d[i + j]).abs() > thr;
             }
             if !steep {
-                i += L;
+                i += LANES;
                 continue;
             }
         }
@@ -326,7 +316,7 @@ fn analyse(
             i += 1;
         }
         let wall = Wall { first: start, last: i, height: drop.abs() as f64 };
-        // A wall lower than half the least crack depth cannot bound a crack (step 5).
+        // A wall lower than half the least crack depth cannot bound a crack.
         if wall.height < 0.5 * min_depth {
             continue;
         }
@@ -337,8 +327,8 @@ fn analyse(
                 falling = Some(wall);
             }
         } else if let Some(f) = &falling {
-            if let Some(c) = candidate(cfg, d, f, &wall, spacing_mm, min_depth, sigma) {
-                found.offer(c.depth_mm, (f.first, wall.last), c);
+            if let Some(c) = candidate(cfg, d, f, &wall, spacing_mm, min_depth) {
+                found.offer(c);
                 falling = None;
             }
         }
@@ -364,16 +354,9 @@ struct Wall {
     height: f64,
 }
 
-#[allow(clippy::too_many_arguments)]
-fn candidate(
-    cfg: &DetectorConfig,
-    r: &[f32],
-    fall: &Wall,
-    rise: &Wall,
-    spacing_mm: f64,
-    min_depth: f64,
-    sigma: f64,
-) -> Option<CrackReading> {
+/// A fall and a rise as a crack: width within limits, floor at least `min_depth` below the
+/// surface on either side, and each wall at least [`WALL_SHARE`] of that depth.
+fn candidate(cfg: &DetectorConfig, r: &[f32], fall: &Wall, rise: &Wall, spacing_mm: f64, min_depth: f64) -> Option<Candidate> {
     let n = r.len();
     // Edge positions: the middle of each wall.
     let left = (fall.first + fall.last) as f64 * 0.5;
@@ -382,7 +365,7 @@ fn candidate(
     if width_mm < cfg.min_width_mm || width_mm > cfg.max_width_mm {
         return None;
     }
-    // Floor: the mean between the walls; surface: the points just outside them.
+    // Floor: the mean between the walls.
     let (a, b) = (fall.last, rise.first);
     if b < a {
         return None;
@@ -400,9 +383,7 @@ fn candidate(
     }
     let centre = 0.5 * (left + right);
     let offset_mm = (centre - (n - 1) as f64 * 0.5) * spacing_mm;
-    let snr = depth_mm / sigma;
-    let confidence = ((snr - cfg.min_depth_sigma) / (4.0 * cfg.min_depth_sigma)).clamp(0.0, 1.0);
-    Some(CrackReading { offset_mm, width_mm, depth_mm, confidence, roughness_mm: sigma })
+    Some(Candidate { offset_mm, width_mm, depth_mm, first: fall.first, last: rise.last })
 }
 
 #[inline]
@@ -418,8 +399,8 @@ struct Quadratic {
 }
 
 impl Quadratic {
-    /// `keep(i, t, y)` says whether point `i` (at `t`, height `y`) takes part.
-    fn fit(r: &[f32], n: usize, stride: usize, keep: impl Fn(usize, f64, f64) -> bool) -> Self {
+    /// `keep(t, y)` says whether the point at `t` with height `y` takes part.
+    fn fit(r: &[f32], n: usize, stride: usize, keep: impl Fn(f64, f64) -> bool) -> Self {
         let half = (n - 1) as f64 * 0.5;
         let inv_half = 1.0 / half;
         let (mut s0, mut s1, mut s2, mut s3, mut s4) = (0.0, 0.0, 0.0, 0.0, 0.0);
@@ -427,7 +408,7 @@ impl Quadratic {
         for (i, &v) in r.iter().enumerate().take(n).step_by(stride) {
             let t = (i as f64 - half) * inv_half;
             let y = v as f64;
-            if !keep(i, t, y) {
+            if !keep(t, y) {
                 continue;
             }
             let t2 = t * t;
