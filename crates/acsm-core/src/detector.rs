@@ -341,7 +341,7 @@ fn walk(cfg: &DetectorConfig, d: &[f32], thr: f32, min_depth: f64, spacing_mm: f
 const WALL_SHARE: f64 = 0.6;
 
 /// The baseline is fitted to every this-many-th point.
-const FIT_STRIDE: usize = 4;
+const FIT_STRIDE: usize = 8;
 
 /// Points on each side of a candidate that set the surface level.
 const SURFACE_POINTS: usize = 6;
@@ -388,7 +388,11 @@ fn candidate(cfg: &DetectorConfig, r: &[f32], fall: &Wall, rise: &Wall, spacing_
 
 #[inline]
 fn median3(a: f32, b: f32, c: f32) -> f32 {
-    a.min(b).max(a.max(b).min(c))
+    // Plain comparisons (the inputs are finite): they compile to minss/maxss, where
+    // f32::min/max must also order NaNs.
+    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+    let c = if c < hi { c } else { hi };
+    if lo > c { lo } else { c }
 }
 
 /// Least-squares quadratic `c0 + c1·t + c2·t²` in `t ∈ [−1, 1]` over the points `keep` accepts.
