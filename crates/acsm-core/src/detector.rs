@@ -46,7 +46,7 @@ pub struct DetectorConfig {
 
 impl Default for DetectorConfig {
     fn default() -> Self {
-        Self { edge_factor: 4.0, min_depth_sigma: 3.0, min_depth_mm: 0.3, min_width_mm: 0.3, max_width_mm: 40.0 }
+        Self { edge_factor: 4.0, min_depth_sigma: 3.0, min_depth_mm: 0.3, min_width_mm: 0.25, max_width_mm: 40.0 }
     }
 }
 
@@ -165,11 +165,12 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
     // 3. Quadratic baseline on every FIT_STRIDE-th point (it is smooth: a quarter of the work
     // for an error far below the roughness). A wide crack bends the first fit into a bowl
     // around itself, so the refits drop what lies a little below, then what lies clearly below.
-    let mut fit = Quadratic::fit(r, n, FIT_STRIDE, |_, _| true);
-    for below in [1.0, 1.5, 2.0] {
+    // The refits start coarse (every 8th point) and end on every 4th.
+    let mut fit = Quadratic::fit(r, n, 2 * FIT_STRIDE, |_, _| true);
+    for (below, stride) in [(1.0, 2 * FIT_STRIDE), (1.5, 2 * FIT_STRIDE), (2.0, FIT_STRIDE)] {
         let (lo, hi) = (-below * fit.rms, 3.0 * fit.rms);
         let c = fit.c;
-        fit = Quadratic::fit(r, n, FIT_STRIDE, |t, y| {
+        fit = Quadratic::fit(r, n, stride, |t, y| {
             let res = y - (c[0] + t * (c[1] + t * c[2]));
             res > lo && res < hi
         });
@@ -231,9 +232,11 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
     let mean = sum / count;
     let sigma = libm::sqrt((sum_sq / count - mean * mean).max(0.0)).max(1e-6);
 
-    // 7. The deepest candidate that is deep enough against the real roughness wins.
+    // 7. Walk again with the real depth test: a shallow step on a crack floor no longer
+    // pairs with the crack's near wall, so the far wall does. The deepest candidate wins.
     let min_depth = (cfg.min_depth_sigma * sigma).max(cfg.min_depth_mm);
-    let best = found.list[..found.len].iter().filter(|c| c.depth_mm >= min_depth).max_by(|a, b| a.depth_mm.total_cmp(&b.depth_mm));
+    let strict = walk(cfg, d, thr, min_depth, spacing_mm);
+    let best = strict.list[..strict.len].iter().max_by(|a, b| a.depth_mm.total_cmp(&b.depth_mm));
     Ok(match best {
         Some(c) => {
             let snr = c.depth_mm / sigma;
@@ -341,7 +344,7 @@ fn walk(cfg: &DetectorConfig, d: &[f32], thr: f32, min_depth: f64, spacing_mm: f
 const WALL_SHARE: f64 = 0.6;
 
 /// The baseline is fitted to every this-many-th point.
-const FIT_STRIDE: usize = 8;
+const FIT_STRIDE: usize = 4;
 
 /// Points on each side of a candidate that set the surface level.
 const SURFACE_POINTS: usize = 6;

@@ -99,7 +99,7 @@ proptest! {
 /// Issue #2 asks that a crack ≥ 3 spacings wide and 4 roughnesses deep be always found. On
 /// correlated texture (1–5 mm) the crack floor carries the same texture, and at 4σ a floor
 /// bump or a rim bump makes the depth test fail now and then. This measures the rate
-/// (5.1% missed with the seed below) and guards it: it must not grow past 6%. Raising the
+/// (4.9% missed with the seed below) and guards it: it must not grow past 6%. Raising the
 /// rate means lowering `min_depth_sigma`, which costs false cracks on flat road (1.5% at 2σ).
 #[test]
 fn four_roughness_cracks_are_found() {
@@ -211,3 +211,21 @@ fn bad_profiles_are_errors() {
     assert_eq!(detect(&DetectorConfig::default(), &[0.0; 64], 0.0), Err(ProfileError::Spacing(0.0)));
 }
 
+/// Regressions of the property test, replayed by name: a step on the crack floor (texture)
+/// once read as the far wall and used up the near wall, so the real far wall found no pair.
+#[test]
+fn a_step_on_the_floor_does_not_cut_the_crack_short() {
+    for (seed, width_pts, position) in [(11186318866196434766u64, 38.85752471733255, 0.2367507398792356), (16639506959864837983, 55.058015651639074, 0.766217473115648)] {
+        let mut rng = Rng(seed);
+        let s = Surface { corr_mm: 1.0, ..base(0.1) };
+        let mut h = surface(&s, &mut rng);
+        let width = width_pts * SPACING;
+        let room = (s.n - 1) as f64 / 2.0 * SPACING - width / 2.0 - 2.0 * SPACING;
+        let centre = -room + 2.0 * room * position;
+        cut_crack(&mut h, SPACING, centre, width, 0.6);
+        let loose = DetectorConfig { min_depth_sigma: 0.0, min_depth_mm: 0.0, ..DetectorConfig::default() };
+        let d = detect(&DetectorConfig::default(), &h, SPACING).unwrap();
+        let c = *d.crack().unwrap_or_else(|| panic!("seed {seed}: {:?}", detect(&loose, &h, SPACING)));
+        assert!((c.offset_mm - centre).abs() <= SPACING, "seed {seed}: {c:?} vs {centre}");
+    }
+}
