@@ -2,19 +2,21 @@
 //! detect → filter → tracker law → slide/IK; `profile_floor`: one pass that only reads the
 //! same profile (the memory floor).
 
-use acsm_core::detector::{detect, DetectorConfig};
-use acsm_core::filter::{design, LowpassSpec, SosState};
+use acsm_core::detector::{DetectorConfig, detect};
+use acsm_core::filter::{LowpassSpec, SosState, design};
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{Scara, SlideLimits, SlideSolver};
 use acsm_core::law::{PathTracker, ReportGains, ReportLaw, TrackerConfig};
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn profile() -> Vec<f32> {
     let mut state = 0x1234_5678u64;
     (0..512)
         .map(|i| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let noise = ((state >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 0.3;
             let x = (i as f32 - 255.5) * (75.0 / 511.0);
             noise + 0.01 * x - if (x - 7.0).abs() < 3.0 { 6.0 } else { 0.0 }
@@ -28,9 +30,13 @@ fn benches(c: &mut Criterion) {
     let det = DetectorConfig::default();
     let sos = design(&LowpassSpec::default()).unwrap();
     let mut g = c.benchmark_group("stage");
-    g.bench_function("detect", |b| b.iter(|| detect(&det, black_box(&prof), spacing)));
+    g.bench_function("detect", |b| {
+        b.iter(|| detect(&det, black_box(&prof), spacing))
+    });
     let mut st = SosState::new();
-    g.bench_function("filter", |b| b.iter(|| sos.process(&mut st, black_box(1.0))));
+    g.bench_function("filter", |b| {
+        b.iter(|| sos.process(&mut st, black_box(1.0)))
+    });
     let mut tr = PathTracker::new(TrackerConfig::default(), &Pose::new(0.0, 0.0, 0.0));
     let mut pose = Pose::new(0.0, 0.0, 0.0);
     g.bench_function("tracker", |b| {
@@ -40,7 +46,9 @@ fn benches(c: &mut Criterion) {
         })
     });
     let mut law = ReportLaw::new(ReportGains::GMF, 0.0);
-    g.bench_function("report_law", |b| b.iter(|| law.step(black_box(&Pose::new(1.0, 2.0, 0.1)), Some(0.5))));
+    g.bench_function("report_law", |b| {
+        b.iter(|| law.step(black_box(&Pose::new(1.0, 2.0, 0.1)), Some(0.5)))
+    });
     let mut slide = SlideSolver::new(Scara::default(), SlideLimits::default());
     slide.start(0.0, 0.0, 0.0).unwrap();
     g.bench_function("slide_ik", |b| {
@@ -52,7 +60,9 @@ fn benches(c: &mut Criterion) {
     g.finish();
 
     let mut g = c.benchmark_group("cycle");
-    g.bench_function("profile_floor", |b| b.iter(|| black_box(&prof).iter().fold(0.0f32, |a, &h| a + h)));
+    g.bench_function("profile_floor", |b| {
+        b.iter(|| black_box(&prof).iter().fold(0.0f32, |a, &h| a + h))
+    });
     let mut st = SosState::new();
     let mut tr = PathTracker::new(TrackerConfig::default(), &Pose::new(0.0, 0.0, 0.0));
     let mut slide = SlideSolver::new(Scara::default(), SlideLimits::default());

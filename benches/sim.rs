@@ -2,15 +2,17 @@
 
 use acsm::config::SimConfig;
 use acsm::scenario;
-use acsm::sim::{run, NoRecorder};
-use criterion::{criterion_group, criterion_main, Criterion};
+use acsm::sim::{NoRecorder, run};
+use criterion::{Criterion, criterion_group, criterion_main};
 
 fn benches(c: &mut Criterion) {
     let (crack, _) = scenario::build("wandering", 1).unwrap();
     let cfg = SimConfig::default();
     let mut g = c.benchmark_group("sim");
     g.sample_size(20);
-    g.bench_function("default_scenario", |b| b.iter(|| run(&crack, &cfg, 1, &mut NoRecorder).unwrap().summary));
+    g.bench_function("default_scenario", |b| {
+        b.iter(|| run(&crack, &cfg, 1, &mut NoRecorder).unwrap().summary)
+    });
     g.finish();
 }
 

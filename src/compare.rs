@@ -26,7 +26,11 @@ pub enum Sensor {
 }
 
 impl Sensor {
-    pub const ALL: [Sensor; 3] = [Sensor::Force, Sensor::AbsoluteProximity, Sensor::RelativeProximity];
+    pub const ALL: [Sensor; 3] = [
+        Sensor::Force,
+        Sensor::AbsoluteProximity,
+        Sensor::RelativeProximity,
+    ];
     pub fn name(&self) -> &'static str {
         match self {
             Self::Force => "force",
@@ -57,8 +61,16 @@ pub struct Trace {
 pub fn path(name: &str) -> Option<Crack> {
     let p = Point::new;
     match name {
-        "yx" => Some(Crack::from_vertices(&[p(-1.0, -1.0), p(30.0, 30.0)], 0.25, 0.4)),
-        "kink" => Some(Crack::from_vertices(&[p(-1.0, -1.0), p(4.0, 4.0), p(30.0, 17.0)], 0.25, 0.4)),
+        "yx" => Some(Crack::from_vertices(
+            &[p(-1.0, -1.0), p(30.0, 30.0)],
+            0.25,
+            0.4,
+        )),
+        "kink" => Some(Crack::from_vertices(
+            &[p(-1.0, -1.0), p(4.0, 4.0), p(30.0, 17.0)],
+            0.25,
+            0.4,
+        )),
         _ => None,
     }
 }
@@ -131,12 +143,33 @@ impl Plant {
 }
 
 /// Runs App. A's loop for `steps` steps from `start` with tangential speed `speed_in_s`.
-pub fn simulate(c: &Crack, sensor: Sensor, start: Point, heading0: f64, speed_in_s: f64, steps: usize) -> Trace {
-    let mut plant = Plant { pos: [start.x, start.y], vel: [0.0; 2], cmd: [start.x, start.y] };
+pub fn simulate(
+    c: &Crack,
+    sensor: Sensor,
+    start: Point,
+    heading0: f64,
+    speed_in_s: f64,
+    steps: usize,
+) -> Trace {
+    let mut plant = Plant {
+        pos: [start.x, start.y],
+        vel: [0.0; 2],
+        cmd: [start.x, start.y],
+    };
     let mut heading = heading0;
     let (mut gi, mut prev_e) = (0.0, 0.0);
     let mut prev_pos = start;
-    let mut tr = Trace { sensor, t_s: vec![], x_in: vec![], y_in: vec![], error_in: vec![], start_error_in: 0.0, overshoot: 0.0, settling_s: None, rms_in: 0.0 };
+    let mut tr = Trace {
+        sensor,
+        t_s: vec![],
+        x_in: vec![],
+        y_in: vec![],
+        error_in: vec![],
+        start_error_in: 0.0,
+        overshoot: 0.0,
+        settling_s: None,
+        rms_in: 0.0,
+    };
     let e0 = signed_distance(c, start).0;
     tr.start_error_in = e0;
     let mut t = 0.0;
@@ -147,7 +180,10 @@ pub fn simulate(c: &Crack, sensor: Sensor, start: Point, heading0: f64, speed_in
         let (e, direction) = match sensor {
             Sensor::Force => (true_e.abs() * -true_e.signum(), Some(path_dir)),
             Sensor::AbsoluteProximity => (-true_e, None),
-            Sensor::RelativeProximity => (along_scan_line(c, &pose).unwrap_or(-true_e.signum() * 2.0), None),
+            Sensor::RelativeProximity => (
+                along_scan_line(c, &pose).unwrap_or(-true_e.signum() * 2.0),
+                None,
+            ),
         };
         // Force: the normal is the path's own normal; the error is the distance to move.
         // PID on the error (trapezoidal integral, as App. A's `gain`).
@@ -165,7 +201,11 @@ pub fn simulate(c: &Crack, sensor: Sensor, start: Point, heading0: f64, speed_in
             (_, Some(d)) => d,
             (Sensor::AbsoluteProximity | Sensor::RelativeProximity, None) => {
                 let d = plant.at() - prev_pos;
-                if d.norm() > 1e-9 { d.y.atan2(d.x) } else { heading }
+                if d.norm() > 1e-9 {
+                    d.y.atan2(d.x)
+                } else {
+                    heading
+                }
             }
             _ => heading,
         };
@@ -182,7 +222,12 @@ pub fn simulate(c: &Crack, sensor: Sensor, start: Point, heading0: f64, speed_in
     }
     let n = tr.error_in.len().max(1) as f64;
     tr.rms_in = (tr.error_in.iter().map(|e| e * e).sum::<f64>() / n).sqrt();
-    tr.overshoot = tr.error_in.iter().map(|e| -e * e0.signum()).fold(0.0, f64::max) / e0.abs().max(1e-9);
+    tr.overshoot = tr
+        .error_in
+        .iter()
+        .map(|e| -e * e0.signum())
+        .fold(0.0, f64::max)
+        / e0.abs().max(1e-9);
     let band = 0.02 * e0.abs();
     let last_out = tr.error_in.iter().rposition(|e| e.abs() > band);
     tr.settling_s = match last_out {
@@ -198,7 +243,14 @@ mod tests {
     use super::*;
 
     fn run(sensor: Sensor, p: &str) -> Trace {
-        simulate(&path(p).unwrap(), sensor, Point::new(0.0, 1.0), 0.754, 5.0, 120)
+        simulate(
+            &path(p).unwrap(),
+            sensor,
+            Point::new(0.0, 1.0),
+            0.754,
+            5.0,
+            120,
+        )
     }
 
     /// §5.1: force sensing follows with a heavily damped response; the proximity loops,
@@ -209,13 +261,24 @@ mod tests {
         for p in ["yx", "kink"] {
             let f = run(Sensor::Force, p);
             assert!((f.start_error_in.abs() - 0.5f64.sqrt()).abs() < 1e-9);
-            assert!(f.overshoot < 0.05 && f.settling_s.is_some_and(|t| t < 2.0), "{p}: force {f:?}");
+            assert!(
+                f.overshoot < 0.05 && f.settling_s.is_some_and(|t| t < 2.0),
+                "{p}: force {f:?}"
+            );
             let r = run(Sensor::RelativeProximity, p);
-            assert!(r.overshoot > 2.0 * f.overshoot && r.rms_in > f.rms_in, "{p}: LSS {} vs force {}", r.overshoot, f.overshoot);
+            assert!(
+                r.overshoot > 2.0 * f.overshoot && r.rms_in > f.rms_in,
+                "{p}: LSS {} vs force {}",
+                r.overshoot,
+                f.overshoot
+            );
             for s in Sensor::ALL {
                 let t = run(s, p);
                 let tail = &t.error_in[t.error_in.len() - 20..];
-                assert!(tail.iter().all(|e| e.abs() < 0.1), "{p} {s:?} does not keep to the path: {tail:?}");
+                assert!(
+                    tail.iter().all(|e| e.abs() < 0.1),
+                    "{p} {s:?} does not keep to the path: {tail:?}"
+                );
             }
         }
     }
@@ -226,21 +289,46 @@ pub fn svg(crack: &Crack, traces: &[Trace], title: &str) -> String {
     use std::fmt::Write;
     let (w, h) = (640.0, 480.0);
     let (x0, x1, y0, y1) = (-0.5, 12.0, -0.5, 9.0);
-    let px = |x: f64, y: f64| (40.0 + (x - x0) / (x1 - x0) * (w - 60.0), h - 40.0 - (y - y0) / (y1 - y0) * (h - 80.0));
+    let px = |x: f64, y: f64| {
+        (
+            40.0 + (x - x0) / (x1 - x0) * (w - 60.0),
+            h - 40.0 - (y - y0) / (y1 - y0) * (h - 80.0),
+        )
+    };
     let mut s = String::new();
-    let _ = writeln!(s, r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}"><rect width="100%" height="100%" fill="#fff"/>"##);
-    let _ = writeln!(s, r#"<text x="40" y="24" font-size="15" font-family="sans-serif">{title}</text>"#);
+    let _ = writeln!(
+        s,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}"><rect width="100%" height="100%" fill="#fff"/>"##
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="40" y="24" font-size="15" font-family="sans-serif">{title}</text>"#
+    );
     for seg in &crack.segments {
         let (a, b) = (px(seg.a.x, seg.a.y), px(seg.b.x, seg.b.y));
-        let _ = writeln!(s, r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#aaa" stroke-width="6"/>"##, a.0, a.1, b.0, b.1);
+        let _ = writeln!(
+            s,
+            r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#aaa" stroke-width="6"/>"##,
+            a.0, a.1, b.0, b.1
+        );
     }
     let colours = ["#1f5fbf", "#2a9d4b", "#c0392b"];
     for (k, t) in traces.iter().enumerate() {
-        let pts: String = t.x_in.iter().zip(&t.y_in).filter(|(x, y)| **x <= x1 && **y <= y1).map(|(x, y)| {
-            let (a, b) = px(*x, *y);
-            format!("{a:.1},{b:.1} ")
-        }).collect();
-        let _ = writeln!(s, r#"<polyline fill="none" stroke="{}" stroke-width="1.6" points="{pts}"/>"#, colours[k % 3]);
+        let pts: String = t
+            .x_in
+            .iter()
+            .zip(&t.y_in)
+            .filter(|(x, y)| **x <= x1 && **y <= y1)
+            .map(|(x, y)| {
+                let (a, b) = px(*x, *y);
+                format!("{a:.1},{b:.1} ")
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            r#"<polyline fill="none" stroke="{}" stroke-width="1.6" points="{pts}"/>"#,
+            colours[k % 3]
+        );
         let _ = writeln!(
             s,
             r#"<text x="60" y="{}" font-size="12" font-family="sans-serif" fill="{}">{}: overshoot {:.0}%, RMS {:.3} in</text>"#,

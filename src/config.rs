@@ -30,7 +30,10 @@ impl Default for SimConfig {
         Self {
             scan: ScanConfig::default(),
             detector: DetectorToml::default(),
-            filter: FilterToml { enabled: false, ..FilterToml::default() },
+            filter: FilterToml {
+                enabled: false,
+                ..FilterToml::default()
+            },
             law: LawToml::default(),
             plant: PlantConfig::default(),
             timing: TimingConfig::default(),
@@ -55,16 +58,53 @@ impl SimConfig {
         toml::from_str(text)
     }
 
+    /// A named starting point: `default` or `report-gmf`.
+    pub fn preset(name: &str) -> Result<Self, String> {
+        match name {
+            "default" => Ok(Self::default()),
+            "report-gmf" => Ok(Self::report_gmf()),
+            other => Err(format!(
+                "unknown preset {other:?}; presets: default, report-gmf"
+            )),
+        }
+    }
+
+    /// This configuration with the keys of a TOML document laid over it, key by key.
+    pub fn with_toml(&self, text: &str) -> Result<Self, String> {
+        let mut base = toml::Value::try_from(self).map_err(|e| e.to_string())?;
+        let over: toml::Value = toml::from_str(text).map_err(|e| e.to_string())?;
+        merge(&mut base, over);
+        base.try_into().map_err(|e: toml::de::Error| e.to_string())
+    }
+
     pub fn filter_spec(&self) -> Option<LowpassSpec> {
         self.filter.enabled.then(|| LowpassSpec {
             kind: match self.filter.kind {
-                FilterFamily::Chebyshev1 => FilterKind::Chebyshev1 { ripple_db: self.filter.ripple_db },
+                FilterFamily::Chebyshev1 => FilterKind::Chebyshev1 {
+                    ripple_db: self.filter.ripple_db,
+                },
                 FilterFamily::Butterworth => FilterKind::Butterworth,
             },
             order: self.filter.order,
             cutoff_hz: self.filter.cutoff_hz,
             sample_rate_hz: self.scan.rate_hz,
         })
+    }
+}
+
+fn merge(base: &mut toml::Value, over: toml::Value) {
+    match (base, over) {
+        (toml::Value::Table(b), toml::Value::Table(o)) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
     }
 }
 
@@ -81,13 +121,25 @@ pub struct DetectorToml {
 impl Default for DetectorToml {
     fn default() -> Self {
         let d = DetectorConfig::default();
-        Self { edge_factor: d.edge_factor, min_depth_sigma: d.min_depth_sigma, min_depth_mm: d.min_depth_mm, min_width_mm: d.min_width_mm, max_width_mm: d.max_width_mm }
+        Self {
+            edge_factor: d.edge_factor,
+            min_depth_sigma: d.min_depth_sigma,
+            min_depth_mm: d.min_depth_mm,
+            min_width_mm: d.min_width_mm,
+            max_width_mm: d.max_width_mm,
+        }
     }
 }
 
 impl From<DetectorToml> for DetectorConfig {
     fn from(d: DetectorToml) -> Self {
-        Self { edge_factor: d.edge_factor, min_depth_sigma: d.min_depth_sigma, min_depth_mm: d.min_depth_mm, min_width_mm: d.min_width_mm, max_width_mm: d.max_width_mm }
+        Self {
+            edge_factor: d.edge_factor,
+            min_depth_sigma: d.min_depth_sigma,
+            min_depth_mm: d.min_depth_mm,
+            min_width_mm: d.min_width_mm,
+            max_width_mm: d.max_width_mm,
+        }
     }
 }
 
@@ -113,7 +165,13 @@ pub struct FilterToml {
 
 impl Default for FilterToml {
     fn default() -> Self {
-        Self { enabled: true, kind: FilterFamily::Chebyshev1, order: 2, cutoff_hz: 4.0, ripple_db: 0.5 }
+        Self {
+            enabled: true,
+            kind: FilterFamily::Chebyshev1,
+            order: 2,
+            cutoff_hz: 4.0,
+            ripple_db: 0.5,
+        }
     }
 }
 
@@ -199,7 +257,9 @@ impl LawToml {
             g.step_mm = self.report_step_mm;
         }
         if self.report_fit_points >= 2 {
-            g.orientation = Orientation::LeastSquares { points: self.report_fit_points };
+            g.orientation = Orientation::LeastSquares {
+                points: self.report_fit_points,
+            };
         }
         g
     }
@@ -264,7 +324,12 @@ pub struct TimingConfig {
 
 impl Default for TimingConfig {
     fn default() -> Self {
-        Self { baud: 4800.0, bits_per_byte: 11.0, lss_processing_s: 0.005, controller_compute_s: 0.002 }
+        Self {
+            baud: 4800.0,
+            bits_per_byte: 11.0,
+            lss_processing_s: 0.005,
+            controller_compute_s: 0.002,
+        }
     }
 }
 
@@ -288,7 +353,12 @@ impl Default for SlideToml {
         let s = acsm_core::kinematics::SlideLimits::default();
         // App. F's monotonic-x rule is for planned paths; sensor-driven corrections (the
         // report's PD kick on a 1 in start error is 18 mm along n̂) may step back a little.
-        Self { min_mm: s.min_mm, max_mm: s.max_mm, arc_radius_mm: s.arc_radius_mm, monotonic_tolerance_mm: 30.0 }
+        Self {
+            min_mm: s.min_mm,
+            max_mm: s.max_mm,
+            arc_radius_mm: s.arc_radius_mm,
+            monotonic_tolerance_mm: 30.0,
+        }
     }
 }
 
@@ -305,7 +375,11 @@ pub struct RunConfig {
 
 impl Default for RunConfig {
     fn default() -> Self {
-        Self { start_offset_mm: 0.0, timeout_factor: 4.0, end_tolerance_mm: 15.0 }
+        Self {
+            start_offset_mm: 0.0,
+            timeout_factor: 4.0,
+            end_tolerance_mm: 15.0,
+        }
     }
 }
 
@@ -314,12 +388,28 @@ mod tests {
     use super::*;
     #[test]
     fn toml_overrides_and_rejects_unknown_keys() {
-        let c = SimConfig::from_toml("[plant]\nspeed_mm_s = 250\n[law]\nkind = \"report-gmf\"\n").unwrap();
+        let c = SimConfig::from_toml("[plant]\nspeed_mm_s = 250\n[law]\nkind = \"report-gmf\"\n")
+            .unwrap();
         assert_eq!(c.plant.speed_mm_s, 250.0);
         assert_eq!(c.law.kind, LawKind::ReportGmf);
         assert_eq!(c.scan.fov_mm, 75.0);
         let e = SimConfig::from_toml("[plant]\nsped = 1\n").unwrap_err();
         assert!(e.to_string().contains("sped"), "{e}");
+        // Overrides lay over a preset key by key; unknown keys are refused.
+        let r = SimConfig::report_gmf()
+            .with_toml("[plant]\nspeed_mm_s = 300\n")
+            .unwrap();
+        assert_eq!(
+            (r.plant.speed_mm_s, r.law.kind, r.filter.enabled),
+            (300.0, LawKind::ReportGmf, true)
+        );
+        assert!(
+            SimConfig::default()
+                .with_toml("[plant]\nsped = 1\n")
+                .unwrap_err()
+                .contains("sped")
+        );
+        assert!(SimConfig::preset("nope").is_err());
         // The default file round-trips.
         let text = toml::to_string(&SimConfig::default()).unwrap();
         assert_eq!(SimConfig::from_toml(&text).unwrap(), SimConfig::default());

@@ -17,4 +17,4 @@ pub mod scenario;
 pub mod sim;
 
 pub use config::SimConfig;
-pub use sim::{run, SimError, SimOutput, Summary};
+pub use sim::{SimError, SimOutput, Summary, run};

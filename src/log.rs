@@ -36,20 +36,47 @@ fn schema(props: serde_json::Value) -> Vec<u8> {
 impl McapRecorder {
     pub fn create(path: &Path, crack: &Crack) -> Result<Self, mcap::McapError> {
         let file = File::create(path)?;
-        let mut w = mcap::WriteOptions::new().compression(None).profile("").create(BufWriter::new(file))?;
+        let mut w = mcap::WriteOptions::new()
+            .compression(None)
+            .profile("")
+            .create(BufWriter::new(file))?;
         let num = json!({"type": "number"});
         let defs: [(&'static str, &str, serde_json::Value); 7] = [
-            ("/crack", "acsm.Crack", json!({"points": {"type": "array"}, "length_mm": num})),
+            (
+                "/crack",
+                "acsm.Crack",
+                json!({"points": {"type": "array"}, "length_mm": num}),
+            ),
             (
                 "/tool/pose",
                 "foxglove.PoseInFrame",
                 json!({"timestamp": {"type": "object"}, "frame_id": {"type": "string"}, "pose": {"type": "object"}}),
             ),
-            ("/tool/true_offset", "acsm.TrueOffset", json!({"t_s": num, "true_offset_mm": num, "x_mm": num, "y_mm": num, "heading_deg": num})),
-            ("/lss/profile", "acsm.Profile", json!({"t_s": num, "heights_mm": {"type": "array"}, "tool_x_mm": num, "tool_y_mm": num})),
-            ("/lss/offset", "acsm.LssOffset", json!({"t_s": num, "filtered_mm": num, "raw_mm": num, "in_view": {"type": "boolean"}})),
-            ("/command", "acsm.Command", json!({"t_s": num, "x_mm": num, "y_mm": num, "heading_deg": num, "state": {"type": "string"}})),
-            ("/events", "acsm.Event", json!({"t_s": num, "text": {"type": "string"}})),
+            (
+                "/tool/true_offset",
+                "acsm.TrueOffset",
+                json!({"t_s": num, "true_offset_mm": num, "x_mm": num, "y_mm": num, "heading_deg": num}),
+            ),
+            (
+                "/lss/profile",
+                "acsm.Profile",
+                json!({"t_s": num, "heights_mm": {"type": "array"}, "tool_x_mm": num, "tool_y_mm": num}),
+            ),
+            (
+                "/lss/offset",
+                "acsm.LssOffset",
+                json!({"t_s": num, "filtered_mm": num, "raw_mm": num, "in_view": {"type": "boolean"}}),
+            ),
+            (
+                "/command",
+                "acsm.Command",
+                json!({"t_s": num, "x_mm": num, "y_mm": num, "heading_deg": num, "state": {"type": "string"}}),
+            ),
+            (
+                "/events",
+                "acsm.Event",
+                json!({"t_s": num, "text": {"type": "string"}}),
+            ),
         ];
         let mut ch = BTreeMap::new();
         for (topic, name, props) in defs {
@@ -57,9 +84,23 @@ impl McapRecorder {
             let cid = w.add_channel(sid, topic, "json", &BTreeMap::new())?;
             ch.insert(topic, cid);
         }
-        let mut r = Self { w, ch, seq: 0, last_flush_s: 0.0, last_pose_s: f64::NEG_INFINITY, error: None };
-        let pts: Vec<[f64; 2]> = std::iter::once(crack.start()).chain(crack.segments.iter().map(|s| s.b)).map(|p| [p.x, p.y]).collect();
-        r.write("/crack", 0.0, &json!({"points": pts, "length_mm": crack.length_mm()}));
+        let mut r = Self {
+            w,
+            ch,
+            seq: 0,
+            last_flush_s: 0.0,
+            last_pose_s: f64::NEG_INFINITY,
+            error: None,
+        };
+        let pts: Vec<[f64; 2]> = std::iter::once(crack.start())
+            .chain(crack.segments.iter().map(|s| s.b))
+            .map(|p| [p.x, p.y])
+            .collect();
+        r.write(
+            "/crack",
+            0.0,
+            &json!({"points": pts, "length_mm": crack.length_mm()}),
+        );
         Ok(r)
     }
 
@@ -69,7 +110,12 @@ impl McapRecorder {
         }
         let ns = (t_s.max(0.0) * 1e9) as u64;
         self.seq += 1;
-        let header = MessageHeader { channel_id: self.ch[topic], sequence: self.seq, log_time: ns, publish_time: ns };
+        let header = MessageHeader {
+            channel_id: self.ch[topic],
+            sequence: self.seq,
+            log_time: ns,
+            publish_time: ns,
+        };
         let data = serde_json::to_vec(v).expect("json values serialise");
         if let Err(e) = self.w.write_to_known_channel(&header, &data) {
             self.error = Some(e);
@@ -95,8 +141,15 @@ impl McapRecorder {
 
 impl Recorder for McapRecorder {
     fn profile(&mut self, t_s: f64, tool: &Pose, heights: &[f32], r: &LssReading) {
-        let hs: Vec<Option<f32>> = heights.iter().map(|h| h.is_finite().then_some(*h)).collect();
-        self.write("/lss/profile", t_s, &json!({"t_s": t_s, "heights_mm": hs, "tool_x_mm": tool.x_mm, "tool_y_mm": tool.y_mm}));
+        let hs: Vec<Option<f32>> = heights
+            .iter()
+            .map(|h| h.is_finite().then_some(*h))
+            .collect();
+        self.write(
+            "/lss/profile",
+            t_s,
+            &json!({"t_s": t_s, "heights_mm": hs, "tool_x_mm": tool.x_mm, "tool_y_mm": tool.y_mm}),
+        );
         self.write(
             "/lss/offset",
             t_s,
@@ -134,5 +187,106 @@ impl Recorder for McapRecorder {
     }
     fn event(&mut self, t_s: f64, text: &str) {
         self.write("/events", t_s, &json!({"t_s": t_s, "text": text}));
+    }
+}
+
+/// The numeric fields of every JSON message in an MCAP file, per topic: `log_time_s` plus
+/// each top-level number (nested objects flattened with dots, e.g. `pose.position.x`).
+/// Fields a message lacks are NaN, so every column of a topic has one entry per message.
+pub type Columns = BTreeMap<String, BTreeMap<String, Vec<f64>>>;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+    #[error("not a readable MCAP file: {0}")]
+    Mcap(#[from] mcap::McapError),
+    #[error("message {index} on {topic} is not JSON: {why}")]
+    Json {
+        topic: String,
+        index: usize,
+        why: String,
+    },
+}
+
+/// Reads `path` into [`Columns`].
+pub fn read_columns(path: &Path) -> Result<Columns, ReadError> {
+    let buf = std::fs::read(path)?;
+    let mut out: Columns = BTreeMap::new();
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&buf)? {
+        let m = m?;
+        let topic = m.channel.topic.clone();
+        let n = *counts.get(&topic).unwrap_or(&0);
+        let v: serde_json::Value =
+            serde_json::from_slice(&m.data).map_err(|e| ReadError::Json {
+                topic: topic.clone(),
+                index: n,
+                why: e.to_string(),
+            })?;
+        let cols = out.entry(topic.clone()).or_default();
+        let mut fields = Vec::new();
+        flatten("", &v, &mut fields);
+        fields.push(("log_time_s".to_string(), m.log_time as f64 * 1e-9));
+        for (k, x) in fields {
+            let col = cols.entry(k).or_insert_with(|| vec![f64::NAN; n]);
+            col.resize(n, f64::NAN);
+            col.push(x);
+        }
+        counts.insert(topic, n + 1);
+    }
+    for (topic, cols) in out.iter_mut() {
+        let n = counts[topic];
+        for col in cols.values_mut() {
+            col.resize(n, f64::NAN);
+        }
+    }
+    Ok(out)
+}
+
+fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, f64)>) {
+    match v {
+        serde_json::Value::Number(x) => {
+            out.push((prefix.to_string(), x.as_f64().unwrap_or(f64::NAN)))
+        }
+        serde_json::Value::Bool(b) => out.push((prefix.to_string(), if *b { 1.0 } else { 0.0 })),
+        serde_json::Value::Object(o) => {
+            for (k, x) in o {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten(&key, x, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::SimConfig;
+    use crate::scenario;
+
+    #[test]
+    fn a_log_reads_back_into_columns() {
+        let (crack, _) = scenario::build("turn45", 1).unwrap();
+        let path = std::env::temp_dir().join(format!("acsm-log-test-{}.mcap", std::process::id()));
+        let mut rec = McapRecorder::create(&path, &crack).unwrap();
+        let out = crate::sim::run(&crack, &SimConfig::default(), 1, &mut rec).unwrap();
+        rec.finish().unwrap();
+        let cols = read_columns(&path).unwrap();
+        std::fs::remove_file(&path).ok();
+        let off = &cols["/lss/offset"];
+        assert_eq!(off["filtered_mm"].len() as u64, out.summary.profiles);
+        assert_eq!(off["in_view"].len(), off["log_time_s"].len());
+        let pose = &cols["/tool/true_offset"];
+        let max = pose["true_offset_mm"].iter().cloned().fold(0.0, f64::max);
+        assert!(max <= out.summary.max_offset_mm + 1e-9 && max > 0.0);
+        assert!(cols["/tool/pose"].contains_key("pose.position.x"));
+        // raw_mm is null while no crack is in view: NaN there.
+        assert_eq!(off["raw_mm"].len(), off["filtered_mm"].len());
     }
 }

@@ -3,7 +3,7 @@
 
 use acsm::config::{LawKind, SimConfig};
 use acsm::log::McapRecorder;
-use acsm::sim::{run, NoRecorder, Recorder, SimOutput};
+use acsm::sim::{NoRecorder, Recorder, SimOutput, run};
 use acsm::{plot, scenario};
 use acsm_lss::Crack;
 use clap::{Parser, Subcommand};
@@ -11,7 +11,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "acsm", version, about = "ACSM Robot Positioning System: crack following with a SCARA arm on a slide, guided by a laser line sensor")]
+#[command(
+    name = "acsm",
+    version,
+    about = "ACSM Robot Positioning System: crack following with a SCARA arm on a slide, guided by a laser line sensor"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -88,7 +92,12 @@ struct SweepArgs {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command.unwrap_or(Command::Sim(SimArgs { mode: 2, preset: "default".into(), seed: 1, ..Default::default() })) {
+    let result = match cli.command.unwrap_or(Command::Sim(SimArgs {
+        mode: 2,
+        preset: "default".into(),
+        seed: 1,
+        ..Default::default()
+    })) {
         Command::Sim(a) => sim(a),
         Command::Sweep(a) => sweep(a),
         Command::Compare { plots } => compare(plots),
@@ -99,7 +108,11 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::Config { preset } => {
-            let c = if preset == "report-gmf" { SimConfig::report_gmf() } else { SimConfig::default() };
+            let c = if preset == "report-gmf" {
+                SimConfig::report_gmf()
+            } else {
+                SimConfig::default()
+            };
             print!("{}", toml::to_string(&c).expect("config serialises"));
             Ok(())
         }
@@ -114,34 +127,58 @@ fn main() -> ExitCode {
 }
 
 fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<SimConfig, String> {
-    let mut cfg = if preset == "report-gmf" { SimConfig::report_gmf() } else { SimConfig::default() };
-    if let Some(p) = file {
-        let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-        // The file overrides the preset key by key.
-        let mut base = toml::Value::try_from(&cfg).map_err(|e| e.to_string())?;
-        let over: toml::Value = toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?;
-        merge(&mut base, over);
-        cfg = base.try_into().map_err(|e: toml::de::Error| format!("{}: {e}", p.display()))?;
+    let cfg = SimConfig::preset(preset)?;
+    match file {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            cfg.with_toml(&text)
+                .map_err(|e| format!("{}: {e}", p.display()))
+        }
+        None => Ok(cfg),
     }
-    Ok(cfg)
 }
 
 fn compare(plots: Option<PathBuf>) -> Result<(), String> {
-    use acsm::compare::{path, simulate, svg, Sensor};
+    use acsm::compare::{Sensor, path, simulate, svg};
     use acsm_core::geometry::Point;
-    println!("App. A plant, dt 0.02 s, PID kp 20 ki 10, 5 in/s, start (0, 1) in, heading 0.754 rad");
-    println!("{:6} {:26} {:>10} {:>11} {:>9}", "path", "sensor", "overshoot", "settling s", "RMS in");
+    println!(
+        "App. A plant, dt 0.02 s, PID kp 20 ki 10, 5 in/s, start (0, 1) in, heading 0.754 rad"
+    );
+    println!(
+        "{:6} {:26} {:>10} {:>11} {:>9}",
+        "path", "sensor", "overshoot", "settling s", "RMS in"
+    );
     for p in ["yx", "kink"] {
         let crack = path(p).expect("built-in path");
-        let traces: Vec<_> = Sensor::ALL.iter().map(|&s| simulate(&crack, s, Point::new(0.0, 1.0), 0.754, 5.0, 120)).collect();
+        let traces: Vec<_> = Sensor::ALL
+            .iter()
+            .map(|&s| simulate(&crack, s, Point::new(0.0, 1.0), 0.754, 5.0, 120))
+            .collect();
         for t in &traces {
-            let settle = t.settling_s.map_or("never".to_string(), |s| format!("{s:.2}"));
-            println!("{:6} {:26} {:>9.1}% {:>11} {:>9.4}", p, t.sensor.name(), 100.0 * t.overshoot, settle, t.rms_in);
+            let settle = t
+                .settling_s
+                .map_or("never".to_string(), |s| format!("{s:.2}"));
+            println!(
+                "{:6} {:26} {:>9.1}% {:>11} {:>9.4}",
+                p,
+                t.sensor.name(),
+                100.0 * t.overshoot,
+                settle,
+                t.rms_in
+            );
         }
         if let Some(dir) = &plots {
             std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
             let f = dir.join(format!("compare-{p}.svg"));
-            std::fs::write(&f, svg(&crack, &traces, &format!("Three sensors on the App. A plant — path {p}"))).map_err(|e| format!("{}: {e}", f.display()))?;
+            std::fs::write(
+                &f,
+                svg(
+                    &crack,
+                    &traces,
+                    &format!("Three sensors on the App. A plant — path {p}"),
+                ),
+            )
+            .map_err(|e| format!("{}: {e}", f.display()))?;
         }
     }
     Ok(())
@@ -151,9 +188,16 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
     use std::io::Write;
     let cfg = load_config(&a.preset, a.config.as_ref())?;
     let bar = indicatif::ProgressBar::new(a.seeds);
-    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} seeds, {elapsed} ({eta} left)").map_err(|e| e.to_string())?);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} seeds, {elapsed} ({eta} left)",
+        )
+        .map_err(|e| e.to_string())?,
+    );
     let mut out = match &a.jsonl {
-        Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?)),
+        Some(p) => Some(std::io::BufWriter::new(
+            std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,
+        )),
         None => None,
     };
     let started = std::time::Instant::now();
@@ -164,9 +208,12 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
         if c.run.start_offset_mm == 0.0 {
             c.run.start_offset_mm = off;
         }
-        let s = run(&crack, &c, seed, &mut NoRecorder).map_err(|e| e.to_string())?.summary;
+        let s = run(&crack, &c, seed, &mut NoRecorder)
+            .map_err(|e| e.to_string())?
+            .summary;
         if let Some(w) = out.as_mut() {
-            writeln!(w, "{}", serde_json::json!({"seed": seed, "summary": s})).map_err(|e| e.to_string())?;
+            writeln!(w, "{}", serde_json::json!({"seed": seed, "summary": s}))
+                .map_err(|e| e.to_string())?;
         }
         runs.push(s);
         bar.inc(1);
@@ -179,29 +226,52 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
     let rms = runs.iter().map(|s| s.rms_offset_mm).sum::<f64>() / n;
     let speed = runs.iter().map(|s| s.mean_speed_mm_s).sum::<f64>() / n;
     let simulated: f64 = runs.iter().map(|s| s.duration_s).sum();
-    println!("acsm sweep — {} × {} seeds from {}, preset {}", a.scenario, a.seeds, a.first_seed, a.preset);
+    println!(
+        "acsm sweep — {} × {} seeds from {}, preset {}",
+        a.scenario, a.seeds, a.first_seed, a.preset
+    );
     println!("  completed        {done} of {}", runs.len());
-    println!("  true offset      mean RMS {rms:.2} mm; max per run: median {:.2}, 90th {:.2}, worst {:.2} mm", maxes[maxes.len() / 2], maxes[(maxes.len() * 9 / 10).min(maxes.len() - 1)], maxes[maxes.len() - 1]);
+    println!(
+        "  true offset      mean RMS {rms:.2} mm; max per run: median {:.2}, 90th {:.2}, worst {:.2} mm",
+        maxes[maxes.len() / 2],
+        maxes[(maxes.len() * 9 / 10).min(maxes.len() - 1)],
+        maxes[maxes.len() - 1]
+    );
     println!("  speed            {speed:.0} mm/s mean");
-    println!("  simulated        {simulated:.1} s in {:.2} s", started.elapsed().as_secs_f64());
+    println!(
+        "  simulated        {simulated:.1} s in {:.2} s",
+        started.elapsed().as_secs_f64()
+    );
     Ok(())
 }
 
 fn sim(a: SimArgs) -> Result<(), String> {
     if a.mode != 2 {
-        return Err(format!("--mode {}: Modes 1 and 3 need the ICU/VSS supervisor (issue #5); this release runs Mode 2", a.mode));
+        return Err(format!(
+            "--mode {}: Modes 1 and 3 need the ICU/VSS supervisor (issue #5); this release runs Mode 2",
+            a.mode
+        ));
     }
     let mut cfg = load_config(&a.preset, a.config.as_ref())?;
     let (crack, name, start_offset) = match (&a.crack, &a.scenario) {
         (Some(path), _) => {
-            let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let text =
+                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
             let c = Crack::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))?;
             (c, path.display().to_string(), cfg.run.start_offset_mm)
         }
         (None, s) => {
             let name = s.clone().unwrap_or_else(|| "wandering".into());
             let (c, off) = scenario::build(&name, a.seed).map_err(|e| e.to_string())?;
-            (c, name, if cfg.run.start_offset_mm != 0.0 { cfg.run.start_offset_mm } else { off })
+            (
+                c,
+                name,
+                if cfg.run.start_offset_mm != 0.0 {
+                    cfg.run.start_offset_mm
+                } else {
+                    off
+                },
+            )
         }
     };
     cfg.run.start_offset_mm = start_offset;
@@ -213,8 +283,10 @@ fn sim(a: SimArgs) -> Result<(), String> {
     let started = std::time::Instant::now();
     let out: SimOutput = match &a.mcap {
         Some(p) => {
-            let mut rec = McapRecorder::create(p, &crack).map_err(|e| format!("{}: {e}", p.display()))?;
-            let out = run(&crack, &cfg, a.seed, &mut rec as &mut dyn Recorder).map_err(|e| e.to_string())?;
+            let mut rec =
+                McapRecorder::create(p, &crack).map_err(|e| format!("{}: {e}", p.display()))?;
+            let out = run(&crack, &cfg, a.seed, &mut rec as &mut dyn Recorder)
+                .map_err(|e| e.to_string())?;
             rec.finish().map_err(|e| format!("{}: {e}", p.display()))?;
             out
         }
@@ -228,38 +300,49 @@ fn sim(a: SimArgs) -> Result<(), String> {
         LawKind::ReportAdept => "report's law, Adept gains (App. C)",
     };
     println!("acsm sim — {name} (seed {}), Mode 2, {law}", a.seed);
-    println!("  crack            {:.0} mm ({} segments)", s.crack_length_mm, crack.segments.len());
-    println!("  completed        {}  ({})", if s.completed { "yes" } else { "NO" }, s.end_reason);
-    println!("  true offset      RMS {:.2} mm, max {:.2} mm  (report's tolerance 25.4 mm)", s.rms_offset_mm, s.max_offset_mm);
-    println!("  speed            {:.0} mm/s along the crack over {:.2} s", s.mean_speed_mm_s, s.duration_s);
-    println!("  cycles           {} moves, {} LSS profiles, lost {} times, {} searches", s.cycles, s.profiles, s.lost_events, s.searches);
-    println!("  simulated        {:.2} s in {:.1} ms ({:.0}× real time)", s.duration_s, wall * 1e3, s.duration_s / wall.max(1e-9));
+    println!(
+        "  crack            {:.0} mm ({} segments)",
+        s.crack_length_mm,
+        crack.segments.len()
+    );
+    println!(
+        "  completed        {}  ({})",
+        if s.completed { "yes" } else { "NO" },
+        s.end_reason
+    );
+    println!(
+        "  true offset      RMS {:.2} mm, max {:.2} mm  (report's tolerance 25.4 mm)",
+        s.rms_offset_mm, s.max_offset_mm
+    );
+    println!(
+        "  speed            {:.0} mm/s along the crack over {:.2} s",
+        s.mean_speed_mm_s, s.duration_s
+    );
+    println!(
+        "  cycles           {} moves, {} LSS profiles, lost {} times, {} searches",
+        s.cycles, s.profiles, s.lost_events, s.searches
+    );
+    println!(
+        "  simulated        {:.2} s in {:.1} ms ({:.0}× real time)",
+        s.duration_s,
+        wall * 1e3,
+        s.duration_s / wall.max(1e-9)
+    );
     if let Some(p) = &a.summary_json {
-        std::fs::write(p, serde_json::to_string_pretty(s).expect("summary serialises")).map_err(|e| format!("{}: {e}", p.display()))?;
+        std::fs::write(
+            p,
+            serde_json::to_string_pretty(s).expect("summary serialises"),
+        )
+        .map_err(|e| format!("{}: {e}", p.display()))?;
         println!("  summary          {}", p.display());
     }
     if let Some(p) = &a.mcap {
         println!("  log              {}", p.display());
     }
     if let Some(p) = &a.plot {
-        std::fs::write(p, plot::svg(&crack, &out, &name)).map_err(|e| format!("{}: {e}", p.display()))?;
+        std::fs::write(p, plot::svg(&crack, &out, &name))
+            .map_err(|e| format!("{}: {e}", p.display()))?;
         println!("  plot             {}", p.display());
     }
     Ok(())
-}
-
-fn merge(base: &mut toml::Value, over: toml::Value) {
-    match (base, over) {
-        (toml::Value::Table(b), toml::Value::Table(o)) => {
-            for (k, v) in o {
-                match b.get_mut(&k) {
-                    Some(slot) => merge(slot, v),
-                    None => {
-                        b.insert(k, v);
-                    }
-                }
-            }
-        }
-        (slot, v) => *slot = v,
-    }
 }

@@ -82,7 +82,20 @@ impl KarelPlant {
             speed_mm_s: 0.0,
             reference: start,
             reference_heading: start.heading_rad,
-            axes: [Axis { pos: start.x_mm, vel: 0.0 }, Axis { pos: start.y_mm, vel: 0.0 }, Axis { pos: start.heading_rad, vel: 0.0 }],
+            axes: [
+                Axis {
+                    pos: start.x_mm,
+                    vel: 0.0,
+                },
+                Axis {
+                    pos: start.y_mm,
+                    vel: 0.0,
+                },
+                Axis {
+                    pos: start.heading_rad,
+                    vel: 0.0,
+                },
+            ],
             last_target: start,
             last_solution: Some(sol),
             moves_completed: 0,
@@ -91,7 +104,11 @@ impl KarelPlant {
 
     /// Where the tool is (`curpos`).
     pub fn pose(&self) -> Pose {
-        Pose::new(self.axes[0].pos, self.axes[1].pos, wrap_rad(self.axes[2].pos))
+        Pose::new(
+            self.axes[0].pos,
+            self.axes[1].pos,
+            wrap_rad(self.axes[2].pos),
+        )
     }
 
     /// The interpolator's reference pose.
@@ -124,16 +141,26 @@ impl KarelPlant {
 
     /// Issues a move to `to` (point-to-point), or replaces the setpoint (streaming).
     pub fn issue(&mut self, to: Pose) -> Result<(), IssueError> {
-        if self.cfg.interface == Interface::PointToPoint && self.queue.len() >= self.cfg.max_pending_moves {
+        if self.cfg.interface == Interface::PointToPoint
+            && self.queue.len() >= self.cfg.max_pending_moves
+        {
             return Err(IssueError::Busy);
         }
-        let sol = self.solver.step(to.x_mm, to.y_mm, to.heading_rad).map_err(IssueError::Controller)?;
+        let sol = self
+            .solver
+            .step(to.x_mm, to.y_mm, to.heading_rad)
+            .map_err(IssueError::Controller)?;
         self.last_solution = Some(sol);
         match self.cfg.interface {
             Interface::PointToPoint => {
                 let from = self.last_target;
                 let length_mm = (to.position() - from.position()).norm();
-                self.queue.push_back(Move { from, to, length_mm, turn_rad: wrap_rad(to.heading_rad - from.heading_rad) });
+                self.queue.push_back(Move {
+                    from,
+                    to,
+                    length_mm,
+                    turn_rad: wrap_rad(to.heading_rad - from.heading_rad),
+                });
             }
             Interface::Streaming => {
                 // RSI/EGM/ALTER: each setpoint goes straight to the servo loops (the App. A
@@ -153,7 +180,11 @@ impl KarelPlant {
         self.interpolate(dt);
         let sub = dt / SUBSTEPS as f64;
         let (wn, z) = (self.cfg.natural_frequency_rad_s, self.cfg.damping);
-        let r = [self.reference.x_mm, self.reference.y_mm, self.reference_heading];
+        let r = [
+            self.reference.x_mm,
+            self.reference.y_mm,
+            self.reference_heading,
+        ];
         for _ in 0..SUBSTEPS {
             for (a, &ri) in self.axes.iter_mut().zip(&r) {
                 a.step(ri, wn, z, sub);
@@ -167,19 +198,29 @@ impl KarelPlant {
             // Progress runs along an effective length: the translation, or the wrist's turn
             // at $SPEED-equivalent rate if that takes longer (a pure rotation takes time).
             let rot = self.cfg.rotation_deg_s.to_radians();
-            let length = m.length_mm.max(m.turn_rad.abs() * self.cfg.speed_mm_s / rot);
+            let length = m
+                .length_mm
+                .max(m.turn_rad.abs() * self.cfg.speed_mm_s / rot);
             let remaining = length - self.progress_mm;
             // NODECEL: decelerate only for the last queued move.
             let last = self.queue.len() == 1;
             let a = self.cfg.accel_mm_s2;
-            let v_stop = if last { (2.0 * a * remaining.max(0.0)).sqrt() } else { f64::INFINITY };
+            let v_stop = if last {
+                (2.0 * a * remaining.max(0.0)).sqrt()
+            } else {
+                f64::INFINITY
+            };
             let target_v = self.cfg.speed_mm_s.min(v_stop);
             let dv = (target_v - self.speed_mm_s).clamp(-a * budget, a * budget);
             self.speed_mm_s = (self.speed_mm_s + dv).max(if last { 0.0 } else { 1.0 });
             let advance = self.speed_mm_s * budget;
             if advance >= remaining || length < 1e-9 || (last && remaining < 1e-3) {
                 // Destination reached: the move completes; carry the rest of the step on.
-                let used = if self.speed_mm_s > 0.0 { (remaining.max(0.0) / self.speed_mm_s).min(budget) } else { budget };
+                let used = if self.speed_mm_s > 0.0 {
+                    (remaining.max(0.0) / self.speed_mm_s).min(budget)
+                } else {
+                    budget
+                };
                 budget -= used;
                 self.set_reference(&m, 1.0);
                 self.queue.pop_front();
@@ -214,7 +255,12 @@ mod tests {
     use acsm_core::kinematics::{Scara, SlideLimits};
 
     fn plant() -> KarelPlant {
-        KarelPlant::new(PlantConfig::default(), SlideSolver::new(Scara::default(), SlideLimits::default()), Pose::new(0.0, 0.0, 0.0)).unwrap()
+        KarelPlant::new(
+            PlantConfig::default(),
+            SlideSolver::new(Scara::default(), SlideLimits::default()),
+            Pose::new(0.0, 0.0, 0.0),
+        )
+        .unwrap()
     }
 
     #[test]
@@ -256,8 +302,16 @@ mod tests {
 
     #[test]
     fn streaming_setpoints_go_straight_to_the_servo() {
-        let cfg = PlantConfig { interface: Interface::Streaming, ..PlantConfig::default() };
-        let mut p = KarelPlant::new(cfg, SlideSolver::new(Scara::default(), SlideLimits::default()), Pose::new(0.0, 0.0, 0.0)).unwrap();
+        let cfg = PlantConfig {
+            interface: Interface::Streaming,
+            ..PlantConfig::default()
+        };
+        let mut p = KarelPlant::new(
+            cfg,
+            SlideSolver::new(Scara::default(), SlideLimits::default()),
+            Pose::new(0.0, 0.0, 0.0),
+        )
+        .unwrap();
         for k in 1..=100 {
             // 1.6 mm every 4 ms: 400 mm/s.
             p.issue(Pose::new(1.6 * k as f64, 0.0, 0.0)).unwrap();
@@ -291,7 +345,10 @@ mod tests {
         let mut p = plant();
         p.issue(Pose::new(10.0, 0.0, 0.0)).unwrap();
         // A point beyond the arm's reach from the slide: a controller error, nothing queued.
-        assert!(matches!(p.issue(Pose::new(10.0, 900.0, 0.0)), Err(IssueError::Controller(_))));
+        assert!(matches!(
+            p.issue(Pose::new(10.0, 900.0, 0.0)),
+            Err(IssueError::Controller(_))
+        ));
         assert_eq!(p.pending(), 1);
         assert_eq!(p.last_target(), Pose::new(10.0, 0.0, 0.0));
     }

@@ -2,18 +2,30 @@
 //! |y| ≤ 561 mm) and are monotonic in x, as App. F requires.
 
 use acsm_core::geometry::Point;
-use acsm_lss::rng::Rng;
 use acsm_lss::Crack;
+use acsm_lss::rng::Rng;
 
 pub const NAMES: &[(&str, &str)] = &[
-    ("wandering", "the default: a gently wandering crack with a 45° bend and a 20 mm gap"),
-    ("report-yx", "Fig 4.12a: the line y = x, the tool starting 1 in off it"),
-    ("report-kink", "Fig 4.12b: y = x, then slope 0.5 (continuous)"),
+    (
+        "wandering",
+        "the default: a gently wandering crack with a 45° bend and a 20 mm gap",
+    ),
+    (
+        "report-yx",
+        "Fig 4.12a: the line y = x, the tool starting 1 in off it",
+    ),
+    (
+        "report-kink",
+        "Fig 4.12b: y = x, then slope 0.5 (continuous)",
+    ),
     ("straight", "a straight crack along x"),
     ("turn25", "a 25° turn (the largest the report expects, §6)"),
     ("turn45", "a 45° turn (very hard for the report's loop, §6)"),
     ("turn60", "a 60° turn"),
-    ("rough", "a rough random-walk crack with 45–60° kinks (seeded)"),
+    (
+        "rough",
+        "a rough random-walk crack with 45–60° kinks (seeded)",
+    ),
     ("gap", "a straight crack with gaps of 20 and 40 mm"),
 ];
 
@@ -25,9 +37,22 @@ pub struct UnknownScenario(pub String);
 pub fn build(name: &str, seed: u64) -> Result<(Crack, f64), UnknownScenario> {
     let p = Point::new;
     Ok(match name {
-        "straight" => (Crack::from_vertices(&[p(0.0, 0.0), p(1000.0, 0.0)], 6.0, 10.0), 0.0),
-        "report-yx" => (Crack::from_vertices(&[p(0.0, -350.0), p(650.0, 300.0)], 6.0, 10.0), 25.4),
-        "report-kink" => (Crack::from_vertices(&[p(0.0, -350.0), p(400.0, 50.0), p(1000.0, 350.0)], 6.0, 10.0), 0.0),
+        "straight" => (
+            Crack::from_vertices(&[p(0.0, 0.0), p(1000.0, 0.0)], 6.0, 10.0),
+            0.0,
+        ),
+        "report-yx" => (
+            Crack::from_vertices(&[p(0.0, -350.0), p(650.0, 300.0)], 6.0, 10.0),
+            25.4,
+        ),
+        "report-kink" => (
+            Crack::from_vertices(
+                &[p(0.0, -350.0), p(400.0, 50.0), p(1000.0, 350.0)],
+                6.0,
+                10.0,
+            ),
+            0.0,
+        ),
         "turn25" => (turn(25.0), 0.0),
         "turn45" => (turn(45.0), 0.0),
         "turn60" => (turn(60.0), 0.0),
@@ -51,7 +76,11 @@ pub fn build(name: &str, seed: u64) -> Result<(Crack, f64), UnknownScenario> {
                 if x > 550.0 {
                     y += (x - 550.0).min(180.0);
                 }
-                let w = if (450.0..470.0).contains(&x) { 0.0 } else { 5.0 + 2.0 * (x / 90.0).sin() };
+                let w = if (450.0..470.0).contains(&x) {
+                    0.0
+                } else {
+                    5.0 + 2.0 * (x / 90.0).sin()
+                };
                 rows.push((p(x, y), w, 8.0));
             }
             (Crack::from_rows(&rows), 0.0)
@@ -64,7 +93,15 @@ pub fn build(name: &str, seed: u64) -> Result<(Crack, f64), UnknownScenario> {
 fn turn(deg: f64) -> Crack {
     let a = deg.to_radians();
     let c = Point::new(450.0, -150.0);
-    Crack::from_vertices(&[Point::new(0.0, -150.0), c, c + Point::new(a.cos(), a.sin()) * 500.0], 6.0, 10.0)
+    Crack::from_vertices(
+        &[
+            Point::new(0.0, -150.0),
+            c,
+            c + Point::new(a.cos(), a.sin()) * 500.0,
+        ],
+        6.0,
+        10.0,
+    )
 }
 
 /// A rough crack: a random walk in heading (6 mm steps, 0.04 rad RMS per step, pulled gently
@@ -87,7 +124,15 @@ pub fn rough(seed: u64) -> Crack {
         heading += 0.04 * rng.gauss() - 0.02 * heading - 0.00003 * pt.y;
         if s > next_kink {
             // Turn toward the side with room, and never past the monotonic limit.
-            let sign = if heading > 0.15 || pt.y > 120.0 { -1.0 } else if heading < -0.15 || pt.y < -120.0 { 1.0 } else if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+            let sign = if heading > 0.15 || pt.y > 120.0 {
+                -1.0
+            } else if heading < -0.15 || pt.y < -120.0 {
+                1.0
+            } else if rng.uniform() < 0.5 {
+                -1.0
+            } else {
+                1.0
+            };
             heading += sign * (45.0 + 15.0 * rng.uniform()).to_radians();
             next_kink = s + 200.0 + 200.0 * rng.uniform();
         }
@@ -98,7 +143,11 @@ pub fn rough(seed: u64) -> Crack {
             gap_left = 6.0 + 24.0 * rng.uniform();
             next_gap = s + 300.0 + 300.0 * rng.uniform();
         }
-        let width = if gap_left > 0.0 { 0.0 } else { 3.0 + 5.0 * rng.uniform() };
+        let width = if gap_left > 0.0 {
+            0.0
+        } else {
+            3.0 + 5.0 * rng.uniform()
+        };
         gap_left -= step;
         rows.push((pt, width, 4.0 + 8.0 * rng.uniform()));
     }
@@ -120,7 +169,12 @@ mod tests {
                 assert!(c.length_mm() > 500.0);
             }
         }
-        assert!(build("nope", 0).unwrap_err().to_string().contains("wandering"));
+        assert!(
+            build("nope", 0)
+                .unwrap_err()
+                .to_string()
+                .contains("wandering")
+        );
     }
 
     /// The rough cracks keep to the spec: kinks of 45–60°, which with the wander make local
@@ -130,7 +184,11 @@ mod tests {
         let mut sharp = 0;
         for seed in 0..50 {
             let c = rough(seed);
-            let h: Vec<f64> = c.segments.iter().map(|g| (g.b.y - g.a.y).atan2(g.b.x - g.a.x)).collect();
+            let h: Vec<f64> = c
+                .segments
+                .iter()
+                .map(|g| (g.b.y - g.a.y).atan2(g.b.x - g.a.x))
+                .collect();
             let mut worst: f64 = 0.0;
             for w in h.windows(9) {
                 worst = worst.max((w[8] - w[0]).abs().to_degrees());
@@ -139,8 +197,14 @@ mod tests {
             if worst >= 45.0 {
                 sharp += 1;
             }
-            assert!(c.segments.iter().any(|g| !g.visible()), "seed {seed}: no gap");
+            assert!(
+                c.segments.iter().any(|g| !g.visible()),
+                "seed {seed}: no gap"
+            );
         }
-        assert!(sharp >= 40, "only {sharp} of 50 rough cracks have a 45° turn");
+        assert!(
+            sharp >= 40,
+            "only {sharp} of 50 rough cracks have a 45° turn"
+        );
     }
 }

@@ -100,8 +100,15 @@ pub enum SimError {
 enum Phase {
     Request,
     Await,
-    Computing { until_s: f64, target: Pose, state: &'static str },
-    Blocked { target: Pose, state: &'static str },
+    Computing {
+        until_s: f64,
+        target: Pose,
+        state: &'static str,
+    },
+    Blocked {
+        target: Pose,
+        state: &'static str,
+    },
 }
 
 enum Program {
@@ -109,29 +116,50 @@ enum Program {
     Report(ReportLaw),
 }
 
-pub fn run(crack: &Crack, cfg: &SimConfig, seed: u64, recorder: &mut dyn Recorder) -> Result<SimOutput, SimError> {
+pub fn run(
+    crack: &Crack,
+    cfg: &SimConfig,
+    seed: u64,
+    recorder: &mut dyn Recorder,
+) -> Result<SimOutput, SimError> {
     validate(cfg)?;
     let dt = cfg.plant.dt_s;
     // The taught start (Mode 2, §4.8.5): the crack's start and direction, possibly off it.
     let h0 = crack.start_heading();
     let start = Pose::new(0.0, 0.0, h0);
     let s0 = crack.start() + Pose::new(0.0, 0.0, h0).normal() * cfg.run.start_offset_mm;
-    let start = Pose { x_mm: s0.x, y_mm: s0.y, ..start };
+    let start = Pose {
+        x_mm: s0.x,
+        y_mm: s0.y,
+        ..start
+    };
 
-    let arm = Scara { limits: ScaraLimits::default() };
+    let arm = Scara {
+        limits: ScaraLimits::default(),
+    };
     let slide = SlideLimits {
         min_mm: cfg.slide.min_mm,
         max_mm: cfg.slide.max_mm,
         arc_radius_mm: cfg.slide.arc_radius_mm,
         monotonic_tolerance_mm: cfg.slide.monotonic_tolerance_mm,
     };
-    let mut plant = KarelPlant::new(cfg.plant, SlideSolver::new(arm, slide), start).map_err(SimError::Start)?;
+    let mut plant =
+        KarelPlant::new(cfg.plant, SlideSolver::new(arm, slide), start).map_err(SimError::Start)?;
     let mut lss = LssEmulator::new(cfg.scan, seed);
-    let pcfg = PipelineConfig { detector: cfg.detector.into(), filter: cfg.filter_spec(), saturation_mm: cfg.scan.fov_mm / 2.0 };
+    let pcfg = PipelineConfig {
+        detector: cfg.detector.into(),
+        filter: cfg.filter_spec(),
+        saturation_mm: cfg.scan.fov_mm / 2.0,
+    };
     let mut pipeline = LssPipeline::new(pcfg)?;
     let mut program = match cfg.law.kind {
-        LawKind::Tracker => Program::Tracker(PathTracker::new(cfg.law.tracker(&cfg.scan, pcfg.saturation_mm), &start)),
-        LawKind::ReportGmf | LawKind::ReportAdept => Program::Report(ReportLaw::new(cfg.law.report(), h0.to_degrees())),
+        LawKind::Tracker => Program::Tracker(PathTracker::new(
+            cfg.law.tracker(&cfg.scan, pcfg.saturation_mm),
+            &start,
+        )),
+        LawKind::ReportGmf | LawKind::ReportAdept => {
+            Program::Report(ReportLaw::new(cfg.law.report(), h0.to_degrees()))
+        }
     };
     let law_name = match cfg.law.kind {
         LawKind::Tracker => "tracker",
@@ -180,7 +208,11 @@ pub fn run(crack: &Crack, cfg: &SimConfig, seed: u64, recorder: &mut dyn Recorde
         // it honest should the tool ever jump).
         let (dist, arc, seg) = if steps % 100 == 1 {
             let (d, a) = crack.locate(pose.position());
-            let k = crack.segments.iter().position(|g| a <= g.start_mm + g.length_mm()).unwrap_or(0);
+            let k = crack
+                .segments
+                .iter()
+                .position(|g| a <= g.start_mm + g.length_mm())
+                .unwrap_or(0);
             (d, a, k)
         } else {
             crack.locate_near(pose.position(), nearest_segment, 8)
@@ -196,7 +228,9 @@ pub fn run(crack: &Crack, cfg: &SimConfig, seed: u64, recorder: &mut dyn Recorde
         series.y_mm.push(pose.y_mm);
         series.heading_rad.push(pose.heading_rad);
         series.true_offset_mm.push(dist);
-        series.heading_error_rad.push(acsm_core::angle::wrap_rad(crack_heading - pose.heading_rad));
+        series
+            .heading_error_rad
+            .push(acsm_core::angle::wrap_rad(crack_heading - pose.heading_rad));
         recorder.plant(t, &pose, dist);
 
         if best_arc >= length - cfg.run.end_tolerance_mm {
@@ -218,7 +252,9 @@ pub fn run(crack: &Crack, cfg: &SimConfig, seed: u64, recorder: &mut dyn Recorde
             if t + 1e-12 >= ready {
                 processing = None;
                 let spacing = cfg.scan.spacing_mm();
-                let r = pipeline.process(&profile, spacing).map_err(|e| SimError::Config(e.to_string()))?;
+                let r = pipeline
+                    .process(&profile, spacing)
+                    .map_err(|e| SimError::Config(e.to_string()))?;
                 profiles += 1;
                 recorder.profile(t, &at, &profile, &r);
                 latest_for_stream = Some((r, at));
@@ -241,7 +277,11 @@ pub fn run(crack: &Crack, cfg: &SimConfig, seed: u64, recorder: &mut dyn Recorde
                                 break;
                             }
                             cycles += 1;
-                            commands.push(CommandSample { t_s: t, target, state: state.into() });
+                            commands.push(CommandSample {
+                                t_s: t,
+                                target,
+                                state: state.into(),
+                            });
                             recorder.command(t, &target, state);
                         }
                         Decision::Lost => {
@@ -263,9 +303,20 @@ pub fn run(crack: &Crack, cfg: &SimConfig, seed: u64, recorder: &mut dyn Recorde
                 if let Some((arrive, r, at)) = reply {
                     if t + 1e-12 >= arrive {
                         reply = None;
-                        readings.push(ReadingSample { t_s: t, filtered_mm: r.offset_mm, raw_mm: r.raw.map(|c| c.offset_mm), in_view: r.crack_in_view() });
+                        readings.push(ReadingSample {
+                            t_s: t,
+                            filtered_mm: r.offset_mm,
+                            raw_mm: r.raw.map(|c| c.offset_mm),
+                            in_view: r.crack_in_view(),
+                        });
                         match decide(&mut program, cfg, &plant, &r, &at, &mut lost_events) {
-                            Decision::Move(target, state) => phase = Phase::Computing { until_s: t + cfg.timing.controller_compute_s, target, state },
+                            Decision::Move(target, state) => {
+                                phase = Phase::Computing {
+                                    until_s: t + cfg.timing.controller_compute_s,
+                                    target,
+                                    state,
+                                }
+                            }
                             Decision::Lost => {
                                 end_reason = "crack lost (Mode 2 has no search)".into();
                                 recorder.event(t, &end_reason);
@@ -275,7 +326,11 @@ pub fn run(crack: &Crack, cfg: &SimConfig, seed: u64, recorder: &mut dyn Recorde
                     }
                 }
             }
-            Phase::Computing { until_s, target, state } => {
+            Phase::Computing {
+                until_s,
+                target,
+                state,
+            } => {
                 if t + 1e-12 >= until_s {
                     phase = Phase::Blocked { target, state };
                 }
@@ -286,7 +341,11 @@ pub fn run(crack: &Crack, cfg: &SimConfig, seed: u64, recorder: &mut dyn Recorde
             match plant.issue(target) {
                 Ok(()) => {
                     cycles += 1;
-                    commands.push(CommandSample { t_s: t, target, state: state.into() });
+                    commands.push(CommandSample {
+                        t_s: t,
+                        target,
+                        state: state.into(),
+                    });
                     recorder.command(t, &target, state);
                     phase = Phase::Request;
                 }
@@ -317,7 +376,12 @@ pub fn run(crack: &Crack, cfg: &SimConfig, seed: u64, recorder: &mut dyn Recorde
         plant_steps: steps,
         followed_mm: followed,
     };
-    Ok(SimOutput { summary, series, readings, commands })
+    Ok(SimOutput {
+        summary,
+        series,
+        readings,
+        commands,
+    })
 }
 
 enum Decision {
@@ -325,10 +389,21 @@ enum Decision {
     Lost,
 }
 
-fn decide(program: &mut Program, cfg: &SimConfig, plant: &KarelPlant, r: &LssReading, at: &Pose, lost: &mut u32) -> Decision {
+fn decide(
+    program: &mut Program,
+    cfg: &SimConfig,
+    plant: &KarelPlant,
+    r: &LssReading,
+    at: &Pose,
+    lost: &mut u32,
+) -> Decision {
     match program {
         Program::Tracker(tr) => {
-            let sensed_at = if cfg.law.lag_compensation { *at } else { plant.pose() };
+            let sensed_at = if cfg.law.lag_compensation {
+                *at
+            } else {
+                plant.pose()
+            };
             let offset = r.crack_in_view().then_some(r.offset_mm);
             let s = tr.step(&sensed_at, offset, &plant.last_target());
             match s.state {
@@ -345,7 +420,14 @@ fn decide(program: &mut Program, cfg: &SimConfig, plant: &KarelPlant, r: &LssRea
             // §3.3.3: the GMF program sees the saturated, filtered value while the crack is
             // out of view, never "no crack found".
             let target = law.step(&plant.pose(), Some(r.offset_mm));
-            Decision::Move(target, if r.crack_in_view() { "following" } else { "saturated" })
+            Decision::Move(
+                target,
+                if r.crack_in_view() {
+                    "following"
+                } else {
+                    "saturated"
+                },
+            )
         }
     }
 }
@@ -368,7 +450,10 @@ fn validate(cfg: &SimConfig) -> Result<(), SimError> {
     if cfg.plant.max_pending_moves == 0 {
         return bad("plant.max_pending_moves must be at least 1");
     }
-    if cfg.scan.rate_hz <= 0.0 || cfg.scan.points < acsm_core::detector::MIN_POINTS || cfg.scan.points > acsm_core::detector::MAX_POINTS {
+    if cfg.scan.rate_hz <= 0.0
+        || cfg.scan.points < acsm_core::detector::MIN_POINTS
+        || cfg.scan.points > acsm_core::detector::MAX_POINTS
+    {
         return bad("scan.rate_hz must be positive and scan.points within 16..=1024");
     }
     if cfg.law.step_mm <= 0.0 {

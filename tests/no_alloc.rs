@@ -2,8 +2,8 @@
 //! The control cycle allocates nothing (issue #2): a counting global allocator watches
 //! detect → filter → tracker → slide/IK over many cycles.
 
-use acsm_core::detector::{detect, DetectorConfig};
-use acsm_core::filter::{design, LowpassSpec, SosState};
+use acsm_core::detector::{DetectorConfig, detect};
+use acsm_core::filter::{LowpassSpec, SosState, design};
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{Scara, SlideLimits, SlideSolver};
 use acsm_core::law::{PathTracker, TrackerConfig};
@@ -28,7 +28,15 @@ static A: Counting = Counting;
 
 #[test]
 fn control_cycle_allocates_nothing() {
-    let prof: Vec<f32> = (0..512).map(|i| if (240..280).contains(&i) { -5.0 } else { ((i * 37) % 11) as f32 * 0.02 }).collect();
+    let prof: Vec<f32> = (0..512)
+        .map(|i| {
+            if (240..280).contains(&i) {
+                -5.0
+            } else {
+                ((i * 37) % 11) as f32 * 0.02
+            }
+        })
+        .collect();
     let det = DetectorConfig::default();
     let sos = design(&LowpassSpec::default()).unwrap();
     let mut st = SosState::new();
@@ -50,4 +58,3 @@ fn control_cycle_allocates_nothing() {
     }
     assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0);
 }
-

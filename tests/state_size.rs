@@ -12,7 +12,10 @@ fn controller_state_fits_in_four_kib() {
     let sizes = [
         ("PathTracker", std::mem::size_of::<PathTracker>()),
         ("ReportLaw", std::mem::size_of::<ReportLaw>()),
-        ("Sos + SosState", std::mem::size_of::<acsm_core::filter::Sos>() + std::mem::size_of::<SosState>()),
+        (
+            "Sos + SosState",
+            std::mem::size_of::<acsm_core::filter::Sos>() + std::mem::size_of::<SosState>(),
+        ),
         ("SlideSolver", std::mem::size_of::<SlideSolver>()),
     ];
     let total: usize = sizes.iter().map(|s| s.1).sum();

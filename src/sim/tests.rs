@@ -27,7 +27,11 @@ fn report_yx_converges_from_one_inch_off() {
         let n = out.series.true_offset_mm.len();
         let tail = &out.series.true_offset_mm[n / 2..];
         let worst = tail.iter().cloned().fold(0.0, f64::max);
-        assert!(worst < 6.0, "{}: worst tail offset {worst}", out.summary.law);
+        assert!(
+            worst < 6.0,
+            "{}: worst tail offset {worst}",
+            out.summary.law
+        );
         assert!(out.series.true_offset_mm[0] > 25.0);
     }
 }
@@ -41,8 +45,18 @@ fn same_seed_same_result() {
 
 #[test]
 fn unreachable_start_is_an_error() {
-    let crack = Crack::from_vertices(&[acsm_core::geometry::Point::new(0.0, 900.0), acsm_core::geometry::Point::new(100.0, 900.0)], 6.0, 10.0);
-    assert!(matches!(run(&crack, &SimConfig::default(), 1, &mut NoRecorder), Err(SimError::Start(_))));
+    let crack = Crack::from_vertices(
+        &[
+            acsm_core::geometry::Point::new(0.0, 900.0),
+            acsm_core::geometry::Point::new(100.0, 900.0),
+        ],
+        6.0,
+        10.0,
+    );
+    assert!(matches!(
+        run(&crack, &SimConfig::default(), 1, &mut NoRecorder),
+        Err(SimError::Start(_))
+    ));
 }
 
 /// Issue #3 (b): the streaming interface (a setpoint every 4 ms, as RSI/EGM) follows too.
@@ -53,7 +67,10 @@ fn streaming_interface_follows_a_sixty_degree_turn() {
     cfg.plant.stream_period_s = 0.004;
     cfg.law.step_mm = cfg.plant.speed_mm_s * cfg.plant.stream_period_s;
     let s = go("turn60", &cfg);
-    assert!(s.completed && s.max_offset_mm < 6.0 && s.mean_speed_mm_s > 350.0, "{s:?}");
+    assert!(
+        s.completed && s.max_offset_mm < 6.0 && s.mean_speed_mm_s > 350.0,
+        "{s:?}"
+    );
 }
 
 /// Issue #3: held-out rough cracks — most are followed end to end within the report's

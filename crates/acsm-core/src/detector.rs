@@ -46,7 +46,13 @@ pub struct DetectorConfig {
 
 impl Default for DetectorConfig {
     fn default() -> Self {
-        Self { edge_factor: 4.0, min_depth_sigma: 3.0, min_depth_mm: 0.3, min_width_mm: 0.25, max_width_mm: 40.0 }
+        Self {
+            edge_factor: 4.0,
+            min_depth_sigma: 3.0,
+            min_depth_mm: 0.3,
+            min_width_mm: 0.25,
+            max_width_mm: 40.0,
+        }
     }
 }
 
@@ -67,7 +73,10 @@ pub struct CrackReading {
 /// Why there is no crack in a profile.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum NoCrack {
-    TooFewValidPoints { valid: usize, needed: usize },
+    TooFewValidPoints {
+        valid: usize,
+        needed: usize,
+    },
     /// No falling edge followed by a rising edge passed the width and depth tests.
     NoEdgePair,
 }
@@ -98,7 +107,10 @@ pub enum ProfileError {
 impl fmt::Display for ProfileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            Self::Length { len, min, max } => write!(f, "profile has {len} points; the detector takes {min}..={max}"),
+            Self::Length { len, min, max } => write!(
+                f,
+                "profile has {len} points; the detector takes {min}..={max}"
+            ),
             Self::Spacing(s) => write!(f, "point spacing {s} mm must be positive and finite"),
         }
     }
@@ -108,10 +120,18 @@ impl core::error::Error for ProfileError {}
 
 /// Analyses one height profile (`heights_mm[i]`, NaN = dropped point) sampled every
 /// `spacing_mm` along the scan line.
-pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Result<Detection, ProfileError> {
+pub fn detect(
+    cfg: &DetectorConfig,
+    heights_mm: &[f32],
+    spacing_mm: f64,
+) -> Result<Detection, ProfileError> {
     let n = heights_mm.len();
     if !(MIN_POINTS..=MAX_POINTS).contains(&n) {
-        return Err(ProfileError::Length { len: n, min: MIN_POINTS, max: MAX_POINTS });
+        return Err(ProfileError::Length {
+            len: n,
+            min: MIN_POINTS,
+            max: MAX_POINTS,
+        });
     }
     if !(spacing_mm.is_finite() && spacing_mm > 0.0) {
         return Err(ProfileError::Spacing(spacing_mm));
@@ -143,7 +163,10 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
     }
     let needed = n.div_ceil(2);
     if valid < needed {
-        return Ok(Detection::NoCrack(NoCrack::TooFewValidPoints { valid, needed }));
+        return Ok(Detection::NoCrack(NoCrack::TooFewValidPoints {
+            valid,
+            needed,
+        }));
     }
     if let Some(j) = last_valid {
         let v = h[j];
@@ -167,7 +190,11 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
     // around itself, so the refits drop what lies a little below, then what lies clearly below.
     // The refits start coarse (every 8th point) and end on every 4th.
     let mut fit = Quadratic::fit(r, n, 2 * FIT_STRIDE, |_, _| true);
-    for (below, stride) in [(1.0, 2 * FIT_STRIDE), (1.5, 2 * FIT_STRIDE), (2.0, FIT_STRIDE)] {
+    for (below, stride) in [
+        (1.0, 2 * FIT_STRIDE),
+        (1.5, 2 * FIT_STRIDE),
+        (2.0, FIT_STRIDE),
+    ] {
         let (lo, hi) = (-below * fit.rms, 3.0 * fit.rms);
         let c = fit.c;
         fit = Quadratic::fit(r, n, stride, |t, y| {
@@ -186,7 +213,10 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
     // 4. Edge threshold from the report's "average surface roughness": mean |Δh|, summed in
     // eight lanes (one running sum is bound by the adder's latency).
     let mut abs = [0f32; LANES];
-    for (a, b) in d[..n - 1].chunks_exact(LANES).zip(d[1..].chunks_exact(LANES)) {
+    for (a, b) in d[..n - 1]
+        .chunks_exact(LANES)
+        .zip(d[1..].chunks_exact(LANES))
+    {
         for j in 0..LANES {
             abs[j] += (b[j] - a[j]).abs();
         }
@@ -236,12 +266,21 @@ pub fn detect(cfg: &DetectorConfig, heights_mm: &[f32], spacing_mm: f64) -> Resu
     // pairs with the crack's near wall, so the far wall does. The deepest candidate wins.
     let min_depth = (cfg.min_depth_sigma * sigma).max(cfg.min_depth_mm);
     let strict = walk(cfg, d, thr, min_depth, spacing_mm);
-    let best = strict.list[..strict.len].iter().max_by(|a, b| a.depth_mm.total_cmp(&b.depth_mm));
+    let best = strict.list[..strict.len]
+        .iter()
+        .max_by(|a, b| a.depth_mm.total_cmp(&b.depth_mm));
     Ok(match best {
         Some(c) => {
             let snr = c.depth_mm / sigma;
-            let confidence = ((snr - cfg.min_depth_sigma) / (4.0 * cfg.min_depth_sigma)).clamp(0.0, 1.0);
-            Detection::Crack(CrackReading { offset_mm: c.offset_mm, width_mm: c.width_mm, depth_mm: c.depth_mm, confidence, roughness_mm: sigma })
+            let confidence =
+                ((snr - cfg.min_depth_sigma) / (4.0 * cfg.min_depth_sigma)).clamp(0.0, 1.0);
+            Detection::Crack(CrackReading {
+                offset_mm: c.offset_mm,
+                width_mm: c.width_mm,
+                depth_mm: c.depth_mm,
+                confidence,
+                roughness_mm: sigma,
+            })
         }
         None => Detection::NoCrack(NoCrack::NoEdgePair),
     })
@@ -275,7 +314,9 @@ impl Candidates {
         if self.len < Self::CAP {
             self.list[self.len] = c;
             self.len += 1;
-        } else if let Some(k) = (0..Self::CAP).min_by(|&a, &b| self.list[a].depth_mm.total_cmp(&self.list[b].depth_mm)) {
+        } else if let Some(k) =
+            (0..Self::CAP).min_by(|&a, &b| self.list[a].depth_mm.total_cmp(&self.list[b].depth_mm))
+        {
             if c.depth_mm > self.list[k].depth_mm {
                 self.list[k] = c;
             }
@@ -286,7 +327,10 @@ impl Candidates {
 /// Step 5: falling walls followed by rising walls, in one pass over the residual `d`.
 fn walk(cfg: &DetectorConfig, d: &[f32], thr: f32, min_depth: f64, spacing_mm: f64) -> Candidates {
     let n = d.len();
-    let mut found = Candidates { list: [Candidate::default(); Candidates::CAP], len: 0 };
+    let mut found = Candidates {
+        list: [Candidate::default(); Candidates::CAP],
+        len: 0,
+    };
     let mut falling: Option<Wall> = None;
     let mut i = 0;
     while i + 1 < n {
@@ -318,7 +362,11 @@ fn walk(cfg: &DetectorConfig, d: &[f32], thr: f32, min_depth: f64, spacing_mm: f
             drop += s;
             i += 1;
         }
-        let wall = Wall { first: start, last: i, height: drop.abs() as f64 };
+        let wall = Wall {
+            first: start,
+            last: i,
+            height: drop.abs() as f64,
+        };
         // A wall lower than half the least crack depth cannot bound a crack.
         if wall.height < 0.5 * min_depth {
             continue;
@@ -359,7 +407,14 @@ struct Wall {
 
 /// A fall and a rise as a crack: width within limits, floor at least `min_depth` below the
 /// surface on either side, and each wall at least [`WALL_SHARE`] of that depth.
-fn candidate(cfg: &DetectorConfig, r: &[f32], fall: &Wall, rise: &Wall, spacing_mm: f64, min_depth: f64) -> Option<Candidate> {
+fn candidate(
+    cfg: &DetectorConfig,
+    r: &[f32],
+    fall: &Wall,
+    rise: &Wall,
+    spacing_mm: f64,
+    min_depth: f64,
+) -> Option<Candidate> {
     let n = r.len();
     // Edge positions: the middle of each wall.
     let left = (fall.first + fall.last) as f64 * 0.5;
@@ -381,12 +436,21 @@ fn candidate(cfg: &DetectorConfig, r: &[f32], fall: &Wall, rise: &Wall, spacing_
     let side = |s: &[f32]| s.iter().map(|&v| v as f64).sum::<f64>() / s.len() as f64;
     let surface = 0.5 * (side(&r[lo..=fall.first]) + side(&r[rise.last..hi]));
     let depth_mm = surface - floor;
-    if depth_mm < min_depth || fall.height < WALL_SHARE * depth_mm || rise.height < WALL_SHARE * depth_mm {
+    if depth_mm < min_depth
+        || fall.height < WALL_SHARE * depth_mm
+        || rise.height < WALL_SHARE * depth_mm
+    {
         return None;
     }
     let centre = 0.5 * (left + right);
     let offset_mm = (centre - (n - 1) as f64 * 0.5) * spacing_mm;
-    Some(Candidate { offset_mm, width_mm, depth_mm, first: fall.first, last: rise.last })
+    Some(Candidate {
+        offset_mm,
+        width_mm,
+        depth_mm,
+        first: fall.first,
+        last: rise.last,
+    })
 }
 
 #[inline]
@@ -434,8 +498,15 @@ impl Quadratic {
         let det = det3(m);
         if s0 < 3.0 || det.abs() < 1e-12 {
             let mean = if s0 > 0.0 { y0 / s0 } else { 0.0 };
-            let var = if s0 > 0.0 { (yy / s0 - mean * mean).max(0.0) } else { 0.0 };
-            return Self { c: [mean, 0.0, 0.0], rms: libm::sqrt(var) };
+            let var = if s0 > 0.0 {
+                (yy / s0 - mean * mean).max(0.0)
+            } else {
+                0.0
+            };
+            return Self {
+                c: [mean, 0.0, 0.0],
+                rms: libm::sqrt(var),
+            };
         }
         let rhs = [y0, y1, y2];
         let mut c = [0.0; 3];
@@ -448,12 +519,16 @@ impl Quadratic {
         }
         // Residual sum of squares from the moments: Σ(y − ŷ)² = Σy² − cᵀ·rhs at the optimum.
         let sse = (yy - (c[0] * y0 + c[1] * y1 + c[2] * y2)).max(0.0);
-        Self { c, rms: libm::sqrt(sse / s0) }
+        Self {
+            c,
+            rms: libm::sqrt(sse / s0),
+        }
     }
 }
 
 fn det3(m: [[f64; 3]; 3]) -> f64 {
-    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
 }
 

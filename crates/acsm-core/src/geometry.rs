@@ -26,7 +26,11 @@ pub struct Pose {
 
 impl Pose {
     pub const fn new(x_mm: f64, y_mm: f64, heading_rad: f64) -> Self {
-        Self { x_mm, y_mm, heading_rad }
+        Self {
+            x_mm,
+            y_mm,
+            heading_rad,
+        }
     }
     pub fn position(&self) -> Point {
         Point::new(self.x_mm, self.y_mm)

@@ -2,7 +2,7 @@
 //! scripts/make_filter_fixtures.py): SOS coefficients and 64 samples of the step and
 //! impulse responses, within 1e-9, for Chebyshev I and Butterworth of orders 1–8.
 
-use acsm_core::filter::{design, FilterKind, LowpassSpec, SosState};
+use acsm_core::filter::{FilterKind, LowpassSpec, SosState, design};
 use serde_json::Value;
 
 fn fixtures() -> Value {
@@ -11,7 +11,11 @@ fn fixtures() -> Value {
 }
 
 fn floats(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 #[test]
@@ -22,7 +26,9 @@ fn designs_match_scipy() {
     let mut worst = 0.0f64;
     for c in cases {
         let kind = match c["kind"].as_str().unwrap() {
-            "cheby1" => FilterKind::Chebyshev1 { ripple_db: c["ripple_db"].as_f64().unwrap() },
+            "cheby1" => FilterKind::Chebyshev1 {
+                ripple_db: c["ripple_db"].as_f64().unwrap(),
+            },
             "butter" => FilterKind::Butterworth,
             k => panic!("unknown kind {k}"),
         };
@@ -49,7 +55,10 @@ fn designs_match_scipy() {
             for (k, w) in want.iter().enumerate() {
                 let x = if name == "step" || k == 0 { 1.0 } else { input };
                 let y = sos.process(&mut st, x);
-                assert!((y - w).abs() < 1e-9, "{spec:?} {name}[{k}]: {y} vs scipy {w}");
+                assert!(
+                    (y - w).abs() < 1e-9,
+                    "{spec:?} {name}[{k}]: {y} vs scipy {w}"
+                );
             }
         }
     }

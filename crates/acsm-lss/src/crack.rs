@@ -50,12 +50,16 @@ pub enum CrackFileError {
     TooFewVertices { vertices: usize },
     #[error("crack file has no header row")]
     NoHeader,
+    /// A vertex given as data (not a file) is bad: which row (0-based) and what.
+    #[error("row {row}: {problem}")]
+    Row { row: usize, problem: String },
 }
 
 impl Crack {
     /// A crack through `vertices` with one cross-section throughout.
     pub fn from_vertices(vertices: &[Point], width_mm: f64, depth_mm: f64) -> Self {
-        let rows: Vec<(Point, f64, f64)> = vertices.iter().map(|&p| (p, width_mm, depth_mm)).collect();
+        let rows: Vec<(Point, f64, f64)> =
+            vertices.iter().map(|&p| (p, width_mm, depth_mm)).collect();
         Self::from_rows(&rows)
     }
 
@@ -64,11 +68,42 @@ impl Crack {
         let mut segments = Vec::with_capacity(rows.len().saturating_sub(1));
         let mut s = 0.0;
         for w in rows.windows(2) {
-            let seg = Segment { a: w[0].0, b: w[1].0, width_mm: w[0].1, depth_mm: w[0].2, start_mm: s };
+            let seg = Segment {
+                a: w[0].0,
+                b: w[1].0,
+                width_mm: w[0].1,
+                depth_mm: w[0].2,
+                start_mm: s,
+            };
             s += seg.length_mm();
             segments.push(seg);
         }
         Self { segments }
+    }
+
+    /// From `(x, y, width, depth)` rows given as data, checked as a file would be.
+    pub fn try_from_rows(rows: &[(f64, f64, f64, f64)]) -> Result<Self, CrackFileError> {
+        let mut out: Vec<(Point, f64, f64)> = Vec::with_capacity(rows.len());
+        for (row, &(x, y, w, d)) in rows.iter().enumerate() {
+            let bad = |problem: String| CrackFileError::Row { row, problem };
+            if !(x.is_finite() && y.is_finite() && w.is_finite() && d.is_finite()) {
+                return Err(bad(format!("({x}, {y}, {w}, {d}) is not finite")));
+            }
+            if w < 0.0 || d < 0.0 {
+                return Err(bad(format!("width {w} and depth {d} must not be negative")));
+            }
+            let p = Point::new(x, y);
+            if out.last().is_some_and(|(q, _, _)| (p - *q).norm() < 1e-9) {
+                return Err(bad(format!("vertex ({x}, {y}) repeats the previous one")));
+            }
+            out.push((p, w, d));
+        }
+        if out.len() < 2 {
+            return Err(CrackFileError::TooFewVertices {
+                vertices: out.len(),
+            });
+        }
+        Ok(Self::from_rows(&out))
     }
 
     pub fn parse_csv(text: &str) -> Result<Self, CrackFileError> {
@@ -84,44 +119,82 @@ impl Crack {
                 header_seen = true;
                 let cols: Vec<&str> = l.split(',').map(str::trim).collect();
                 if cols.len() < 2 || cols[0] != "x_mm" || cols[1] != "y_mm" {
-                    return Err(CrackFileError::Line { line, problem: format!("header must start with x_mm,y_mm (found {l:?})") });
+                    return Err(CrackFileError::Line {
+                        line,
+                        problem: format!("header must start with x_mm,y_mm (found {l:?})"),
+                    });
                 }
                 let known = ["x_mm", "y_mm", "width_mm", "depth_mm"];
                 for (c, want) in cols.iter().zip(known.iter()).skip(2) {
                     if c != want {
-                        return Err(CrackFileError::Line { line, problem: format!("column {c:?} where {want:?} was expected") });
+                        return Err(CrackFileError::Line {
+                            line,
+                            problem: format!("column {c:?} where {want:?} was expected"),
+                        });
                     }
                 }
                 if cols.len() > 4 {
-                    return Err(CrackFileError::Line { line, problem: format!("{} columns; at most 4 (x_mm,y_mm,width_mm,depth_mm)", cols.len()) });
+                    return Err(CrackFileError::Line {
+                        line,
+                        problem: format!(
+                            "{} columns; at most 4 (x_mm,y_mm,width_mm,depth_mm)",
+                            cols.len()
+                        ),
+                    });
                 }
                 continue;
             }
             let fields: Vec<&str> = l.split(',').map(str::trim).collect();
             if fields.len() < 2 || fields.len() > 4 {
-                return Err(CrackFileError::Line { line, problem: format!("{} fields; expected 2 to 4", fields.len()) });
+                return Err(CrackFileError::Line {
+                    line,
+                    problem: format!("{} fields; expected 2 to 4", fields.len()),
+                });
             }
             let num = |i: usize, name: &str| -> Result<f64, CrackFileError> {
-                let v: f64 = fields[i].parse().map_err(|_| CrackFileError::Line { line, problem: format!("{name} {:?} is not a number", fields[i]) })?;
+                let v: f64 = fields[i].parse().map_err(|_| CrackFileError::Line {
+                    line,
+                    problem: format!("{name} {:?} is not a number", fields[i]),
+                })?;
                 if !v.is_finite() {
-                    return Err(CrackFileError::Line { line, problem: format!("{name} {v} is not finite") });
+                    return Err(CrackFileError::Line {
+                        line,
+                        problem: format!("{name} {v} is not finite"),
+                    });
                 }
                 Ok(v)
             };
             let x = num(0, "x_mm")?;
             let y = num(1, "y_mm")?;
-            let w = if fields.len() > 2 && !fields[2].is_empty() { num(2, "width_mm")? } else { DEFAULT_WIDTH_MM };
-            let d = if fields.len() > 3 && !fields[3].is_empty() { num(3, "depth_mm")? } else { DEFAULT_DEPTH_MM };
+            let w = if fields.len() > 2 && !fields[2].is_empty() {
+                num(2, "width_mm")?
+            } else {
+                DEFAULT_WIDTH_MM
+            };
+            let d = if fields.len() > 3 && !fields[3].is_empty() {
+                num(3, "depth_mm")?
+            } else {
+                DEFAULT_DEPTH_MM
+            };
             if w < 0.0 {
-                return Err(CrackFileError::Line { line, problem: format!("width_mm {w} is negative") });
+                return Err(CrackFileError::Line {
+                    line,
+                    problem: format!("width_mm {w} is negative"),
+                });
             }
             if d < 0.0 {
-                return Err(CrackFileError::Line { line, problem: format!("depth_mm {d} is negative") });
+                return Err(CrackFileError::Line {
+                    line,
+                    problem: format!("depth_mm {d} is negative"),
+                });
             }
             let p = Point::new(x, y);
             if let Some((q, _, _)) = rows.last() {
                 if (p - *q).norm() < 1e-9 {
-                    return Err(CrackFileError::Line { line, problem: format!("vertex ({x}, {y}) repeats the previous one") });
+                    return Err(CrackFileError::Line {
+                        line,
+                        problem: format!("vertex ({x}, {y}) repeats the previous one"),
+                    });
                 }
             }
             rows.push((p, w, d));
@@ -130,7 +203,9 @@ impl Crack {
             return Err(CrackFileError::NoHeader);
         }
         if rows.len() < 2 {
-            return Err(CrackFileError::TooFewVertices { vertices: rows.len() });
+            return Err(CrackFileError::TooFewVertices {
+                vertices: rows.len(),
+            });
         }
         Ok(Self::from_rows(&rows))
     }
@@ -138,16 +213,24 @@ impl Crack {
     pub fn to_csv(&self) -> String {
         let mut s = String::from("x_mm,y_mm,width_mm,depth_mm\n");
         for seg in &self.segments {
-            s += &format!("{:.3},{:.3},{:.3},{:.3}\n", seg.a.x, seg.a.y, seg.width_mm, seg.depth_mm);
+            s += &format!(
+                "{:.3},{:.3},{:.3},{:.3}\n",
+                seg.a.x, seg.a.y, seg.width_mm, seg.depth_mm
+            );
         }
         if let Some(last) = self.segments.last() {
-            s += &format!("{:.3},{:.3},{:.3},{:.3}\n", last.b.x, last.b.y, last.width_mm, last.depth_mm);
+            s += &format!(
+                "{:.3},{:.3},{:.3},{:.3}\n",
+                last.b.x, last.b.y, last.width_mm, last.depth_mm
+            );
         }
         s
     }
 
     pub fn length_mm(&self) -> f64 {
-        self.segments.last().map_or(0.0, |s| s.start_mm + s.length_mm())
+        self.segments
+            .last()
+            .map_or(0.0, |s| s.start_mm + s.length_mm())
     }
 
     pub fn start(&self) -> Point {
@@ -203,7 +286,11 @@ impl Crack {
     /// Point and heading at arc length `s_mm` (clamped to the crack).
     pub fn at(&self, s_mm: f64) -> (Point, f64) {
         let s_mm = s_mm.clamp(0.0, self.length_mm());
-        let seg = self.segments.iter().find(|g| s_mm <= g.start_mm + g.length_mm()).unwrap_or(self.segments.last().expect("a crack has segments"));
+        let seg = self
+            .segments
+            .iter()
+            .find(|g| s_mm <= g.start_mm + g.length_mm())
+            .unwrap_or(self.segments.last().expect("a crack has segments"));
         let d = seg.b - seg.a;
         let t = ((s_mm - seg.start_mm) / seg.length_mm().max(1e-12)).clamp(0.0, 1.0);
         (seg.a + d * t, d.y.atan2(d.x))
@@ -225,7 +312,12 @@ impl Crack {
 
 impl fmt::Display for Crack {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} segments, {:.0} mm", self.segments.len(), self.length_mm())
+        write!(
+            f,
+            "{} segments, {:.0} mm",
+            self.segments.len(),
+            self.length_mm()
+        )
     }
 }
 
@@ -235,9 +327,15 @@ mod tests {
 
     #[test]
     fn parses_defaults_comments_and_gaps() {
-        let c = Crack::parse_csv("# a crack\nx_mm,y_mm,width_mm,depth_mm\n0,0\n100,0,0\n200,0,4,3\n300,10\n").unwrap();
+        let c = Crack::parse_csv(
+            "# a crack\nx_mm,y_mm,width_mm,depth_mm\n0,0\n100,0,0\n200,0,4,3\n300,10\n",
+        )
+        .unwrap();
         assert_eq!(c.segments.len(), 3);
-        assert_eq!((c.segments[0].width_mm, c.segments[0].depth_mm), (DEFAULT_WIDTH_MM, DEFAULT_DEPTH_MM));
+        assert_eq!(
+            (c.segments[0].width_mm, c.segments[0].depth_mm),
+            (DEFAULT_WIDTH_MM, DEFAULT_DEPTH_MM)
+        );
         assert!(!c.segments[1].visible());
         assert_eq!((c.segments[2].width_mm, c.segments[2].depth_mm), (4.0, 3.0));
         assert!((c.length_mm() - (300.0 + 10.0f64.hypot(100.0) - 100.0)).abs() < 1e-9);
@@ -253,8 +351,14 @@ mod tests {
         assert!(e.to_string().starts_with("line 1: header"), "{e}");
         let e = Crack::parse_csv("x_mm,y_mm\n0,0\n1,1,-2\n").unwrap_err();
         assert_eq!(e.to_string(), "line 3: width_mm -2 is negative");
-        assert_eq!(Crack::parse_csv("x_mm,y_mm\n0,0\n"), Err(CrackFileError::TooFewVertices { vertices: 1 }));
-        assert_eq!(Crack::parse_csv("# nothing\n"), Err(CrackFileError::NoHeader));
+        assert_eq!(
+            Crack::parse_csv("x_mm,y_mm\n0,0\n"),
+            Err(CrackFileError::TooFewVertices { vertices: 1 })
+        );
+        assert_eq!(
+            Crack::parse_csv("# nothing\n"),
+            Err(CrackFileError::NoHeader)
+        );
         let e = Crack::parse_csv("x_mm,y_mm\n0,0\n0,0\n").unwrap_err();
         assert!(e.to_string().contains("line 3") && e.to_string().contains("repeats"));
         let e = Crack::parse_csv("x_mm,y_mm\n0,0,1,2,3\n").unwrap_err();
@@ -263,7 +367,9 @@ mod tests {
 
     #[test]
     fn locate_near_agrees_with_locate() {
-        let pts: Vec<Point> = (0..200).map(|k| Point::new(k as f64 * 5.0, 20.0 * (k as f64 / 7.0).sin())).collect();
+        let pts: Vec<Point> = (0..200)
+            .map(|k| Point::new(k as f64 * 5.0, 20.0 * (k as f64 / 7.0).sin()))
+            .collect();
         let c = Crack::from_vertices(&pts, 6.0, 10.0);
         let mut hint = 0;
         for k in 0..300 {
@@ -277,9 +383,20 @@ mod tests {
 
     #[test]
     fn locate_and_at_agree() {
-        let c = Crack::from_vertices(&[Point::new(0.0, 0.0), Point::new(100.0, 0.0), Point::new(100.0, 50.0)], 6.0, 10.0);
+        let c = Crack::from_vertices(
+            &[
+                Point::new(0.0, 0.0),
+                Point::new(100.0, 0.0),
+                Point::new(100.0, 50.0),
+            ],
+            6.0,
+            10.0,
+        );
         let (p, h) = c.at(120.0);
-        assert!((p - Point::new(100.0, 20.0)).norm() < 1e-9 && (h - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!(
+            (p - Point::new(100.0, 20.0)).norm() < 1e-9
+                && (h - std::f64::consts::FRAC_PI_2).abs() < 1e-12
+        );
         let (d, s) = c.locate(Point::new(103.0, 20.0));
         assert!((d - 3.0).abs() < 1e-9 && (s - 120.0).abs() < 1e-9);
     }

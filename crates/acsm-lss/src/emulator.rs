@@ -69,10 +69,19 @@ const NOISE_TABLE: usize = 1 << 14;
 
 impl LssEmulator {
     pub fn new(cfg: ScanConfig, seed: u64) -> Self {
-        let texture = Texture { seed, roughness_mm: cfg.roughness_mm, correlation_mm: cfg.correlation_mm };
+        let texture = Texture {
+            seed,
+            roughness_mm: cfg.roughness_mm,
+            correlation_mm: cfg.correlation_mm,
+        };
         let mut rng = Rng::new(seed.wrapping_add(1));
         let noise = (0..NOISE_TABLE).map(|_| rng.gauss()).collect();
-        Self { cfg, texture, rng, noise }
+        Self {
+            cfg,
+            texture,
+            rng,
+            noise,
+        }
     }
 
     /// Centre of the scan line for a tool at `tool`.
@@ -91,7 +100,10 @@ impl LssEmulator {
         let mut near: [usize; 16] = [0; 16];
         let mut count = 0;
         for (k, s) in crack.segments.iter().enumerate() {
-            if s.visible() && s.closest(centre).1 < half + s.width_mm + 2.0 * self.cfg.wall_mm && count < near.len() {
+            if s.visible()
+                && s.closest(centre).1 < half + s.width_mm + 2.0 * self.cfg.wall_mm
+                && count < near.len()
+            {
                 near[count] = k;
                 count += 1;
             }
@@ -102,7 +114,13 @@ impl LssEmulator {
         let mut reach = [(0.0f64, 0.0f64); 16];
         for (slot, &k) in reach.iter_mut().zip(&near[..count]) {
             let s = &crack.segments[k];
-            *slot = band_interval(s.a, s.b, s.width_mm / 2.0 + self.cfg.wall_mm, centre, normal);
+            *slot = band_interval(
+                s.a,
+                s.b,
+                s.width_mm / 2.0 + self.cfg.wall_mm,
+                centre,
+                normal,
+            );
         }
         let mut cache = TextureCache::default();
         let mut k_noise = (self.rng.next_u64() as usize) % NOISE_TABLE;
@@ -192,24 +210,35 @@ fn band_interval(a: Point, b: Point, r: f64, c: Point, n: Point) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use acsm_core::detector::{detect, DetectorConfig};
+    use acsm_core::detector::{DetectorConfig, detect};
 
     /// The analytic band interval agrees with brute force along the line.
     #[test]
     fn band_interval_matches_sampling() {
         let mut rng = Rng::new(9);
         for _ in 0..500 {
-            let p = |rng: &mut Rng| Point::new(100.0 * rng.uniform() - 50.0, 100.0 * rng.uniform() - 50.0);
+            let p = |rng: &mut Rng| {
+                Point::new(100.0 * rng.uniform() - 50.0, 100.0 * rng.uniform() - 50.0)
+            };
             let (a, b, c) = (p(&mut rng), p(&mut rng), p(&mut rng));
             let ang = 6.3 * rng.uniform();
             let n = Point::new(ang.cos(), ang.sin());
             let r = 1.0 + 5.0 * rng.uniform();
             let (lo, hi) = band_interval(a, b, r, c, n);
-            let seg = crate::crack::Segment { a, b, width_mm: 2.0 * r, depth_mm: 1.0, start_mm: 0.0 };
+            let seg = crate::crack::Segment {
+                a,
+                b,
+                width_mm: 2.0 * r,
+                depth_mm: 1.0,
+                start_mm: 0.0,
+            };
             for k in 0..2000 {
                 let u = -200.0 + 0.2 * k as f64;
                 let inside = seg.closest(c + n * u).1 <= r;
-                assert!(!inside || (lo <= u && u <= hi), "u {u} inside but outside [{lo}, {hi}]");
+                assert!(
+                    !inside || (lo <= u && u <= hi),
+                    "u {u} inside but outside [{lo}, {hi}]"
+                );
                 if u < lo - 0.3 || u > hi + 0.3 {
                     assert!(!inside);
                 }
@@ -221,7 +250,14 @@ mod tests {
     /// The detector finds the true crack in emulated profiles, at any heading and offset.
     #[test]
     fn detector_finds_the_true_crack_in_emulated_profiles() {
-        let crack = Crack::from_vertices(&[Point::new(-500.0, 20.0), Point::new(1500.0, 20.0 + 2000.0 * 0.3f64.tan())], 6.0, 8.0);
+        let crack = Crack::from_vertices(
+            &[
+                Point::new(-500.0, 20.0),
+                Point::new(1500.0, 20.0 + 2000.0 * 0.3f64.tan()),
+            ],
+            6.0,
+            8.0,
+        );
         let mut lss = LssEmulator::new(ScanConfig::default(), 4);
         let mut prof = vec![0f32; 512];
         let mut worst: f64 = 0.0;
@@ -231,7 +267,11 @@ mod tests {
             // The tool beside the crack by up to ±25 mm.
             let side = ((k % 11) as f64 - 5.0) * 5.0;
             let on = Point::new(x, 20.0 + (x + 500.0) * 0.3f64.tan());
-            let tool = Pose::new(on.x - side * heading.sin(), on.y + side * heading.cos(), heading);
+            let tool = Pose::new(
+                on.x - side * heading.sin(),
+                on.y + side * heading.cos(),
+                heading,
+            );
             lss.scan(&crack, &tool, &mut prof);
             // True offset: where the scan line crosses the centreline, along n̂.
             let c = lss.scan_centre(&tool);
@@ -241,7 +281,9 @@ mod tests {
             let det = n.x * (-dir.y) - n.y * (-dir.x);
             let truth = (r.x * (-dir.y) - r.y * (-dir.x)) / det;
             let d = detect(&DetectorConfig::default(), &prof, lss.cfg.spacing_mm()).unwrap();
-            let got = d.crack().unwrap_or_else(|| panic!("scan {k}: no crack, truth {truth}"));
+            let got = d
+                .crack()
+                .unwrap_or_else(|| panic!("scan {k}: no crack, truth {truth}"));
             // The crack is crossed obliquely: its width along the scan line grows by 1/cos.
             worst = worst.max((got.offset_mm - truth).abs());
         }
@@ -250,7 +292,10 @@ mod tests {
 
     #[test]
     fn gaps_are_invisible() {
-        let crack = Crack::from_rows(&[(Point::new(0.0, 0.0), 0.0, 10.0), (Point::new(1000.0, 0.0), 6.0, 10.0)]);
+        let crack = Crack::from_rows(&[
+            (Point::new(0.0, 0.0), 0.0, 10.0),
+            (Point::new(1000.0, 0.0), 6.0, 10.0),
+        ]);
         let mut lss = LssEmulator::new(ScanConfig::default(), 5);
         let mut prof = vec![0f32; 512];
         lss.scan(&crack, &Pose::new(100.0, 0.0, 0.0), &mut prof);

@@ -6,8 +6,8 @@
 //! the filter like any other — a saturated analog sensor, which tells the controller more
 //! than "no crack found".
 
-use acsm_core::detector::{detect, CrackReading, Detection, DetectorConfig, ProfileError};
-use acsm_core::filter::{design, DesignError, LowpassSpec, Sos, SosState};
+use acsm_core::detector::{CrackReading, Detection, DetectorConfig, ProfileError, detect};
+use acsm_core::filter::{DesignError, LowpassSpec, Sos, SosState, design};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PipelineConfig {
@@ -21,7 +21,11 @@ pub struct PipelineConfig {
 
 impl Default for PipelineConfig {
     fn default() -> Self {
-        Self { detector: DetectorConfig::default(), filter: Some(LowpassSpec::default()), saturation_mm: 37.5 }
+        Self {
+            detector: DetectorConfig::default(),
+            filter: Some(LowpassSpec::default()),
+            saturation_mm: 37.5,
+        }
     }
 }
 
@@ -57,11 +61,22 @@ impl LssPipeline {
             Some(spec) => design(spec)?,
             None => Sos::PASS,
         };
-        Ok(Self { cfg, sos, state: SosState::new(), last_side: 1.0, since: u32::MAX, latest: None })
+        Ok(Self {
+            cfg,
+            sos,
+            state: SosState::new(),
+            last_side: 1.0,
+            since: u32::MAX,
+            latest: None,
+        })
     }
 
     /// Analyses one profile and returns the new latest reading.
-    pub fn process(&mut self, heights_mm: &[f32], spacing_mm: f64) -> Result<LssReading, ProfileError> {
+    pub fn process(
+        &mut self,
+        heights_mm: &[f32],
+        spacing_mm: f64,
+    ) -> Result<LssReading, ProfileError> {
         let d = detect(&self.cfg.detector, heights_mm, spacing_mm)?;
         let (value, raw) = match d {
             Detection::Crack(c) => {
@@ -76,12 +91,17 @@ impl LssPipeline {
         };
         if self.latest.is_none() {
             // Start the filter settled on the first value instead of ringing up from zero.
-            self.sos.settle(&mut self.state, value / self.sos.dc_gain().max(1e-12));
+            self.sos
+                .settle(&mut self.state, value / self.sos.dc_gain().max(1e-12));
         }
         // Scale by 1/DC gain so that a steady offset reads true (an even-order Chebyshev I
         // sits at −ripple dB at DC).
         let y = self.sos.process(&mut self.state, value) / self.sos.dc_gain().max(1e-12);
-        let r = LssReading { offset_mm: y, raw, profiles_since_crack: self.since };
+        let r = LssReading {
+            offset_mm: y,
+            raw,
+            profiles_since_crack: self.since,
+        };
         self.latest = Some(r);
         Ok(r)
     }
@@ -123,6 +143,9 @@ mod tests {
             r = p.process(&profile(None), spacing).unwrap();
         }
         assert!(!r.crack_in_view() && r.profiles_since_crack == 40);
-        assert!((r.offset_mm + 37.5).abs() < 0.1, "saturated on the left side: {r:?}");
+        assert!(
+            (r.offset_mm + 37.5).abs() < 0.1,
+            "saturated on the left side: {r:?}"
+        );
     }
 }

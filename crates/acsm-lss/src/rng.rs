@@ -53,14 +53,19 @@ mod tests {
             m4 += g * g * g * g;
         }
         let (m1, m2, m4) = (m1 / n as f64, m2 / n as f64, m4 / n as f64);
-        assert!(m1.abs() < 0.01 && (m2 - 1.0).abs() < 0.01 && (m4 - 3.0).abs() < 0.05, "{m1} {m2} {m4}");
+        assert!(
+            m1.abs() < 0.01 && (m2 - 1.0).abs() < 0.01 && (m4 - 3.0).abs() < 0.05,
+            "{m1} {m2} {m4}"
+        );
     }
 }
 
 /// A stateless hash of a lattice cell and a seed to [−1, 1): pavement texture must be a
 /// field over the road, the same each time a spot is scanned.
 pub fn lattice(seed: u64, i: i64, j: i64) -> f64 {
-    let mut z = seed ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (j as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+    let mut z = seed
+        ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ (j as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^= z >> 31;

@@ -29,7 +29,11 @@ impl Texture {
     pub fn height_cached(&self, x_mm: f64, y_mm: f64, cache: &mut TextureCache) -> f64 {
         let k = 1.0 / self.correlation_mm;
         let a = cache.fine[0].sample(self.seed, x_mm * k, y_mm * k);
-        let b = cache.fine[1].sample(self.seed.wrapping_add(0x51_7CC1), 3.0 * x_mm * k, 3.0 * y_mm * k);
+        let b = cache.fine[1].sample(
+            self.seed.wrapping_add(0x51_7CC1),
+            3.0 * x_mm * k,
+            3.0 * y_mm * k,
+        );
         // Weights 1 and 0.5: total RMS √(1 + 0.25)·OCTAVE_RMS.
         (a + 0.5 * b) * self.roughness_mm / (OCTAVE_RMS * 1.25f64.sqrt())
     }
@@ -54,7 +58,12 @@ impl Cell {
         let (i, j) = (fi as i64, fj as i64);
         if self.key != Some((i, j)) {
             self.key = Some((i, j));
-            self.corners = [lattice(seed, i, j), lattice(seed, i + 1, j), lattice(seed, i, j + 1), lattice(seed, i + 1, j + 1)];
+            self.corners = [
+                lattice(seed, i, j),
+                lattice(seed, i + 1, j),
+                lattice(seed, i, j + 1),
+                lattice(seed, i + 1, j + 1),
+            ];
         }
         let [a, b, c, d] = self.corners;
         let top = a + (b - a) * fu;
@@ -79,7 +88,11 @@ mod tests {
     use super::*;
     #[test]
     fn rms_is_the_configured_roughness_and_the_field_repeats() {
-        let t = Texture { seed: 3, roughness_mm: 0.4, correlation_mm: 3.0 };
+        let t = Texture {
+            seed: 3,
+            roughness_mm: 0.4,
+            correlation_mm: 3.0,
+        };
         let n = 200_000;
         let mut sum2 = 0.0;
         for k in 0..n {

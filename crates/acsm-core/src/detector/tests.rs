@@ -57,7 +57,15 @@ fn cut_crack(h: &mut [f32], spacing: f64, centre_mm: f64, width_mm: f64, depth_m
 }
 
 fn base(sigma: f64) -> Surface {
-    Surface { n: 512, spacing: SPACING, sigma, corr_mm: 2.0, tilt: 0.0, curve: 0.0, noise: 0.01 }
+    Surface {
+        n: 512,
+        spacing: SPACING,
+        sigma,
+        corr_mm: 2.0,
+        tilt: 0.0,
+        curve: 0.0,
+        noise: 0.01,
+    }
 }
 
 proptest! {
@@ -108,23 +116,45 @@ fn four_roughness_cracks_are_found() {
     for _ in 0..10_000 {
         let sigma = 0.1 + 0.4 * rng.uniform();
         let corr_mm = 1.0 + 4.0 * rng.uniform();
-        let s = Surface { corr_mm, tilt: 0.2 * (rng.uniform() - 0.5), curve: 0.004 * (rng.uniform() - 0.5), ..base(sigma) };
+        let s = Surface {
+            corr_mm,
+            tilt: 0.2 * (rng.uniform() - 0.5),
+            curve: 0.004 * (rng.uniform() - 0.5),
+            ..base(sigma)
+        };
         let mut h = surface(&s, &mut rng);
         let width = SPACING * (3.0 + 97.0 * rng.uniform());
         let room = (s.n - 1) as f64 / 2.0 * SPACING - width / 2.0 - 2.0 * SPACING;
         let centre = room * (2.0 * rng.uniform() - 1.0);
         cut_crack(&mut h, SPACING, centre, width, 4.0 * sigma);
-        match detect(&DetectorConfig::default(), &h, SPACING).unwrap().crack() {
+        match detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
             Some(c) if (c.offset_mm - centre).abs() <= SPACING => {}
             other => {
-                let loose = DetectorConfig { min_depth_sigma: 0.0, min_depth_mm: 0.0, ..DetectorConfig::default() };
+                let loose = DetectorConfig {
+                    min_depth_sigma: 0.0,
+                    min_depth_mm: 0.0,
+                    ..DetectorConfig::default()
+                };
                 let l = detect(&loose, &h, SPACING).unwrap();
-                eprintln!("missed: sigma {sigma:.3}, corr {corr_mm:.2}, width {width:.2} at {centre:.2}: {other:?}; loosely {:?}", l.crack().map(|c| (c.offset_mm - centre, c.depth_mm / c.roughness_mm, c.roughness_mm / sigma)));
+                eprintln!(
+                    "missed: sigma {sigma:.3}, corr {corr_mm:.2}, width {width:.2} at {centre:.2}: {other:?}; loosely {:?}",
+                    l.crack().map(|c| (
+                        c.offset_mm - centre,
+                        c.depth_mm / c.roughness_mm,
+                        c.roughness_mm / sigma
+                    ))
+                );
                 missed += 1;
             }
         }
     }
-    assert!(missed <= 600, "{missed} of 10 000 four-roughness cracks missed");
+    assert!(
+        missed <= 600,
+        "{missed} of 10 000 four-roughness cracks missed"
+    );
 }
 
 /// Issue #2: flat rough surfaces give "no crack" in at least 99.9% of 10 000 profiles.
@@ -135,14 +165,25 @@ fn flat_rough_surfaces_are_no_crack() {
     for _ in 0..10_000 {
         let sigma = 0.05 + 0.45 * rng.uniform();
         let corr_mm = 1.0 + 4.0 * rng.uniform();
-        let s = Surface { corr_mm, tilt: 0.2 * (rng.uniform() - 0.5), curve: 0.002 * (rng.uniform() - 0.5), ..base(sigma) };
+        let s = Surface {
+            corr_mm,
+            tilt: 0.2 * (rng.uniform() - 0.5),
+            curve: 0.002 * (rng.uniform() - 0.5),
+            ..base(sigma)
+        };
         let h = surface(&s, &mut rng);
-        if let Some(c) = detect(&DetectorConfig::default(), &h, SPACING).unwrap().crack() {
+        if let Some(c) = detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
             eprintln!("false crack: sigma {sigma:.3} mm, correlation {corr_mm:.2} mm: {c:?}");
             false_cracks += 1;
         }
     }
-    assert!(false_cracks <= 10, "{false_cracks} false cracks in 10 000 flat profiles");
+    assert!(
+        false_cracks <= 10,
+        "{false_cracks} false cracks in 10 000 flat profiles"
+    );
 }
 
 #[test]
@@ -158,7 +199,11 @@ fn single_point_spikes_are_ignored() {
         }
         let c = detect(&DetectorConfig::default(), &h, SPACING).unwrap();
         let c = c.crack().unwrap_or_else(|| panic!("trial {trial}: {c:?}"));
-        assert!((c.offset_mm - 10.0).abs() <= SPACING, "trial {trial}: {}", c.offset_mm);
+        assert!(
+            (c.offset_mm - 10.0).abs() <= SPACING,
+            "trial {trial}: {}",
+            c.offset_mm
+        );
     }
 }
 
@@ -175,7 +220,11 @@ fn dropped_points_are_bridged() {
         }
         let c = detect(&DetectorConfig::default(), &h, SPACING).unwrap();
         let c = c.crack().unwrap_or_else(|| panic!("trial {trial}: {c:?}"));
-        assert!((c.offset_mm + 20.0).abs() <= 2.0 * SPACING, "trial {trial}: {}", c.offset_mm);
+        assert!(
+            (c.offset_mm + 20.0).abs() <= 2.0 * SPACING,
+            "trial {trial}: {}",
+            c.offset_mm
+        );
     }
 }
 
@@ -186,7 +235,10 @@ fn deepest_candidate_wins() {
         let mut h = surface(&base(0.1), &mut rng);
         cut_crack(&mut h, SPACING, -25.0, 2.0, 1.5); // a hairline side crack
         cut_crack(&mut h, SPACING, 15.0, 8.0, 6.0); // the main crack
-        let c = *detect(&DetectorConfig::default(), &h, SPACING).unwrap().crack().unwrap();
+        let c = *detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+            .unwrap();
         assert!((c.offset_mm - 15.0).abs() <= SPACING, "{}", c.offset_mm);
         assert!((c.depth_mm - 6.0).abs() < 0.5, "{}", c.depth_mm);
     }
@@ -198,7 +250,10 @@ fn mostly_dropped_profile_is_no_crack() {
     h[..200].fill(0.0);
     assert_eq!(
         detect(&DetectorConfig::default(), &h, SPACING).unwrap(),
-        Detection::NoCrack(NoCrack::TooFewValidPoints { valid: 200, needed: 256 })
+        Detection::NoCrack(NoCrack::TooFewValidPoints {
+            valid: 200,
+            needed: 256
+        })
     );
 }
 
@@ -206,26 +261,52 @@ fn mostly_dropped_profile_is_no_crack() {
 fn bad_profiles_are_errors() {
     assert_eq!(
         detect(&DetectorConfig::default(), &[0.0; 8], SPACING),
-        Err(ProfileError::Length { len: 8, min: MIN_POINTS, max: MAX_POINTS })
+        Err(ProfileError::Length {
+            len: 8,
+            min: MIN_POINTS,
+            max: MAX_POINTS
+        })
     );
-    assert_eq!(detect(&DetectorConfig::default(), &[0.0; 64], 0.0), Err(ProfileError::Spacing(0.0)));
+    assert_eq!(
+        detect(&DetectorConfig::default(), &[0.0; 64], 0.0),
+        Err(ProfileError::Spacing(0.0))
+    );
 }
 
 /// Regressions of the property test, replayed by name: a step on the crack floor (texture)
 /// once read as the far wall and used up the near wall, so the real far wall found no pair.
 #[test]
 fn a_step_on_the_floor_does_not_cut_the_crack_short() {
-    for (seed, width_pts, position) in [(11186318866196434766u64, 38.85752471733255, 0.2367507398792356), (16639506959864837983, 55.058015651639074, 0.766217473115648)] {
+    for (seed, width_pts, position) in [
+        (
+            11186318866196434766u64,
+            38.85752471733255,
+            0.2367507398792356,
+        ),
+        (16639506959864837983, 55.058015651639074, 0.766217473115648),
+    ] {
         let mut rng = Rng(seed);
-        let s = Surface { corr_mm: 1.0, ..base(0.1) };
+        let s = Surface {
+            corr_mm: 1.0,
+            ..base(0.1)
+        };
         let mut h = surface(&s, &mut rng);
         let width = width_pts * SPACING;
         let room = (s.n - 1) as f64 / 2.0 * SPACING - width / 2.0 - 2.0 * SPACING;
         let centre = -room + 2.0 * room * position;
         cut_crack(&mut h, SPACING, centre, width, 0.6);
-        let loose = DetectorConfig { min_depth_sigma: 0.0, min_depth_mm: 0.0, ..DetectorConfig::default() };
+        let loose = DetectorConfig {
+            min_depth_sigma: 0.0,
+            min_depth_mm: 0.0,
+            ..DetectorConfig::default()
+        };
         let d = detect(&DetectorConfig::default(), &h, SPACING).unwrap();
-        let c = *d.crack().unwrap_or_else(|| panic!("seed {seed}: {:?}", detect(&loose, &h, SPACING)));
-        assert!((c.offset_mm - centre).abs() <= SPACING, "seed {seed}: {c:?} vs {centre}");
+        let c = *d
+            .crack()
+            .unwrap_or_else(|| panic!("seed {seed}: {:?}", detect(&loose, &h, SPACING)));
+        assert!(
+            (c.offset_mm - centre).abs() <= SPACING,
+            "seed {seed}: {c:?} vs {centre}"
+        );
     }
 }

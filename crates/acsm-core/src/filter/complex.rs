@@ -17,14 +17,20 @@ impl Complex {
         Self::new(self.re - o.re, self.im - o.im)
     }
     pub fn mul(self, o: Self) -> Self {
-        Self::new(self.re * o.re - self.im * o.im, self.re * o.im + self.im * o.re)
+        Self::new(
+            self.re * o.re - self.im * o.im,
+            self.re * o.im + self.im * o.re,
+        )
     }
     pub fn scale(self, k: f64) -> Self {
         Self::new(self.re * k, self.im * k)
     }
     pub fn div(self, o: Self) -> Self {
         let d = o.re * o.re + o.im * o.im;
-        Self::new((self.re * o.re + self.im * o.im) / d, (self.im * o.re - self.re * o.im) / d)
+        Self::new(
+            (self.re * o.re + self.im * o.im) / d,
+            (self.im * o.re - self.re * o.im) / d,
+        )
     }
     pub fn abs(self) -> f64 {
         libm::hypot(self.re, self.im)

@@ -5,7 +5,7 @@
 //! (fixtures in `fixtures/filters.json`, made by `scripts/make_filter_fixtures.py`).
 
 use super::complex::Complex;
-use super::sos::{Biquad, Sos, MAX_SECTIONS};
+use super::sos::{Biquad, MAX_SECTIONS, Sos};
 use core::f64::consts::PI;
 use core::fmt;
 
@@ -60,8 +60,14 @@ impl fmt::Display for DesignError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             Self::Order(n) => write!(f, "filter order {n} is outside 1..={MAX_ORDER}"),
-            Self::Cutoff { cutoff_hz, nyquist_hz } => {
-                write!(f, "cutoff {cutoff_hz} Hz is not inside (0, {nyquist_hz}) Hz (Nyquist)")
+            Self::Cutoff {
+                cutoff_hz,
+                nyquist_hz,
+            } => {
+                write!(
+                    f,
+                    "cutoff {cutoff_hz} Hz is not inside (0, {nyquist_hz}) Hz (Nyquist)"
+                )
             }
             Self::SampleRate(fs) => write!(f, "sample rate {fs} Hz must be positive"),
             Self::Ripple(r) => write!(f, "passband ripple {r} dB must be positive"),
@@ -83,7 +89,10 @@ pub fn design(spec: &LowpassSpec) -> Result<Sos, DesignError> {
     }
     let nyquist_hz = fs / 2.0;
     if !(spec.cutoff_hz > 0.0 && spec.cutoff_hz < nyquist_hz) {
-        return Err(DesignError::Cutoff { cutoff_hz: spec.cutoff_hz, nyquist_hz });
+        return Err(DesignError::Cutoff {
+            cutoff_hz: spec.cutoff_hz,
+            nyquist_hz,
+        });
     }
 
     // Analog prototype poles (cutoff 1 rad/s) and gain, as scipy's cheb1ap/buttap.
@@ -160,12 +169,18 @@ fn pair_sections(poles: &[Complex], gain: f64) -> Sos {
         if p.im.abs() <= TOL * (1.0 + p.abs()) {
             real_pole = Some(p.re);
         } else if p.im > 0.0 {
-            groups[count] = Some(PoleGroup { pole: *p, real: false });
+            groups[count] = Some(PoleGroup {
+                pole: *p,
+                real: false,
+            });
             count += 1;
         }
     }
     if let Some(r) = real_pole {
-        groups[count] = Some(PoleGroup { pole: Complex::new(r, 0.0), real: true });
+        groups[count] = Some(PoleGroup {
+            pole: Complex::new(r, 0.0),
+            real: true,
+        });
         count += 1;
     }
     // Zeros: n at −1, and one at the origin for an odd order.
@@ -209,7 +224,10 @@ fn pair_sections(poles: &[Complex], gain: f64) -> Sos {
         } else {
             (-2.0 * p1.re, p1.re * p1.re + p1.im * p1.im)
         };
-        out[si] = Biquad { b: [1.0, -(z1 + z2), z1 * z2], a: [a1, a2] };
+        out[si] = Biquad {
+            b: [1.0, -(z1 + z2), z1 * z2],
+            a: [a1, a2],
+        };
     }
     out[..count].reverse();
     for b in &mut out[0].b {

@@ -12,5 +12,5 @@ mod complex;
 pub mod design;
 pub mod sos;
 
-pub use design::{design, DesignError, FilterKind, LowpassSpec};
-pub use sos::{Biquad, Sos, SosState, MAX_SECTIONS};
+pub use design::{DesignError, FilterKind, LowpassSpec, design};
+pub use sos::{Biquad, MAX_SECTIONS, Sos, SosState};

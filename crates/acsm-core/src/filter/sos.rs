@@ -12,7 +12,10 @@ pub struct Biquad {
 }
 
 impl Biquad {
-    pub const IDENTITY: Self = Self { b: [1.0, 0.0, 0.0], a: [0.0, 0.0] };
+    pub const IDENTITY: Self = Self {
+        b: [1.0, 0.0, 0.0],
+        a: [0.0, 0.0],
+    };
 
     /// Gain at z = 1.
     pub fn dc_gain(&self) -> f64 {
@@ -35,13 +38,18 @@ pub struct SosState {
 
 impl SosState {
     pub const fn new() -> Self {
-        Self { s: [[0.0; 2]; MAX_SECTIONS] }
+        Self {
+            s: [[0.0; 2]; MAX_SECTIONS],
+        }
     }
 }
 
 impl Sos {
     /// A pass-through (no filtering): zero sections.
-    pub const PASS: Self = Self { sections: [Biquad::IDENTITY; MAX_SECTIONS], len: 0 };
+    pub const PASS: Self = Self {
+        sections: [Biquad::IDENTITY; MAX_SECTIONS],
+        len: 0,
+    };
 
     /// Builds a cascade from sections; `None` if there are more than [`MAX_SECTIONS`].
     pub fn from_sections(sections: &[Biquad]) -> Option<Self> {
@@ -95,7 +103,10 @@ mod tests {
 
     #[test]
     fn settle_starts_at_steady_state() {
-        let q = Biquad { b: [0.1264852, 0.25297039, 0.1264852], a: [-0.83473497, 0.37065463] };
+        let q = Biquad {
+            b: [0.1264852, 0.25297039, 0.1264852],
+            a: [-0.83473497, 0.37065463],
+        };
         let sos = Sos::from_sections(&[q, q]).unwrap();
         let mut st = SosState::new();
         sos.settle(&mut st, 3.0);

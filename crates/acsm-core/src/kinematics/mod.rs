@@ -3,5 +3,5 @@
 pub mod scara;
 pub mod slide;
 
-pub use scara::{ArmConfig, Joints, Scara, ScaraLimits, KinematicsError};
-pub use slide::{SlideSolver, SlideLimits, SlideError, SlideMove};
+pub use scara::{ArmConfig, Joints, KinematicsError, Scara, ScaraLimits};
+pub use slide::{SlideError, SlideLimits, SlideMove, SlideSolver};

@@ -56,15 +56,32 @@ pub enum KinematicsError {
     /// Closer to the shoulder than the elbow limit allows.
     InsideMinimumRadius { radius_mm: f64, min_mm: f64 },
     /// Reachable, but a joint would pass its limit in this configuration.
-    JointLimit { joint: &'static str, angle_deg: f64, limit_deg: f64 },
+    JointLimit {
+        joint: &'static str,
+        angle_deg: f64,
+        limit_deg: f64,
+    },
 }
 
 impl fmt::Display for KinematicsError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            Self::BeyondReach { radius_mm, max_mm } => write!(f, "point {radius_mm:.1} mm from the shoulder is beyond the usable reach {max_mm:.1} mm"),
-            Self::InsideMinimumRadius { radius_mm, min_mm } => write!(f, "point {radius_mm:.1} mm from the shoulder is inside the minimum radius {min_mm:.1} mm"),
-            Self::JointLimit { joint, angle_deg, limit_deg } => write!(f, "{joint} would be at {angle_deg:.1}°, past its ±{limit_deg:.1}° limit"),
+            Self::BeyondReach { radius_mm, max_mm } => write!(
+                f,
+                "point {radius_mm:.1} mm from the shoulder is beyond the usable reach {max_mm:.1} mm"
+            ),
+            Self::InsideMinimumRadius { radius_mm, min_mm } => write!(
+                f,
+                "point {radius_mm:.1} mm from the shoulder is inside the minimum radius {min_mm:.1} mm"
+            ),
+            Self::JointLimit {
+                joint,
+                angle_deg,
+                limit_deg,
+            } => write!(
+                f,
+                "{joint} would be at {angle_deg:.1}°, past its ±{limit_deg:.1}° limit"
+            ),
         }
     }
 }
@@ -78,20 +95,28 @@ pub struct Scara {
 
 impl Default for Scara {
     fn default() -> Self {
-        Self { limits: ScaraLimits::default() }
+        Self {
+            limits: ScaraLimits::default(),
+        }
     }
 }
 
 impl Scara {
     /// Usable reach (561 mm for the A-510, App. F).
     pub fn max_radius_mm(&self) -> f64 {
-        self.limits.usable_radius_mm.min(self.limits.link1_mm + self.limits.link2_mm)
+        self.limits
+            .usable_radius_mm
+            .min(self.limits.link1_mm + self.limits.link2_mm)
     }
 
     /// Closest reach, with the elbow at its limit.
     pub fn min_radius_mm(&self) -> f64 {
         let l = &self.limits;
-        libm::sqrt(l.link1_mm * l.link1_mm + l.link2_mm * l.link2_mm + 2.0 * l.link1_mm * l.link2_mm * libm::cos(l.elbow_max_rad))
+        libm::sqrt(
+            l.link1_mm * l.link1_mm
+                + l.link2_mm * l.link2_mm
+                + 2.0 * l.link1_mm * l.link2_mm * libm::cos(l.elbow_max_rad),
+        )
     }
 
     /// Tool position and heading in the base frame.
@@ -108,39 +133,74 @@ impl Scara {
 
     /// Joints that put the tool at `(x, y)` with `heading_rad`, in configuration `config`,
     /// within the usable workspace.
-    pub fn inverse(&self, x_mm: f64, y_mm: f64, heading_rad: f64, config: ArmConfig) -> Result<Joints, KinematicsError> {
+    pub fn inverse(
+        &self,
+        x_mm: f64,
+        y_mm: f64,
+        heading_rad: f64,
+        config: ArmConfig,
+    ) -> Result<Joints, KinematicsError> {
         self.inverse_within(x_mm, y_mm, heading_rad, config, self.max_radius_mm())
     }
 
     /// As [`Scara::inverse`], allowing reach up to `max_radius_mm` (the controller's own
     /// out-of-range check uses the arm's full reach, not the usable 561 mm).
-    pub fn inverse_within(&self, x_mm: f64, y_mm: f64, heading_rad: f64, config: ArmConfig, max_radius_mm: f64) -> Result<Joints, KinematicsError> {
+    pub fn inverse_within(
+        &self,
+        x_mm: f64,
+        y_mm: f64,
+        heading_rad: f64,
+        config: ArmConfig,
+        max_radius_mm: f64,
+    ) -> Result<Joints, KinematicsError> {
         let l = &self.limits;
         let r = libm::hypot(x_mm, y_mm);
         let max = max_radius_mm.min(l.link1_mm + l.link2_mm);
         if r > max + 1e-9 {
-            return Err(KinematicsError::BeyondReach { radius_mm: r, max_mm: max });
+            return Err(KinematicsError::BeyondReach {
+                radius_mm: r,
+                max_mm: max,
+            });
         }
         let min = self.min_radius_mm();
         if r < min - 1e-9 {
-            return Err(KinematicsError::InsideMinimumRadius { radius_mm: r, min_mm: min });
+            return Err(KinematicsError::InsideMinimumRadius {
+                radius_mm: r,
+                min_mm: min,
+            });
         }
-        let c3 = ((r * r - l.link1_mm * l.link1_mm - l.link2_mm * l.link2_mm) / (2.0 * l.link1_mm * l.link2_mm)).clamp(-1.0, 1.0);
+        let c3 = ((r * r - l.link1_mm * l.link1_mm - l.link2_mm * l.link2_mm)
+            / (2.0 * l.link1_mm * l.link2_mm))
+            .clamp(-1.0, 1.0);
         let mut elbow = libm::acos(c3);
         if config == ArmConfig::Right {
             elbow = -elbow;
         }
-        let shoulder = wrap_rad(libm::atan2(y_mm, x_mm) - libm::atan2(l.link2_mm * libm::sin(elbow), l.link1_mm + l.link2_mm * libm::cos(elbow)));
+        let shoulder = wrap_rad(
+            libm::atan2(y_mm, x_mm)
+                - libm::atan2(
+                    l.link2_mm * libm::sin(elbow),
+                    l.link1_mm + l.link2_mm * libm::cos(elbow),
+                ),
+        );
         // The wrist has more than a turn of travel: pick the equivalent angle nearest zero.
         let wrist = wrap_rad(heading_rad - shoulder - elbow);
-        let j = Joints { shoulder_rad: shoulder, elbow_rad: elbow, wrist_rad: wrist };
+        let j = Joints {
+            shoulder_rad: shoulder,
+            elbow_rad: elbow,
+            wrist_rad: wrist,
+        };
         for (joint, angle, limit) in [
             ("shoulder (axis 1)", shoulder, l.shoulder_max_rad),
             ("elbow (axis 3)", elbow, l.elbow_max_rad),
             ("wrist (axis 4)", wrist, l.wrist_max_rad),
         ] {
             if angle.abs() > limit + 1e-12 {
-                return Err(KinematicsError::JointLimit { joint, angle_deg: angle.to_degrees(), limit_deg: limit.to_degrees() });
+                return Err(KinematicsError::JointLimit {
+                    joint,
+                    angle_deg: angle.to_degrees(),
+                    limit_deg: limit.to_degrees(),
+                });
             }
         }
         Ok(j)
@@ -151,17 +211,34 @@ impl Scara {
     /// current configuration while it reaches the point (never flip the arm mid-crack);
     /// otherwise take the one whose shoulder angle is smaller — the elbow on the side away
     /// from the slide's ends (`Right` for y ≥ 0 in the base frame, `Left` for y < 0).
-    pub fn choose(&self, x_mm: f64, y_mm: f64, heading_rad: f64, current: Option<ArmConfig>) -> Result<(ArmConfig, Joints), KinematicsError> {
+    pub fn choose(
+        &self,
+        x_mm: f64,
+        y_mm: f64,
+        heading_rad: f64,
+        current: Option<ArmConfig>,
+    ) -> Result<(ArmConfig, Joints), KinematicsError> {
         if let Some(c) = current {
             if let Ok(j) = self.inverse(x_mm, y_mm, heading_rad, c) {
                 return Ok((c, j));
             }
         }
-        let preferred = if y_mm >= 0.0 { ArmConfig::Right } else { ArmConfig::Left };
-        let other = if preferred == ArmConfig::Right { ArmConfig::Left } else { ArmConfig::Right };
+        let preferred = if y_mm >= 0.0 {
+            ArmConfig::Right
+        } else {
+            ArmConfig::Left
+        };
+        let other = if preferred == ArmConfig::Right {
+            ArmConfig::Left
+        } else {
+            ArmConfig::Right
+        };
         match self.inverse(x_mm, y_mm, heading_rad, preferred) {
             Ok(j) => Ok((preferred, j)),
-            Err(e) => self.inverse(x_mm, y_mm, heading_rad, other).map(|j| (other, j)).map_err(|_| e),
+            Err(e) => self
+                .inverse(x_mm, y_mm, heading_rad, other)
+                .map(|j| (other, j))
+                .map_err(|_| e),
         }
     }
 }
@@ -175,8 +252,16 @@ mod tests {
     fn reach_matches_the_report() {
         let s = Scara::default();
         assert_eq!(s.max_radius_mm(), 561.0);
-        assert!((s.min_radius_mm() - 204.1).abs() < 0.1, "{}", s.min_radius_mm());
-        let (x, y, h) = s.forward(&Joints { shoulder_rad: 0.0, elbow_rad: 0.0, wrist_rad: 0.0 });
+        assert!(
+            (s.min_radius_mm() - 204.1).abs() < 0.1,
+            "{}",
+            s.min_radius_mm()
+        );
+        let (x, y, h) = s.forward(&Joints {
+            shoulder_rad: 0.0,
+            elbow_rad: 0.0,
+            wrist_rad: 0.0,
+        });
         assert!((x - 739.1).abs() < 1e-9 && y == 0.0 && h == 0.0);
     }
 
@@ -184,21 +269,44 @@ mod tests {
     fn analytic_pose_at_right_angle_elbow() {
         // θ1 = 0, θ3 = 90°: tool at (l1, l2), heading 90° + θ4.
         let s = Scara::default();
-        let (x, y, h) = s.forward(&Joints { shoulder_rad: 0.0, elbow_rad: core::f64::consts::FRAC_PI_2, wrist_rad: -0.5 });
-        assert!((x - 406.4).abs() < 1e-9 && (y - 332.7).abs() < 1e-9 && (h - (core::f64::consts::FRAC_PI_2 - 0.5)).abs() < 1e-12);
+        let (x, y, h) = s.forward(&Joints {
+            shoulder_rad: 0.0,
+            elbow_rad: core::f64::consts::FRAC_PI_2,
+            wrist_rad: -0.5,
+        });
+        assert!(
+            (x - 406.4).abs() < 1e-9
+                && (y - 332.7).abs() < 1e-9
+                && (h - (core::f64::consts::FRAC_PI_2 - 0.5)).abs() < 1e-12
+        );
         let j = s.inverse(406.4, 332.7, h, ArmConfig::Left).unwrap();
-        assert!(j.shoulder_rad.abs() < 1e-9 && (j.elbow_rad - core::f64::consts::FRAC_PI_2).abs() < 1e-9);
+        assert!(
+            j.shoulder_rad.abs() < 1e-9
+                && (j.elbow_rad - core::f64::consts::FRAC_PI_2).abs() < 1e-9
+        );
     }
 
     #[test]
     fn unreachable_points_are_typed_errors() {
         let s = Scara::default();
-        assert!(matches!(s.inverse(600.0, 0.0, 0.0, ArmConfig::Left), Err(KinematicsError::BeyondReach { .. })));
-        assert!(matches!(s.inverse(50.0, 0.0, 0.0, ArmConfig::Left), Err(KinematicsError::InsideMinimumRadius { .. })));
+        assert!(matches!(
+            s.inverse(600.0, 0.0, 0.0, ArmConfig::Left),
+            Err(KinematicsError::BeyondReach { .. })
+        ));
+        assert!(matches!(
+            s.inverse(50.0, 0.0, 0.0, ArmConfig::Left),
+            Err(KinematicsError::InsideMinimumRadius { .. })
+        ));
         // With the shoulder limited to ±90°, a point behind the base needs more.
         let mut narrow = s;
         narrow.limits.shoulder_max_rad = 90f64.to_radians();
-        assert!(matches!(narrow.inverse(-400.0, 0.0, 0.0, ArmConfig::Right), Err(KinematicsError::JointLimit { joint: "shoulder (axis 1)", .. })));
+        assert!(matches!(
+            narrow.inverse(-400.0, 0.0, 0.0, ArmConfig::Right),
+            Err(KinematicsError::JointLimit {
+                joint: "shoulder (axis 1)",
+                ..
+            })
+        ));
         assert!(narrow.choose(-400.0, 0.0, 0.0, None).is_err());
     }
 

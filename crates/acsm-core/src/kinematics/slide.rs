@@ -29,27 +29,57 @@ pub struct SlideLimits {
 
 impl Default for SlideLimits {
     fn default() -> Self {
-        Self { min_mm: -615.0, max_mm: 615.0, arc_radius_mm: 561.0, monotonic_tolerance_mm: 2.0 }
+        Self {
+            min_mm: -615.0,
+            max_mm: 615.0,
+            arc_radius_mm: 561.0,
+            monotonic_tolerance_mm: 2.0,
+        }
     }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SlideError {
     /// The arm cannot reach the point even with the slide at its best position.
-    Unreachable { x_mm: f64, y_mm: f64, why: KinematicsError },
+    Unreachable {
+        x_mm: f64,
+        y_mm: f64,
+        why: KinematicsError,
+    },
     /// The point moves against the path's x direction by more than the tolerance.
     NonMonotonic { x_mm: f64, previous_x_mm: f64 },
     /// The arm cannot reach the point from the slide position of the previous point.
-    StepTooFar { x_mm: f64, y_mm: f64, slide_mm: f64, why: KinematicsError },
+    StepTooFar {
+        x_mm: f64,
+        y_mm: f64,
+        slide_mm: f64,
+        why: KinematicsError,
+    },
 }
 
 impl fmt::Display for SlideError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::Unreachable { x_mm, y_mm, why } => write!(f, "point ({x_mm:.1}, {y_mm:.1}) mm is out of range: {why}"),
-            Self::NonMonotonic { x_mm, previous_x_mm } => write!(f, "path is not monotonic in x: {x_mm:.1} mm after {previous_x_mm:.1} mm"),
-            Self::StepTooFar { x_mm, y_mm, slide_mm, why } => {
-                write!(f, "point ({x_mm:.1}, {y_mm:.1}) mm is out of range from the slide at {slide_mm:.1} mm: {why}")
+            Self::Unreachable { x_mm, y_mm, why } => {
+                write!(f, "point ({x_mm:.1}, {y_mm:.1}) mm is out of range: {why}")
+            }
+            Self::NonMonotonic {
+                x_mm,
+                previous_x_mm,
+            } => write!(
+                f,
+                "path is not monotonic in x: {x_mm:.1} mm after {previous_x_mm:.1} mm"
+            ),
+            Self::StepTooFar {
+                x_mm,
+                y_mm,
+                slide_mm,
+                why,
+            } => {
+                write!(
+                    f,
+                    "point ({x_mm:.1}, {y_mm:.1}) mm is out of range from the slide at {slide_mm:.1} mm: {why}"
+                )
             }
         }
     }
@@ -76,7 +106,12 @@ pub struct SlideSolver {
 
 impl SlideSolver {
     pub fn new(arm: Scara, limits: SlideLimits) -> Self {
-        Self { arm, limits, prev: None, direction: 0.0 }
+        Self {
+            arm,
+            limits,
+            prev: None,
+            direction: 0.0,
+        }
     }
 
     /// The slide position that puts the tool at `(x, y)` on the arc, before clamping.
@@ -92,21 +127,37 @@ impl SlideSolver {
     }
 
     /// Starts a new path at `(x, y, heading)` (`startslide`).
-    pub fn start(&mut self, x_mm: f64, y_mm: f64, heading_rad: f64) -> Result<SlideMove, SlideError> {
+    pub fn start(
+        &mut self,
+        x_mm: f64,
+        y_mm: f64,
+        heading_rad: f64,
+    ) -> Result<SlideMove, SlideError> {
         self.prev = None;
         self.direction = 0.0;
-        let slide = self.arc_slide(x_mm, y_mm).clamp(self.limits.min_mm, self.limits.max_mm);
+        let slide = self
+            .arc_slide(x_mm, y_mm)
+            .clamp(self.limits.min_mm, self.limits.max_mm);
         let (config, joints) = self
             .arm
             .choose(x_mm - slide, y_mm, heading_rad, None)
             .map_err(|why| SlideError::Unreachable { x_mm, y_mm, why })?;
-        let m = SlideMove { slide_mm: slide, config, joints };
+        let m = SlideMove {
+            slide_mm: slide,
+            config,
+            joints,
+        };
         self.prev = Some((x_mm, y_mm, m));
         Ok(m)
     }
 
     /// The next point of the path (`int2`). Starts the path if none is under way.
-    pub fn step(&mut self, x_mm: f64, y_mm: f64, heading_rad: f64) -> Result<SlideMove, SlideError> {
+    pub fn step(
+        &mut self,
+        x_mm: f64,
+        y_mm: f64,
+        heading_rad: f64,
+    ) -> Result<SlideMove, SlideError> {
         let Some((x1, y1, prev)) = self.prev else {
             return self.start(x_mm, y_mm, heading_rad);
         };
@@ -115,7 +166,10 @@ impl SlideSolver {
             self.direction = dx.signum();
         }
         if self.direction != 0.0 && dx * self.direction < -self.limits.monotonic_tolerance_mm {
-            return Err(SlideError::NonMonotonic { x_mm, previous_x_mm: x1 });
+            return Err(SlideError::NonMonotonic {
+                x_mm,
+                previous_x_mm: x1,
+            });
         }
         // KAREL solves the arm before the slide moves: the point must be within the arm's
         // full reach from the slide's current position.
@@ -124,21 +178,36 @@ impl SlideSolver {
         self.arm
             .inverse_within(base_x, y_mm, heading_rad, prev.config, full)
             .or_else(|_| {
-                let other = if prev.config == ArmConfig::Left { ArmConfig::Right } else { ArmConfig::Left };
-                self.arm.inverse_within(base_x, y_mm, heading_rad, other, full)
+                let other = if prev.config == ArmConfig::Left {
+                    ArmConfig::Right
+                } else {
+                    ArmConfig::Left
+                };
+                self.arm
+                    .inverse_within(base_x, y_mm, heading_rad, other, full)
             })
-            .map_err(|why| SlideError::StepTooFar { x_mm, y_mm, slide_mm: prev.slide_mm, why })?;
+            .map_err(|why| SlideError::StepTooFar {
+                x_mm,
+                y_mm,
+                slide_mm: prev.slide_mm,
+                why,
+            })?;
         let r = self.limits.arc_radius_mm;
         let arc = |y: f64| {
             let y = y.clamp(-r, r);
             libm::sqrt(r * r - y * y)
         };
-        let slide = (prev.slide_mm + dx + arc(y1) - arc(y_mm)).clamp(self.limits.min_mm, self.limits.max_mm);
+        let slide = (prev.slide_mm + dx + arc(y1) - arc(y_mm))
+            .clamp(self.limits.min_mm, self.limits.max_mm);
         let (config, joints) = self
             .arm
             .choose(x_mm - slide, y_mm, heading_rad, Some(prev.config))
             .map_err(|why| SlideError::Unreachable { x_mm, y_mm, why })?;
-        let m = SlideMove { slide_mm: slide, config, joints };
+        let m = SlideMove {
+            slide_mm: slide,
+            config,
+            joints,
+        };
         self.prev = Some((x_mm, y_mm, m));
         Ok(m)
     }
@@ -178,10 +247,19 @@ mod tests {
         let mut s = solver();
         s.start(0.0, 0.0, 0.0).unwrap();
         s.step(20.0, 0.0, 0.0).unwrap();
-        assert!(matches!(s.step(10.0, 0.0, 0.0), Err(SlideError::NonMonotonic { .. })));
+        assert!(matches!(
+            s.step(10.0, 0.0, 0.0),
+            Err(SlideError::NonMonotonic { .. })
+        ));
         // 300 mm in one step from a tool already at full arc radius: out of reach first.
-        assert!(matches!(s.step(320.0, 0.0, 0.0), Err(SlideError::StepTooFar { .. })));
-        assert!(matches!(solver().start(0.0, 700.0, 0.0), Err(SlideError::Unreachable { .. })));
+        assert!(matches!(
+            s.step(320.0, 0.0, 0.0),
+            Err(SlideError::StepTooFar { .. })
+        ));
+        assert!(matches!(
+            solver().start(0.0, 700.0, 0.0),
+            Err(SlideError::Unreachable { .. })
+        ));
     }
 
     proptest! {

@@ -21,7 +21,14 @@ pub struct ForceGains {
 
 impl ForceGains {
     /// App. B.
-    pub const ADEPT: Self = Self { kp: -3.0, ki: -0.1, kd: 0.0, dt_s: 0.3, setpoint: 1.0, step_mm: 8.0 };
+    pub const ADEPT: Self = Self {
+        kp: -3.0,
+        ki: -0.1,
+        kd: 0.0,
+        dt_s: 0.3,
+        setpoint: 1.0,
+        step_mm: 8.0,
+    };
 }
 
 #[derive(Clone, Debug)]
@@ -34,7 +41,12 @@ pub struct ForceLaw {
 
 impl ForceLaw {
     pub fn new(gains: ForceGains) -> Self {
-        Self { gains, prev_err: 0.0, gi: 0.0, first: true }
+        Self {
+            gains,
+            prev_err: 0.0,
+            gi: 0.0,
+            first: true,
+        }
     }
 
     /// Next target from the current position and the sensed force `(fx, fy)`.
@@ -48,7 +60,11 @@ impl ForceLaw {
         self.prev_err = err;
         self.first = false;
         // The contact force points away from the surface: it is the outward normal.
-        let normal = if mag > 1e-12 { libm::atan2(fy, fx) } else { pose.heading_rad + core::f64::consts::FRAC_PI_2 };
+        let normal = if mag > 1e-12 {
+            libm::atan2(fy, fx)
+        } else {
+            pose.heading_rad + core::f64::consts::FRAC_PI_2
+        };
         let heading = crate::angle::wrap_rad(normal - core::f64::consts::FRAC_PI_2);
         let frame = Pose::new(pose.x_mm, pose.y_mm, heading);
         // n̂(heading) is the outward normal; with kp < 0, too little force (err < 0) gives

@@ -40,7 +40,11 @@ pub fn fit_direction(points: impl Iterator<Item = Point> + Clone) -> Option<f64>
     let theta = 0.5 * libm::atan2(2.0 * sxy, sxx - syy);
     let (c, s) = (libm::cos(theta), libm::sin(theta));
     let along = (last - first).dot(&Point::new(c, s));
-    Some(if along >= 0.0 { theta } else { crate::angle::wrap_rad(theta + core::f64::consts::PI) })
+    Some(if along >= 0.0 {
+        theta
+    } else {
+        crate::angle::wrap_rad(theta + core::f64::consts::PI)
+    })
 }
 
 #[cfg(test)]
@@ -51,8 +55,12 @@ mod tests {
         for k in 0..36 {
             let a = (k as f64 * 10.0 - 175.0).to_radians();
             let pts: Vec<Point> = (0..5)
-                .map(|i| Point::new(3.0 + i as f64 * 9.0 * a.cos(), -2.0 + i as f64 * 9.0 * a.sin())
-                    + Point::new(-a.sin(), a.cos()) * if i % 2 == 0 { 0.2 } else { -0.2 })
+                .map(|i| {
+                    Point::new(
+                        3.0 + i as f64 * 9.0 * a.cos(),
+                        -2.0 + i as f64 * 9.0 * a.sin(),
+                    ) + Point::new(-a.sin(), a.cos()) * if i % 2 == 0 { 0.2 } else { -0.2 }
+                })
                 .collect();
             let d = fit_direction(pts.iter().copied()).unwrap();
             assert!(crate::angle::wrap_rad(d - a).abs() < 0.02, "{a} -> {d}");

@@ -98,7 +98,15 @@ pub struct ReportLaw {
 impl ReportLaw {
     /// Starts at the taught start heading `phi0_deg` (`spoint`, App. D).
     pub fn new(gains: ReportGains, phi0_deg: f64) -> Self {
-        Self { gains, phi0_deg, i: 0, hist: [Sample::default(); HISTORY], prev_err: 0.0, prev_rerr: 0.0, gi: 0.0 }
+        Self {
+            gains,
+            phi0_deg,
+            i: 0,
+            hist: [Sample::default(); HISTORY],
+            prev_err: 0.0,
+            prev_rerr: 0.0,
+            gi: 0.0,
+        }
     }
 
     pub fn gains(&self) -> &ReportGains {
@@ -119,7 +127,12 @@ impl ReportLaw {
 
     /// Mode 3 (§4.3.3, §4.8.6): the heading comes open-loop from the VSS path direction at
     /// this x (`path_heading_deg`); the LSS closes the position loop only.
-    pub fn step_with_heading(&mut self, pose: &Pose, offset_mm: Option<f64>, path_heading_deg: f64) -> Pose {
+    pub fn step_with_heading(
+        &mut self,
+        pose: &Pose,
+        offset_mm: Option<f64>,
+        path_heading_deg: f64,
+    ) -> Pose {
         self.advance(pose, offset_mm, Some(path_heading_deg))
     }
 
@@ -127,9 +140,18 @@ impl ReportLaw {
         let g = self.gains;
         self.i += 1;
         let i = self.i;
-        let err = if i == 1 { 0.0 } else { offset_mm.unwrap_or(self.prev_err) };
+        let err = if i == 1 {
+            0.0
+        } else {
+            offset_mm.unwrap_or(self.prev_err)
+        };
         // for_law: PD on the offset.
-        let fg = g.normal_kp * err + if i == 1 { g.normal_kd * err / g.dt_s } else { g.normal_kd * (err - self.prev_err) / g.dt_s };
+        let fg = g.normal_kp * err
+            + if i == 1 {
+                g.normal_kd * err / g.dt_s
+            } else {
+                g.normal_kd * (err - self.prev_err) / g.dt_s
+            };
         let phi = if let Some(h) = heading {
             wrap_deg(h)
         } else if i <= 2 {
@@ -141,11 +163,17 @@ impl ReportLaw {
             let rerr = wrap_deg(direction - self.sample(1).phi_deg);
             // r_law: PID with the trapezoidal integral.
             self.gi += g.rotation_ki * g.dt_s * 0.5 * (rerr + self.prev_rerr);
-            let rg = g.rotation_kp * rerr + self.gi + g.rotation_kd * (rerr - self.prev_rerr) / g.dt_s;
+            let rg =
+                g.rotation_kp * rerr + self.gi + g.rotation_kd * (rerr - self.prev_rerr) / g.dt_s;
             self.prev_rerr = rerr;
             wrap_deg(self.sample(1).phi_deg + rg)
         };
-        self.hist[(i as usize) % HISTORY] = Sample { x: pose.x_mm, y: pose.y_mm, phi_deg: phi, err };
+        self.hist[(i as usize) % HISTORY] = Sample {
+            x: pose.x_mm,
+            y: pose.y_mm,
+            phi_deg: phi,
+            err,
+        };
         self.prev_err = err;
         let target = Pose::new(pose.x_mm, pose.y_mm, phi.to_radians());
         let next = target.at(g.step_mm, fg);
@@ -192,7 +220,10 @@ mod tests {
         assert!((t1.x_mm - 10.0).abs() < 1e-12 && t1.y_mm.abs() < 1e-12);
         // i = 2: err = 5: fg = .12·5 + .035·(5 − 0)/.05 = 0.6 + 3.5 = 4.1, φ = φ0 → (20, 4.1).
         let t2 = law.step(&Pose::new(10.0, 0.0, 0.0), Some(5.0));
-        assert!((t2.x_mm - 20.0).abs() < 1e-12 && (t2.y_mm - 4.1).abs() < 1e-12, "{t2:?}");
+        assert!(
+            (t2.x_mm - 20.0).abs() < 1e-12 && (t2.y_mm - 4.1).abs() < 1e-12,
+            "{t2:?}"
+        );
         // i = 3 at (20, 4.1), err = 0.9: fg = .12·.9 + .035·(.9 − 5)/.05 = .108 − 2.87 = −2.762.
         // crack points: p1 = (0, 0) + 0·n̂ = (0, 0); p2 = (10, 0) + 5·n̂ = (10, 5):
         // direction = atan2(5, 10) = 26.565°, rerr = 26.565 − 0,
@@ -205,7 +236,10 @@ mod tests {
         assert!((t3.heading_rad - phi).abs() < 1e-12);
         let want_x = 20.0 + 10.0 * phi.cos() - fg * phi.sin();
         let want_y = 4.1 + 10.0 * phi.sin() + fg * phi.cos();
-        assert!((t3.x_mm - want_x).abs() < 1e-12 && (t3.y_mm - want_y).abs() < 1e-12, "{t3:?}");
+        assert!(
+            (t3.x_mm - want_x).abs() < 1e-12 && (t3.y_mm - want_y).abs() < 1e-12,
+            "{t3:?}"
+        );
     }
 
     /// The loop pulls the tool onto a straight crack from either side (sign convention).
@@ -213,7 +247,10 @@ mod tests {
     fn converges_from_both_sides() {
         for presets in [ReportGains::GMF, ReportGains::ADEPT] {
             for start_offset in [-20.0, 20.0] {
-                let gains = ReportGains { orientation: Orientation::LeastSquares { points: 5 }, ..presets };
+                let gains = ReportGains {
+                    orientation: Orientation::LeastSquares { points: 5 },
+                    ..presets
+                };
                 let mut law = ReportLaw::new(gains, 0.0);
                 // Crack: the line y = 0; tool starts at y = −offset (crack at +offset on the left).
                 let mut pose = Pose::new(0.0, -start_offset, 0.0);
@@ -223,8 +260,16 @@ mod tests {
                     let offset = -pose.y_mm / n.y;
                     pose = law.step(&pose, Some(offset));
                 }
-                assert!(pose.y_mm.abs() < 0.5, "{presets:?} from {start_offset}: y = {}", pose.y_mm);
-                assert!(pose.heading_rad.abs() < 0.05, "heading {}", pose.heading_rad);
+                assert!(
+                    pose.y_mm.abs() < 0.5,
+                    "{presets:?} from {start_offset}: y = {}",
+                    pose.y_mm
+                );
+                assert!(
+                    pose.heading_rad.abs() < 0.05,
+                    "heading {}",
+                    pose.heading_rad
+                );
             }
         }
     }

@@ -82,9 +82,13 @@ impl Default for TrackerConfig {
 pub enum TrackState {
     Following,
     /// No crack under the scan line for this distance; moving along the extension.
-    Coasting { distance_mm: f64 },
+    Coasting {
+        distance_mm: f64,
+    },
     /// The crack left the field of view sideways; turning in place toward it.
-    Turning { turned_deg: f64 },
+    Turning {
+        turned_deg: f64,
+    },
     /// Coasted past `max_coast_mm`, or turned `recover_max_deg` without finding the crack:
     /// the target holds the last commanded pose.
     Lost,
@@ -163,7 +167,10 @@ impl PathTracker {
         match offset_mm.filter(|o| o.abs() < cfg.saturation_mm) {
             Some(o) => {
                 let c = sensed_at.at(cfg.lookahead_mm, o);
-                if self.newest().is_none_or(|n| (c - n).norm() >= cfg.min_point_spacing_mm) {
+                if self
+                    .newest()
+                    .is_none_or(|n| (c - n).norm() >= cfg.min_point_spacing_mm)
+                {
                     self.push(c);
                 }
                 self.coast_mm = 0.0;
@@ -174,34 +181,58 @@ impl PathTracker {
             None => {
                 // Lost sideways (the last reading was well off centre): turn toward it in
                 // place, sweeping the scan line, which leads the tool, across the turn.
-                if self.turning.is_some() || (self.coast_mm == 0.0 && self.last_offset_mm.abs() >= cfg.recover_offset_mm) {
-                    let side = if self.last_offset_mm >= 0.0 { 1.0 } else { -1.0 };
-                    let turned = self.turning.unwrap_or(0.0) + side * cfg.recover_turn_deg.to_radians();
+                if self.turning.is_some()
+                    || (self.coast_mm == 0.0 && self.last_offset_mm.abs() >= cfg.recover_offset_mm)
+                {
+                    let side = if self.last_offset_mm >= 0.0 {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    let turned =
+                        self.turning.unwrap_or(0.0) + side * cfg.recover_turn_deg.to_radians();
                     if turned.abs() > cfg.recover_max_deg.to_radians() {
                         self.turning = None;
-                        return TrackerStep { target: *from, state: TrackState::Lost };
+                        return TrackerStep {
+                            target: *from,
+                            state: TrackState::Lost,
+                        };
                     }
                     self.turning = Some(turned);
-                    let heading = wrap_rad(from.heading_rad + side * cfg.recover_turn_deg.to_radians());
+                    let heading =
+                        wrap_rad(from.heading_rad + side * cfg.recover_turn_deg.to_radians());
                     return TrackerStep {
                         target: Pose::new(from.x_mm, from.y_mm, heading),
-                        state: TrackState::Turning { turned_deg: turned.to_degrees() },
+                        state: TrackState::Turning {
+                            turned_deg: turned.to_degrees(),
+                        },
                     };
                 }
                 self.coast_mm += cfg.step_mm;
             }
         }
         if self.coast_mm > cfg.max_coast_mm {
-            return TrackerStep { target: *from, state: TrackState::Lost };
+            return TrackerStep {
+                target: *from,
+                state: TrackState::Lost,
+            };
         }
-        let state = if self.coast_mm > 0.0 { TrackState::Coasting { distance_mm: self.coast_mm } } else { TrackState::Following };
+        let state = if self.coast_mm > 0.0 {
+            TrackState::Coasting {
+                distance_mm: self.coast_mm,
+            }
+        } else {
+            TrackState::Following
+        };
 
         let (seg0, at) = self.project(from.position());
         let mut step = cfg.step_mm;
         let mut out = self.aim(seg0, at, step, from);
         // A sharp turn ahead: take it in shorter steps (the sensor's 33 Hz then samples it
         // more densely, and the scan line stays across the crack).
-        if wrap_rad(out.heading_rad - from.heading_rad).abs() > 0.5 * cfg.max_turn_per_step_deg.to_radians() {
+        if wrap_rad(out.heading_rad - from.heading_rad).abs()
+            > 0.5 * cfg.max_turn_per_step_deg.to_radians()
+        {
             step *= cfg.turn_slowdown;
             out = self.aim(seg0, at, step, from);
         }
@@ -215,7 +246,11 @@ impl PathTracker {
         let (seg, target) = self.walk(seg, at, step);
         let (_, look) = self.walk(seg, target, cfg.lookahead_mm);
         let d = look - target;
-        let heading = if d.norm() > 1e-9 { libm::atan2(d.y, d.x) } else { from.heading_rad };
+        let heading = if d.norm() > 1e-9 {
+            libm::atan2(d.y, d.x)
+        } else {
+            from.heading_rad
+        };
         let max_turn = cfg.max_turn_per_step_deg.to_radians();
         let turn = wrap_rad(heading - from.heading_rad).clamp(-max_turn, max_turn);
         Pose::new(target.x, target.y, wrap_rad(from.heading_rad + turn))
@@ -225,7 +260,10 @@ impl PathTracker {
         let Some(newest) = self.newest() else { return };
         // The newest points within fit_span_mm (at least two when there are two).
         let mut first = self.len - 1;
-        while first > 0 && ((newest - self.point(first - 1)).norm() <= self.cfg.fit_span_mm || self.len - first < 2) {
+        while first > 0
+            && ((newest - self.point(first - 1)).norm() <= self.cfg.fit_span_mm
+                || self.len - first < 2)
+        {
             first -= 1;
         }
         if let Some(d) = fit_direction((first..self.len).map(|k| self.point(k))) {
@@ -250,7 +288,11 @@ impl PathTracker {
         }
         let mut best = (f64::INFINITY, 0usize, p);
         // Before the first point: the path starts at `p` itself, heading for point 0.
-        let first_dir = if self.len > 1 { self.point(1) - self.point(0) } else { self.extension() };
+        let first_dir = if self.len > 1 {
+            self.point(1) - self.point(0)
+        } else {
+            self.extension()
+        };
         if (p - self.point(0)).dot(&first_dir) < 0.0 {
             return (usize::MAX - 1, p);
         }
@@ -329,7 +371,8 @@ mod tests {
             let r = a - s;
             let u = (r.x * (-ab.y) - r.y * (-ab.x)) / det;
             let t = (n.x * r.y - n.y * r.x) / det;
-            if (0.0..=1.0).contains(&t) && u.abs() < 37.5 && best.is_none_or(|o| u.abs() < o.abs()) {
+            if (0.0..=1.0).contains(&t) && u.abs() < 37.5 && best.is_none_or(|o| u.abs() < o.abs())
+            {
                 best = Some(u);
             }
         }
@@ -365,10 +408,17 @@ mod tests {
     #[test]
     fn follows_a_sixty_degree_turn() {
         let a = 60f64.to_radians();
-        let crack = [Point::new(0.0, 0.0), Point::new(300.0, 0.0), Point::new(300.0 + 400.0 * a.cos(), 400.0 * a.sin())];
+        let crack = [
+            Point::new(0.0, 0.0),
+            Point::new(300.0, 0.0),
+            Point::new(300.0 + 400.0 * a.cos(), 400.0 * a.sin()),
+        ];
         let (worst, end) = follow(&crack, Pose::new(0.0, 0.0, 0.0), 40);
         assert!(worst < 4.0, "worst distance {worst}");
-        assert!(end.y_mm > 100.0 && wrap_rad(end.heading_rad - a).abs() < 0.1, "{end:?}");
+        assert!(
+            end.y_mm > 100.0 && wrap_rad(end.heading_rad - a).abs() < 0.1,
+            "{end:?}"
+        );
     }
 
     #[test]
@@ -393,9 +443,16 @@ mod tests {
         }
         let held = pose;
         let s = tr.step(&pose, None, &pose);
-        assert!(matches!(s.state, TrackState::Turning { turned_deg } if (turned_deg + cfg.recover_turn_deg).abs() < 1e-9), "{:?}", s.state);
+        assert!(
+            matches!(s.state, TrackState::Turning { turned_deg } if (turned_deg + cfg.recover_turn_deg).abs() < 1e-9),
+            "{:?}",
+            s.state
+        );
         assert_eq!((s.target.x_mm, s.target.y_mm), (held.x_mm, held.y_mm));
-        assert!((s.target.heading_rad - (held.heading_rad - cfg.recover_turn_deg.to_radians())).abs() < 1e-12);
+        assert!(
+            (s.target.heading_rad - (held.heading_rad - cfg.recover_turn_deg.to_radians())).abs()
+                < 1e-12
+        );
         let s2 = tr.step(&s.target, Some(-5.0), &s.target);
         assert_eq!(s2.state, TrackState::Following);
         // Never found: Lost after recover_max_deg of turning.
@@ -417,9 +474,16 @@ mod tests {
     #[test]
     fn follows_a_seventy_five_degree_corner() {
         let a = (-75f64).to_radians();
-        let crack = [Point::new(0.0, 0.0), Point::new(200.0, 0.0), Point::new(200.0 + 400.0 * a.cos(), 400.0 * a.sin())];
+        let crack = [
+            Point::new(0.0, 0.0),
+            Point::new(200.0, 0.0),
+            Point::new(200.0 + 400.0 * a.cos(), 400.0 * a.sin()),
+        ];
         let (worst, end) = follow(&crack, Pose::new(0.0, 0.0, 0.0), 38);
-        assert!(worst < 6.0 && end.y_mm < -250.0, "worst {worst}, end {end:?}");
+        assert!(
+            worst < 6.0 && end.y_mm < -250.0,
+            "worst {worst}, end {end:?}"
+        );
     }
 
     #[test]

@@ -1,0 +1,116 @@
+"""Type stubs for the Rust extension ``acsm._acsm`` (hand-written; see src/lib.rs)."""
+
+from os import PathLike
+from typing import Callable, Literal, Optional, Sequence, Tuple, TypedDict, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class Crack(TypedDict):
+    offset_mm: float
+    width_mm: float
+    depth_mm: float
+    confidence: float
+    roughness_mm: float
+
+class Summary(TypedDict):
+    completed: bool
+    rms_offset_mm: float
+    max_offset_mm: float
+    lost_events: int
+    searches: int
+    duration_s: float
+    mean_speed_mm_s: float
+    crack_length_mm: float
+    cycles: int
+    end_reason: str
+    law: str
+    profiles: int
+    followed_mm: float
+
+class Series(TypedDict):
+    t_s: npt.NDArray[np.float64]
+    x_mm: npt.NDArray[np.float64]
+    y_mm: npt.NDArray[np.float64]
+    heading_rad: npt.NDArray[np.float64]
+    true_offset_mm: npt.NDArray[np.float64]
+    heading_error_rad: npt.NDArray[np.float64]
+
+class SlideMove(TypedDict):
+    slide_mm: float
+    config: Literal["left", "right"]
+    joints_rad: Tuple[float, float, float]
+
+def cheby1_sos(order: int, ripple_db: float, cutoff_hz: float, fs: float) -> npt.NDArray[np.float64]:
+    """Chebyshev I low-pass, (n, 6) SOS as scipy.signal.cheby1(..., output='sos'). ValueError on bad parameters."""
+
+def butter_sos(order: int, cutoff_hz: float, fs: float) -> npt.NDArray[np.float64]:
+    """Butterworth low-pass, (n, 6) SOS as scipy.signal.butter(..., output='sos')."""
+
+def sosfilt(sos: npt.NDArray[np.float64], x: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """Filter x with the sections (a0 = 1), as scipy.signal.sosfilt."""
+
+def detect_crack(
+    heights: npt.NDArray[np.float64], spacing_mm: float, edge_factor: Optional[float] = None, min_depth_sigma: Optional[float] = None
+) -> Optional[Crack]:
+    """The LSS crack detector on one profile (NaN = dropped point); None for no crack."""
+
+class ReportLaw:
+    """The report's hybrid law (App. D gen_point); presets 'gmf' and 'adept'."""
+    def __init__(self, preset: Literal["gmf", "adept"] = "gmf", phi0_deg: float = 0.0, least_squares_points: int = 0) -> None: ...
+    def step(self, x_mm: float, y_mm: float, heading_deg: float, offset_mm: Optional[float]) -> Tuple[float, float, float]: ...
+
+class PathTracker:
+    """The path-memory tracker (scan line lookahead_mm ahead of the tool)."""
+    def __init__(self, x_mm: float, y_mm: float, heading_deg: float, lookahead_mm: float = 50.0, step_mm: float = 14.0) -> None: ...
+    def step(
+        self, sensed_at: Tuple[float, float, float], offset_mm: Optional[float], commanded: Tuple[float, float, float]
+    ) -> Tuple[float, float, float, Literal["following", "coasting", "turning", "lost"]]: ...
+
+def scara_forward(shoulder_rad: float, elbow_rad: float, wrist_rad: float) -> Tuple[float, float, float]: ...
+def scara_inverse(x_mm: float, y_mm: float, heading_rad: float, config: Literal["left", "right"] = "right") -> Tuple[float, float, float]: ...
+
+class SlideSolver:
+    """The App. F slide-redundancy solver. ValueError for unreachable, non-monotonic or too-far points."""
+    def __init__(self, min_mm: float = -615.0, max_mm: float = 615.0, arc_radius_mm: float = 561.0, monotonic_tolerance_mm: float = 2.0) -> None: ...
+    def start(self, x_mm: float, y_mm: float, heading_rad: float) -> SlideMove: ...
+    def step(self, x_mm: float, y_mm: float, heading_rad: float) -> SlideMove: ...
+
+def simulate(
+    crack: Union[str, PathLike[str], npt.NDArray[np.float64], None] = None,
+    scenario: Optional[str] = None,
+    mode: int = 2,
+    seed: int = 1,
+    config: Optional[str] = None,
+    preset: Literal["default", "report-gmf"] = "default",
+) -> Tuple[Summary, Series]:
+    """Runs `acsm sim` in-process (GIL released). config is TOML text laid over the preset."""
+
+def sweep(
+    seeds: Sequence[int],
+    scenario: str = "rough",
+    config: Optional[str] = None,
+    preset: Literal["default", "report-gmf"] = "default",
+    threads: Optional[int] = None,
+    progress: Optional[Callable[[int, int], None]] = None,
+) -> list[Summary]:
+    """Runs a scenario for each seed in Rust threads with the GIL released."""
+
+def read_mcap(path: Union[str, PathLike[str]]) -> dict[str, dict[str, npt.NDArray[np.float64]]]:
+    """An acsm MCAP log as {topic: {field: array}}; OSError if unreadable, ValueError if not MCAP/JSON."""
+
+class SensorRun(TypedDict):
+    t_s: npt.NDArray[np.float64]
+    x_in: npt.NDArray[np.float64]
+    y_in: npt.NDArray[np.float64]
+    error_in: npt.NDArray[np.float64]
+    overshoot: float
+    settling_s: Optional[float]
+    rms_in: float
+
+def compare_sensor(sensor: Literal["force", "absolute", "relative"], path: Literal["yx", "kink"] = "yx", steps: int = 120, speed_in_s: float = 5.0) -> SensorRun:
+    """One run of the report's §5.1 sensor comparison on the App. A plant (inches)."""
+
+def scenarios() -> list[str]: ...

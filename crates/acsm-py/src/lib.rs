@@ -1,0 +1,615 @@
+//! Python bindings of the ACSM control core and simulator: a thin layer — numpy in, slices
+//! to the Rust crates, numpy out; errors become `ValueError` (bad input) or `OSError` (files).
+//! The Python package is `acsm` (`python/acsm`), this extension `acsm._acsm`.
+
+use acsm::config::SimConfig;
+use acsm::sim::{NoRecorder, Summary, run};
+use acsm_core::detector::{Detection, DetectorConfig, detect};
+use acsm_core::filter::{Biquad, FilterKind, LowpassSpec, Sos, SosState, design};
+use acsm_core::geometry::Pose;
+use acsm_core::kinematics::{
+    ArmConfig, Joints, Scara, SlideLimits, SlideMove, SlideSolver as CoreSlide,
+};
+use acsm_core::law::{
+    PathTracker as CoreTracker, ReportGains, ReportLaw as CoreReport, TrackState, TrackerConfig,
+};
+use acsm_lss::Crack;
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn sos_array<'py>(py: Python<'py>, sos: &Sos) -> Bound<'py, PyArray2<f64>> {
+    let rows: Vec<Vec<f64>> = sos
+        .sections()
+        .iter()
+        .map(|q| vec![q.b[0], q.b[1], q.b[2], 1.0, q.a[0], q.a[1]])
+        .collect();
+    PyArray2::from_vec2(py, &rows).expect("rows of six")
+}
+
+/// Chebyshev type I low-pass as an (n, 6) SOS array, like `scipy.signal.cheby1(order,
+/// ripple_db, cutoff_hz, fs=fs, output='sos')`.
+#[pyfunction]
+fn cheby1_sos<'py>(
+    py: Python<'py>,
+    order: usize,
+    ripple_db: f64,
+    cutoff_hz: f64,
+    fs: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let spec = LowpassSpec {
+        kind: FilterKind::Chebyshev1 { ripple_db },
+        order,
+        cutoff_hz,
+        sample_rate_hz: fs,
+    };
+    Ok(sos_array(py, &design(&spec).map_err(value_error)?))
+}
+
+/// Butterworth low-pass as an (n, 6) SOS array, like `scipy.signal.butter(..., output='sos')`.
+#[pyfunction]
+fn butter_sos<'py>(
+    py: Python<'py>,
+    order: usize,
+    cutoff_hz: f64,
+    fs: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let spec = LowpassSpec {
+        kind: FilterKind::Butterworth,
+        order,
+        cutoff_hz,
+        sample_rate_hz: fs,
+    };
+    Ok(sos_array(py, &design(&spec).map_err(value_error)?))
+}
+
+/// Filters `x` with the sections `sos` ((n, 6), a0 = 1), like `scipy.signal.sosfilt`.
+#[pyfunction]
+fn sosfilt<'py>(
+    py: Python<'py>,
+    sos: PyReadonlyArray2<'py, f64>,
+    x: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let a = sos.as_array();
+    if a.ncols() != 6 {
+        return Err(value_error(format!(
+            "sos must have 6 columns, not {}",
+            a.ncols()
+        )));
+    }
+    let mut sections = Vec::with_capacity(a.nrows());
+    for (k, row) in a.rows().into_iter().enumerate() {
+        if (row[3] - 1.0).abs() > 1e-12 {
+            return Err(value_error(format!(
+                "section {k}: a0 is {}, must be 1",
+                row[3]
+            )));
+        }
+        sections.push(Biquad {
+            b: [row[0], row[1], row[2]],
+            a: [row[4], row[5]],
+        });
+    }
+    let s = Sos::from_sections(&sections).ok_or_else(|| {
+        value_error(format!(
+            "{} sections; at most {}",
+            sections.len(),
+            acsm_core::filter::MAX_SECTIONS
+        ))
+    })?;
+    let x = x.as_slice().map_err(value_error)?;
+    let mut st = SosState::new();
+    let y: Vec<f64> = x.iter().map(|&v| s.process(&mut st, v)).collect();
+    Ok(PyArray1::from_vec(py, y))
+}
+
+/// The LSS crack detector on one profile (NaN = dropped point). Returns a dict with
+/// `offset_mm`, `width_mm`, `depth_mm`, `confidence`, `roughness_mm`, or None for no crack.
+#[pyfunction]
+#[pyo3(signature = (heights, spacing_mm, edge_factor=None, min_depth_sigma=None))]
+fn detect_crack<'py>(
+    py: Python<'py>,
+    heights: PyReadonlyArray1<'py, f64>,
+    spacing_mm: f64,
+    edge_factor: Option<f64>,
+    min_depth_sigma: Option<f64>,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let h: Vec<f32> = heights
+        .as_slice()
+        .map_err(value_error)?
+        .iter()
+        .map(|&v| v as f32)
+        .collect();
+    let mut cfg = DetectorConfig::default();
+    if let Some(e) = edge_factor {
+        cfg.edge_factor = e;
+    }
+    if let Some(m) = min_depth_sigma {
+        cfg.min_depth_sigma = m;
+    }
+    match detect(&cfg, &h, spacing_mm).map_err(value_error)? {
+        Detection::NoCrack(_) => Ok(None),
+        Detection::Crack(c) => {
+            let d = PyDict::new(py);
+            d.set_item("offset_mm", c.offset_mm)?;
+            d.set_item("width_mm", c.width_mm)?;
+            d.set_item("depth_mm", c.depth_mm)?;
+            d.set_item("confidence", c.confidence)?;
+            d.set_item("roughness_mm", c.roughness_mm)?;
+            Ok(Some(d))
+        }
+    }
+}
+
+/// The report's hybrid law (App. D `gen_point`): presets "gmf" (App. D) and "adept" (App. C).
+#[pyclass]
+struct ReportLaw(CoreReport);
+
+#[pymethods]
+impl ReportLaw {
+    #[new]
+    #[pyo3(signature = (preset="gmf", phi0_deg=0.0, least_squares_points=0))]
+    fn new(preset: &str, phi0_deg: f64, least_squares_points: usize) -> PyResult<Self> {
+        let mut g = match preset {
+            "gmf" => ReportGains::GMF,
+            "adept" => ReportGains::ADEPT,
+            other => {
+                return Err(value_error(format!(
+                    "unknown preset {other:?}; presets: gmf, adept"
+                )));
+            }
+        };
+        if least_squares_points >= 2 {
+            g.orientation = acsm_core::law::Orientation::LeastSquares {
+                points: least_squares_points,
+            };
+        }
+        Ok(Self(CoreReport::new(g, phi0_deg)))
+    }
+
+    /// Next target `(x_mm, y_mm, heading_deg)` from the pose and the LSS offset (None = no crack).
+    fn step(
+        &mut self,
+        x_mm: f64,
+        y_mm: f64,
+        heading_deg: f64,
+        offset_mm: Option<f64>,
+    ) -> (f64, f64, f64) {
+        let t = self
+            .0
+            .step(&Pose::new(x_mm, y_mm, heading_deg.to_radians()), offset_mm);
+        (t.x_mm, t.y_mm, t.heading_rad.to_degrees())
+    }
+}
+
+/// Our path-memory tracker (scan line `lookahead_mm` ahead of the tool).
+#[pyclass]
+struct PathTracker(CoreTracker);
+
+#[pymethods]
+impl PathTracker {
+    #[new]
+    #[pyo3(signature = (x_mm, y_mm, heading_deg, lookahead_mm=50.0, step_mm=14.0))]
+    fn new(x_mm: f64, y_mm: f64, heading_deg: f64, lookahead_mm: f64, step_mm: f64) -> Self {
+        let cfg = TrackerConfig {
+            lookahead_mm,
+            step_mm,
+            ..TrackerConfig::default()
+        };
+        Self(CoreTracker::new(
+            cfg,
+            &Pose::new(x_mm, y_mm, heading_deg.to_radians()),
+        ))
+    }
+
+    /// One cycle: the pose `(x_mm, y_mm, heading_deg)` the profile was taken at, the offset
+    /// (None = no crack), the last commanded target. Returns `(x_mm, y_mm, heading_deg, state)`.
+    fn step(
+        &mut self,
+        sensed_at: (f64, f64, f64),
+        offset_mm: Option<f64>,
+        commanded: (f64, f64, f64),
+    ) -> (f64, f64, f64, String) {
+        let p = |t: (f64, f64, f64)| Pose::new(t.0, t.1, t.2.to_radians());
+        let s = self.0.step(&p(sensed_at), offset_mm, &p(commanded));
+        let state = match s.state {
+            TrackState::Following => "following",
+            TrackState::Coasting { .. } => "coasting",
+            TrackState::Turning { .. } => "turning",
+            TrackState::Lost => "lost",
+        };
+        (
+            s.target.x_mm,
+            s.target.y_mm,
+            s.target.heading_rad.to_degrees(),
+            state.into(),
+        )
+    }
+}
+
+fn arm_config(name: &str) -> PyResult<ArmConfig> {
+    match name {
+        "left" => Ok(ArmConfig::Left),
+        "right" => Ok(ArmConfig::Right),
+        other => Err(value_error(format!(
+            "arm configuration {other:?}: left or right"
+        ))),
+    }
+}
+
+/// A-510 forward kinematics: joints (rad) → `(x_mm, y_mm, heading_rad)` in the base frame.
+#[pyfunction]
+fn scara_forward(shoulder_rad: f64, elbow_rad: f64, wrist_rad: f64) -> (f64, f64, f64) {
+    Scara::default().forward(&Joints {
+        shoulder_rad,
+        elbow_rad,
+        wrist_rad,
+    })
+}
+
+/// A-510 inverse kinematics: `(shoulder, elbow, wrist)` in rad; ValueError when out of reach.
+#[pyfunction]
+#[pyo3(signature = (x_mm, y_mm, heading_rad, config="right"))]
+fn scara_inverse(
+    x_mm: f64,
+    y_mm: f64,
+    heading_rad: f64,
+    config: &str,
+) -> PyResult<(f64, f64, f64)> {
+    let j = Scara::default()
+        .inverse(x_mm, y_mm, heading_rad, arm_config(config)?)
+        .map_err(value_error)?;
+    Ok((j.shoulder_rad, j.elbow_rad, j.wrist_rad))
+}
+
+fn move_dict<'py>(py: Python<'py>, m: &SlideMove) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("slide_mm", m.slide_mm)?;
+    d.set_item(
+        "config",
+        if m.config == ArmConfig::Left {
+            "left"
+        } else {
+            "right"
+        },
+    )?;
+    d.set_item(
+        "joints_rad",
+        (
+            m.joints.shoulder_rad,
+            m.joints.elbow_rad,
+            m.joints.wrist_rad,
+        ),
+    )?;
+    Ok(d)
+}
+
+/// The App. F slide solver: `start` a path, then `step` through its points.
+#[pyclass]
+struct SlideSolver(CoreSlide);
+
+#[pymethods]
+impl SlideSolver {
+    #[new]
+    #[pyo3(signature = (min_mm=-615.0, max_mm=615.0, arc_radius_mm=561.0, monotonic_tolerance_mm=2.0))]
+    fn new(min_mm: f64, max_mm: f64, arc_radius_mm: f64, monotonic_tolerance_mm: f64) -> Self {
+        Self(CoreSlide::new(
+            Scara::default(),
+            SlideLimits {
+                min_mm,
+                max_mm,
+                arc_radius_mm,
+                monotonic_tolerance_mm,
+            },
+        ))
+    }
+    fn start<'py>(
+        &mut self,
+        py: Python<'py>,
+        x_mm: f64,
+        y_mm: f64,
+        heading_rad: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        move_dict(
+            py,
+            &self.0.start(x_mm, y_mm, heading_rad).map_err(value_error)?,
+        )
+    }
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        x_mm: f64,
+        y_mm: f64,
+        heading_rad: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        move_dict(
+            py,
+            &self.0.step(x_mm, y_mm, heading_rad).map_err(value_error)?,
+        )
+    }
+}
+
+fn config_from(preset: &str, config: Option<&str>) -> PyResult<SimConfig> {
+    let base = SimConfig::preset(preset).map_err(value_error)?;
+    match config {
+        Some(text) => base.with_toml(text).map_err(value_error),
+        None => Ok(base),
+    }
+}
+
+fn crack_from(
+    crack: Option<&Bound<'_, PyAny>>,
+    scenario: Option<&str>,
+    seed: u64,
+) -> PyResult<(Crack, f64)> {
+    match (crack, scenario) {
+        (Some(_), Some(_)) => Err(value_error("give crack or scenario, not both")),
+        (Some(c), None) => {
+            if let Ok(path) = c.extract::<std::path::PathBuf>() {
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))?;
+                return Ok((
+                    Crack::parse_csv(&text)
+                        .map_err(|e| value_error(format!("{}: {e}", path.display())))?,
+                    0.0,
+                ));
+            }
+            let a: PyReadonlyArray2<f64> = c.extract().map_err(|_| value_error("crack must be a CSV path or an (n, 2..4) array of x_mm, y_mm[, width_mm[, depth_mm]]"))?;
+            let a = a.as_array();
+            if !(2..=4).contains(&a.ncols()) {
+                return Err(value_error(format!(
+                    "crack array has {} columns; 2 to 4",
+                    a.ncols()
+                )));
+            }
+            let rows: Vec<(f64, f64, f64, f64)> = a
+                .rows()
+                .into_iter()
+                .map(|r| {
+                    (
+                        r[0],
+                        r[1],
+                        if r.len() > 2 { r[2] } else { 6.0 },
+                        if r.len() > 3 { r[3] } else { 10.0 },
+                    )
+                })
+                .collect();
+            Ok((Crack::try_from_rows(&rows).map_err(value_error)?, 0.0))
+        }
+        (None, name) => {
+            acsm::scenario::build(name.unwrap_or("wandering"), seed).map_err(value_error)
+        }
+    }
+}
+
+fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("completed", s.completed)?;
+    d.set_item("rms_offset_mm", s.rms_offset_mm)?;
+    d.set_item("max_offset_mm", s.max_offset_mm)?;
+    d.set_item("lost_events", s.lost_events)?;
+    d.set_item("searches", s.searches)?;
+    d.set_item("duration_s", s.duration_s)?;
+    d.set_item("mean_speed_mm_s", s.mean_speed_mm_s)?;
+    d.set_item("crack_length_mm", s.crack_length_mm)?;
+    d.set_item("cycles", s.cycles)?;
+    d.set_item("end_reason", &s.end_reason)?;
+    d.set_item("law", &s.law)?;
+    d.set_item("profiles", s.profiles)?;
+    d.set_item("followed_mm", s.followed_mm)?;
+    Ok(d)
+}
+
+/// Runs `acsm sim` in-process: returns `(summary, series)`, the summary with the fields of
+/// `--summary-json` and the series as numpy arrays (`t_s`, `x_mm`, `y_mm`, `heading_rad`,
+/// `true_offset_mm`, `heading_error_rad`). The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (crack=None, scenario=None, mode=2, seed=1, config=None, preset="default"))]
+fn simulate<'py>(
+    py: Python<'py>,
+    crack: Option<&Bound<'py, PyAny>>,
+    scenario: Option<&str>,
+    mode: u8,
+    seed: u64,
+    config: Option<&str>,
+    preset: &str,
+) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+    if mode != 2 {
+        return Err(value_error(format!(
+            "mode {mode}: this release runs Mode 2 (Modes 1 and 3 need the ICU/VSS supervisor)"
+        )));
+    }
+    let mut cfg = config_from(preset, config)?;
+    let (crack, offset) = crack_from(crack, scenario, seed)?;
+    if cfg.run.start_offset_mm == 0.0 {
+        cfg.run.start_offset_mm = offset;
+    }
+    let out = py
+        .detach(|| run(&crack, &cfg, seed, &mut NoRecorder))
+        .map_err(value_error)?;
+    let series = PyDict::new(py);
+    let s = out.series;
+    series.set_item("t_s", PyArray1::from_vec(py, s.t_s))?;
+    series.set_item("x_mm", PyArray1::from_vec(py, s.x_mm))?;
+    series.set_item("y_mm", PyArray1::from_vec(py, s.y_mm))?;
+    series.set_item("heading_rad", PyArray1::from_vec(py, s.heading_rad))?;
+    series.set_item("true_offset_mm", PyArray1::from_vec(py, s.true_offset_mm))?;
+    series.set_item(
+        "heading_error_rad",
+        PyArray1::from_vec(py, s.heading_error_rad),
+    )?;
+    Ok((summary_dict(py, &out.summary)?, series))
+}
+
+/// Runs a scenario for each seed in Rust threads with the GIL released; `progress(done,
+/// total)` is called from this thread as runs finish. Returns the summaries in seed order.
+#[pyfunction]
+#[pyo3(signature = (seeds, scenario="rough", config=None, preset="default", threads=None, progress=None))]
+fn sweep<'py>(
+    py: Python<'py>,
+    seeds: Vec<u64>,
+    scenario: &str,
+    config: Option<&str>,
+    preset: &str,
+    threads: Option<usize>,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let cfg = config_from(preset, config)?;
+    acsm::scenario::build(scenario, 0).map_err(value_error)?;
+    let threads = threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
+        .max(1);
+    let total = seeds.len();
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let results: Vec<std::sync::Mutex<Option<Result<Summary, String>>>> =
+        (0..total).map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|scope| -> PyResult<()> {
+        for _ in 0..threads.min(total.max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    if k >= total {
+                        break;
+                    }
+                    let seed = seeds[k];
+                    let r = acsm::scenario::build(scenario, seed)
+                        .map_err(|e| e.to_string())
+                        .and_then(|(crack, off)| {
+                            let mut c = cfg.clone();
+                            if c.run.start_offset_mm == 0.0 {
+                                c.run.start_offset_mm = off;
+                            }
+                            run(&crack, &c, seed, &mut NoRecorder)
+                                .map(|o| o.summary)
+                                .map_err(|e| e.to_string())
+                        });
+                    *results[k]
+                        .lock()
+                        .expect("no worker panics while holding it") = Some(r);
+                    done.fetch_add(1, Ordering::Release);
+                }
+            });
+        }
+        // Wait without the GIL; report progress with it.
+        let mut reported = usize::MAX;
+        loop {
+            let now = py.detach(|| {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+                done.load(Ordering::Acquire)
+            });
+            if let Some(cb) = &progress {
+                if now != reported {
+                    cb.call1((now, total))?;
+                    reported = now;
+                }
+            }
+            if now >= total {
+                return Ok(());
+            }
+        }
+    })?;
+    results
+        .into_iter()
+        .map(|m| {
+            match m
+                .into_inner()
+                .expect("workers finished")
+                .expect("every seed ran")
+            {
+                Ok(s) => summary_dict(py, &s),
+                Err(e) => Err(value_error(e)),
+            }
+        })
+        .collect()
+}
+
+/// An `acsm sim --mcap` log as numpy columns: `{topic: {field: array}}` (numbers only, nested
+/// fields joined with dots, `log_time_s` added; a field a message lacks is NaN).
+#[pyfunction]
+fn read_mcap<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let cols = py
+        .detach(|| acsm::log::read_columns(&path))
+        .map_err(|e| match e {
+            acsm::log::ReadError::Io(io) => PyOSError::new_err(format!("{}: {io}", path.display())),
+            other => value_error(format!("{}: {other}", path.display())),
+        })?;
+    let out = PyDict::new(py);
+    for (topic, fields) in cols {
+        let d = PyDict::new(py);
+        for (k, v) in fields {
+            d.set_item(k, PyArray1::from_vec(py, v))?;
+        }
+        out.set_item(topic, d)?;
+    }
+    Ok(out)
+}
+
+/// The report's comparison of sensors on the App. A plant (§5.1): one run of `sensor`
+/// ("force", "absolute", "relative") on `path` ("yx" or "kink"), in inches. Returns
+/// `t_s`, `x_in`, `y_in`, `error_in` arrays and `overshoot`, `settling_s`, `rms_in`.
+#[pyfunction]
+#[pyo3(signature = (sensor, path="yx", steps=120, speed_in_s=5.0))]
+fn compare_sensor<'py>(
+    py: Python<'py>,
+    sensor: &str,
+    path: &str,
+    steps: usize,
+    speed_in_s: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use acsm::compare::{Sensor, path as report_path, simulate as run_sensor};
+    let s = match sensor {
+        "force" => Sensor::Force,
+        "absolute" => Sensor::AbsoluteProximity,
+        "relative" | "lss" => Sensor::RelativeProximity,
+        other => {
+            return Err(value_error(format!(
+                "unknown sensor {other:?}: force, absolute or relative"
+            )));
+        }
+    };
+    let crack = report_path(path)
+        .ok_or_else(|| value_error(format!("unknown path {path:?}: yx or kink")))?;
+    let t = run_sensor(
+        &crack,
+        s,
+        acsm_core::geometry::Point::new(0.0, 1.0),
+        0.754,
+        speed_in_s,
+        steps,
+    );
+    let d = PyDict::new(py);
+    d.set_item("t_s", PyArray1::from_vec(py, t.t_s))?;
+    d.set_item("x_in", PyArray1::from_vec(py, t.x_in))?;
+    d.set_item("y_in", PyArray1::from_vec(py, t.y_in))?;
+    d.set_item("error_in", PyArray1::from_vec(py, t.error_in))?;
+    d.set_item("overshoot", t.overshoot)?;
+    d.set_item("settling_s", t.settling_s)?;
+    d.set_item("rms_in", t.rms_in)?;
+    Ok(d)
+}
+
+/// The built-in scenario names.
+#[pyfunction]
+fn scenarios() -> Vec<&'static str> {
+    acsm::scenario::NAMES.iter().map(|n| n.0).collect()
+}
+
+#[pymodule(gil_used = false)]
+mod _acsm {
+    #[pymodule_export]
+    use super::{
+        PathTracker, ReportLaw, SlideSolver, butter_sos, cheby1_sos, compare_sensor, detect_crack,
+        read_mcap, scara_forward, scara_inverse, scenarios, simulate, sosfilt, sweep,
+    };
+
+    #[pymodule_export]
+    #[allow(non_upper_case_globals)]
+    const __version__: &str = env!("CARGO_PKG_VERSION");
+}

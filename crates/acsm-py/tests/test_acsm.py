@@ -1,0 +1,168 @@
+"""pytest for the acsm Python package: the Rust core against scipy.signal, the detector on
+numpy profiles, simulate() against `acsm sim --summary-json`, sweeps, logs, typed errors."""
+import json
+import pathlib
+import subprocess
+import time
+
+import numpy as np
+import pytest
+from scipy import signal
+
+import acsm
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+BIN = ROOT / "target" / "release" / "acsm"
+RNG = np.random.default_rng(20261214)
+
+
+@pytest.mark.parametrize("case", range(60))
+def test_cheby1_and_sosfilt_match_scipy(case):
+    order = int(RNG.integers(1, 9))
+    ripple = float(RNG.uniform(0.05, 3.0))
+    fs = float(RNG.uniform(10.0, 1000.0))
+    cutoff = float(RNG.uniform(0.02, 0.45)) * fs
+    ours = acsm.cheby1_sos(order, ripple, cutoff, fs)
+    ref = signal.cheby1(order, ripple, cutoff, fs=fs, output="sos")
+    np.testing.assert_allclose(ours, ref, rtol=0, atol=1e-9)
+    x = RNG.standard_normal(500)
+    np.testing.assert_allclose(acsm.sosfilt(ours, x), signal.sosfilt(ref, x), rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("case", range(40))
+def test_butter_matches_scipy(case):
+    order = int(RNG.integers(1, 9))
+    fs = 33.0
+    cutoff = float(RNG.uniform(0.3, 16.0))
+    np.testing.assert_allclose(acsm.butter_sos(order, cutoff, fs), signal.butter(order, cutoff, fs=fs, output="sos"), rtol=0, atol=1e-9)
+
+
+def test_bad_filter_parameters_raise_value_error():
+    with pytest.raises(ValueError, match="order 9"):
+        acsm.cheby1_sos(9, 0.5, 4.0, 33.0)
+    with pytest.raises(ValueError, match="cutoff"):
+        acsm.butter_sos(2, 20.0, 33.0)
+    with pytest.raises(ValueError, match="6 columns"):
+        acsm.sosfilt(np.zeros((1, 5)), np.zeros(3))
+    with pytest.raises(ValueError, match="a0"):
+        acsm.sosfilt(np.array([[1, 0, 0, 2, 0, 0.0]]), np.zeros(3))
+
+
+SPACING = 75.0 / 511.0
+
+
+def profile(centre_mm=None, width_mm=6.0, depth_mm=3.0, sigma=0.2, seed=0):
+    """A rough surface (AR(1) texture, 2 mm correlation) with a box crack, built in numpy."""
+    rng = np.random.default_rng(seed)
+    rho = np.exp(-SPACING / 2.0)
+    t = np.empty(512)
+    t[0] = rng.standard_normal() * sigma
+    for i in range(1, 512):
+        t[i] = rho * t[i - 1] + np.sqrt(1 - rho * rho) * sigma * rng.standard_normal()
+    x = (np.arange(512) - 255.5) * SPACING
+    h = t + 0.03 * x
+    if centre_mm is not None:
+        h[np.abs(x - centre_mm) < width_mm / 2] -= depth_mm
+    return h
+
+
+def test_detector_on_numpy_profiles():
+    for seed, centre in enumerate(np.linspace(-30, 30, 25)):
+        c = acsm.detect_crack(profile(centre, seed=seed), SPACING)
+        assert c is not None and abs(c["offset_mm"] - centre) <= SPACING, (centre, c)
+        assert abs(c["width_mm"] - 6.0) <= 2 * SPACING and 2.5 < c["depth_mm"] < 3.5
+    flat = [acsm.detect_crack(profile(None, seed=100 + k), SPACING) for k in range(200)]
+    assert all(c is None for c in flat)
+    h = profile(5.0, seed=3)
+    h[::7] = np.nan
+    assert abs(acsm.detect_crack(h, SPACING)["offset_mm"] - 5.0) <= 2 * SPACING
+    with pytest.raises(ValueError, match="16"):
+        acsm.detect_crack(np.zeros(4), SPACING)
+
+
+def test_report_law_takes_the_listing_step():
+    law = acsm.ReportLaw("gmf", phi0_deg=0.0)
+    assert law.step(0.0, 0.0, 0.0, 5.0) == pytest.approx((10.0, 0.0, 0.0))
+    x, y, h = law.step(10.0, 0.0, 0.0, 5.0)
+    assert (x, y, h) == pytest.approx((20.0, 4.1, 0.0))
+    with pytest.raises(ValueError, match="preset"):
+        acsm.ReportLaw("kuka")
+
+
+def test_tracker_and_kinematics():
+    tr = acsm.PathTracker(0.0, 0.0, 0.0)
+    x, y, h, state = tr.step((0.0, 0.0, 0.0), 3.0, (0.0, 0.0, 0.0))
+    assert state == "following" and x > 10.0
+    j = acsm.scara_inverse(400.0, 150.0, 0.3, "left")
+    assert acsm.scara_forward(*j) == pytest.approx((400.0, 150.0, 0.3), abs=1e-9)
+    with pytest.raises(ValueError, match="beyond the usable reach"):
+        acsm.scara_inverse(700.0, 0.0, 0.0)
+    s = acsm.SlideSolver()
+    m = s.start(300.0, 200.0, 0.0)
+    assert m["slide_mm"] == pytest.approx(300.0 - np.sqrt(561.0**2 - 200.0**2))
+    s.step(310.0, 200.0, 0.0)
+    with pytest.raises(ValueError, match="not monotonic"):
+        s.step(290.0, 200.0, 0.0)
+
+
+def test_simulate_agrees_with_the_cli(tmp_path):
+    out = tmp_path / "s.json"
+    for scenario, seed in (("turn45", 3), ("rough", 7)):
+        subprocess.run([str(BIN), "sim", "--scenario", scenario, "--seed", str(seed), "--summary-json", str(out)], check=True, capture_output=True)
+        cli = json.loads(out.read_text())
+        summary, series = acsm.simulate(scenario=scenario, seed=seed)
+        for k in ("completed", "rms_offset_mm", "max_offset_mm", "lost_events", "searches", "duration_s", "mean_speed_mm_s", "crack_length_mm", "cycles"):
+            assert summary[k] == cli[k], k
+        assert len(series["t_s"]) == cli["plant_steps"] and series["true_offset_mm"].max() == pytest.approx(cli["max_offset_mm"])
+
+
+def test_simulate_takes_arrays_configs_and_refuses_bad_input():
+    crack = np.array([[0.0, 0.0], [500.0, 0.0], [900.0, 100.0]])
+    s, _ = acsm.simulate(crack=crack, config="[plant]\nspeed_mm_s = 300\n")
+    assert s["completed"] and s["mean_speed_mm_s"] < 300.0
+    with pytest.raises(ValueError, match="row 1"):
+        acsm.simulate(crack=np.array([[0.0, 0.0], [0.0, 0.0]]))
+    with pytest.raises(ValueError, match="sped"):
+        acsm.simulate(scenario="straight", config="[plant]\nsped = 1\n")
+    with pytest.raises(ValueError, match="unknown scenario"):
+        acsm.simulate(scenario="moon")
+    with pytest.raises(OSError):
+        acsm.simulate(crack="/nonexistent/crack.csv")
+
+
+def test_a_sweep_of_100_runs(capsys):
+    calls = []
+    t0 = time.perf_counter()
+    runs = acsm.sweep(list(range(1, 101)), scenario="rough", progress=lambda d, n: calls.append((d, n)))
+    sweep_s = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    acsm.simulate(scenario="rough", seed=1)
+    single_s = time.perf_counter() - t1
+    assert len(runs) == 100 and calls[-1] == (100, 100)
+    assert sum(r["completed"] for r in runs) >= 70
+    # Seed order is kept: run k is seed k + 1.
+    one, _ = acsm.simulate(scenario="rough", seed=5)
+    assert runs[4]["rms_offset_mm"] == one["rms_offset_mm"]
+    with capsys.disabled():
+        print(f"\nsweep of 100 runs: {sweep_s:.3f} s; one run: {single_s * 1000:.1f} ms ({sweep_s / single_s:.0f}× one run)")
+
+
+def test_read_mcap_gives_numpy_columns(tmp_path):
+    log = tmp_path / "run.mcap"
+    subprocess.run([str(BIN), "sim", "--scenario", "turn60", "--mcap", str(log)], check=True, capture_output=True)
+    cols = acsm.read_mcap(log)
+    off = cols["/lss/offset"]
+    assert off["filtered_mm"].dtype == np.float64 and len(off["filtered_mm"]) == len(off["log_time_s"]) > 50
+    assert np.all(np.diff(off["log_time_s"]) > 0)
+    assert np.isfinite(cols["/tool/pose"]["pose.position.x"]).all()
+    with pytest.raises(OSError):
+        acsm.read_mcap(tmp_path / "missing.mcap")
+    (tmp_path / "bad.mcap").write_bytes(b"not an mcap file")
+    with pytest.raises(ValueError, match="MCAP"):
+        acsm.read_mcap(tmp_path / "bad.mcap")
+
+
+def test_compare_sensor_reproduces_the_reports_ordering():
+    f = acsm.compare_sensor("force", "kink")
+    r = acsm.compare_sensor("relative", "kink")
+    assert f["overshoot"] < 0.05 and r["overshoot"] > 2 * f["overshoot"]
