@@ -201,6 +201,11 @@ pub struct LawToml {
     pub recover_offset_mm: f64,
     pub recover_turn_deg: f64,
     pub recover_max_deg: f64,
+    /// Mode 2 search when the tracker loses the crack (App. G): step, steps per side, and
+    /// how many searches a run may make (0 = no search).
+    pub search_step_mm: f64,
+    pub search_max_steps: u32,
+    pub max_searches: u32,
     /// Tracker: use the pose when the profile was taken (lag compensation, §4.7.5).
     pub lag_compensation: bool,
     /// Report law: override the preset's step `vg` (mm); 0 keeps the preset's.
@@ -223,6 +228,9 @@ impl Default for LawToml {
             recover_offset_mm: t.recover_offset_mm,
             recover_turn_deg: t.recover_turn_deg,
             recover_max_deg: t.recover_max_deg,
+            search_step_mm: 10.0,
+            search_max_steps: 10,
+            max_searches: 10,
             lag_compensation: true,
             report_step_mm: 0.0,
             report_fit_points: 0,

@@ -319,8 +319,8 @@ fn sim(a: SimArgs) -> Result<(), String> {
         s.mean_speed_mm_s, s.duration_s
     );
     println!(
-        "  cycles           {} moves, {} LSS profiles, lost {} times, {} searches",
-        s.cycles, s.profiles, s.lost_events, s.searches
+        "  cycles           {} moves, {} LSS profiles, lost {} times, {} searches ({:.2} s off the crack)",
+        s.cycles, s.profiles, s.lost_events, s.searches, s.searching_s
     );
     println!(
         "  simulated        {:.2} s in {:.1} ms ({:.0}× real time)",

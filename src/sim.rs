@@ -17,7 +17,7 @@ use crate::config::{Interface, LawKind, SimConfig};
 use crate::plant::{IssueError, KarelPlant};
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{Scara, ScaraLimits, SlideError, SlideLimits, SlideSolver};
-use acsm_core::law::{PathTracker, ReportLaw, TrackState};
+use acsm_core::law::{PathTracker, ReportLaw, Search, SearchConfig, SearchStep, TrackState};
 use acsm_lss::{Crack, LssEmulator, LssPipeline, LssReading, PipelineConfig};
 use serde::Serialize;
 
@@ -29,6 +29,8 @@ pub struct Summary {
     pub max_offset_mm: f64,
     pub lost_events: u32,
     pub searches: u32,
+    /// Time spent searching and getting back onto the crack (not counted in the offsets).
+    pub searching_s: f64,
     pub duration_s: f64,
     pub mean_speed_mm_s: f64,
     pub crack_length_mm: f64,
@@ -112,8 +114,44 @@ enum Phase {
 }
 
 enum Program {
-    Tracker(PathTracker),
+    Tracker {
+        tracker: PathTracker,
+        search: Option<Search>,
+        searches: u32,
+    },
     Report(ReportLaw),
+}
+
+impl Program {
+    fn searching(&self) -> bool {
+        matches!(
+            self,
+            Program::Tracker {
+                search: Some(_),
+                ..
+            }
+        )
+    }
+
+    fn searches(&self) -> u32 {
+        match self {
+            Program::Tracker { searches, .. } => *searches,
+            Program::Report(_) => 0,
+        }
+    }
+
+    /// The controller refused a target: while searching, that side of the search ends.
+    fn refused(&mut self) -> Option<Decision> {
+        match self {
+            Program::Tracker {
+                search: Some(s), ..
+            } => Some(match s.refused() {
+                SearchStep::Move(p) => Decision::Move(p, "searching"),
+                _ => Decision::Lost,
+            }),
+            _ => None,
+        }
+    }
 }
 
 pub fn run(
@@ -153,10 +191,11 @@ pub fn run(
     };
     let mut pipeline = LssPipeline::new(pcfg)?;
     let mut program = match cfg.law.kind {
-        LawKind::Tracker => Program::Tracker(PathTracker::new(
-            cfg.law.tracker(&cfg.scan, pcfg.saturation_mm),
-            &start,
-        )),
+        LawKind::Tracker => Program::Tracker {
+            tracker: PathTracker::new(cfg.law.tracker(&cfg.scan, pcfg.saturation_mm), &start),
+            search: None,
+            searches: 0,
+        },
         LawKind::ReportGmf | LawKind::ReportAdept => {
             Program::Report(ReportLaw::new(cfg.law.report(), h0.to_degrees()))
         }
@@ -193,6 +232,8 @@ pub fn run(
     let (mut sum_sq, mut n_samples, mut max_off) = (0.0f64, 0u64, 0.0f64);
     let mut best_arc = 0.0f64;
     let mut nearest_segment = 0usize;
+    let mut off_crack = false;
+    let mut searching_s = 0.0f64;
     let mut end_reason = String::from("timeout");
     let mut completed = false;
     let streaming = cfg.plant.interface == Interface::Streaming;
@@ -220,9 +261,20 @@ pub fn run(
         nearest_segment = seg;
         best_arc = best_arc.max(arc);
         let crack_heading = crack.heading_of(seg);
-        sum_sq += dist * dist;
-        n_samples += 1;
-        max_off = max_off.max(dist);
+        // SPEC §2.2: sampled while following. A search (and the way back onto the crack,
+        // until the tool is within 2 mm of it again) is not following.
+        if program.searching() {
+            off_crack = true;
+        } else if off_crack && dist < 2.0 {
+            off_crack = false;
+        }
+        if off_crack {
+            searching_s += dt;
+        } else {
+            sum_sq += dist * dist;
+            n_samples += 1;
+            max_off = max_off.max(dist);
+        }
         series.t_s.push(t);
         series.x_mm.push(pose.x_mm);
         series.y_mm.push(pose.y_mm);
@@ -273,8 +325,15 @@ pub fn run(
                     match decide(&mut program, cfg, &plant, &r, &at, &mut lost_events) {
                         Decision::Move(target, state) => {
                             if let Err(e) = plant.issue(target) {
-                                end_reason = controller_error(e);
-                                break;
+                                // A refused search point: the other side of the search.
+                                let retry = match program.refused() {
+                                    Some(Decision::Move(p, _)) => plant.issue(p).is_ok(),
+                                    _ => false,
+                                };
+                                if !retry {
+                                    end_reason = controller_error(e);
+                                    break;
+                                }
                             }
                             cycles += 1;
                             commands.push(CommandSample {
@@ -285,7 +344,11 @@ pub fn run(
                             recorder.command(t, &target, state);
                         }
                         Decision::Lost => {
-                            end_reason = "crack lost (Mode 2 has no search)".into();
+                            end_reason = if program.searches() > 0 {
+                                "crack lost: the search found nothing (no_crack)".into()
+                            } else {
+                                "crack lost".into()
+                            };
                             recorder.event(t, &end_reason);
                             break;
                         }
@@ -318,7 +381,11 @@ pub fn run(
                                 }
                             }
                             Decision::Lost => {
-                                end_reason = "crack lost (Mode 2 has no search)".into();
+                                end_reason = if program.searches() > 0 {
+                                    "crack lost: the search found nothing (no_crack)".into()
+                                } else {
+                                    "crack lost".into()
+                                };
                                 recorder.event(t, &end_reason);
                                 break;
                             }
@@ -350,11 +417,21 @@ pub fn run(
                     phase = Phase::Request;
                 }
                 Err(IssueError::Busy) => {}
-                Err(e) => {
-                    end_reason = controller_error(e);
-                    recorder.event(t, &end_reason);
-                    break;
-                }
+                Err(e) => match program.refused() {
+                    // A search point out of range ends that side of the search (App. G
+                    // bounded search; never a command outside the workspace).
+                    Some(Decision::Move(p, state)) => phase = Phase::Blocked { target: p, state },
+                    Some(Decision::Lost) => {
+                        end_reason = "crack lost: the search found nothing (no_crack)".into();
+                        recorder.event(t, &end_reason);
+                        break;
+                    }
+                    None => {
+                        end_reason = controller_error(e);
+                        recorder.event(t, &end_reason);
+                        break;
+                    }
+                },
             }
         }
     }
@@ -365,7 +442,8 @@ pub fn run(
         rms_offset_mm: (sum_sq / n_samples.max(1) as f64).sqrt(),
         max_offset_mm: max_off,
         lost_events,
-        searches: 0,
+        searches: program.searches(),
+        searching_s,
         duration_s: t,
         mean_speed_mm_s: followed / t.max(1e-9),
         crack_length_mm: length,
@@ -398,21 +476,58 @@ fn decide(
     lost: &mut u32,
 ) -> Decision {
     match program {
-        Program::Tracker(tr) => {
+        Program::Tracker {
+            tracker,
+            search,
+            searches,
+        } => {
             let sensed_at = if cfg.law.lag_compensation {
                 *at
             } else {
                 plant.pose()
             };
             let offset = r.crack_in_view().then_some(r.offset_mm);
-            let s = tr.step(&sensed_at, offset, &plant.last_target());
+            if let Some(s) = search {
+                return match s.step(&sensed_at, offset) {
+                    SearchStep::Move(p) => Decision::Move(p, "searching"),
+                    SearchStep::NotFound => Decision::Lost,
+                    SearchStep::Found { at, offset_mm } => {
+                        // Found (App. G `center`): start the path afresh, heading for the crack.
+                        let from = plant.last_target();
+                        let c = at.at(cfg.scan.lookahead_mm, offset_mm);
+                        let d = c - from.position();
+                        let heading = d.y.atan2(d.x);
+                        tracker.reset(&Pose::new(from.x_mm, from.y_mm, heading));
+                        *search = None;
+                        let s = tracker.step(&at, Some(offset_mm), &from);
+                        Decision::Move(s.target, "following")
+                    }
+                };
+            }
+            let s = tracker.step(&sensed_at, offset, &plant.last_target());
             match s.state {
                 TrackState::Following => Decision::Move(s.target, "following"),
                 TrackState::Coasting { .. } => Decision::Move(s.target, "coasting"),
                 TrackState::Turning { .. } => Decision::Move(s.target, "turning"),
                 TrackState::Lost => {
                     *lost += 1;
-                    Decision::Lost
+                    if *searches >= cfg.law.max_searches {
+                        return Decision::Lost;
+                    }
+                    // Search at right angles to the crack, first on the side it was last seen.
+                    *searches += 1;
+                    let sc = SearchConfig {
+                        step_mm: cfg.law.search_step_mm,
+                        max_steps: cfg.law.search_max_steps,
+                    };
+                    let origin = plant.last_target();
+                    let mut srch = Search::new(sc, origin, tracker.last_offset_mm());
+                    let first = srch.step(&origin, None);
+                    *search = Some(srch);
+                    match first {
+                        SearchStep::Move(p) => Decision::Move(p, "searching"),
+                        _ => Decision::Lost,
+                    }
                 }
             }
         }

@@ -89,3 +89,42 @@ fn most_rough_cracks_are_followed() {
     }
     assert!(done >= 28, "{done} of 40 rough cracks followed");
 }
+
+/// App. G search: a crack that resumes 60 mm to the side (outside the ±37.5 mm field of
+/// view) after a gap is found by stepping at right angles, and followed to its end.
+#[test]
+fn a_crack_resuming_to_the_side_is_found_by_the_search() {
+    use acsm_core::geometry::Point;
+    let p = Point::new;
+    let crack = Crack::from_rows(&[
+        (p(0.0, 0.0), 6.0, 10.0),
+        (p(400.0, 0.0), 0.0, 10.0),
+        (p(440.0, -60.0), 6.0, 10.0),
+        (p(1000.0, -60.0), 6.0, 10.0),
+    ]);
+    let out = run(&crack, &SimConfig::default(), 1, &mut NoRecorder).unwrap();
+    let s = out.summary;
+    assert!(s.completed, "{s:?}");
+    assert!(s.searches >= 1 && s.lost_events >= 1, "{s:?}");
+    // While following (the search excluded) the tool stays on the crack.
+    assert!(s.max_offset_mm < 25.4, "{s:?}");
+}
+
+/// A crack that simply ends: the search is bounded (10 steps of 10 mm each side, App. G),
+/// stays in the workspace, and ends in no_crack.
+#[test]
+fn a_crack_that_ends_is_searched_for_then_given_up() {
+    use acsm_core::geometry::Point;
+    let crack = Crack::from_rows(&[
+        (Point::new(0.0, 0.0), 6.0, 10.0),
+        (Point::new(300.0, 0.0), 0.0, 10.0),
+        (Point::new(1000.0, 0.0), 0.0, 10.0),
+    ]);
+    let out = run(&crack, &SimConfig::default(), 1, &mut NoRecorder).unwrap();
+    let s = &out.summary;
+    assert!(!s.completed && s.searches == 1, "{s:?}");
+    assert!(s.end_reason.contains("no_crack"), "{}", s.end_reason);
+    let widest = out.series.y_mm.iter().fold(0.0f64, |m, y| m.max(y.abs()));
+    assert!(widest <= 100.0 + 5.0, "searched {widest} mm to the side");
+    assert!(out.commands.iter().any(|c| c.state == "searching"));
+}

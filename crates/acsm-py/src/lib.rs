@@ -395,6 +395,7 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     d.set_item("max_offset_mm", s.max_offset_mm)?;
     d.set_item("lost_events", s.lost_events)?;
     d.set_item("searches", s.searches)?;
+    d.set_item("searching_s", s.searching_s)?;
     d.set_item("duration_s", s.duration_s)?;
     d.set_item("mean_speed_mm_s", s.mean_speed_mm_s)?;
     d.set_item("crack_length_mm", s.crack_length_mm)?;

@@ -154,6 +154,11 @@ impl PathTracker {
         }
     }
 
+    /// The offset of the last crack reading (its sign is the side a lost crack went to).
+    pub fn last_offset_mm(&self) -> f64 {
+        self.last_offset_mm
+    }
+
     /// The newest sensed crack point, if any.
     pub fn newest(&self) -> Option<Point> {
         (self.len > 0).then(|| self.point(self.len - 1))

@@ -21,6 +21,7 @@ class Summary(TypedDict):
     max_offset_mm: float
     lost_events: int
     searches: int
+    searching_s: float
     duration_s: float
     mean_speed_mm_s: float
     crack_length_mm: float
