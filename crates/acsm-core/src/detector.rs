@@ -265,7 +265,13 @@ pub fn detect(
     // 7. Walk again with the real depth test: a shallow step on a crack floor no longer
     // pairs with the crack's near wall, so the far wall does. The deepest candidate wins.
     let min_depth = (cfg.min_depth_sigma * sigma).max(cfg.min_depth_mm);
-    let strict = walk(cfg, d, thr, min_depth, spacing_mm);
+    // When every candidate of the relaxed walk passes the real test, no shallow pairing took
+    // a wall from a deep one, and the strict walk would find the same pairs: skip it.
+    let strict = if found.list[..found.len].iter().all(|c| c.depth_mm >= min_depth) {
+        found
+    } else {
+        walk(cfg, d, thr, min_depth, spacing_mm)
+    };
     let best = strict.list[..strict.len]
         .iter()
         .max_by(|a, b| a.depth_mm.total_cmp(&b.depth_mm));
