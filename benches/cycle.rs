@@ -44,6 +44,10 @@ fn benches(c: &mut Criterion) {
     g.bench_function("detect", |b| {
         b.iter(|| detect(&det, black_box(&prof), spacing))
     });
+    let white = white_profile();
+    g.bench_function("detect_white_noise", |b| {
+        b.iter(|| detect(&det, black_box(&white), spacing))
+    });
     let mut st = SosState::new();
     g.bench_function("filter", |b| {
         b.iter(|| sos.process(&mut st, black_box(1.0)))
