@@ -15,8 +15,18 @@ use std::hint::black_box;
 /// 2% dropouts), tilted by the emulator's texture field.
 fn profile() -> Vec<f32> {
     use acsm_core::geometry::Point;
-    let crack = acsm_lss::Crack::from_vertices(&[Point::new(-100.0, 7.0), Point::new(500.0, 7.0)], 6.0, 10.0);
-    let mut lss = acsm_lss::LssEmulator::new(acsm_lss::ScanConfig { lookahead_mm: 0.0, ..Default::default() }, 3);
+    let crack = acsm_lss::Crack::from_vertices(
+        &[Point::new(-100.0, 7.0), Point::new(500.0, 7.0)],
+        6.0,
+        10.0,
+    );
+    let mut lss = acsm_lss::LssEmulator::new(
+        acsm_lss::ScanConfig {
+            lookahead_mm: 0.0,
+            ..Default::default()
+        },
+        3,
+    );
     let mut h = vec![0f32; 512];
     lss.scan(&crack, &Pose::new(100.0, 0.0, 0.0), &mut h);
     h
@@ -27,7 +37,9 @@ fn white_profile() -> Vec<f32> {
     let mut state = 0x1234_5678u64;
     (0..512)
         .map(|i| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let noise = ((state >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 0.3;
             let x = (i as f32 - 255.5) * (75.0 / 511.0);
             noise + 0.01 * x - if (x - 7.0).abs() < 3.0 { 6.0 } else { 0.0 }

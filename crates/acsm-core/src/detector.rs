@@ -267,7 +267,10 @@ pub fn detect(
     let min_depth = (cfg.min_depth_sigma * sigma).max(cfg.min_depth_mm);
     // When every candidate of the relaxed walk passes the real test, no shallow pairing took
     // a wall from a deep one, and the strict walk would find the same pairs: skip it.
-    let strict = if found.list[..found.len].iter().all(|c| c.depth_mm >= min_depth) {
+    let strict = if found.list[..found.len]
+        .iter()
+        .all(|c| c.depth_mm >= min_depth)
+    {
         found
     } else {
         walk(cfg, d, thr, min_depth, spacing_mm)
