@@ -236,29 +236,26 @@ pub fn detect(
     }
 
     // 6. Roughness: the spread of the residual over every point but the candidates (and
-    // two points around them).
-    let mut keep = [1f32; MAX_POINTS];
-    for c in &found.list[..found.len] {
-        keep[c.first.saturating_sub(2)..=(c.last + 2).min(n - 1)].fill(0.0);
+    // two points around them): sum over the gaps between the merged candidate spans.
+    let mut spans = [(0usize, 0usize); Candidates::CAP];
+    for (slot, c) in spans.iter_mut().zip(&found.list[..found.len]) {
+        *slot = (c.first.saturating_sub(2), (c.last + 2).min(n - 1));
     }
-    let (mut sm, mut sq, mut cnt) = ([0f32; LANES], [0f32; LANES], [0f32; LANES]);
-    for (cd, ck) in d.chunks_exact(LANES).zip(keep[..n].chunks_exact(LANES)) {
-        for j in 0..LANES {
-            sm[j] += ck[j] * cd[j];
-            sq[j] += ck[j] * cd[j] * cd[j];
-            cnt[j] += ck[j];
+    let spans = &mut spans[..found.len];
+    spans.sort_unstable_by_key(|s| s.0);
+    let (mut sum, mut sum_sq, mut count) = (0.0f64, 0.0f64, 0usize);
+    let mut from = 0usize;
+    for &(a, b) in spans.iter().chain(core::iter::once(&(n, n))) {
+        if a > from {
+            let (s1, s2) = sums(&d[from..a]);
+            sum += s1;
+            sum_sq += s2;
+            count += a - from;
         }
-    }
-    let total = |v: &[f32; LANES]| v.iter().map(|&x| x as f64).sum::<f64>();
-    let (mut sum, mut sum_sq, mut count) = (total(&sm), total(&sq), total(&cnt));
-    for i in n / LANES * LANES..n {
-        let (k, v) = (keep[i] as f64, d[i] as f64);
-        sum += k * v;
-        sum_sq += k * v * v;
-        count += k;
+        from = from.max(b + 1);
     }
     // The trimmed baseline sits a little above the surface: take the spread about the mean.
-    let count = count.max(1.0);
+    let count = count.max(1) as f64;
     let mean = sum / count;
     let sigma = libm::sqrt((sum_sq / count - mean * mean).max(0.0)).max(1e-6);
 
@@ -297,6 +294,26 @@ pub fn detect(
 
 /// Lanes of the vectorised reductions.
 const LANES: usize = 8;
+
+/// Σv and Σv² of surface residuals (small values: f32 lanes lose nothing that matters).
+fn sums(v: &[f32]) -> (f64, f64) {
+    let (mut s1, mut s2) = ([0f32; LANES], [0f32; LANES]);
+    let chunks = v.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for j in 0..LANES {
+            s1[j] += c[j];
+            s2[j] += c[j] * c[j];
+        }
+    }
+    let mut a: f64 = s1.iter().map(|&x| x as f64).sum();
+    let mut b: f64 = s2.iter().map(|&x| x as f64).sum();
+    for &x in rest {
+        a += x as f64;
+        b += (x * x) as f64;
+    }
+    (a, b)
+}
 
 /// A candidate of the edge walk.
 #[derive(Clone, Copy, Default)]
