@@ -14,6 +14,7 @@ pub mod log;
 pub mod plant;
 pub mod plot;
 pub mod scenario;
+pub mod serial;
 pub mod sim;
 
 pub use config::SimConfig;

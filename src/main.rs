@@ -35,6 +35,13 @@ enum Command {
         #[arg(long)]
         plots: Option<PathBuf>,
     },
+    /// The hardware-in-the-loop rig: arm, slide, crack world and LSS in real time, with the
+    /// LSS link and a robot motion link on serial ports (docs/protocols.md).
+    Rig(RigArgs),
+    /// The controller: the path from the ICU, readings from the LSS, moves to the robot.
+    Follow(FollowArgs),
+    /// The ICU end: sends a crack's path and prints the status stream.
+    Icu(IcuArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// Print the default configuration as TOML (every gain, rate and limit).
@@ -90,6 +97,180 @@ struct SweepArgs {
     jsonl: Option<PathBuf>,
 }
 
+#[derive(clap::Args)]
+struct RigArgs {
+    #[arg(long)]
+    lss_port: String,
+    #[arg(long)]
+    motion_port: String,
+    #[arg(long, conflicts_with = "scenario")]
+    crack: Option<PathBuf>,
+    #[arg(long)]
+    scenario: Option<String>,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[arg(long)]
+    config: Option<PathBuf>,
+    #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
+    preset: String,
+    #[arg(long, default_value_t = 4800)]
+    baud: u32,
+    /// Stop after this many seconds.
+    #[arg(long, default_value_t = 60.0)]
+    max_s: f64,
+    #[arg(long)]
+    summary_json: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct FollowArgs {
+    #[arg(long)]
+    lss_port: String,
+    #[arg(long)]
+    motion_port: String,
+    #[arg(long)]
+    icu_port: String,
+    #[arg(long)]
+    config: Option<PathBuf>,
+    #[arg(long, default_value_t = 4800)]
+    baud: u32,
+    /// No LSS byte within this long is a timeout.
+    #[arg(long, default_value_t = 100)]
+    lss_timeout_ms: u64,
+    /// This many timeouts in a row: hold motion, signal the ICU, stop.
+    #[arg(long, default_value_t = 3)]
+    max_lss_timeouts: u32,
+    #[arg(long, default_value_t = 30)]
+    path_timeout_s: u64,
+    #[arg(long)]
+    report_json: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct IcuArgs {
+    #[arg(long)]
+    port: String,
+    #[arg(long, conflicts_with = "scenario")]
+    crack: Option<PathBuf>,
+    #[arg(long)]
+    scenario: Option<String>,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[arg(long, default_value_t = 4800)]
+    baud: u32,
+    #[arg(long, default_value_t = 60)]
+    timeout_s: u64,
+    /// Write each status frame as a JSON line.
+    #[arg(long)]
+    log: Option<PathBuf>,
+}
+
+fn crack_arg(
+    crack: &Option<PathBuf>,
+    scenario: &Option<String>,
+    seed: u64,
+) -> Result<Crack, String> {
+    match crack {
+        Some(path) => {
+            let text =
+                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            Crack::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))
+        }
+        None => scenario::build(scenario.as_deref().unwrap_or("wandering"), seed)
+            .map(|c| c.0)
+            .map_err(|e| e.to_string()),
+    }
+}
+
+fn rig(a: RigArgs) -> Result<(), String> {
+    let cfg = load_config(&a.preset, a.config.as_ref())?;
+    let crack = crack_arg(&a.crack, &a.scenario, a.seed)?;
+    let o = acsm::serial::rig::RigOptions {
+        lss_port: &a.lss_port,
+        motion_port: &a.motion_port,
+        crack: &crack,
+        cfg: &cfg,
+        seed: a.seed,
+        baud: a.baud,
+        dialect: acsm_karel::lss::Dialect::Gmf,
+        max_s: a.max_s,
+    };
+    let s = acsm::serial::rig::run(&o).map_err(|e| e.to_string())?;
+    println!(
+        "acsm rig — {} ({:.2} s): RMS {:.2} mm, max {:.2} mm, followed {:.0} of {:.0} mm, {} moves ({} refused, {} holds)",
+        s.end_reason,
+        s.duration_s,
+        s.rms_offset_mm,
+        s.max_offset_mm,
+        s.followed_mm,
+        s.crack_length_mm,
+        s.moves,
+        s.refused,
+        s.holds
+    );
+    if let Some(p) = &a.summary_json {
+        std::fs::write(p, serde_json::to_string_pretty(&s).expect("serialises"))
+            .map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    Ok(())
+}
+
+fn follow(a: FollowArgs) -> Result<(), String> {
+    let cfg = load_config("default", a.config.as_ref())?;
+    let o = acsm::serial::follow::FollowOptions {
+        lss_port: &a.lss_port,
+        motion_port: &a.motion_port,
+        icu_port: &a.icu_port,
+        cfg: &cfg,
+        baud: a.baud,
+        dialect: acsm_karel::lss::Dialect::Gmf,
+        lss_timeout: std::time::Duration::from_millis(a.lss_timeout_ms),
+        max_lss_timeouts: a.max_lss_timeouts,
+        path_timeout: std::time::Duration::from_secs(a.path_timeout_s),
+    };
+    let r = acsm::serial::follow::run(&o, &mut |line| eprintln!("acsm follow: {line}"))
+        .map_err(|e| e.to_string())?;
+    println!(
+        "acsm follow — {}: {} moves, {} readings, {} LSS timeouts, {} garbage bytes, {} path errors",
+        r.end, r.moves, r.readings, r.lss_timeouts, r.lss_garbage, r.path_errors
+    );
+    if let Some(p) = &a.report_json {
+        std::fs::write(p, serde_json::to_string_pretty(&r).expect("serialises"))
+            .map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    Ok(())
+}
+
+fn icu(a: IcuArgs) -> Result<(), String> {
+    use std::io::Write;
+    let crack = crack_arg(&a.crack, &a.scenario, a.seed)?;
+    let path = acsm::serial::icu::path_for(&crack);
+    let mut log = match &a.log {
+        Some(p) => Some(std::io::BufWriter::new(
+            std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,
+        )),
+        None => None,
+    };
+    let mut frames = 0u64;
+    let end = acsm::serial::icu::run(&a.port, a.baud, &path, std::time::Duration::from_secs(a.timeout_s), &mut |f| {
+        frames += 1;
+        if let Some(w) = log.as_mut() {
+            let _ = writeln!(w, "{}", serde_json::json!({"kind": format!("{:?}", f.kind), "code": f.kind.code(), "x_mm": f.x_mm, "y_mm": f.y_mm, "r_deg": f.r_deg}));
+        }
+    })
+    .map_err(|e| e.to_string())?;
+    println!(
+        "acsm icu — sent {} points; {} status frames; last: {:?}",
+        path.len(),
+        frames,
+        end
+    );
+    match end {
+        acsm_karel::icu::StatusKind::EndCrack => Ok(()),
+        other => Err(format!("the RPS ended with {other:?}")),
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command.unwrap_or(Command::Sim(SimArgs {
@@ -101,6 +282,9 @@ fn main() -> ExitCode {
         Command::Sim(a) => sim(a),
         Command::Sweep(a) => sweep(a),
         Command::Compare { plots } => compare(plots),
+        Command::Rig(a) => rig(a),
+        Command::Follow(a) => follow(a),
+        Command::Icu(a) => icu(a),
         Command::Scenarios => {
             for (n, d) in scenario::NAMES {
                 println!("{n:12} {d}");

@@ -174,6 +174,15 @@ impl KarelPlant {
         Ok(())
     }
 
+    /// Holds motion (a fault's safe state): pending moves are dropped and the interpolator
+    /// stops where it is; the servo settles there.
+    pub fn hold(&mut self) {
+        self.queue.clear();
+        self.progress_mm = 0.0;
+        self.speed_mm_s = 0.0;
+        self.last_target = self.reference;
+    }
+
     /// Advances the plant by one step of `cfg.dt_s`.
     pub fn step(&mut self) {
         let dt = self.cfg.dt_s;
@@ -325,6 +334,24 @@ mod tests {
         let lag = 160.0 - p.pose().x_mm;
         assert!(lag > 0.1 && lag < 3.5, "lag {lag}");
         assert!(p.idle());
+    }
+
+    #[test]
+    fn hold_stops_where_it_is() {
+        let mut p = plant();
+        p.issue(Pose::new(100.0, 0.0, 0.0)).unwrap();
+        p.issue(Pose::new(150.0, 0.0, 0.0)).unwrap();
+        for _ in 0..100 {
+            p.step();
+        }
+        p.hold();
+        let at = p.reference();
+        assert!(p.idle() && at.x_mm > 5.0 && at.x_mm < 100.0);
+        for _ in 0..300 {
+            p.step();
+        }
+        assert_eq!(p.reference(), at);
+        assert!((p.pose().x_mm - at.x_mm).abs() < 1e-3);
     }
 
     #[test]

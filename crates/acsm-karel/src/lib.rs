@@ -11,4 +11,5 @@
 
 pub mod icu;
 pub mod lss;
+pub mod motion;
 pub mod transport;

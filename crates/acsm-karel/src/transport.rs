@@ -92,6 +92,22 @@ mod tests {
     use crate::lss::{Dialect, LssReading, SensorLink};
     use serialport::{SerialPort, TTYPort};
 
+    /// The slave side sees its master go away too (a rig whose cable is pulled).
+    #[test]
+    fn a_slave_sees_its_master_close() {
+        let (master, slave) = TTYPort::pair().expect("a pty pair");
+        let name = slave.name().unwrap();
+        let mut other = serialport::new(&name, 4800)
+            .timeout(Duration::ZERO)
+            .open_native()
+            .unwrap();
+        drop(slave);
+        drop(master);
+        let mut buf = [0u8; 8];
+        let r = read_some(&mut other, &mut buf);
+        assert!(matches!(r, Err(TransportError::Closed)), "{r:?}");
+    }
+
     /// Over a real pseudo-terminal pair: a status frame, an LSS handshake, and a closed port.
     #[test]
     fn codecs_over_a_pty_pair() {
@@ -133,10 +149,15 @@ mod tests {
             LssReading::Offset(-30.0 * crate::lss::SCALE_MM)
         );
 
+        // With a zero timeout too (the polling loops use one).
+        master.set_timeout(Duration::ZERO).unwrap();
+        assert_eq!(read_some(&mut master, &mut buf).unwrap(), 0);
+        master.set_timeout(Duration::from_millis(200)).unwrap();
         // Silence is a timeout (Ok(0)), not an error.
         assert_eq!(read_some(&mut master, &mut buf).unwrap(), 0);
-        // The other end goes away: Closed.
+        // The other end goes away: Closed, with a zero timeout as well.
         drop(slave);
+        master.set_timeout(Duration::ZERO).unwrap();
         let r = read_some(&mut master, &mut buf);
         assert!(matches!(r, Err(TransportError::Closed)), "{r:?}");
     }

@@ -1,0 +1,201 @@
+//! `acsm rig`: the hardware-in-the-loop rig. The simulation's own plant, LSS emulator and
+//! pipeline run in real time; the LSS link (the LSS PC's end: pending request, one byte per
+//! new value) and the robot motion link are exposed on serial ports, so `acsm follow` runs
+//! against it unchanged. Metrics are the simulator's: the true distance from the tool to the
+//! crack centreline at every 1 ms step.
+
+use super::{open_polled, poll};
+use crate::config::SimConfig;
+use crate::plant::{IssueError, KarelPlant};
+use acsm_core::geometry::Pose;
+use acsm_core::kinematics::{Scara, SlideLimits, SlideSolver};
+use acsm_karel::lss::{Dialect, LssReading, SensorLink};
+use acsm_karel::motion::{Command, LineDecoder, Reply};
+use acsm_karel::transport::{TransportError, write_all};
+use acsm_lss::{Crack, LssEmulator, LssPipeline, PipelineConfig};
+use std::time::{Duration, Instant};
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct RigSummary {
+    pub duration_s: f64,
+    pub rms_offset_mm: f64,
+    pub max_offset_mm: f64,
+    pub followed_mm: f64,
+    pub crack_length_mm: f64,
+    pub completed: bool,
+    pub moves: u64,
+    pub refused: u64,
+    pub holds: u64,
+    pub lss_bytes_sent: u64,
+    pub line_errors: u64,
+    pub end_reason: String,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RigError {
+    #[error("{0}")]
+    Port(#[from] TransportError),
+    #[error("{0}")]
+    Setup(String),
+}
+
+pub struct RigOptions<'a> {
+    pub lss_port: &'a str,
+    pub motion_port: &'a str,
+    pub crack: &'a Crack,
+    pub cfg: &'a SimConfig,
+    pub seed: u64,
+    pub baud: u32,
+    pub dialect: Dialect,
+    /// Stop after this long (s) whatever happens.
+    pub max_s: f64,
+}
+
+pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
+    let cfg = o.cfg;
+    let mut lss_port = open_polled(o.lss_port, o.baud)?;
+    let mut motion_port = open_polled(o.motion_port, o.baud)?;
+    let slide = SlideLimits {
+        min_mm: cfg.slide.min_mm,
+        max_mm: cfg.slide.max_mm,
+        arc_radius_mm: cfg.slide.arc_radius_mm,
+        monotonic_tolerance_mm: cfg.slide.monotonic_tolerance_mm,
+    };
+    // The robot waits at a rest pose until the controller moves it to the crack's start.
+    let h0 = o.crack.start_heading();
+    let rest = o.crack.start() - Pose::new(0.0, 0.0, h0).tangent() * 60.0;
+    let mut plant = KarelPlant::new(
+        cfg.plant,
+        SlideSolver::new(Scara::default(), slide),
+        Pose::new(rest.x, rest.y, h0),
+    )
+    .map_err(|e| RigError::Setup(e.to_string()))?;
+    let mut lss = LssEmulator::new(cfg.scan, o.seed);
+    let pcfg = PipelineConfig {
+        detector: cfg.detector.into(),
+        filter: cfg.filter_spec(),
+        saturation_mm: cfg.scan.fov_mm / 2.0,
+    };
+    let mut pipeline = LssPipeline::new(pcfg).map_err(|e| RigError::Setup(e.to_string()))?;
+    let mut sensor = SensorLink::default();
+    let mut lines = LineDecoder::default();
+    let mut profile = vec![0f32; cfg.scan.points];
+    let mut buf = [0u8; 256];
+    let dt = cfg.plant.dt_s;
+    let start = Instant::now();
+    let (mut t, mut next_profile) = (0.0f64, 0.0f64);
+    let (mut sum_sq, mut n, mut max_off, mut best_arc) = (0.0, 0u64, 0.0f64, 0.0f64);
+    let mut following = false;
+    let mut s = RigSummary {
+        duration_s: 0.0,
+        rms_offset_mm: 0.0,
+        max_offset_mm: 0.0,
+        followed_mm: 0.0,
+        crack_length_mm: o.crack.length_mm(),
+        completed: false,
+        moves: 0,
+        refused: 0,
+        holds: 0,
+        lss_bytes_sent: 0,
+        line_errors: 0,
+        end_reason: String::from("time limit"),
+    };
+    let length = o.crack.length_mm();
+    loop {
+        plant.step();
+        t += dt;
+        let pose = plant.pose();
+        let (dist, arc) = o.crack.locate(pose.position());
+        // Following starts when the tool first reaches the crack, and ends at the
+        // controller's first HOLD (the end of the crack, or a fault).
+        following |= s.holds == 0 && dist < 5.0 && arc < 20.0;
+        if s.holds > 0 {
+            following = false;
+        }
+        if following {
+            best_arc = best_arc.max(arc);
+            sum_sq += dist * dist;
+            n += 1;
+            max_off = max_off.max(dist);
+        }
+        if t >= next_profile {
+            next_profile += 1.0 / cfg.scan.rate_hz;
+            lss.scan(o.crack, &pose, &mut profile);
+            let r = pipeline
+                .process(&profile, cfg.scan.spacing_mm())
+                .map_err(|e| RigError::Setup(e.to_string()))?;
+            if let Some(byte) = sensor.on_new_value(o.dialect, LssReading::Offset(r.offset_mm)) {
+                write_all(&mut *lss_port, &[byte])?;
+                s.lss_bytes_sent += 1;
+            }
+        }
+        match poll(&mut *lss_port, &mut buf) {
+            Ok(k) => buf[..k].iter().for_each(|&b| sensor.on_byte(b)),
+            Err(TransportError::Closed) => {
+                s.end_reason = "the LSS port was closed".into();
+                break;
+            }
+            Err(e) => return Err(e.into()),
+        }
+        let got = match poll(&mut *motion_port, &mut buf) {
+            Ok(k) => k,
+            Err(TransportError::Closed) => {
+                s.end_reason = "the motion port was closed".into();
+                break;
+            }
+            Err(e) => return Err(e.into()),
+        };
+        for c in lines.commands(&buf[..got]) {
+            let reply = match c {
+                Ok(Command::Move {
+                    x_mm,
+                    y_mm,
+                    heading_deg,
+                }) => match plant.issue(Pose::new(x_mm, y_mm, heading_deg.to_radians())) {
+                    Ok(()) => {
+                        s.moves += 1;
+                        Reply::Ok
+                    }
+                    Err(IssueError::Busy) => Reply::Busy,
+                    Err(IssueError::Controller(e)) => {
+                        s.refused += 1;
+                        Reply::Err(e.to_string())
+                    }
+                },
+                Ok(Command::Pos) => {
+                    let p = plant.pose();
+                    Reply::Pos {
+                        x_mm: p.x_mm,
+                        y_mm: p.y_mm,
+                        heading_deg: p.heading_rad.to_degrees(),
+                        pending: plant.pending() as u32,
+                    }
+                }
+                Ok(Command::Hold) => {
+                    plant.hold();
+                    s.holds += 1;
+                    Reply::Ok
+                }
+                Err(e) => {
+                    s.line_errors += 1;
+                    Reply::Err(e.to_string())
+                }
+            };
+            write_all(&mut *motion_port, reply.encode().as_bytes())?;
+        }
+        if t > o.max_s {
+            break;
+        }
+        // Real time: sleep until this step's wall-clock time.
+        let due = Duration::from_secs_f64(t);
+        if let Some(wait) = due.checked_sub(start.elapsed()) {
+            std::thread::sleep(wait);
+        }
+    }
+    s.duration_s = t;
+    s.rms_offset_mm = (sum_sq / n.max(1) as f64).sqrt();
+    s.max_offset_mm = max_off;
+    s.followed_mm = best_arc.min(length);
+    s.completed = best_arc >= length - cfg.run.end_tolerance_mm;
+    Ok(s)
+}

@@ -1,0 +1,222 @@
+//! Issue #4: the real binaries over pseudo-terminal pairs. `acsm rig` (arm, slide, crack and
+//! LSS), `acsm follow` (the controller) and the ICU end each open a pty slave; this test is
+//! the cable between them (a relay thread copies bytes between master ends). A whole crack is
+//! followed through the rig, the ICU end sends the path and receives the status words, and
+//! the rig's true error is compared with the in-process `acsm sim` run of the same crack.
+#![cfg(unix)]
+
+use serialport::{SerialPort, TTYPort};
+use std::io::{Read, Write};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread;
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_acsm");
+
+/// A pty pair whose slave a child process will open by name.
+struct Pty {
+    master: Option<TTYPort>,
+    slave: Option<TTYPort>,
+    name: String,
+}
+
+/// Children must not inherit this process's ends of the cables: a child holding the other
+/// side's pty would keep it from ever hanging up.
+fn cloexec(p: &TTYPort) {
+    use nix::fcntl::{FcntlArg, FdFlag, fcntl};
+    use std::os::fd::AsRawFd;
+    fcntl(p.as_raw_fd(), FcntlArg::F_SETFD(FdFlag::FD_CLOEXEC)).expect("FD_CLOEXEC");
+}
+
+fn pty() -> Pty {
+    let (mut master, slave) = TTYPort::pair().expect("pty pair");
+    cloexec(&master);
+    cloexec(&slave);
+    master.set_timeout(Duration::from_millis(5)).unwrap();
+    let name = slave.name().expect("slave name");
+    Pty {
+        master: Some(master),
+        slave: Some(slave),
+        name,
+    }
+}
+
+/// Copies bytes both ways until either side hangs up, then drops both masters.
+fn relay(mut a: TTYPort, mut b: TTYPort, stop: Arc<AtomicBool>) -> thread::JoinHandle<()> {
+    thread::spawn(move || {
+        let mut buf = [0u8; 512];
+        let mut pump = |from: &mut TTYPort, to: &mut TTYPort| -> bool {
+            match from.read(&mut buf) {
+                Ok(0) => false,
+                Ok(n) => to.write_all(&buf[..n]).is_ok(),
+                Err(e) if e.kind() == std::io::ErrorKind::TimedOut => true,
+                Err(_) => false,
+            }
+        };
+        while !stop.load(Ordering::Relaxed) {
+            if !pump(&mut a, &mut b) || !pump(&mut b, &mut a) {
+                break;
+            }
+        }
+    })
+}
+
+fn spawn(args: &[&str]) -> Child {
+    Command::new(BIN)
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn acsm")
+}
+
+fn wait(mut c: Child, limit: Duration) -> (bool, String, String) {
+    let t0 = Instant::now();
+    loop {
+        if let Some(status) = c.try_wait().unwrap() {
+            let mut out = String::new();
+            let mut err = String::new();
+            c.stdout.take().unwrap().read_to_string(&mut out).unwrap();
+            c.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+            return (status.success(), out, err);
+        }
+        if t0.elapsed() > limit {
+            c.kill().ok();
+            panic!("a child ran past {limit:?}");
+        }
+        thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Links two children's slaves (one pty pair each) through this process; the relay owns
+/// both masters, so a hang-up on one side reaches the other.
+fn cable(stop: &Arc<AtomicBool>) -> (Pty, Pty, Box<dyn FnOnce() -> thread::JoinHandle<()>>) {
+    let mut a = pty();
+    let mut b = pty();
+    let (ma, mb) = (a.master.take().unwrap(), b.master.take().unwrap());
+    let stop = stop.clone();
+    (a, b, Box::new(move || relay(ma, mb, stop)))
+}
+
+fn release(p: &mut Pty) {
+    p.slave.take();
+}
+
+#[test]
+fn a_crack_followed_through_the_rig_over_serial_lines() {
+    let tmp = std::env::temp_dir().join(format!("acsm-rig-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let stop = Arc::new(AtomicBool::new(false));
+    let (mut lss_rig, mut lss_ctl, lss_relay) = cable(&stop);
+    let (mut mot_rig, mut mot_ctl, mot_relay) = cable(&stop);
+    let (mut icu_ctl, mut icu_end, icu_relay) = cable(&stop);
+    let rig_json = tmp.join("rig.json");
+    let icu_log = tmp.join("icu.jsonl");
+    let rig = spawn(&[
+        "rig",
+        "--lss-port",
+        &lss_rig.name,
+        "--motion-port",
+        &mot_rig.name,
+        "--scenario",
+        "turn45",
+        "--max-s",
+        "30",
+        "--summary-json",
+        rig_json.to_str().unwrap(),
+    ]);
+    let follow = spawn(&[
+        "follow",
+        "--lss-port",
+        &lss_ctl.name,
+        "--motion-port",
+        &mot_ctl.name,
+        "--icu-port",
+        &icu_ctl.name,
+    ]);
+    let icu = spawn(&[
+        "icu",
+        "--port",
+        &icu_end.name,
+        "--scenario",
+        "turn45",
+        "--log",
+        icu_log.to_str().unwrap(),
+    ]);
+    // Let the children open their slaves, then let go of ours so a hang-up reaches the relay.
+    thread::sleep(Duration::from_millis(300));
+    for p in [
+        &mut lss_rig,
+        &mut lss_ctl,
+        &mut mot_rig,
+        &mut mot_ctl,
+        &mut icu_ctl,
+        &mut icu_end,
+    ] {
+        release(p);
+    }
+    let relays = [lss_relay(), mot_relay(), icu_relay()];
+
+    let (icu_ok, icu_out, icu_err) = wait(icu, Duration::from_secs(60));
+    let (follow_ok, follow_out, follow_err) = wait(follow, Duration::from_secs(30));
+    // The rig stops when the controller's cable is pulled (its ports hang up), not at its
+    // 30 s limit.
+    let (rig_ok, rig_out, rig_err) = wait(rig, Duration::from_secs(40));
+    assert!(rig_out.contains("was closed"), "rig: {rig_out}");
+    stop.store(true, Ordering::Relaxed);
+    for r in relays {
+        r.join().unwrap();
+    }
+    assert!(follow_ok, "follow: {follow_out}\n{follow_err}");
+    assert!(icu_ok, "icu: {icu_out}\n{icu_err}");
+    assert!(rig_ok, "rig: {rig_out}\n{rig_err}");
+
+    // The ICU received status words: updates, then end_crack.
+    let frames: Vec<serde_json::Value> = std::fs::read_to_string(&icu_log)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert!(frames.len() > 20, "{} frames", frames.len());
+    assert!(
+        frames[..frames.len() - 1].iter().all(|f| f["code"] == 1),
+        "all updates before the end"
+    );
+    assert_eq!(frames.last().unwrap()["code"], 32, "end_crack last");
+
+    // The rig followed the crack, within a stated tolerance of the in-process simulation.
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rig_json).unwrap()).unwrap();
+    let (crack, _) = acsm::scenario::build("turn45", 1).unwrap();
+    let sim = acsm::sim::run(
+        &crack,
+        &acsm::config::SimConfig::default(),
+        1,
+        &mut acsm::sim::NoRecorder,
+    )
+    .unwrap()
+    .summary;
+    let (rig_max, rig_rms) = (
+        r["max_offset_mm"].as_f64().unwrap(),
+        r["rms_offset_mm"].as_f64().unwrap(),
+    );
+    assert!(
+        r["followed_mm"].as_f64().unwrap() > sim.crack_length_mm - 40.0,
+        "{r}"
+    );
+    assert!(
+        rig_max < 25.4 && rig_max < sim.max_offset_mm + 5.0,
+        "rig max {rig_max} vs sim {}: {r}",
+        sim.max_offset_mm
+    );
+    assert!(
+        rig_rms < sim.rms_offset_mm + 2.0,
+        "rig RMS {rig_rms} vs sim {}",
+        sim.rms_offset_mm
+    );
+    assert_eq!(r["refused"].as_u64().unwrap(), 0);
+    let _ = Path::new(&tmp);
+}
