@@ -16,6 +16,14 @@ use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_acsm");
 
+/// One test at a time: a child spawned by one test would inherit another test's freshly
+/// opened ptys (before FD_CLOEXEC is set on them) and keep them from hanging up.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// A pty pair whose slave a child process will open by name.
 struct Pty {
     master: Option<TTYPort>,
@@ -48,12 +56,25 @@ fn pty() -> Pty {
 fn relay(mut a: TTYPort, mut b: TTYPort, stop: Arc<AtomicBool>) -> thread::JoinHandle<()> {
     thread::spawn(move || {
         let mut buf = [0u8; 512];
+        // serialport reports a hang-up before the bytes still waiting on that pty: on a
+        // hang-up, read those with read(2) and deliver them, as a cable would.
+        let drain = |from: &TTYPort, to: &mut TTYPort, buf: &mut [u8]| {
+            use std::os::fd::AsRawFd;
+            while let Ok(n) = nix::unistd::read(from.as_raw_fd(), buf) {
+                if n == 0 || to.write_all(&buf[..n]).is_err() {
+                    break;
+                }
+            }
+        };
         let mut pump = |from: &mut TTYPort, to: &mut TTYPort| -> bool {
             match from.read(&mut buf) {
                 Ok(0) => false,
                 Ok(n) => to.write_all(&buf[..n]).is_ok(),
                 Err(e) if e.kind() == std::io::ErrorKind::TimedOut => true,
-                Err(_) => false,
+                Err(_) => {
+                    drain(from, to, &mut buf);
+                    false
+                }
             }
         };
         while !stop.load(Ordering::Relaxed) {
@@ -61,6 +82,8 @@ fn relay(mut a: TTYPort, mut b: TTYPort, stop: Arc<AtomicBool>) -> thread::JoinH
                 break;
             }
         }
+        // Give the reader time before the hang-up reaches it.
+        thread::sleep(Duration::from_millis(300));
     })
 }
 
@@ -105,8 +128,224 @@ fn release(p: &mut Pty) {
     p.slave.take();
 }
 
+/// The cabling of one run: rig ↔ controller (LSS and motion), controller ↔ ICU end.
+struct Chain {
+    stop: Arc<AtomicBool>,
+    ptys: Vec<Pty>,
+    relays: Vec<Box<dyn FnOnce() -> thread::JoinHandle<()>>>,
+    tmp: std::path::PathBuf,
+}
+
+impl Chain {
+    fn new(tag: &str) -> Self {
+        let tmp = std::env::temp_dir().join(format!("acsm-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&tmp).unwrap();
+        Self {
+            stop: Arc::new(AtomicBool::new(false)),
+            ptys: Vec::new(),
+            relays: Vec::new(),
+            tmp,
+        }
+    }
+    /// A cable: returns the two slave names.
+    fn cable(&mut self) -> (String, String) {
+        let (a, b, r) = cable(&self.stop);
+        let names = (a.name.clone(), b.name.clone());
+        self.ptys.push(a);
+        self.ptys.push(b);
+        self.relays.push(r);
+        names
+    }
+    /// A pty whose master this test keeps (to play a peer itself).
+    fn end(&mut self) -> (String, TTYPort) {
+        let mut p = pty();
+        let m = p.master.take().unwrap();
+        let name = p.name.clone();
+        self.ptys.push(p);
+        (name, m)
+    }
+    /// Lets go of the slaves (after the children opened theirs) and starts the relays.
+    fn connect(&mut self) -> Vec<thread::JoinHandle<()>> {
+        thread::sleep(Duration::from_millis(300));
+        for p in &mut self.ptys {
+            release(p);
+        }
+        self.relays.drain(..).map(|r| r()).collect()
+    }
+}
+
+fn path_json(dir: &Path, scenario: &str) -> std::path::PathBuf {
+    let (crack, _) = acsm::scenario::build(scenario, 1).unwrap();
+    let pts: Vec<[i32; 3]> = acsm::serial::icu::path_for(&crack)
+        .iter()
+        .map(|p| [p.x_mm, p.y_mm, p.phi_deg])
+        .collect();
+    let f = dir.join("path.json");
+    std::fs::write(&f, serde_json::to_string(&pts).unwrap()).unwrap();
+    f
+}
+
+/// The Python ICU peer (pyserial, from docs/protocols.md): the same crack through the rig,
+/// with a truncated download first.
+#[test]
+fn an_independent_python_icu_peer_drives_the_same_run() {
+    let _one = one_at_a_time();
+    let mut c = Chain::new("py");
+    let (lss_rig, lss_ctl) = c.cable();
+    let (mot_rig, mot_ctl) = c.cable();
+    let (icu_ctl, icu_end) = c.cable();
+    let log = c.tmp.join("icu.jsonl");
+    let path = path_json(&c.tmp, "turn25");
+    let rig = spawn(&[
+        "rig",
+        "--lss-port",
+        &lss_rig,
+        "--motion-port",
+        &mot_rig,
+        "--scenario",
+        "turn25",
+        "--max-s",
+        "30",
+    ]);
+    let follow = spawn(&[
+        "follow",
+        "--lss-port",
+        &lss_ctl,
+        "--motion-port",
+        &mot_ctl,
+        "--icu-port",
+        &icu_ctl,
+    ]);
+    let peer = Command::new("python3")
+        .args([
+            concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/icu_peer.py"),
+            &icu_end,
+            path.to_str().unwrap(),
+            log.to_str().unwrap(),
+            "--truncate-first",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("python3 with pyserial");
+    let relays = c.connect();
+    let (peer_ok, _, peer_err) = wait(peer, Duration::from_secs(60));
+    let (follow_ok, follow_out, follow_err) = wait(follow, Duration::from_secs(30));
+    let (rig_ok, rig_out, _) = wait(rig, Duration::from_secs(40));
+    c.stop.store(true, Ordering::Relaxed);
+    relays.into_iter().for_each(|r| r.join().unwrap());
+    assert!(
+        peer_ok,
+        "python peer: {peer_err}\nfollow: {follow_out}\n{follow_err}\nrig: {rig_out}"
+    );
+    assert!(
+        follow_ok && rig_ok,
+        "follow: {follow_out}\n{follow_err}\nrig: {rig_out}"
+    );
+    assert!(
+        follow_out.contains("1 path errors"),
+        "the truncated download is reported: {follow_out}"
+    );
+    let frames: Vec<serde_json::Value> = std::fs::read_to_string(&log)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert!(
+        frames.len() > 20 && frames.last().unwrap()["code"] == 32,
+        "{} frames",
+        frames.len()
+    );
+}
+
+/// A silent LSS: no byte within the timeout three times running — the robot is held, the
+/// ICU gets error code 1001, the controller stops with an error and never restarts motion.
+#[test]
+fn a_silent_lss_holds_motion_and_signals_the_icu() {
+    let _one = one_at_a_time();
+    let mut c = Chain::new("silent");
+    let (mot_rig, mot_ctl) = c.cable();
+    let (lss_rig, _rig_lss_master) = c.end(); // the rig's LSS line goes nowhere
+    let (lss_ctl, _silent) = c.end(); // the controller's LSS never answers
+    let (icu_ctl, mut icu) = c.end(); // this test is the ICU
+    let rig_json = c.tmp.join("rig.json");
+    let rig = spawn(&[
+        "rig",
+        "--lss-port",
+        &lss_rig,
+        "--motion-port",
+        &mot_rig,
+        "--scenario",
+        "straight",
+        "--max-s",
+        "20",
+        "--summary-json",
+        rig_json.to_str().unwrap(),
+    ]);
+    let follow = spawn(&[
+        "follow",
+        "--lss-port",
+        &lss_ctl,
+        "--motion-port",
+        &mot_ctl,
+        "--icu-port",
+        &icu_ctl,
+        "--lss-timeout-ms",
+        "50",
+    ]);
+    let relays = c.connect();
+    let (crack, _) = acsm::scenario::build("straight", 1).unwrap();
+    icu.write_all(&acsm_karel::icu::encode_path(&acsm::serial::icu::path_for(&crack)).unwrap())
+        .unwrap();
+    let mut dec = acsm_karel::icu::StatusDecoder::default();
+    let mut frames = Vec::new();
+    let mut buf = [0u8; 256];
+    let t0 = Instant::now();
+    while frames.is_empty() && t0.elapsed() < Duration::from_secs(10) {
+        let n = match icu.read(&mut buf) {
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => 0,
+            // The controller wrote its last frame and hung up: read what is left with read(2).
+            Err(_) => {
+                use std::os::fd::AsRawFd;
+                nix::unistd::read(icu.as_raw_fd(), &mut buf).unwrap_or(0)
+            }
+        };
+        let bytes = if buf[..n].first() == Some(&b'D') {
+            &buf[1..n]
+        } else {
+            &buf[..n]
+        };
+        frames.extend(dec.feed(bytes).into_iter().filter_map(|e| {
+            if let acsm_karel::icu::StatusEvent::Frame(f) = e {
+                Some(f)
+            } else {
+                None
+            }
+        }));
+    }
+    let (follow_ok, _, follow_err) = wait(follow, Duration::from_secs(10));
+    assert!(!follow_ok, "the controller must stop with an error");
+    assert!(follow_err.contains("silent"), "{follow_err}");
+    assert_eq!(
+        frames.first().map(|f| f.kind),
+        Some(acsm_karel::icu::StatusKind::KarelError(
+            acsm::serial::follow::LSS_SILENT
+        ))
+    );
+    let (_, rig_out, _) = wait(rig, Duration::from_secs(30));
+    c.stop.store(true, Ordering::Relaxed);
+    relays.into_iter().for_each(|r| r.join().unwrap());
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rig_json).unwrap()).unwrap();
+    // Moved to the start only, then held: no move after the fault.
+    assert_eq!(r["holds"], 1, "{rig_out}");
+    assert_eq!(r["moves"], 1, "{r}");
+}
+
 #[test]
 fn a_crack_followed_through_the_rig_over_serial_lines() {
+    let _one = one_at_a_time();
     let tmp = std::env::temp_dir().join(format!("acsm-rig-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
     let stop = Arc::new(AtomicBool::new(false));
