@@ -42,6 +42,9 @@ enum Command {
     Follow(FollowArgs),
     /// The ICU end: sends a crack's path and prints the status stream.
     Icu(IcuArgs),
+    /// The LSS PC end alone: live emulated profiles of a tool held over a crack, or a replay
+    /// of an `acsm sim --mcap` log, served one byte per request.
+    LssServe(LssServeArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// Print the default configuration as TOML (every gain, rate and limit).
@@ -165,6 +168,69 @@ struct IcuArgs {
     log: Option<PathBuf>,
 }
 
+#[derive(clap::Args)]
+struct LssServeArgs {
+    #[arg(long)]
+    port: String,
+    /// Replay the /lss/offset channel of this MCAP log.
+    #[arg(long, conflicts_with_all = ["scenario", "crack"])]
+    replay: Option<PathBuf>,
+    #[arg(long, conflicts_with = "scenario")]
+    crack: Option<PathBuf>,
+    #[arg(long)]
+    scenario: Option<String>,
+    /// Live: the tool held this far to the left of the crack's start (mm).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    offset_mm: f64,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[arg(long, default_value_t = 4800)]
+    baud: u32,
+    #[arg(long, default_value_t = 33.0)]
+    rate_hz: f64,
+    #[arg(long, value_parser = ["gmf", "adept"], default_value = "gmf")]
+    dialect: String,
+    #[arg(long, default_value_t = 3600.0)]
+    max_s: f64,
+}
+
+fn lss_serve(a: LssServeArgs) -> Result<(), String> {
+    use acsm::serial::lss_serve::{Source, run};
+    let cfg = SimConfig::default();
+    let dialect = if a.dialect == "adept" {
+        acsm_karel::lss::Dialect::Adept
+    } else {
+        acsm_karel::lss::Dialect::Gmf
+    };
+    let crack;
+    let source = match &a.replay {
+        Some(p) => {
+            let cols = acsm::log::read_columns(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            let offsets_mm = cols
+                .get("/lss/offset")
+                .and_then(|c| c.get("filtered_mm"))
+                .cloned()
+                .ok_or_else(|| format!("{}: no /lss/offset channel", p.display()))?;
+            Source::Replay { offsets_mm }
+        }
+        None => {
+            crack = crack_arg(&a.crack, &a.scenario, a.seed)?;
+            Source::Live {
+                crack: &crack,
+                offset_mm: a.offset_mm,
+                seed: a.seed,
+            }
+        }
+    };
+    let r = run(&a.port, a.baud, dialect, &cfg, source, a.rate_hz, a.max_s)
+        .map_err(|e| e.to_string())?;
+    println!(
+        "acsm lss-serve — {}: {} values, {} sent, {} noise bytes",
+        r.end, r.values, r.sent, r.noise_bytes
+    );
+    Ok(())
+}
+
 fn crack_arg(
     crack: &Option<PathBuf>,
     scenario: &Option<String>,
@@ -285,6 +351,7 @@ fn main() -> ExitCode {
         Command::Rig(a) => rig(a),
         Command::Follow(a) => follow(a),
         Command::Icu(a) => icu(a),
+        Command::LssServe(a) => lss_serve(a),
         Command::Scenarios => {
             for (n, d) in scenario::NAMES {
                 println!("{n:12} {d}");

@@ -53,7 +53,17 @@ fn pty() -> Pty {
 }
 
 /// Copies bytes both ways until either side hangs up, then drops both masters.
-fn relay(mut a: TTYPort, mut b: TTYPort, stop: Arc<AtomicBool>) -> thread::JoinHandle<()> {
+fn relay(a: TTYPort, b: TTYPort, stop: Arc<AtomicBool>) -> thread::JoinHandle<()> {
+    relay_noisy(a, b, stop, None)
+}
+
+/// As [`relay`], adding `junk` after every chunk from `a` to `b` (noise on the line).
+fn relay_noisy(
+    mut a: TTYPort,
+    mut b: TTYPort,
+    stop: Arc<AtomicBool>,
+    junk: Option<u8>,
+) -> thread::JoinHandle<()> {
     thread::spawn(move || {
         let mut buf = [0u8; 512];
         // serialport reports a hang-up before the bytes still waiting on that pty: on a
@@ -66,10 +76,19 @@ fn relay(mut a: TTYPort, mut b: TTYPort, stop: Arc<AtomicBool>) -> thread::JoinH
                 }
             }
         };
-        let mut pump = |from: &mut TTYPort, to: &mut TTYPort| -> bool {
-            match from.read(&mut buf) {
+        // `extra` rides in the same write as a forwarded chunk, so it always follows that
+        // chunk and arrives with it (a junk byte after a reply, never before the next one).
+        let mut pump = |from: &mut TTYPort, to: &mut TTYPort, extra: Option<u8>| -> bool {
+            match from.read(&mut buf[..511]) {
                 Ok(0) => false,
-                Ok(n) => to.write_all(&buf[..n]).is_ok(),
+                Ok(n) => {
+                    let mut len = n;
+                    if let Some(j) = extra {
+                        buf[n] = j;
+                        len += 1;
+                    }
+                    to.write_all(&buf[..len]).is_ok()
+                }
                 Err(e) if e.kind() == std::io::ErrorKind::TimedOut => true,
                 Err(_) => {
                     drain(from, to, &mut buf);
@@ -78,7 +97,7 @@ fn relay(mut a: TTYPort, mut b: TTYPort, stop: Arc<AtomicBool>) -> thread::JoinH
             }
         };
         while !stop.load(Ordering::Relaxed) {
-            if !pump(&mut a, &mut b) || !pump(&mut b, &mut a) {
+            if !pump(&mut a, &mut b, junk) || !pump(&mut b, &mut a, None) {
                 break;
             }
         }
@@ -154,6 +173,19 @@ impl Chain {
         self.ptys.push(a);
         self.ptys.push(b);
         self.relays.push(r);
+        names
+    }
+    /// A cable with noise: `junk` follows everything the first side sends.
+    fn noisy_cable(&mut self, junk: u8) -> (String, String) {
+        let mut a = pty();
+        let mut b = pty();
+        let (ma, mb) = (a.master.take().unwrap(), b.master.take().unwrap());
+        let names = (a.name.clone(), b.name.clone());
+        self.ptys.push(a);
+        self.ptys.push(b);
+        let stop = self.stop.clone();
+        self.relays
+            .push(Box::new(move || relay_noisy(ma, mb, stop, Some(junk))));
         names
     }
     /// A pty whose master this test keeps (to play a peer itself).
@@ -458,4 +490,211 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
     );
     assert_eq!(r["refused"].as_u64().unwrap(), 0);
     let _ = Path::new(&tmp);
+}
+
+/// Read what a peer sent, including the bytes it wrote just before hanging up.
+fn read_through_hangup(p: &mut TTYPort, buf: &mut [u8]) -> usize {
+    match p.read(buf) {
+        Ok(n) => n,
+        Err(e) if e.kind() == std::io::ErrorKind::TimedOut => 0,
+        Err(_) => {
+            use std::os::fd::AsRawFd;
+            nix::unistd::read(p.as_raw_fd(), buf).unwrap_or(0)
+        }
+    }
+}
+
+/// `acsm lss-serve --replay`: the LSS PC end alone sends only when asked, one byte per
+/// request, each a recorded filtered offset; noise from the controller's side is counted.
+#[test]
+fn lss_serve_replays_a_log_one_byte_per_request() {
+    let _one = one_at_a_time();
+    let mut c = Chain::new("serve");
+    let log = c.tmp.join("run.mcap");
+    assert!(
+        Command::new(BIN)
+            .args([
+                "sim",
+                "--scenario",
+                "turn25",
+                "--mcap",
+                log.to_str().unwrap()
+            ])
+            .output()
+            .unwrap()
+            .status
+            .success()
+    );
+    let recorded = acsm::log::read_columns(&log).unwrap()["/lss/offset"]["filtered_mm"].clone();
+    let bytes: std::collections::BTreeSet<u8> = recorded
+        .iter()
+        .map(|&v| acsm_karel::lss::Dialect::Gmf.encode(acsm_karel::lss::LssReading::Offset(v)))
+        .collect();
+    let (port, mut ctl) = c.end();
+    let serve = spawn(&[
+        "lss-serve",
+        "--port",
+        &port,
+        "--replay",
+        log.to_str().unwrap(),
+    ]);
+    c.connect();
+    let mut buf = [0u8; 64];
+    // Not asked: nothing comes.
+    thread::sleep(Duration::from_millis(100));
+    assert_eq!(read_through_hangup(&mut ctl, &mut buf), 0);
+    ctl.write_all(b"xy").unwrap();
+    let mut got = Vec::new();
+    for _ in 0..10 {
+        ctl.write_all(&[acsm_karel::lss::REQUEST]).unwrap();
+        let t0 = Instant::now();
+        let mut n = 0;
+        while n == 0 && t0.elapsed() < Duration::from_secs(2) {
+            n = read_through_hangup(&mut ctl, &mut buf);
+        }
+        assert_eq!(n, 1, "one byte per request");
+        got.push(buf[0]);
+    }
+    assert!(
+        got.iter().all(|b| bytes.contains(b)),
+        "{got:?} not all recorded values"
+    );
+    drop(ctl);
+    let (ok, out, err) = wait(serve, Duration::from_secs(10));
+    assert!(ok, "{out}{err}");
+    assert!(
+        out.contains("the port was closed")
+            && out.contains("10 sent")
+            && out.contains("2 noise bytes"),
+        "{out}"
+    );
+}
+
+/// Garbage on the LSS line — a byte no request asked for after every reply — is logged and
+/// dropped; the crack is still followed to its end.
+#[test]
+fn garbage_on_the_lss_line_is_logged_and_dropped() {
+    let _one = one_at_a_time();
+    let mut c = Chain::new("noise");
+    let (lss_rig, lss_ctl) = c.noisy_cable(0x5A);
+    let (mot_rig, mot_ctl) = c.cable();
+    let (icu_ctl, icu_end) = c.cable();
+    let rig = spawn(&[
+        "rig",
+        "--lss-port",
+        &lss_rig,
+        "--motion-port",
+        &mot_rig,
+        "--scenario",
+        "straight",
+        "--max-s",
+        "30",
+    ]);
+    let follow = spawn(&[
+        "follow",
+        "--lss-port",
+        &lss_ctl,
+        "--motion-port",
+        &mot_ctl,
+        "--icu-port",
+        &icu_ctl,
+    ]);
+    let icu = spawn(&["icu", "--port", &icu_end, "--scenario", "straight"]);
+    let relays = c.connect();
+    let (icu_ok, icu_out, _) = wait(icu, Duration::from_secs(60));
+    let (follow_ok, follow_out, follow_err) = wait(follow, Duration::from_secs(30));
+    let _ = wait(rig, Duration::from_secs(40));
+    c.stop.store(true, Ordering::Relaxed);
+    relays.into_iter().for_each(|r| r.join().unwrap());
+    assert!(icu_ok && follow_ok, "{icu_out}\n{follow_out}\n{follow_err}");
+    let garbage: u64 = follow_out
+        .split(", ")
+        .find(|s| s.ends_with("garbage bytes"))
+        .and_then(|s| s.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0);
+    assert!(garbage > 10, "garbage counted: {follow_out}");
+    assert!(
+        follow_err.contains("unrequested byte 0x5a"),
+        "garbage logged"
+    );
+}
+
+/// The rig's ports vanish mid-crack (the robot side is killed): the controller stops with an
+/// error, tells the ICU (code 1003, or 1001 if it notices the silent LSS first) and does not
+/// restart anything.
+#[test]
+fn a_vanished_robot_port_stops_the_controller_and_signals_the_icu() {
+    let _one = one_at_a_time();
+    let mut c = Chain::new("vanish");
+    let (lss_rig, lss_ctl) = c.cable();
+    let (mot_rig, mot_ctl) = c.cable();
+    let (icu_ctl, mut icu) = c.end();
+    let mut rig = spawn(&[
+        "rig",
+        "--lss-port",
+        &lss_rig,
+        "--motion-port",
+        &mot_rig,
+        "--scenario",
+        "straight",
+        "--max-s",
+        "30",
+    ]);
+    let follow = spawn(&[
+        "follow",
+        "--lss-port",
+        &lss_ctl,
+        "--motion-port",
+        &mot_ctl,
+        "--icu-port",
+        &icu_ctl,
+    ]);
+    let relays = c.connect();
+    let (crack, _) = acsm::scenario::build("straight", 1).unwrap();
+    icu.write_all(&acsm_karel::icu::encode_path(&acsm::serial::icu::path_for(&crack)).unwrap())
+        .unwrap();
+    let mut dec = acsm_karel::icu::StatusDecoder::default();
+    let mut frames = Vec::new();
+    let mut buf = [0u8; 256];
+    let t0 = Instant::now();
+    let mut killed = false;
+    while t0.elapsed() < Duration::from_secs(15) {
+        let n = read_through_hangup(&mut icu, &mut buf);
+        let bytes = if buf[..n].first() == Some(&b'D') {
+            &buf[1..n]
+        } else {
+            &buf[..n]
+        };
+        frames.extend(dec.feed(bytes).into_iter().filter_map(|e| {
+            if let acsm_karel::icu::StatusEvent::Frame(f) = e {
+                Some(f)
+            } else {
+                None
+            }
+        }));
+        if !killed && frames.len() >= 10 {
+            rig.kill().unwrap();
+            killed = true;
+        }
+        if frames
+            .last()
+            .is_some_and(|f| matches!(f.kind, acsm_karel::icu::StatusKind::KarelError(_)))
+        {
+            break;
+        }
+    }
+    let (follow_ok, _, follow_err) = wait(follow, Duration::from_secs(10));
+    let _ = rig.wait();
+    c.stop.store(true, Ordering::Relaxed);
+    relays.into_iter().for_each(|r| r.join().unwrap());
+    assert!(killed && !follow_ok, "{follow_err}");
+    assert!(follow_err.contains("fault"), "{follow_err}");
+    assert_eq!(
+        frames.last().map(|f| f.kind),
+        Some(acsm_karel::icu::StatusKind::KarelError(
+            acsm::serial::follow::PORT_CLOSED
+        )),
+        "{frames:?}"
+    );
 }

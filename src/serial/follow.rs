@@ -67,13 +67,35 @@ pub struct FollowReport {
     pub end: String,
 }
 
-struct Robot {
+/// What the controller needs of a robot: its pose (and moves pending), a move that may block
+/// while two are pending, and a hold. The motion link over a serial port ([`SerialRobot`])
+/// is one; a vendor interface (RSI, EGM) would be another.
+pub trait MotionInterface {
+    fn pose(&mut self) -> Result<(Pose, u32), FollowError>;
+    fn move_to(&mut self, p: &Pose) -> Result<(), FollowError>;
+    fn hold(&mut self) -> Result<(), FollowError>;
+}
+
+/// The rig's motion link (`docs/protocols.md`).
+pub struct SerialRobot {
     port: Box<dyn SerialPort>,
     lines: LineDecoder,
     buf: [u8; 256],
 }
 
-impl Robot {
+impl MotionInterface for SerialRobot {
+    fn pose(&mut self) -> Result<(Pose, u32), FollowError> {
+        self.pos()
+    }
+    fn move_to(&mut self, p: &Pose) -> Result<(), FollowError> {
+        SerialRobot::move_to(self, p)
+    }
+    fn hold(&mut self) -> Result<(), FollowError> {
+        self.call(Command::Hold).map(|_| ())
+    }
+}
+
+impl SerialRobot {
     fn call(&mut self, c: Command) -> Result<Reply, FollowError> {
         write_all(&mut *self.port, c.encode().as_bytes())?;
         let deadline = Instant::now() + Duration::from_millis(500);
@@ -133,7 +155,7 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
     let mut report = FollowReport::default();
     let mut icu = open_polled(o.icu_port, o.baud)?;
     let mut lss = open_polled(o.lss_port, o.baud)?;
-    let mut robot = Robot {
+    let mut robot = SerialRobot {
         port: open_polled(o.motion_port, o.baud)?,
         lines: LineDecoder::default(),
         buf: [0; 256],
@@ -187,8 +209,8 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
     );
     if let Err(e) = &result {
         // The safe state: hold, and tell the ICU what happened.
-        let held = robot.call(Command::Hold).is_ok();
-        let at = robot.pos().map(|p| p.0).unwrap_or(start);
+        let held = robot.hold().is_ok();
+        let at = robot.pose().map(|p| p.0).unwrap_or(start);
         let code = match e {
             FollowError::LssSilent(_) => LSS_SILENT,
             FollowError::Refused(_) => OUT_OF_RANGE,
@@ -206,7 +228,7 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
 #[allow(clippy::too_many_arguments)]
 fn follow(
     o: &FollowOptions,
-    robot: &mut Robot,
+    robot: &mut dyn MotionInterface,
     lss: &mut Box<dyn SerialPort>,
     icu: &mut dyn SerialPort,
     start: &Pose,
@@ -216,7 +238,7 @@ fn follow(
 ) -> Result<(), FollowError> {
     robot.move_to(start)?;
     loop {
-        let (p, pending) = robot.pos()?;
+        let (p, pending) = robot.pose()?;
         if pending == 0 && (p.position() - start.position()).norm() < 0.5 {
             break;
         }
@@ -270,7 +292,7 @@ fn follow(
         // The pose it goes with: asked for as soon as the byte is in, a processing time and a
         // byte time after the profile was taken (≈ 7 ms, §4.7.2) — the closest the controller
         // can get to the pose of the scan (lag compensation, §4.7.5).
-        let (pose, _) = robot.pos()?;
+        let (pose, _) = robot.pose()?;
         let offset = match reading {
             LssReading::Offset(mm) => Some(mm),
             LssReading::NoCrack => None,
@@ -284,7 +306,7 @@ fn follow(
             || (s.state == TrackState::Lost
                 && (pose.position() - end).norm() < cfg.scan.lookahead_mm + cfg.law.max_coast_mm);
         if near_end {
-            robot.call(Command::Hold)?;
+            robot.hold()?;
             status(icu, StatusKind::EndCrack, &pose)?;
             report.end = "end of the crack: end_crack sent".into();
             log(&report.end);
@@ -292,7 +314,7 @@ fn follow(
         }
         if s.state == TrackState::Lost {
             status(icu, StatusKind::NoCrack, &pose)?;
-            robot.call(Command::Hold)?;
+            robot.hold()?;
             report.end = "crack lost: no_crack sent".into();
             log(&report.end);
             return Ok(());

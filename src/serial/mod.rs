@@ -1,10 +1,11 @@
 //! The deployable programs over serial lines (issue #4): `acsm rig` (the simulation behind
-//! ports: arm, slide, crack world and LSS), `acsm follow` (the controller) and `acsm icu`
-//! (the ICU end). Byte formats: `docs/protocols.md`. The codecs are `acsm_karel`'s; these
+//! ports: arm, slide, crack world and LSS), `acsm follow` (the controller), `acsm icu`
+//! (the ICU end) and `acsm lss-serve` (the LSS PC end alone). Byte formats: `docs/protocols.md`. The codecs are `acsm_karel`'s; these
 //! loops only move bytes, keep time and decide what a fault does.
 
 pub mod follow;
 pub mod icu;
+pub mod lss_serve;
 pub mod rig;
 
 use acsm_karel::transport::{self, LineSettings, TransportError};
