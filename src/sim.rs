@@ -133,6 +133,15 @@ impl Program {
         )
     }
 
+    /// Why a run ended on a lost crack.
+    fn lost_reason(&self) -> String {
+        if self.searches() > 0 {
+            "crack lost: the search found nothing (no_crack)".into()
+        } else {
+            "crack lost".into()
+        }
+    }
+
     fn searches(&self) -> u32 {
         match self {
             Program::Tracker { searches, .. } => *searches,
@@ -344,11 +353,7 @@ pub fn run(
                             recorder.command(t, &target, state);
                         }
                         Decision::Lost => {
-                            end_reason = if program.searches() > 0 {
-                                "crack lost: the search found nothing (no_crack)".into()
-                            } else {
-                                "crack lost".into()
-                            };
+                            end_reason = program.lost_reason();
                             recorder.event(t, &end_reason);
                             break;
                         }
@@ -381,11 +386,7 @@ pub fn run(
                                 }
                             }
                             Decision::Lost => {
-                                end_reason = if program.searches() > 0 {
-                                    "crack lost: the search found nothing (no_crack)".into()
-                                } else {
-                                    "crack lost".into()
-                                };
+                                end_reason = program.lost_reason();
                                 recorder.event(t, &end_reason);
                                 break;
                             }
@@ -422,7 +423,7 @@ pub fn run(
                     // bounded search; never a command outside the workspace).
                     Some(Decision::Move(p, state)) => phase = Phase::Blocked { target: p, state },
                     Some(Decision::Lost) => {
-                        end_reason = "crack lost: the search found nothing (no_crack)".into();
+                        end_reason = program.lost_reason();
                         recorder.event(t, &end_reason);
                         break;
                     }

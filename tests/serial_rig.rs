@@ -115,6 +115,36 @@ fn spawn(args: &[&str]) -> Child {
         .expect("spawn acsm")
 }
 
+/// `acsm rig` on `lss` and `motion` for `scenario`, with `extra` arguments.
+fn spawn_rig(lss: &str, motion: &str, scenario: &str, extra: &[&str]) -> Child {
+    let mut args = vec![
+        "rig",
+        "--lss-port",
+        lss,
+        "--motion-port",
+        motion,
+        "--scenario",
+        scenario,
+    ];
+    args.extend_from_slice(extra);
+    spawn(&args)
+}
+
+/// `acsm follow` on `lss`, `motion` and `icu`, with `extra` arguments.
+fn spawn_follow(lss: &str, motion: &str, icu: &str, extra: &[&str]) -> Child {
+    let mut args = vec![
+        "follow",
+        "--lss-port",
+        lss,
+        "--motion-port",
+        motion,
+        "--icu-port",
+        icu,
+    ];
+    args.extend_from_slice(extra);
+    spawn(&args)
+}
+
 fn wait(mut c: Child, limit: Duration) -> (bool, String, String) {
     let t0 = Instant::now();
     loop {
@@ -228,26 +258,8 @@ fn an_independent_python_icu_peer_drives_the_same_run() {
     let (icu_ctl, icu_end) = c.cable();
     let log = c.tmp.join("icu.jsonl");
     let path = path_json(&c.tmp, "turn25");
-    let rig = spawn(&[
-        "rig",
-        "--lss-port",
-        &lss_rig,
-        "--motion-port",
-        &mot_rig,
-        "--scenario",
-        "turn25",
-        "--max-s",
-        "30",
-    ]);
-    let follow = spawn(&[
-        "follow",
-        "--lss-port",
-        &lss_ctl,
-        "--motion-port",
-        &mot_ctl,
-        "--icu-port",
-        &icu_ctl,
-    ]);
+    let rig = spawn_rig(&lss_rig, &mot_rig, "turn25", &["--max-s", "30"]);
+    let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &[]);
     let peer = Command::new("python3")
         .args([
             concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/icu_peer.py"),
@@ -301,30 +313,18 @@ fn a_silent_lss_holds_motion_and_signals_the_icu() {
     let (lss_ctl, _silent) = c.end(); // the controller's LSS never answers
     let (icu_ctl, mut icu) = c.end(); // this test is the ICU
     let rig_json = c.tmp.join("rig.json");
-    let rig = spawn(&[
-        "rig",
-        "--lss-port",
+    let rig = spawn_rig(
         &lss_rig,
-        "--motion-port",
         &mot_rig,
-        "--scenario",
         "straight",
-        "--max-s",
-        "20",
-        "--summary-json",
-        rig_json.to_str().unwrap(),
-    ]);
-    let follow = spawn(&[
-        "follow",
-        "--lss-port",
-        &lss_ctl,
-        "--motion-port",
-        &mot_ctl,
-        "--icu-port",
-        &icu_ctl,
-        "--lss-timeout-ms",
-        "50",
-    ]);
+        &[
+            "--max-s",
+            "20",
+            "--summary-json",
+            rig_json.to_str().unwrap(),
+        ],
+    );
+    let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &["--lss-timeout-ms", "50"]);
     let relays = c.connect();
     let (crack, _) = acsm::scenario::build("straight", 1).unwrap();
     icu.write_all(&acsm_karel::icu::encode_path(&acsm::serial::icu::path_for(&crack)).unwrap())
@@ -334,27 +334,8 @@ fn a_silent_lss_holds_motion_and_signals_the_icu() {
     let mut buf = [0u8; 256];
     let t0 = Instant::now();
     while frames.is_empty() && t0.elapsed() < Duration::from_secs(10) {
-        let n = match icu.read(&mut buf) {
-            Ok(n) => n,
-            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => 0,
-            // The controller wrote its last frame and hung up: read what is left with read(2).
-            Err(_) => {
-                use std::os::fd::AsRawFd;
-                nix::unistd::read(icu.as_raw_fd(), &mut buf).unwrap_or(0)
-            }
-        };
-        let bytes = if buf[..n].first() == Some(&b'D') {
-            &buf[1..n]
-        } else {
-            &buf[..n]
-        };
-        frames.extend(dec.feed(bytes).into_iter().filter_map(|e| {
-            if let acsm_karel::icu::StatusEvent::Frame(f) = e {
-                Some(f)
-            } else {
-                None
-            }
-        }));
+        let n = read_through_hangup(&mut icu, &mut buf);
+        frames.extend(status_frames(&mut dec, &buf[..n]));
     }
     let (follow_ok, _, follow_err) = wait(follow, Duration::from_secs(10));
     assert!(!follow_ok, "the controller must stop with an error");
@@ -386,28 +367,18 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
     let (mut icu_ctl, mut icu_end, icu_relay) = cable(&stop);
     let rig_json = tmp.join("rig.json");
     let icu_log = tmp.join("icu.jsonl");
-    let rig = spawn(&[
-        "rig",
-        "--lss-port",
+    let rig = spawn_rig(
         &lss_rig.name,
-        "--motion-port",
         &mot_rig.name,
-        "--scenario",
         "turn45",
-        "--max-s",
-        "30",
-        "--summary-json",
-        rig_json.to_str().unwrap(),
-    ]);
-    let follow = spawn(&[
-        "follow",
-        "--lss-port",
-        &lss_ctl.name,
-        "--motion-port",
-        &mot_ctl.name,
-        "--icu-port",
-        &icu_ctl.name,
-    ]);
+        &[
+            "--max-s",
+            "30",
+            "--summary-json",
+            rig_json.to_str().unwrap(),
+        ],
+    );
+    let follow = spawn_follow(&lss_ctl.name, &mot_ctl.name, &icu_ctl.name, &[]);
     let icu = spawn(&[
         "icu",
         "--port",
@@ -490,6 +461,28 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
     );
     assert_eq!(r["refused"].as_u64().unwrap(), 0);
     let _ = Path::new(&tmp);
+}
+
+/// Status frames in bytes from the ICU line (the path's `D` acknowledgement skipped).
+fn status_frames(
+    dec: &mut acsm_karel::icu::StatusDecoder,
+    bytes: &[u8],
+) -> Vec<acsm_karel::icu::StatusFrame> {
+    let bytes = if bytes.first() == Some(&b'D') {
+        &bytes[1..]
+    } else {
+        bytes
+    };
+    dec.feed(bytes)
+        .into_iter()
+        .filter_map(|e| {
+            if let acsm_karel::icu::StatusEvent::Frame(f) = e {
+                Some(f)
+            } else {
+                None
+            }
+        })
+        .collect()
 }
 
 /// Read what a peer sent, including the bytes it wrote just before hanging up.
@@ -579,26 +572,8 @@ fn garbage_on_the_lss_line_is_logged_and_dropped() {
     let (lss_rig, lss_ctl) = c.noisy_cable(0x5A);
     let (mot_rig, mot_ctl) = c.cable();
     let (icu_ctl, icu_end) = c.cable();
-    let rig = spawn(&[
-        "rig",
-        "--lss-port",
-        &lss_rig,
-        "--motion-port",
-        &mot_rig,
-        "--scenario",
-        "straight",
-        "--max-s",
-        "30",
-    ]);
-    let follow = spawn(&[
-        "follow",
-        "--lss-port",
-        &lss_ctl,
-        "--motion-port",
-        &mot_ctl,
-        "--icu-port",
-        &icu_ctl,
-    ]);
+    let rig = spawn_rig(&lss_rig, &mot_rig, "straight", &["--max-s", "30"]);
+    let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &[]);
     let icu = spawn(&["icu", "--port", &icu_end, "--scenario", "straight"]);
     let relays = c.connect();
     let (icu_ok, icu_out, _) = wait(icu, Duration::from_secs(60));
@@ -630,26 +605,8 @@ fn a_vanished_robot_port_stops_the_controller_and_signals_the_icu() {
     let (lss_rig, lss_ctl) = c.cable();
     let (mot_rig, mot_ctl) = c.cable();
     let (icu_ctl, mut icu) = c.end();
-    let mut rig = spawn(&[
-        "rig",
-        "--lss-port",
-        &lss_rig,
-        "--motion-port",
-        &mot_rig,
-        "--scenario",
-        "straight",
-        "--max-s",
-        "30",
-    ]);
-    let follow = spawn(&[
-        "follow",
-        "--lss-port",
-        &lss_ctl,
-        "--motion-port",
-        &mot_ctl,
-        "--icu-port",
-        &icu_ctl,
-    ]);
+    let mut rig = spawn_rig(&lss_rig, &mot_rig, "straight", &["--max-s", "30"]);
+    let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &[]);
     let relays = c.connect();
     let (crack, _) = acsm::scenario::build("straight", 1).unwrap();
     icu.write_all(&acsm_karel::icu::encode_path(&acsm::serial::icu::path_for(&crack)).unwrap())
@@ -661,18 +618,7 @@ fn a_vanished_robot_port_stops_the_controller_and_signals_the_icu() {
     let mut killed = false;
     while t0.elapsed() < Duration::from_secs(15) {
         let n = read_through_hangup(&mut icu, &mut buf);
-        let bytes = if buf[..n].first() == Some(&b'D') {
-            &buf[1..n]
-        } else {
-            &buf[..n]
-        };
-        frames.extend(dec.feed(bytes).into_iter().filter_map(|e| {
-            if let acsm_karel::icu::StatusEvent::Frame(f) = e {
-                Some(f)
-            } else {
-                None
-            }
-        }));
+        frames.extend(status_frames(&mut dec, &buf[..n]));
         if !killed && frames.len() >= 10 {
             rig.kill().unwrap();
             killed = true;

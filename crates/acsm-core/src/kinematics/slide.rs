@@ -116,9 +116,36 @@ impl SlideSolver {
 
     /// The slide position that puts the tool at `(x, y)` on the arc, before clamping.
     pub fn arc_slide(&self, x_mm: f64, y_mm: f64) -> f64 {
+        x_mm - self.arc_x(y_mm)
+    }
+
+    /// How far in front of the base the arc is at base y (|y| clamped to the radius).
+    fn arc_x(&self, y_mm: f64) -> f64 {
         let r = self.limits.arc_radius_mm;
         let y = y_mm.clamp(-r, r);
-        x_mm - libm::sqrt(r * r - y * y)
+        libm::sqrt(r * r - y * y)
+    }
+
+    /// Solves the arm at the slide position `slide` and makes it the path's last point.
+    fn finish(
+        &mut self,
+        x_mm: f64,
+        y_mm: f64,
+        heading_rad: f64,
+        slide: f64,
+        current: Option<ArmConfig>,
+    ) -> Result<SlideMove, SlideError> {
+        let (config, joints) = self
+            .arm
+            .choose(x_mm - slide, y_mm, heading_rad, current)
+            .map_err(|why| SlideError::Unreachable { x_mm, y_mm, why })?;
+        let m = SlideMove {
+            slide_mm: slide,
+            config,
+            joints,
+        };
+        self.prev = Some((x_mm, y_mm, m));
+        Ok(m)
     }
 
     /// Slide position of the last solved point.
@@ -138,17 +165,7 @@ impl SlideSolver {
         let slide = self
             .arc_slide(x_mm, y_mm)
             .clamp(self.limits.min_mm, self.limits.max_mm);
-        let (config, joints) = self
-            .arm
-            .choose(x_mm - slide, y_mm, heading_rad, None)
-            .map_err(|why| SlideError::Unreachable { x_mm, y_mm, why })?;
-        let m = SlideMove {
-            slide_mm: slide,
-            config,
-            joints,
-        };
-        self.prev = Some((x_mm, y_mm, m));
-        Ok(m)
+        self.finish(x_mm, y_mm, heading_rad, slide, None)
     }
 
     /// The next point of the path (`int2`). Starts the path if none is under way.
@@ -192,24 +209,9 @@ impl SlideSolver {
                 slide_mm: prev.slide_mm,
                 why,
             })?;
-        let r = self.limits.arc_radius_mm;
-        let arc = |y: f64| {
-            let y = y.clamp(-r, r);
-            libm::sqrt(r * r - y * y)
-        };
-        let slide = (prev.slide_mm + dx + arc(y1) - arc(y_mm))
+        let slide = (prev.slide_mm + dx + self.arc_x(y1) - self.arc_x(y_mm))
             .clamp(self.limits.min_mm, self.limits.max_mm);
-        let (config, joints) = self
-            .arm
-            .choose(x_mm - slide, y_mm, heading_rad, Some(prev.config))
-            .map_err(|why| SlideError::Unreachable { x_mm, y_mm, why })?;
-        let m = SlideMove {
-            slide_mm: slide,
-            config,
-            joints,
-        };
-        self.prev = Some((x_mm, y_mm, m));
-        Ok(m)
+        self.finish(x_mm, y_mm, heading_rad, slide, Some(prev.config))
     }
 }
 
