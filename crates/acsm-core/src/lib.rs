@@ -10,12 +10,19 @@
 //!   orientation (§4.7.5), Mode 3 path orientation (§4.3.3), force sensing (App. B), and our
 //!   path-memory tracker;
 //! * [`kinematics`] — the GMF A-510 SCARA and the linear-slide redundancy solver (App. E, F);
+//! * [`supervisor`] — the integrated program of App. G: Modes 1–3, search, centring, the
+//!   max-offset rule and ICU signalling (§4.8), over the ICU's [`path`];
+//! * [`bezier`] — the path planner's cubic Bézier segments and the tangent as a function of
+//!   x, exact and by the chord rule of eq 4-16 (§4.3.3);
 //! * [`angle`] and [`geometry`] — wrapping and the task frame.
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 
 pub mod angle;
+pub mod bezier;
 pub mod detector;
 pub mod filter;
 pub mod geometry;
 pub mod kinematics;
 pub mod law;
+pub mod path;
+pub mod supervisor;

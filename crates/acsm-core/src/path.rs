@@ -1,0 +1,306 @@
+//! The ICU's path as the controller holds it (§4.8.8 (1), App. G `icu_points`): up to
+//! [`CAPACITY`] waypoints, each a crack point and the crack direction there, in order of
+//! increasing x (App. F's monotonic paths).
+//!
+//! Mode 1 walks the polyline through the points; Mode 3 takes the direction as a function
+//! of world x from it (§4.8.6: "the direction of the crack will be sent to the RPS according
+//! to its location along the x axis"), interpolated between waypoints. Stored in `f32`: the
+//! download carries whole millimetres and degrees (App. G), so nothing is lost, and the
+//! controller's whole state stays small.
+
+use crate::angle::wrap_rad;
+use crate::geometry::{Point, Pose};
+
+/// The most waypoints one download carries (NUMPOINTS is two ASCII digits, App. G).
+pub const CAPACITY: usize = 99;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Waypoint {
+    pub x_mm: f64,
+    pub y_mm: f64,
+    pub heading_rad: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PathError {
+    Empty,
+    TooMany(usize),
+    /// Waypoint `index` goes back in x by more than the tolerance (App. F).
+    NotMonotonic {
+        index: usize,
+    },
+    NotFinite {
+        index: usize,
+    },
+}
+
+impl core::fmt::Display for PathError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            PathError::Empty => write!(f, "the path has no points"),
+            PathError::TooMany(n) => write!(f, "{n} points; at most {CAPACITY}"),
+            PathError::NotMonotonic { index } => {
+                write!(
+                    f,
+                    "point {index} goes back in x (paths are monotonic in x, App. F)"
+                )
+            }
+            PathError::NotFinite { index } => write!(f, "point {index} is not a finite number"),
+        }
+    }
+}
+
+/// Where a point lies relative to the path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Located {
+    /// Arc length of the nearest path point from the start (mm).
+    pub arc_mm: f64,
+    /// Signed distance to the path, + = left of its direction (the sign convention of
+    /// [`crate::geometry`]).
+    pub lateral_mm: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct PlannedPath {
+    x: [f32; CAPACITY],
+    y: [f32; CAPACITY],
+    heading: [f32; CAPACITY],
+    /// Cumulative arc length at each waypoint.
+    arc: [f32; CAPACITY],
+    len: usize,
+}
+
+impl Default for PlannedPath {
+    fn default() -> Self {
+        Self {
+            x: [0.0; CAPACITY],
+            y: [0.0; CAPACITY],
+            heading: [0.0; CAPACITY],
+            arc: [0.0; CAPACITY],
+            len: 0,
+        }
+    }
+}
+
+/// x may go back by this much between waypoints (rounding to whole mm).
+const MONOTONIC_TOLERANCE_MM: f64 = 1.0;
+
+impl PlannedPath {
+    pub fn new(points: &[Waypoint]) -> Result<Self, PathError> {
+        if points.is_empty() {
+            return Err(PathError::Empty);
+        }
+        if points.len() > CAPACITY {
+            return Err(PathError::TooMany(points.len()));
+        }
+        let mut p = Self::default();
+        for (i, w) in points.iter().enumerate() {
+            if !(w.x_mm.is_finite() && w.y_mm.is_finite() && w.heading_rad.is_finite()) {
+                return Err(PathError::NotFinite { index: i });
+            }
+            if i > 0 && w.x_mm < points[i - 1].x_mm - MONOTONIC_TOLERANCE_MM {
+                return Err(PathError::NotMonotonic { index: i });
+            }
+            p.x[i] = w.x_mm as f32;
+            p.y[i] = w.y_mm as f32;
+            p.heading[i] = wrap_rad(w.heading_rad) as f32;
+            p.arc[i] = if i == 0 {
+                0.0
+            } else {
+                p.arc[i - 1] + (p.point(i) - p.point(i - 1)).norm() as f32
+            };
+            p.len = i + 1;
+        }
+        Ok(p)
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    pub fn point(&self, i: usize) -> Point {
+        Point::new(self.x[i] as f64, self.y[i] as f64)
+    }
+
+    pub fn waypoint(&self, i: usize) -> Waypoint {
+        Waypoint {
+            x_mm: self.x[i] as f64,
+            y_mm: self.y[i] as f64,
+            heading_rad: self.heading[i] as f64,
+        }
+    }
+
+    /// The first waypoint as a tool pose.
+    pub fn start(&self) -> Pose {
+        Pose::new(self.x[0] as f64, self.y[0] as f64, self.heading[0] as f64)
+    }
+
+    pub fn end(&self) -> Point {
+        self.point(self.len.saturating_sub(1))
+    }
+
+    pub fn length_mm(&self) -> f64 {
+        self.arc[self.len.saturating_sub(1)] as f64
+    }
+
+    /// Direction of segment `k` (waypoint k to k+1), or the waypoint's heading if the two
+    /// coincide or the path has one point.
+    fn segment_heading(&self, k: usize) -> f64 {
+        if k + 1 >= self.len {
+            return self.heading[self.len.saturating_sub(1)] as f64;
+        }
+        let d = self.point(k + 1) - self.point(k);
+        if d.norm() < 1e-6 {
+            self.heading[k] as f64
+        } else {
+            libm::atan2(d.y, d.x)
+        }
+    }
+
+    /// The nearest point of the polyline to `p`: its arc length and `p`'s signed lateral
+    /// distance. Before the start and past the end the path continues along its first and
+    /// last segments, so a point ahead of the end gets an arc past the length.
+    pub fn locate(&self, p: Point) -> Located {
+        if self.len == 1 {
+            let h = self.heading[0] as f64;
+            let d = p - self.point(0);
+            let (t, n) = (
+                Point::new(libm::cos(h), libm::sin(h)),
+                Point::new(-libm::sin(h), libm::cos(h)),
+            );
+            return Located {
+                arc_mm: d.dot(&t),
+                lateral_mm: d.dot(&n),
+            };
+        }
+        let last = self.len - 2;
+        let mut best = (f64::INFINITY, 0.0, 0.0);
+        for k in 0..=last {
+            let a = self.point(k);
+            let d = self.point(k + 1) - a;
+            let l = d.norm();
+            if l < 1e-9 {
+                continue;
+            }
+            let u = d / l;
+            let mut s = (p - a).dot(&u);
+            if k > 0 {
+                s = s.max(0.0);
+            }
+            if k < last {
+                s = s.min(l);
+            }
+            let q = a + u * s;
+            let dist = (p - q).norm();
+            if dist < best.0 {
+                let n = Point::new(-u.y, u.x);
+                best = (dist, self.arc[k] as f64 + s, (p - q).dot(&n));
+            }
+        }
+        Located {
+            arc_mm: best.1,
+            lateral_mm: best.2,
+        }
+    }
+
+    /// The point `arc_mm` along the path (extended along the end segments) and the path's
+    /// direction there.
+    pub fn at_arc(&self, arc_mm: f64) -> Pose {
+        if self.len == 1 {
+            let h = self.heading[0] as f64;
+            return Pose::new(
+                self.x[0] as f64 + arc_mm * libm::cos(h),
+                self.y[0] as f64 + arc_mm * libm::sin(h),
+                h,
+            );
+        }
+        let k = self.arc[1..self.len - 1].partition_point(|&a| (a as f64) < arc_mm);
+        let h = self.segment_heading(k);
+        let along = arc_mm - self.arc[k] as f64;
+        let a = self.point(k);
+        Pose::new(a.x + along * libm::cos(h), a.y + along * libm::sin(h), h)
+    }
+
+    /// The crack direction at world x: the waypoints' headings interpolated linearly in x
+    /// (the shorter way round); the first and last outside the path.
+    pub fn direction_at_x(&self, x: f64) -> f64 {
+        let n = self.len;
+        if n == 1 || x <= self.x[0] as f64 {
+            return self.heading[0] as f64;
+        }
+        if x >= self.x[n - 1] as f64 {
+            return self.heading[n - 1] as f64;
+        }
+        let k = self.x[1..n].partition_point(|&v| (v as f64) < x);
+        let (x0, x1) = (self.x[k] as f64, self.x[k + 1] as f64);
+        let (h0, h1) = (self.heading[k] as f64, self.heading[k + 1] as f64);
+        let f = if x1 - x0 > 1e-9 {
+            (x - x0) / (x1 - x0)
+        } else {
+            0.0
+        };
+        wrap_rad(h0 + f * wrap_rad(h1 - h0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn w(x: f64, y: f64, deg: f64) -> Waypoint {
+        Waypoint {
+            x_mm: x,
+            y_mm: y,
+            heading_rad: deg.to_radians(),
+        }
+    }
+
+    #[test]
+    fn locates_points_left_and_right_along_the_arc() {
+        let p = PlannedPath::new(&[w(0.0, 0.0, 0.0), w(100.0, 0.0, 0.0), w(200.0, 100.0, 45.0)])
+            .unwrap();
+        assert!((p.length_mm() - (100.0 + 100.0 * 2f64.sqrt())).abs() < 1e-3);
+        let l = p.locate(Point::new(50.0, 7.0));
+        assert!((l.arc_mm - 50.0).abs() < 1e-4 && (l.lateral_mm - 7.0).abs() < 1e-4);
+        let r = p.locate(Point::new(50.0, -3.0));
+        assert!((r.lateral_mm + 3.0).abs() < 1e-4);
+        // Past the end, along the last segment.
+        let e = p.locate(Point::new(250.0, 150.0));
+        assert!((e.arc_mm - (p.length_mm() + 50.0 * 2f64.sqrt())).abs() < 1e-3);
+        assert!(e.lateral_mm.abs() < 1e-3);
+        let q = p.at_arc(150.0);
+        assert!((q.x_mm - (100.0 + 50.0 / 2f64.sqrt())).abs() < 1e-3);
+        assert!((q.heading_rad - 45f64.to_radians()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn direction_is_interpolated_in_x_the_short_way_round() {
+        let p = PlannedPath::new(&[w(0.0, 0.0, 170.0), w(10.0, 0.0, -170.0)]).unwrap();
+        assert!((p.direction_at_x(5.0).abs() - core::f64::consts::PI).abs() < 1e-6);
+        let q = PlannedPath::new(&[w(0.0, 0.0, 0.0), w(100.0, 0.0, 40.0)]).unwrap();
+        assert!((q.direction_at_x(25.0) - 10f64.to_radians()).abs() < 1e-6);
+        assert_eq!(q.direction_at_x(-5.0), 0.0);
+    }
+
+    #[test]
+    fn bad_paths_are_refused_with_the_point() {
+        assert_eq!(PlannedPath::new(&[]).unwrap_err(), PathError::Empty);
+        assert_eq!(
+            PlannedPath::new(&[w(0.0, 0.0, 0.0), w(-5.0, 0.0, 0.0)]).unwrap_err(),
+            PathError::NotMonotonic { index: 1 }
+        );
+        assert_eq!(
+            PlannedPath::new(&[w(0.0, f64::NAN, 0.0)]).unwrap_err(),
+            PathError::NotFinite { index: 0 }
+        );
+        let many = [w(0.0, 0.0, 0.0); 100];
+        assert_eq!(
+            PlannedPath::new(&many).unwrap_err(),
+            PathError::TooMany(100)
+        );
+    }
+}

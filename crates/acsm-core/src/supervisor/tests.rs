@@ -1,0 +1,440 @@
+//! The supervisor against a small kinematic world: the robot reaches each target at once,
+//! and the LSS reads where its scan line (lookahead ahead of the tool, across the heading)
+//! crosses the crack, within the ±37.5 mm field of view.
+
+use super::*;
+use std::vec::Vec;
+
+struct World {
+    crack: Vec<Point>,
+}
+
+impl World {
+    fn line(y: f64) -> Self {
+        Self {
+            crack: std::vec![Point::new(-200.0, y), Point::new(1200.0, y)],
+        }
+    }
+
+    fn read(&self, tool: &Pose, lookahead: f64) -> Option<f64> {
+        let s = tool.at(lookahead, 0.0);
+        let n = tool.normal();
+        for w in self.crack.windows(2) {
+            let (a, d) = (w[0], w[1] - w[0]);
+            // s + u n = a + v d
+            let det = n.x * (-d.y) - n.y * (-d.x);
+            if det.abs() < 1e-12 {
+                continue;
+            }
+            let r = a - s;
+            let u = (r.x * (-d.y) - r.y * (-d.x)) / det;
+            let v = (n.x * r.y - n.y * r.x) / det;
+            if (0.0..=1.0).contains(&v) && u.abs() <= 37.5 {
+                return Some(u);
+            }
+        }
+        None
+    }
+
+    fn distance(&self, p: Point) -> f64 {
+        self.crack
+            .windows(2)
+            .map(|w| {
+                let d = w[1] - w[0];
+                let t = ((p - w[0]).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+                (w[0] + d * t - p).norm()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+fn path_along(y: f64, x0: f64, x1: f64) -> Vec<Waypoint> {
+    (0..=((x1 - x0) / 25.0) as usize)
+        .map(|k| Waypoint {
+            x_mm: x0 + 25.0 * k as f64,
+            y_mm: y,
+            heading_rad: 0.0,
+        })
+        .collect()
+}
+
+#[derive(Default)]
+struct Log {
+    steps: Vec<(State, Step)>,
+    targets: Vec<Pose>,
+    signals: Vec<Signal>,
+    following_error: Vec<f64>,
+}
+
+impl Log {
+    fn kinds(&self) -> Vec<SignalKind> {
+        self.signals.iter().map(|s| s.kind).collect()
+    }
+    fn searched(&self) -> Vec<Pose> {
+        self.steps
+            .iter()
+            .filter_map(|(_, s)| match s.command {
+                Command::Move(p) if s.detail == "searching" => Some(p),
+                _ => None,
+            })
+            .collect()
+    }
+    fn reasons(&self) -> Vec<Reason> {
+        self.steps
+            .iter()
+            .filter_map(|(_, s)| s.transition.map(|t| t.reason))
+            .collect()
+    }
+}
+
+/// Runs until the supervisor holds (ended) or `cycles` pass. `icu` answers each signal,
+/// perhaps with a new path.
+fn run(
+    sup: &mut Supervisor,
+    world: &World,
+    mut pose: Pose,
+    cycles: usize,
+    mut icu: impl FnMut(&Signal, &Supervisor) -> Option<Vec<Waypoint>>,
+) -> Log {
+    let mut log = Log::default();
+    let mut from = pose;
+    let lookahead = sup.config().tracker.lookahead_mm;
+    for _ in 0..cycles {
+        let before = sup.state();
+        let c = Cycle {
+            sensed_at: pose,
+            offset_mm: world.read(&pose, lookahead),
+            from,
+            pose,
+            moves_pending: 0,
+        };
+        let s = sup.step(&c);
+        // Every change of state comes with its transition, and only then.
+        assert_eq!(
+            s.transition.is_some(),
+            sup.state() != before || s.transition.is_some_and(|t| t.from == t.to),
+            "{before:?} → {:?} without a transition ({s:?})",
+            sup.state()
+        );
+        if let Some(t) = s.transition {
+            assert_eq!((t.from, t.to), (before, sup.state()));
+        }
+        if sup.following() {
+            log.following_error.push(world.distance(pose.position()));
+        }
+        log.steps.push((sup.state(), s));
+        if let Some(sig) = s.signal {
+            log.signals.push(sig);
+            if let Some(p) = icu(&sig, sup) {
+                sup.path_received(&p).unwrap();
+            }
+        }
+        match s.command {
+            Command::Move(p) => {
+                log.targets.push(p);
+                from = p;
+                pose = p;
+            }
+            Command::Wait => {}
+            Command::Hold => break,
+        }
+    }
+    log
+}
+
+fn cfg(mode: Mode) -> SupervisorConfig {
+    SupervisorConfig {
+        mode,
+        ..SupervisorConfig::default()
+    }
+}
+
+/// The ICU of §4.8.4: shift the path by the reported crack position's deviation and send
+/// the rest of it from there.
+fn correcting_icu(
+    path_y: &mut f64,
+) -> impl FnMut(&Signal, &Supervisor) -> Option<Vec<Waypoint>> + '_ {
+    move |sig, _| {
+        (sig.kind == SignalKind::CrackPosition).then(|| {
+            *path_y = sig.at.y_mm;
+            path_along(*path_y, sig.at.x_mm, 1000.0)
+        })
+    }
+}
+
+#[test]
+fn mode_1_with_a_3_in_path_error_searches_centres_reports_and_follows_the_corrected_path() {
+    let world = World::line(76.2);
+    let mut sup = Supervisor::new(cfg(Mode::PathVerified));
+    sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
+    let mut path_y = 0.0;
+    let log = run(
+        &mut sup,
+        &world,
+        Pose::new(0.0, -100.0, 0.0),
+        2000,
+        correcting_icu(&mut path_y),
+    );
+    assert_eq!(sup.state(), State::Ended(End::EndOfCrack));
+    assert_eq!(
+        log.kinds(),
+        [
+            SignalKind::BeginSearch,
+            SignalKind::BeginCentre,
+            SignalKind::CrackPosition,
+            SignalKind::EndCrack
+        ]
+    );
+    assert_eq!(
+        log.reasons(),
+        [
+            Reason::AtStart,
+            Reason::NoCrackAtStart,
+            Reason::Found,
+            Reason::Centred,
+            // The corrected path arrives (its transition is path_received's), then:
+            Reason::AtStart,
+            Reason::CrackInView,
+            Reason::EndOfPath,
+        ]
+    );
+    // The search went left (the crack is at +76 mm) and stayed within 10 steps of 10 mm.
+    let searched = log.searched();
+    assert!(!searched.is_empty());
+    assert!(searched.iter().all(|p| p.y_mm.abs() <= 100.0 + 1e-9));
+    // The reported crack position is on the crack, and the corrected path put the tool there.
+    assert!((path_y - 76.2).abs() < 2.0, "reported y {path_y}");
+    assert!(
+        log.following_error.iter().all(|&e| e < 2.5),
+        "{:?}",
+        log.following_error
+    );
+    assert!(log.targets.last().unwrap().x_mm > 1000.0 - 16.0);
+}
+
+#[test]
+fn a_false_crack_ends_in_no_crack_after_a_bounded_search_on_both_sides() {
+    // The VSS saw a stain: there is nothing for the LSS.
+    let world = World { crack: Vec::new() };
+    let mut sup = Supervisor::new(cfg(Mode::PathVerified));
+    sup.path_received(&path_along(-150.0, 0.0, 600.0)).unwrap();
+    let mut no_crack_answered = false;
+    let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 500, |s, _| {
+        no_crack_answered |= s.kind == SignalKind::NoCrack;
+        None
+    });
+    assert!(no_crack_answered);
+    assert_eq!(sup.state(), State::AwaitingUpdate);
+    assert_eq!(log.kinds(), [SignalKind::BeginSearch, SignalKind::NoCrack]);
+    let searched = log.searched();
+    // 10 steps of 10 mm to each side of the start, nothing further.
+    assert_eq!(searched.len(), 20);
+    for p in &searched {
+        assert!(
+            (p.y_mm + 150.0).abs() <= 100.0 + 1e-9 && p.x_mm.abs() < 1e-9,
+            "{p:?}"
+        );
+    }
+    assert_eq!(
+        log.reasons(),
+        [
+            Reason::AtStart,
+            Reason::NoCrackAtStart,
+            Reason::SearchedBothSides
+        ]
+    );
+}
+
+#[test]
+fn a_refused_search_point_turns_the_search_to_the_other_side() {
+    let mut sup = Supervisor::new(cfg(Mode::PathVerified));
+    sup.path_received(&path_along(0.0, 0.0, 600.0)).unwrap();
+    let start = Pose::new(0.0, 0.0, 0.0);
+    let mut c = Cycle {
+        sensed_at: start,
+        offset_mm: None,
+        from: start,
+        pose: start,
+        moves_pending: 0,
+    };
+    let mut moves = Vec::new();
+    for _ in 0..6 {
+        if let Command::Move(p) = sup.step(&c).command {
+            moves.push(p);
+            c.from = p;
+            c.pose = p;
+            c.sensed_at = p;
+        }
+    }
+    assert_eq!(sup.state(), State::Searching);
+    // The last point (left, +y) was out of range: the next is on the right.
+    let s = sup.refused(&c).expect("a search handles a refusal");
+    let Command::Move(p) = s.command else {
+        panic!("{s:?}")
+    };
+    assert!(p.y_mm < 0.0, "{p:?} after {moves:?}");
+    // Refused there too: no crack, and no further command.
+    let s = sup.refused(&c).unwrap();
+    assert_eq!(s.signal.map(|s| s.kind), Some(SignalKind::NoCrack));
+    assert_eq!(sup.state(), State::AwaitingUpdate);
+    // Outside a search a refusal is the driver's fault to handle.
+    assert_eq!(sup.refused(&c), None);
+}
+
+#[test]
+fn mode_1_centres_and_asks_for_a_new_path_when_the_offset_passes_the_maximum() {
+    // The crack drifts away from the planned path: 1 in every 500 mm.
+    let world = World {
+        crack: std::vec![Point::new(-100.0, -5.08), Point::new(1200.0, 61.0)],
+    };
+    let mut sup = Supervisor::new(cfg(Mode::PathVerified));
+    sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
+    let log = run(
+        &mut sup,
+        &world,
+        Pose::new(0.0, 0.0, 0.0),
+        3000,
+        |sig, _| {
+            (sig.kind == SignalKind::CrackPosition).then(|| {
+                // The ICU shifts its straight path to pass through the reported point.
+                path_along(sig.at.y_mm, sig.at.x_mm, 1000.0)
+            })
+        },
+    );
+    assert_eq!(sup.state(), State::Ended(End::EndOfCrack));
+    let corrections = log
+        .reasons()
+        .iter()
+        .filter(|r| **r == Reason::OffsetTooLarge)
+        .count();
+    assert!(corrections >= 1, "{:?}", log.reasons());
+    assert_eq!(sup.searches, 0);
+    // Between corrections the open-loop error stays under the maximum plus a step's drift.
+    let worst = log.following_error.iter().fold(0.0f64, |a, &b| a.max(b));
+    assert!(worst < 20.0 + 2.0, "worst {worst}");
+}
+
+#[test]
+fn mode_3_follows_an_offset_crack_with_the_path_direction() {
+    // The path has the crack's shape (a 30° bend) but lies 40 mm to its right.
+    let bend = |x: f64| {
+        if x < 400.0 {
+            0.0
+        } else {
+            (x - 400.0) * 30f64.to_radians().tan()
+        }
+    };
+    let world = World {
+        crack: (0..=60)
+            .map(|k| {
+                Point::new(
+                    -200.0 + 25.0 * k as f64,
+                    bend(-200.0 + 25.0 * k as f64) + 40.0,
+                )
+            })
+            .collect(),
+    };
+    let path: Vec<Waypoint> = (0..=40)
+        .map(|k| {
+            let x = 25.0 * k as f64;
+            Waypoint {
+                x_mm: x,
+                y_mm: bend(x),
+                heading_rad: if x < 400.0 { 0.0 } else { 30f64.to_radians() },
+            }
+        })
+        .collect();
+    let mut sup = Supervisor::new(cfg(Mode::LssWithVssDirection));
+    sup.path_received(&path).unwrap();
+    // Start 40 mm off: the crack is in view (offset 40 > max 20 → centre first).
+    let log = run(
+        &mut sup,
+        &world,
+        Pose::new(0.0, 0.0, 0.0),
+        3000,
+        |sig, s| {
+            // The ICU shifts the path by the reported point's deviation from it (on the
+            // straight part the deviation is a shift in y).
+            (sig.kind == SignalKind::CrackPosition).then(|| {
+                let shift = s.path().locate(sig.at.position()).lateral_mm;
+                s.path_points()
+                    .map(|w| Waypoint {
+                        y_mm: w.y_mm + shift,
+                        ..w
+                    })
+                    .collect()
+            })
+        },
+    );
+    assert_eq!(
+        sup.state(),
+        State::Ended(End::EndOfCrack),
+        "{:?}",
+        log.reasons()
+    );
+    let worst = log.following_error.iter().fold(0.0f64, |a, &b| a.max(b));
+    assert!(worst < 1.5, "worst {worst}");
+    // The heading of every following target is the path's direction at its x.
+    for (_, s) in &log.steps {
+        if let (Command::Move(p), "following") = (s.command, s.detail) {
+            assert!((p.heading_rad - sup.path().direction_at_x(p.x_mm)).abs() < 1e-6);
+        }
+    }
+}
+
+#[test]
+fn mode_3_closes_position_on_the_lss_without_any_path_correction() {
+    // A 15 mm VOC error that the ICU never corrects: the LSS alone takes it out.
+    let world = World::line(15.0);
+    let mut sup = Supervisor::new(cfg(Mode::LssWithVssDirection));
+    sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
+    let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 3000, |_, _| {
+        None
+    });
+    assert_eq!(sup.state(), State::Ended(End::EndOfCrack));
+    // The first targets close the 15 mm; after 100 mm the tool is on the crack.
+    let tail = &log.following_error[10..];
+    assert!(tail.iter().all(|&e| e < 0.5), "{tail:?}");
+    assert!(log.targets.iter().all(|p| p.heading_rad == 0.0));
+}
+
+#[test]
+fn mode_2_from_a_taught_start_follows_and_says_no_crack_when_it_runs_out() {
+    let world = World {
+        crack: std::vec![Point::new(-100.0, 0.0), Point::new(500.0, 0.0)],
+    };
+    let mut sup = Supervisor::new(cfg(Mode::Lss));
+    let t = sup.teach(&Pose::new(0.0, 3.0, 0.0));
+    assert_eq!((t.to, t.reason), (State::Following, Reason::Taught));
+    let log = run(&mut sup, &world, Pose::new(0.0, 3.0, 0.0), 3000, |_, _| {
+        None
+    });
+    // No path end is known: at the crack's end it searches, finds nothing and ends.
+    assert_eq!(sup.state(), State::Ended(End::NoCrack));
+    assert_eq!(log.kinds(), [SignalKind::BeginSearch, SignalKind::NoCrack]);
+    assert!(log.targets.iter().filter(|p| p.x_mm < 400.0).count() > 20);
+    let tail = &log.following_error[6..log.following_error.len() - 8];
+    assert!(tail.iter().all(|&e| e < 0.5), "{tail:?}");
+}
+
+#[test]
+fn mode_2_with_an_icu_path_signals_end_crack_at_its_end() {
+    let world = World::line(0.0);
+    let mut sup = Supervisor::new(cfg(Mode::Lss));
+    sup.path_received(&path_along(0.0, 0.0, 600.0)).unwrap();
+    let log = run(&mut sup, &world, Pose::new(0.0, 20.0, 0.0), 3000, |_, _| {
+        None
+    });
+    assert_eq!(sup.state(), State::Ended(End::EndOfCrack));
+    assert_eq!(log.kinds(), [SignalKind::EndCrack]);
+    assert!((log.targets.last().unwrap().x_mm - 600.0).abs() < 20.0);
+}
+
+#[test]
+fn the_supervisor_is_small_and_fixed_size() {
+    assert!(
+        core::mem::size_of::<Supervisor>() < 4096,
+        "{}",
+        core::mem::size_of::<Supervisor>()
+    );
+}
