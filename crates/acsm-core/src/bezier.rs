@@ -242,7 +242,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 500, rng_seed: proptest::test_runner::RngSeed::Fixed(0x4_16), ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig { cases: 500, rng_seed: proptest::test_runner::RngSeed::Fixed(0x0416), ..ProptestConfig::default() })]
         /// For any segment monotonic in x, the exact t solves x(t) = X, and the tangent it
         /// gives matches a finite difference of the curve.
         #[test]
