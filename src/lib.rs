@@ -11,11 +11,13 @@
 pub mod compare;
 pub mod config;
 pub mod log;
+pub mod planner;
 pub mod plant;
 pub mod plot;
 pub mod scenario;
 pub mod serial;
 pub mod sim;
+pub mod vss;
 
 pub use config::SimConfig;
 pub use sim::{SimError, SimOutput, Summary, run};

@@ -1,0 +1,624 @@
+//! The ICU's path planning module (§4.3.3; Lasky & Ravani 1993) and its path correction
+//! (§4.8.4), sans-IO.
+//!
+//! From the VSS tiles ([`crate::vss`]) to the path the RPS follows:
+//! 1. **remove isolated points** — a crack tile with no crack tile among its 8 neighbours;
+//! 2. **grow endpoints** — the end of one segment (8-connected component) is joined to the
+//!    start of the next when it lies within `grow_tiles`, by filling the tiles on the line
+//!    between them (these tiles get no direction number);
+//! 3. **thin to unit width** — paths are monotonic in x (App. F), so one point per tile
+//!    column: the centre of the column's run of tiles nearest the path so far;
+//! 4. **visited points** — the component spanning the most x, clipped to the workspace, is
+//!    the one path across it;
+//! 5. **Bézier spline** — eq 4-1 through the visited points, tangents from the direction
+//!    numbers (or from the neighbours for a filled tile), a third of the neighbouring chord
+//!    long; the ends extended by half a tile, since the crack may end anywhere in its tile;
+//! 6. **the download** — points every `spacing_mm` along the spline with the direction at
+//!    each, exact or by eq 4-16 ([`TangentMethod`]); the two are compared in [`Plan::stats`].
+//!
+//! [`Icu`] holds the plan, answers the RPS's status messages and corrects the path when the
+//! RPS reports where it found the crack (§4.8.4): the path is shifted across itself by the
+//! reported point's deviation, and the rest of it from that point on is sent again.
+
+use crate::vss::{Tile, TileMap};
+use acsm_core::bezier::{Spline, TangentMethod, chord_error};
+use acsm_core::geometry::{Point, Pose};
+use acsm_core::path::{CAPACITY, PlannedPath, Waypoint};
+use acsm_core::supervisor::SignalKind;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerConfig {
+    /// Largest gap (tiles) that growing bridges.
+    pub grow_tiles: f64,
+    /// Waypoint spacing of the download (mm of arc).
+    pub spacing_mm: f64,
+    /// How the download's directions are computed: exact or eq 4-16.
+    pub tangent: TangentChoice,
+    /// The part of the path the robot can reach: x range and |y| (mm).
+    pub workspace_x_mm: [f64; 2],
+    pub workspace_y_mm: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TangentChoice {
+    Exact,
+    Chord,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        Self {
+            grow_tiles: 3.0,
+            spacing_mm: 25.0,
+            tangent: TangentChoice::Exact,
+            workspace_x_mm: [-50.0, 1150.0],
+            workspace_y_mm: 450.0,
+        }
+    }
+}
+
+impl TangentChoice {
+    pub fn method(self) -> TangentMethod {
+        match self {
+            TangentChoice::Exact => TangentMethod::Exact,
+            TangentChoice::Chord => TangentMethod::Chord,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("the VSS saw no crack tiles that survive filtering")]
+    NoCrack,
+    #[error(
+        "the planned crack has only {0} visited point(s) in the workspace; at least 2 are needed"
+    )]
+    TooShort(usize),
+}
+
+/// What the planner did, for logs and `docs/results.md`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct PlanStats {
+    pub tiles: usize,
+    pub isolated_removed: usize,
+    pub grown: usize,
+    pub visited: usize,
+    /// Exact tangent against eq 4-16 over the spline (deg): the largest and the RMS.
+    pub chord_error_max_deg: f64,
+    pub chord_error_rms_deg: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub points: Vec<Point>,
+    pub tangents: Vec<Point>,
+    pub stats: PlanStats,
+}
+
+const NEIGHBOURS: [(i64, i64); 8] = [
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+    (-1, 0),
+    (1, 0),
+    (-1, 1),
+    (0, 1),
+    (1, 1),
+];
+
+fn occupied(m: &TileMap, c: i64, r: i64) -> bool {
+    c >= 0
+        && r >= 0
+        && (c as usize) < m.cols
+        && (r as usize) < m.rows
+        && m.get(c as usize, r as usize).is_some()
+}
+
+/// 8-connected components: a label per cell (usize::MAX = empty) and their count.
+fn components(m: &TileMap) -> (Vec<usize>, usize) {
+    let mut label = vec![usize::MAX; m.cols * m.rows];
+    let mut n = 0;
+    for start in 0..label.len() {
+        if m.cells[start].is_none() || label[start] != usize::MAX {
+            continue;
+        }
+        let mut stack = vec![start];
+        label[start] = n;
+        while let Some(k) = stack.pop() {
+            let (c, r) = ((k % m.cols) as i64, (k / m.cols) as i64);
+            for (dc, dr) in NEIGHBOURS {
+                let (cc, rr) = (c + dc, r + dr);
+                if occupied(m, cc, rr) {
+                    let kk = rr as usize * m.cols + cc as usize;
+                    if label[kk] == usize::MAX {
+                        label[kk] = n;
+                        stack.push(kk);
+                    }
+                }
+            }
+        }
+        n += 1;
+    }
+    (label, n)
+}
+
+/// The mean row of a component's tiles in a column, if it has any.
+fn column_row(m: &TileMap, label: &[usize], comp: usize, col: usize) -> Option<f64> {
+    let rows: Vec<usize> = (0..m.rows)
+        .filter(|&r| label[r * m.cols + col] == comp)
+        .collect();
+    (!rows.is_empty()).then(|| rows.iter().sum::<usize>() as f64 / rows.len() as f64)
+}
+
+/// Plans the path from the VSS tiles (steps 1–5 above).
+pub fn plan(tiles: &TileMap, cfg: &PlannerConfig) -> Result<Plan, PlanError> {
+    let mut m = tiles.clone();
+    let mut stats = PlanStats {
+        tiles: m.count(),
+        ..PlanStats::default()
+    };
+    // 1. Isolated points.
+    let isolated: Vec<(usize, usize)> = (0..m.rows)
+        .flat_map(|r| (0..m.cols).map(move |c| (c, r)))
+        .filter(|&(c, r)| {
+            m.get(c, r).is_some()
+                && !NEIGHBOURS
+                    .iter()
+                    .any(|(dc, dr)| occupied(&m, c as i64 + dc, r as i64 + dr))
+        })
+        .collect();
+    for &(c, r) in &isolated {
+        m.set(c, r, None);
+    }
+    stats.isolated_removed = isolated.len();
+
+    // 2. Grow: join each segment's right end to a later segment's left end nearby.
+    let (label, n) = components(&m);
+    let ends: Vec<((f64, f64), (f64, f64))> = (0..n)
+        .map(|k| {
+            let cols: Vec<usize> = (0..m.cols)
+                .filter(|&c| column_row(&m, &label, k, c).is_some())
+                .collect();
+            let (c0, c1) = (cols[0], *cols.last().expect("a component has tiles"));
+            (
+                (c0 as f64, column_row(&m, &label, k, c0).expect("occupied")),
+                (c1 as f64, column_row(&m, &label, k, c1).expect("occupied")),
+            )
+        })
+        .collect();
+    for a in 0..n {
+        let (_, right) = ends[a];
+        let best = (0..n)
+            .filter(|&b| b != a && ends[b].0.0 > right.0)
+            .map(|b| {
+                let left = ends[b].0;
+                (
+                    b,
+                    ((left.0 - right.0).powi(2) + (left.1 - right.1).powi(2)).sqrt(),
+                )
+            })
+            .filter(|&(_, d)| d <= cfg.grow_tiles + 1.0)
+            .min_by(|x, y| x.1.total_cmp(&y.1));
+        if let Some((b, d)) = best {
+            let left = ends[b].0;
+            let steps = (d * 2.0).ceil() as usize;
+            for s in 1..steps {
+                let f = s as f64 / steps as f64;
+                let c = (right.0 + f * (left.0 - right.0)).round() as usize;
+                let r = (right.1 + f * (left.1 - right.1)).round() as usize;
+                if m.get(c, r).is_none() {
+                    m.set(c, r, Some(Tile { direction: None }));
+                    stats.grown += 1;
+                }
+            }
+        }
+    }
+
+    // 3–4. The component spanning the most columns, thinned to one point per column.
+    let (label, n) = components(&m);
+    if n == 0 {
+        return Err(PlanError::NoCrack);
+    }
+    let span = |k: usize| {
+        let cols: Vec<usize> = (0..m.cols)
+            .filter(|&c| (0..m.rows).any(|r| label[r * m.cols + c] == k))
+            .collect();
+        (cols[0], *cols.last().expect("a component has tiles"))
+    };
+    let best = (0..n)
+        .max_by_key(|&k| {
+            let (a, b) = span(k);
+            (b - a, usize::MAX - a)
+        })
+        .expect("n > 0");
+    let (c0, c1) = span(best);
+    let mut visited: Vec<(Point, Option<f64>)> = Vec::new();
+    let mut chosen_rows: Vec<f64> = Vec::new();
+    for col in c0..=c1 {
+        // The runs of this column; the one nearest to where the path is heading.
+        let rows: Vec<usize> = (0..m.rows)
+            .filter(|&r| label[r * m.cols + col] == best)
+            .collect();
+        let mut runs: Vec<Vec<usize>> = Vec::new();
+        for r in rows {
+            match runs.last_mut() {
+                Some(run) if *run.last().expect("runs are not empty") + 1 == r => run.push(r),
+                _ => runs.push(vec![r]),
+            }
+        }
+        // Where the path is heading: the last row plus the last step.
+        let predicted = match chosen_rows.as_slice() {
+            [] => None,
+            [r] => Some(*r),
+            [.., a, b] => Some(2.0 * b - a),
+        };
+        let run = runs
+            .iter()
+            .min_by(|a, b| {
+                let mid = |v: &Vec<usize>| v.iter().sum::<usize>() as f64 / v.len() as f64;
+                let p = predicted.unwrap_or(mid(a));
+                (mid(a) - p).abs().total_cmp(&(mid(b) - p).abs())
+            })
+            .expect("a component's column has tiles");
+        let row = run.iter().sum::<usize>() as f64 / run.len() as f64;
+        chosen_rows.push(row);
+        let p = m.centre(col as f64, row);
+        // The direction numbers of the run, averaged modulo 180° (doubled angles).
+        let mut sum = Point::zeros();
+        for &r in run {
+            if let Some(Tile { direction: Some(d) }) = m.get(col, r) {
+                let a = 2.0 * m.direction_rad(d);
+                sum += Point::new(a.cos(), a.sin());
+            }
+        }
+        let dir = (sum.norm() > 1e-9).then(|| 0.5 * sum.y.atan2(sum.x));
+        if p.x >= cfg.workspace_x_mm[0]
+            && p.x <= cfg.workspace_x_mm[1]
+            && p.y.abs() <= cfg.workspace_y_mm
+        {
+            visited.push((p, dir));
+        }
+    }
+    stats.visited = visited.len();
+    if visited.len() < 2 {
+        return Err(PlanError::TooShort(visited.len()));
+    }
+
+    // 5. Tangents: the direction number in the sense of travel (+x), or the chord of the
+    // neighbours for a filled-in tile; a third of the neighbouring chords long.
+    let k_last = visited.len() - 1;
+    let mut points: Vec<Point> = visited.iter().map(|v| v.0).collect();
+    let mut tangents: Vec<Point> = (0..=k_last)
+        .map(|k| {
+            let prev = points[k.saturating_sub(1)];
+            let next = points[(k + 1).min(k_last)];
+            let chord = next - prev;
+            let unit = match visited[k].1 {
+                Some(a) => {
+                    let u = Point::new(a.cos(), a.sin());
+                    if u.dot(&chord) < 0.0 { -u } else { u }
+                }
+                None => chord.normalize(),
+            };
+            let len = chord.norm() / if k == 0 || k == k_last { 3.0 } else { 6.0 };
+            unit * len
+        })
+        .collect();
+    // Half a tile beyond each end, along the end tangents.
+    let half = 0.5 * tiles.tile_mm;
+    let t0 = tangents[0].normalize();
+    let t1 = tangents[k_last].normalize();
+    points.insert(0, points[0] - t0 * half);
+    tangents.insert(0, t0 * (half / 3.0));
+    points.push(points[points.len() - 1] + t1 * half);
+    tangents.push(t1 * (half / 3.0));
+    let plan = Plan {
+        points,
+        tangents,
+        stats,
+    };
+    let (max, rms) = plan.chord_error_deg();
+    Ok(Plan {
+        stats: PlanStats {
+            chord_error_max_deg: max,
+            chord_error_rms_deg: rms,
+            ..plan.stats.clone()
+        },
+        ..plan
+    })
+}
+
+impl Plan {
+    pub fn spline(&self) -> Spline<'_> {
+        Spline {
+            points: &self.points,
+            tangents: &self.tangents,
+        }
+    }
+
+    /// Exact against eq 4-16 tangents, sampled every mm of x (deg): (max, RMS).
+    pub fn chord_error_deg(&self) -> (f64, f64) {
+        let s = self.spline();
+        let (mut max, mut sum, mut n) = (0.0f64, 0.0, 0usize);
+        for k in 0..s.segments() {
+            let b = s.segment(k);
+            max = max.max(chord_error(&b, 8).to_degrees());
+            let (x0, x1) = (b.g[0].x, b.g[3].x);
+            let m = (x1 - x0).ceil().max(1.0) as usize;
+            for i in 0..=m {
+                let x = x0 + (x1 - x0) * i as f64 / m as f64;
+                let e = acsm_core::angle::wrap_rad(
+                    b.heading_at_x(x, TangentMethod::Exact)
+                        - b.heading_at_x(x, TangentMethod::Chord),
+                )
+                .to_degrees();
+                max = max.max(e.abs());
+                sum += e * e;
+                n += 1;
+            }
+        }
+        (max, (sum / n.max(1) as f64).sqrt())
+    }
+
+    /// Waypoints every `spacing_mm` of arc from the point nearest `from_x` on (all of the
+    /// path for `f64::NEG_INFINITY`), shifted by `shift`, at most [`CAPACITY`] of them.
+    pub fn download(
+        &self,
+        spacing_mm: f64,
+        method: TangentMethod,
+        from_x: f64,
+        shift: Point,
+    ) -> Vec<Waypoint> {
+        let s = self.spline();
+        let mut out = Vec::new();
+        for k in 0..s.segments() {
+            let b = s.segment(k);
+            let chord = (b.g[3] - b.g[0]).norm();
+            let n = (chord / spacing_mm).ceil().max(1.0) as usize;
+            let last = k + 1 == s.segments();
+            for i in 0..(n + usize::from(last)) {
+                let t = i as f64 / n as f64;
+                let p = b.point(t);
+                if p.x < from_x {
+                    continue;
+                }
+                let h = b.heading_at_x(p.x, method);
+                let q = p + shift;
+                out.push(Waypoint {
+                    x_mm: q.x,
+                    y_mm: q.y,
+                    heading_rad: h,
+                });
+            }
+        }
+        if out.len() > CAPACITY {
+            // Too many for one download: thin evenly, keeping both ends.
+            let n = out.len();
+            out = (0..CAPACITY)
+                .map(|i| out[i * (n - 1) / (CAPACITY - 1)])
+                .collect();
+        }
+        out
+    }
+}
+
+/// What the ICU does about a status message.
+#[derive(Clone, Debug, PartialEq)]
+pub enum IcuAction {
+    /// Nothing to send.
+    None,
+    /// A corrected path from the reported crack position on.
+    SendPath(Vec<Waypoint>),
+    /// The job for this crack is over.
+    Finish(SignalKind),
+}
+
+/// The ICU end: the plan, the correction so far, and the answers to the RPS.
+#[derive(Clone, Debug)]
+pub struct Icu {
+    pub plan: Plan,
+    pub shift: Point,
+    pub spacing_mm: f64,
+    pub method: TangentMethod,
+    pub corrections: u32,
+}
+
+impl Icu {
+    pub fn new(plan: Plan, cfg: &PlannerConfig) -> Self {
+        Self {
+            plan,
+            shift: Point::zeros(),
+            spacing_mm: cfg.spacing_mm,
+            method: cfg.tangent.method(),
+            corrections: 0,
+        }
+    }
+
+    /// The first download: the whole path.
+    pub fn initial_path(&self) -> Vec<Waypoint> {
+        self.plan
+            .download(self.spacing_mm, self.method, f64::NEG_INFINITY, self.shift)
+    }
+
+    /// §4.8.4: a status message from the RPS → what to send back.
+    pub fn on_status(&mut self, kind: SignalKind, at: &Pose) -> IcuAction {
+        match kind {
+            SignalKind::CrackPosition => {
+                let current = self.initial_path();
+                let Ok(path) = PlannedPath::new(&current) else {
+                    return IcuAction::None;
+                };
+                let here = path.locate(at.position());
+                let normal = path.at_arc(here.arc_mm).normal();
+                self.shift += normal * here.lateral_mm;
+                self.corrections += 1;
+                // From the reported point on: it becomes the start.
+                let mut rest =
+                    self.plan
+                        .download(self.spacing_mm, self.method, f64::NEG_INFINITY, self.shift);
+                rest.retain(|w| w.x_mm > at.x_mm + 1.0);
+                let heading = path.direction_at_x(at.x_mm);
+                rest.insert(
+                    0,
+                    Waypoint {
+                        x_mm: at.x_mm,
+                        y_mm: at.y_mm,
+                        heading_rad: heading,
+                    },
+                );
+                if rest.len() > CAPACITY {
+                    rest.truncate(CAPACITY);
+                }
+                IcuAction::SendPath(rest)
+            }
+            SignalKind::NoCrack | SignalKind::EndCrack => IcuAction::Finish(kind),
+            SignalKind::BeginSearch | SignalKind::BeginCentre => IcuAction::None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vss::{VssConfig, observe};
+    use acsm_lss::Crack;
+
+    fn true_error(crack: &Crack, path: &[Waypoint]) -> f64 {
+        path.iter()
+            .map(|w| crack.locate(Point::new(w.x_mm, w.y_mm)).0)
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_straight_crack_plans_to_within_half_a_tile() {
+        let crack = Crack::from_vertices(
+            &[Point::new(0.0, 10.0), Point::new(1000.0, 10.0)],
+            6.0,
+            10.0,
+        );
+        let m = observe(&crack, &VssConfig::default(), 1);
+        let plan = plan(&m, &PlannerConfig::default()).unwrap();
+        assert_eq!(plan.stats.visited, 20);
+        let path = plan.download(
+            25.0,
+            TangentMethod::Exact,
+            f64::NEG_INFINITY,
+            Point::zeros(),
+        );
+        assert!(path.len() > 40 && path.len() <= CAPACITY);
+        assert!(
+            true_error(&crack, &path) <= 25.4,
+            "{}",
+            true_error(&crack, &path)
+        );
+        assert!(path.iter().all(|w| w.heading_rad.abs() < 1e-9));
+        // Straight with third-chord tangents: eq 4-16 is exact.
+        assert!(plan.stats.chord_error_max_deg < 1e-6);
+        // Monotonic, as App. F needs.
+        assert!(PlannedPath::new(&path).is_ok());
+        // The ends reach past the crack's (half a tile beyond the last tile's centre).
+        assert!(path[0].x_mm <= 0.0 && path.last().unwrap().x_mm >= 1000.0);
+    }
+
+    #[test]
+    fn isolated_tiles_go_gaps_are_grown_over_and_the_longest_segment_wins() {
+        let crack = Crack::from_rows(&[
+            (Point::new(0.0, 0.0), 6.0, 10.0),
+            (Point::new(400.0, 80.0), 0.0, 10.0),
+            (Point::new(520.0, 104.0), 6.0, 10.0),
+            (Point::new(1000.0, 200.0), 6.0, 10.0),
+        ]);
+        let cfg = VssConfig {
+            sees_sealed: false,
+            // A short stain far off: its own component, shorter than the crack.
+            false_cracks: vec![vec![[100.0, -300.0], [250.0, -300.0]]],
+            ..VssConfig::default()
+        };
+        let mut m = observe(&crack, &cfg, 1);
+        // A speck.
+        m.set(3, 3, Some(Tile { direction: Some(0) }));
+        let p = plan(&m, &PlannerConfig::default()).unwrap();
+        assert_eq!(p.stats.isolated_removed, 1);
+        assert!(p.stats.grown >= 1, "{:?}", p.stats);
+        let path = p.download(
+            25.0,
+            TangentMethod::Exact,
+            f64::NEG_INFINITY,
+            Point::zeros(),
+        );
+        // One path across the gap, on the crack (not the stain).
+        assert!(path.first().unwrap().x_mm < 30.0 && path.last().unwrap().x_mm > 980.0);
+        assert!(
+            true_error(&crack, &path) < 30.0,
+            "{}",
+            true_error(&crack, &path)
+        );
+    }
+
+    #[test]
+    fn on_a_bend_the_chord_tangent_differs_from_the_exact_one_and_is_reported() {
+        let crack = Crack::from_vertices(
+            &[
+                Point::new(0.0, 0.0),
+                Point::new(400.0, 0.0),
+                Point::new(700.0, 300.0),
+            ],
+            6.0,
+            10.0,
+        );
+        let m = observe(&crack, &VssConfig::default(), 1);
+        let p = plan(&m, &PlannerConfig::default()).unwrap();
+        assert!(p.stats.chord_error_max_deg > 0.1, "{:?}", p.stats);
+        assert!(p.stats.chord_error_rms_deg < p.stats.chord_error_max_deg);
+        let exact = p.download(
+            25.0,
+            TangentMethod::Exact,
+            f64::NEG_INFINITY,
+            Point::zeros(),
+        );
+        let chord = p.download(
+            25.0,
+            TangentMethod::Chord,
+            f64::NEG_INFINITY,
+            Point::zeros(),
+        );
+        let worst = exact
+            .iter()
+            .zip(&chord)
+            .map(|(a, b)| acsm_core::angle::wrap_rad(a.heading_rad - b.heading_rad).abs())
+            .fold(0.0, f64::max)
+            .to_degrees();
+        assert!(worst > 0.0 && worst <= p.stats.chord_error_max_deg + 1e-6);
+    }
+
+    #[test]
+    fn the_icu_removes_a_voc_offset_from_one_reported_position() {
+        let crack =
+            Crack::from_vertices(&[Point::new(0.0, 0.0), Point::new(1000.0, 0.0)], 6.0, 10.0);
+        let cfg = VssConfig {
+            voc_offset_mm: [0.0, 76.2],
+            ..VssConfig::default()
+        };
+        let p = plan(&observe(&crack, &cfg, 1), &PlannerConfig::default()).unwrap();
+        let mut icu = Icu::new(p, &PlannerConfig::default());
+        let before = true_error(&crack, &icu.initial_path());
+        assert!(before > 50.0, "{before}");
+        // The RPS found the crack at (300, 0).
+        let IcuAction::SendPath(path) =
+            icu.on_status(SignalKind::CrackPosition, &Pose::new(300.0, 0.0, 0.0))
+        else {
+            panic!("a found crack gets a corrected path");
+        };
+        assert_eq!((path[0].x_mm, path[0].y_mm), (300.0, 0.0));
+        assert!(path.iter().all(|w| w.x_mm >= 300.0));
+        // On the crack (y = 0) from there to past its end.
+        assert!(path.iter().all(|w| w.y_mm.abs() < 1e-3), "{path:?}");
+        assert_eq!(
+            icu.on_status(SignalKind::NoCrack, &Pose::default()),
+            IcuAction::Finish(SignalKind::NoCrack)
+        );
+    }
+}
