@@ -6,9 +6,13 @@
 //! `--preset report-gmf` flag) runs the report's own program, `lssint` of App. D, with its
 //! gains and its 4 Hz Chebyshev filter.
 
+use crate::planner::PlannerConfig;
+use crate::vss::VssConfig;
 use acsm_core::detector::DetectorConfig;
 use acsm_core::filter::{FilterKind, LowpassSpec};
+use acsm_core::law::SearchConfig;
 use acsm_core::law::{Orientation, ReportGains, TrackerConfig};
+use acsm_core::supervisor::{Mode, SupervisorConfig};
 use acsm_lss::ScanConfig;
 use serde::{Deserialize, Serialize};
 
@@ -23,6 +27,10 @@ pub struct SimConfig {
     pub timing: TimingConfig,
     pub slide: SlideToml,
     pub run: RunConfig,
+    pub supervisor: SupervisorToml,
+    pub vss: VssConfig,
+    pub planner: PlannerConfig,
+    pub icu: IcuLinkConfig,
 }
 
 impl Default for SimConfig {
@@ -39,6 +47,10 @@ impl Default for SimConfig {
             timing: TimingConfig::default(),
             slide: SlideToml::default(),
             run: RunConfig::default(),
+            supervisor: SupervisorToml::default(),
+            vss: VssConfig::default(),
+            planner: PlannerConfig::default(),
+            icu: IcuLinkConfig::default(),
         }
     }
 }
@@ -75,6 +87,36 @@ impl SimConfig {
         let over: toml::Value = toml::from_str(text).map_err(|e| e.to_string())?;
         merge(&mut base, over);
         base.try_into().map_err(|e: toml::de::Error| e.to_string())
+    }
+
+    /// The supervisor's configuration (App. G, §4.8) from the law and supervisor sections.
+    pub fn supervisor_config(&self) -> Result<SupervisorConfig, String> {
+        let mode = Mode::from_number(self.supervisor.mode).ok_or_else(|| {
+            format!(
+                "supervisor.mode = {}: modes are 1, 2 and 3",
+                self.supervisor.mode
+            )
+        })?;
+        let s = &self.supervisor;
+        Ok(SupervisorConfig {
+            mode,
+            tracker: self.law.tracker(&self.scan, self.scan.fov_mm / 2.0),
+            search: SearchConfig {
+                step_mm: self.law.search_step_mm,
+                max_steps: self.law.search_max_steps,
+            },
+            max_searches: self.law.max_searches,
+            max_offset_mm: s.max_offset_mm,
+            centre_gain: s.centre_gain,
+            centre_tolerance_mm: s.centre_tolerance_mm,
+            centre_max_steps: s.centre_max_steps,
+            verify_readings: s.verify_readings,
+            arrive_tolerance_mm: s.arrive_tolerance_mm,
+            end_tolerance_mm: self.run.end_tolerance_mm,
+            follow_past_path_end: s.follow_past_path_end,
+            corner_sweep: s.corner_sweep,
+            max_backtrack_mm: (self.slide.monotonic_tolerance_mm - 5.0).max(0.0),
+        })
     }
 
     pub fn filter_spec(&self) -> Option<LowpassSpec> {
@@ -387,6 +429,67 @@ impl Default for RunConfig {
             start_offset_mm: 0.0,
             timeout_factor: 4.0,
             end_tolerance_mm: 15.0,
+        }
+    }
+}
+
+/// The supervisor (App. G, §4.8): the mode and the rules around following.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SupervisorToml {
+    /// 1: the ICU's path verified by the LSS; 2: the LSS alone (taught start); 3: the LSS
+    /// for position, the VSS direction for orientation.
+    pub mode: u8,
+    /// §4.8.8 (a): the largest offset accepted inside the field of view (mm).
+    pub max_offset_mm: f64,
+    /// App. G `center`: gain on the offset per step, tolerance (mm), most steps.
+    pub centre_gain: f64,
+    pub centre_tolerance_mm: f64,
+    pub centre_max_steps: u32,
+    /// Readings without a crack at the start before searching.
+    pub verify_readings: u32,
+    /// At a target: this close (mm) with no moves pending.
+    pub arrive_tolerance_mm: f64,
+    /// Modes 1 and 3: follow on with the LSS past the path's last point while the crack
+    /// is still in view (the report stops there).
+    pub follow_past_path_end: bool,
+    /// On a loss, sweep the scan line around the last crack point before the lateral
+    /// search (a sharp turn leaves the field of view from the corner).
+    pub corner_sweep: bool,
+}
+
+impl Default for SupervisorToml {
+    fn default() -> Self {
+        let d = SupervisorConfig::default();
+        Self {
+            mode: 2,
+            max_offset_mm: d.max_offset_mm,
+            centre_gain: d.centre_gain,
+            centre_tolerance_mm: d.centre_tolerance_mm,
+            centre_max_steps: d.centre_max_steps,
+            verify_readings: d.verify_readings,
+            arrive_tolerance_mm: d.arrive_tolerance_mm,
+            follow_past_path_end: d.follow_past_path_end,
+            corner_sweep: d.corner_sweep,
+        }
+    }
+}
+
+/// The ICU's side of the link in simulation: how long it takes to plan and send.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct IcuLinkConfig {
+    /// The ICU line's rate (App. G: the same 4800 baud, odd parity).
+    pub baud: f64,
+    /// ICU time to correct and re-plan a path (s).
+    pub compute_s: f64,
+}
+
+impl Default for IcuLinkConfig {
+    fn default() -> Self {
+        Self {
+            baud: 4800.0,
+            compute_s: 0.05,
         }
     }
 }

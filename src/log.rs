@@ -8,6 +8,7 @@
 
 use crate::sim::Recorder;
 use acsm_core::geometry::Pose;
+use acsm_core::path::Waypoint;
 use acsm_lss::{Crack, LssReading};
 use mcap::records::MessageHeader;
 use serde_json::json;
@@ -29,6 +30,19 @@ pub struct McapRecorder {
     error: Option<mcap::McapError>,
 }
 
+/// The supervisor's states in the order of `state_code`.
+const STATES: [&str; 9] = [
+    "awaiting_path",
+    "to_start",
+    "verifying",
+    "following",
+    "searching",
+    "centring",
+    "awaiting_update",
+    "end_crack",
+    "no_crack",
+];
+
 fn schema(props: serde_json::Value) -> Vec<u8> {
     serde_json::to_vec(&json!({"type": "object", "properties": props})).expect("static schema")
 }
@@ -41,7 +55,7 @@ impl McapRecorder {
             .profile("")
             .create(BufWriter::new(file))?;
         let num = json!({"type": "number"});
-        let defs: [(&'static str, &str, serde_json::Value); 7] = [
+        let defs: [(&'static str, &str, serde_json::Value); 9] = [
             (
                 "/crack",
                 "acsm.Crack",
@@ -76,6 +90,16 @@ impl McapRecorder {
                 "/events",
                 "acsm.Event",
                 json!({"t_s": num, "text": {"type": "string"}}),
+            ),
+            (
+                "/rps/state",
+                "acsm.SupervisorTransition",
+                json!({"t_s": num, "mode": num, "from": {"type": "string"}, "to": {"type": "string"}, "reason": {"type": "string"}, "state_code": num}),
+            ),
+            (
+                "/icu",
+                "acsm.IcuMessage",
+                json!({"t_s": num, "direction": {"type": "string"}, "kind": {"type": "string"}, "x_mm": num, "y_mm": num, "r_deg": num, "points": num, "path": {"type": "array"}}),
             ),
         ];
         let mut ch = BTreeMap::new();
@@ -187,6 +211,29 @@ impl Recorder for McapRecorder {
     }
     fn event(&mut self, t_s: f64, text: &str) {
         self.write("/events", t_s, &json!({"t_s": t_s, "text": text}));
+    }
+    fn state(&mut self, t_s: f64, mode: u8, from: &str, to: &str, reason: &str) {
+        // A number per state too, so Foxglove's plot panel can draw the state over time.
+        let code = STATES
+            .iter()
+            .position(|s| *s == to)
+            .map_or(-1.0, |i| i as f64);
+        self.write(
+            "/rps/state",
+            t_s,
+            &json!({"t_s": t_s, "mode": mode, "from": from, "to": to, "reason": reason, "state_code": code}),
+        );
+    }
+    fn icu(&mut self, t_s: f64, direction: &str, kind: &str, at: &Pose, path: &[Waypoint]) {
+        let pts: Vec<[f64; 3]> = path
+            .iter()
+            .map(|w| [w.x_mm, w.y_mm, w.heading_rad.to_degrees()])
+            .collect();
+        self.write(
+            "/icu",
+            t_s,
+            &json!({"t_s": t_s, "direction": direction, "kind": kind, "x_mm": at.x_mm, "y_mm": at.y_mm, "r_deg": at.heading_rad.to_degrees(), "points": path.len(), "path": pts}),
+        );
     }
 }
 

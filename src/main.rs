@@ -62,9 +62,11 @@ struct SimArgs {
     /// A built-in scenario (see `acsm scenarios`); default: wandering.
     #[arg(long)]
     scenario: Option<String>,
-    /// Control mode. This release implements Mode 2 (LSS for position and orientation).
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=3))]
-    mode: u8,
+    /// Control mode (§4.8): 1 = the ICU's path verified by the LSS, 2 = the LSS alone from
+    /// a taught start, 3 = the LSS for position and the VSS direction for orientation.
+    /// Default: the configuration's `supervisor.mode` (2).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
+    mode: Option<u8>,
     /// TOML overrides of the configuration (see `acsm config`).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -95,6 +97,9 @@ struct SweepArgs {
     preset: String,
     #[arg(long)]
     config: Option<PathBuf>,
+    /// Control mode (1, 2 or 3); default: the configuration's.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
+    mode: Option<u8>,
     /// Write every run's summary as JSON lines.
     #[arg(long)]
     jsonl: Option<PathBuf>,
@@ -340,7 +345,7 @@ fn icu(a: IcuArgs) -> Result<(), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command.unwrap_or(Command::Sim(SimArgs {
-        mode: 2,
+        mode: None,
         preset: "default".into(),
         seed: 1,
         ..Default::default()
@@ -456,6 +461,10 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
     for seed in a.first_seed..a.first_seed + a.seeds {
         let (crack, off) = scenario::build(&a.scenario, seed).map_err(|e| e.to_string())?;
         let mut c = cfg.clone();
+        scenario::configure(&a.scenario, &mut c);
+        if let Some(m) = a.mode {
+            c.supervisor.mode = m;
+        }
         if c.run.start_offset_mm == 0.0 {
             c.run.start_offset_mm = off;
         }
@@ -497,13 +506,10 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
 }
 
 fn sim(a: SimArgs) -> Result<(), String> {
-    if a.mode != 2 {
-        return Err(format!(
-            "--mode {}: Modes 1 and 3 need the ICU/VSS supervisor (issue #5); this release runs Mode 2",
-            a.mode
-        ));
-    }
     let mut cfg = load_config(&a.preset, a.config.as_ref())?;
+    if let Some(m) = a.mode {
+        cfg.supervisor.mode = m;
+    }
     let (crack, name, start_offset) = match (&a.crack, &a.scenario) {
         (Some(path), _) => {
             let text =
@@ -514,6 +520,7 @@ fn sim(a: SimArgs) -> Result<(), String> {
         (None, s) => {
             let name = s.clone().unwrap_or_else(|| "wandering".into());
             let (c, off) = scenario::build(&name, a.seed).map_err(|e| e.to_string())?;
+            scenario::configure(&name, &mut cfg);
             (
                 c,
                 name,
@@ -550,7 +557,10 @@ fn sim(a: SimArgs) -> Result<(), String> {
         LawKind::ReportGmf => "report's lssint, GMF gains (App. D)",
         LawKind::ReportAdept => "report's law, Adept gains (App. C)",
     };
-    println!("acsm sim — {name} (seed {}), Mode 2, {law}", a.seed);
+    println!(
+        "acsm sim — {name} (seed {}), Mode {}, {law}",
+        a.seed, cfg.supervisor.mode
+    );
     println!(
         "  crack            {:.0} mm ({} segments)",
         s.crack_length_mm,
@@ -570,9 +580,15 @@ fn sim(a: SimArgs) -> Result<(), String> {
         s.mean_speed_mm_s, s.duration_s
     );
     println!(
-        "  cycles           {} moves, {} LSS profiles, lost {} times, {} searches ({:.2} s off the crack)",
-        s.cycles, s.profiles, s.lost_events, s.searches, s.searching_s
+        "  cycles           {} moves, {} LSS profiles, lost {} times, {} searches, {} centrings ({:.2} s off the crack)",
+        s.cycles, s.profiles, s.lost_events, s.searches, s.centrings, s.searching_s
     );
+    if s.mode != 2 {
+        println!(
+            "  ICU              {} paths received, {} status messages sent",
+            s.paths_received, s.icu_messages
+        );
+    }
     println!(
         "  simulated        {:.2} s in {:.1} ms ({:.0}× real time)",
         s.duration_s,

@@ -288,33 +288,36 @@ pub fn plan(tiles: &TileMap, cfg: &PlannerConfig) -> Result<Plan, PlanError> {
     }
 
     // 5. Tangents: the direction number in the sense of travel (+x), or the chord of the
-    // neighbours for a filled-in tile; a third of the neighbouring chords long.
+    // neighbours for a filled-in tile.
     let k_last = visited.len() - 1;
     let mut points: Vec<Point> = visited.iter().map(|v| v.0).collect();
-    let mut tangents: Vec<Point> = (0..=k_last)
+    let mut units: Vec<Point> = (0..=k_last)
         .map(|k| {
-            let prev = points[k.saturating_sub(1)];
-            let next = points[(k + 1).min(k_last)];
-            let chord = next - prev;
-            let unit = match visited[k].1 {
+            let chord = points[(k + 1).min(k_last)] - points[k.saturating_sub(1)];
+            match visited[k].1 {
                 Some(a) => {
                     let u = Point::new(a.cos(), a.sin());
                     if u.dot(&chord) < 0.0 { -u } else { u }
                 }
                 None => chord.normalize(),
-            };
-            let len = chord.norm() / if k == 0 || k == k_last { 3.0 } else { 6.0 };
-            unit * len
+            }
         })
         .collect();
     // Half a tile beyond each end, along the end tangents.
     let half = 0.5 * tiles.tile_mm;
-    let t0 = tangents[0].normalize();
-    let t1 = tangents[k_last].normalize();
-    points.insert(0, points[0] - t0 * half);
-    tangents.insert(0, t0 * (half / 3.0));
-    points.push(points[points.len() - 1] + t1 * half);
-    tangents.push(t1 * (half / 3.0));
+    points.insert(0, points[0] - units[0] * half);
+    units.insert(0, units[0]);
+    points.push(points[points.len() - 1] + units[units.len() - 1] * half);
+    units.push(units[units.len() - 1]);
+    // Lengths: a third of the chord at the ends, a sixth of the neighbours' span inside
+    // (the mean of the two adjacent chords, thirded), so no segment overshoots.
+    let n = points.len() - 1;
+    let tangents: Vec<Point> = (0..=n)
+        .map(|k| {
+            let span = (points[(k + 1).min(n)] - points[k.saturating_sub(1)]).norm();
+            units[k] * (span / if k == 0 || k == n { 3.0 } else { 6.0 })
+        })
+        .collect();
     let plan = Plan {
         points,
         tangents,

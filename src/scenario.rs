@@ -27,7 +27,48 @@ pub const NAMES: &[(&str, &str)] = &[
         "a rough random-walk crack with 45–60° kinks (seeded)",
     ),
     ("gap", "a straight crack with gaps of 20 and 40 mm"),
+    (
+        "sharp-turn",
+        "a 70° turn: the crack leaves the field of view sideways",
+    ),
+    (
+        "voc-1in",
+        "the wandering crack, the VSS/VOC path 1 in off (and drifting 5 mm/m)",
+    ),
+    ("voc-2in", "the same, 2 in off (10 mm/m drift)"),
+    ("voc-3in", "the same, 3 in off (15 mm/m drift)"),
+    ("voc-4in", "the same, 4 in off (20 mm/m drift)"),
+    (
+        "vss-noisy",
+        "the wandering crack, 15% of its tiles missed by the VSS and 1% speckle",
+    ),
+    (
+        "false-crack",
+        "a sealed crack: the VSS sees it, the LSS finds nothing (§4.8.2)",
+    ),
 ];
+
+/// The VSS/VOC errors a scenario prescribes, laid over `cfg` (§4.8.2).
+pub fn configure(name: &str, cfg: &mut crate::SimConfig) {
+    let inches = match name {
+        "voc-1in" => 1.0,
+        "voc-2in" => 2.0,
+        "voc-3in" => 3.0,
+        "voc-4in" => 4.0,
+        _ => 0.0,
+    };
+    if inches > 0.0 {
+        // Mostly across the lane (encoder slip shows as a sideways shift at the robot),
+        // partly along it, which moves where the path's turns are.
+        let e = 25.4 * inches;
+        cfg.vss.voc_offset_mm = [0.5 * e, 0.866 * e];
+        cfg.vss.voc_drift_mm_per_m = 5.0 * inches;
+    }
+    if name == "vss-noisy" {
+        cfg.vss.miss_probability = 0.15;
+        cfg.vss.speckle_probability = 0.01;
+    }
+}
 
 #[derive(Debug, thiserror::Error)]
 #[error("unknown scenario {0:?}; built in: {list}", list = NAMES.iter().map(|n| n.0).collect::<Vec<_>>().join(", "))]
@@ -86,6 +127,21 @@ pub fn build(name: &str, seed: u64) -> Result<(Crack, f64), UnknownScenario> {
             (Crack::from_rows(&rows), 0.0)
         }
         "rough" => (rough(seed), 0.0),
+        "sharp-turn" => (turn(70.0), 0.0),
+        "voc-1in" | "voc-2in" | "voc-3in" | "voc-4in" | "vss-noisy" => build("wandering", seed)?,
+        "false-crack" => {
+            // Sealed all along (width 0, SPEC §2.1): dark to the camera, flat to the laser.
+            let rows: Vec<(Point, f64, f64)> = (0..=20)
+                .map(|k| {
+                    (
+                        p(50.0 * k as f64, -100.0 + 30.0 * (k as f64 / 4.0).sin()),
+                        0.0,
+                        10.0,
+                    )
+                })
+                .collect();
+            (Crack::from_rows(&rows), 0.0)
+        }
         other => return Err(UnknownScenario(other.to_string())),
     })
 }
@@ -167,6 +223,13 @@ mod tests {
                     assert!(s.a.y.abs() < 450.0, "{name}: y {}", s.a.y);
                 }
                 assert!(c.length_mm() > 500.0);
+                let mut cfg = crate::SimConfig::default();
+                configure(name, &mut cfg);
+                if name.starts_with("voc-") {
+                    let e = cfg.vss.voc_offset_mm;
+                    let inches = (e[0].hypot(e[1]) / 25.4).round();
+                    assert_eq!(format!("voc-{inches}in"), *name);
+                }
             }
         }
         assert!(

@@ -14,12 +14,18 @@
 //! latency), the report's law `curpos`, as listed.
 
 use crate::config::{Interface, LawKind, SimConfig};
+use crate::planner::{Icu, IcuAction};
 use crate::plant::{IssueError, KarelPlant};
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{Scara, ScaraLimits, SlideError, SlideLimits, SlideSolver};
-use acsm_core::law::{PathTracker, ReportLaw, Search, SearchConfig, SearchStep, TrackState};
+use acsm_core::law::ReportLaw;
+use acsm_core::path::Waypoint;
+use acsm_core::supervisor::{
+    Command, Cycle, End, Mode, PathUse, Signal, SignalKind, State, Supervisor,
+};
 use acsm_lss::{Crack, LssEmulator, LssPipeline, LssReading, PipelineConfig};
 use serde::Serialize;
+use std::collections::VecDeque;
 
 /// The summary of SPEC §2.2 (and a little more).
 #[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
@@ -40,6 +46,14 @@ pub struct Summary {
     pub profiles: u64,
     pub plant_steps: u64,
     pub followed_mm: f64,
+    /// The control mode (§4.8.1): 1, 2 or 3.
+    pub mode: u8,
+    /// Paths the RPS received from the ICU (the first and every correction, §4.8.4).
+    pub paths_received: u32,
+    /// Times the supervisor centred on the crack (App. G `center`).
+    pub centrings: u32,
+    /// Status messages sent to the ICU (updates excluded).
+    pub icu_messages: u32,
 }
 
 /// Time series for plots and analysis (one sample per plant step).
@@ -83,6 +97,10 @@ pub trait Recorder {
     fn plant(&mut self, _t_s: f64, _pose: &Pose, _true_offset_mm: f64) {}
     fn command(&mut self, _t_s: f64, _target: &Pose, _state: &str) {}
     fn event(&mut self, _t_s: f64, _text: &str) {}
+    /// A supervisor transition (every one is logged, App. G).
+    fn state(&mut self, _t_s: f64, _mode: u8, _from: &str, _to: &str, _reason: &str) {}
+    /// A message on the ICU link: `to_icu` (a status) or `to_rps` (a path).
+    fn icu(&mut self, _t_s: f64, _direction: &str, _kind: &str, _at: &Pose, _path: &[Waypoint]) {}
 }
 
 /// Records nothing.
@@ -113,52 +131,53 @@ enum Phase {
     },
 }
 
+/// The ICU end in simulated time: it plans from the emulated VSS, sends paths down the
+/// 4800 baud line (a path of N points takes (3 + 14 N) bytes, App. G), and answers status
+/// messages after their byte time.
+struct IcuSim {
+    icu: Icu,
+    to_rps: VecDeque<(f64, Vec<Waypoint>)>,
+    to_icu: VecDeque<(f64, Signal)>,
+    byte_s: f64,
+    compute_s: f64,
+    finished: Option<SignalKind>,
+}
+
+impl IcuSim {
+    /// The path as the link carries it: whole mm and degrees (App. G).
+    fn send(&mut self, now: f64, path: Vec<Waypoint>) {
+        let wire: Vec<Waypoint> = path
+            .iter()
+            .map(|w| Waypoint {
+                x_mm: w.x_mm.round(),
+                y_mm: w.y_mm.round(),
+                heading_rad: w.heading_rad.to_degrees().round().to_radians(),
+            })
+            .collect();
+        let bytes = 3 + 14 * wire.len();
+        let last = self.to_rps.back().map_or(now, |m| m.0);
+        let at = last.max(now) + self.compute_s + bytes as f64 * self.byte_s;
+        self.to_rps.push_back((at, wire));
+    }
+}
+
 enum Program {
-    Tracker {
-        tracker: PathTracker,
-        search: Option<Search>,
-        searches: u32,
+    Supervised {
+        sup: Supervisor,
+        icu: Option<IcuSim>,
     },
     Report(ReportLaw),
 }
 
 impl Program {
-    fn searching(&self) -> bool {
-        matches!(
-            self,
-            Program::Tracker {
-                search: Some(_),
-                ..
+    /// Following the crack: the state in which offsets count (SPEC §2.2).
+    fn following(&self) -> bool {
+        match self {
+            // The moves that finish the path still follow the crack.
+            Program::Supervised { sup, .. } => {
+                sup.following() || sup.state() == State::Ended(End::EndOfCrack)
             }
-        )
-    }
-
-    /// Why a run ended on a lost crack.
-    fn lost_reason(&self) -> String {
-        if self.searches() > 0 {
-            "crack lost: the search found nothing (no_crack)".into()
-        } else {
-            "crack lost".into()
-        }
-    }
-
-    fn searches(&self) -> u32 {
-        match self {
-            Program::Tracker { searches, .. } => *searches,
-            Program::Report(_) => 0,
-        }
-    }
-
-    /// The controller refused a target: while searching, that side of the search ends.
-    fn refused(&mut self) -> Option<Decision> {
-        match self {
-            Program::Tracker {
-                search: Some(s), ..
-            } => Some(match s.refused() {
-                SearchStep::Move(p) => Decision::Move(p, "searching"),
-                _ => Decision::Lost,
-            }),
-            _ => None,
+            Program::Report(_) => true,
         }
     }
 }
@@ -171,7 +190,10 @@ pub fn run(
 ) -> Result<SimOutput, SimError> {
     validate(cfg)?;
     let dt = cfg.plant.dt_s;
+    let sup_cfg = cfg.supervisor_config().map_err(SimError::Config)?;
+    let mode = sup_cfg.mode;
     // The taught start (Mode 2, §4.8.5): the crack's start and direction, possibly off it.
+    // In Modes 1 and 3 the robot starts there too and goes to the start of the ICU's path.
     let h0 = crack.start_heading();
     let start = Pose::new(0.0, 0.0, h0);
     let s0 = crack.start() + Pose::new(0.0, 0.0, h0).normal() * cfg.run.start_offset_mm;
@@ -199,13 +221,53 @@ pub fn run(
         saturation_mm: cfg.scan.fov_mm / 2.0,
     };
     let mut pipeline = LssPipeline::new(pcfg)?;
+    let byte_s = cfg.timing.byte_time_s();
     let mut program = match cfg.law.kind {
-        LawKind::Tracker => Program::Tracker {
-            tracker: PathTracker::new(cfg.law.tracker(&cfg.scan, pcfg.saturation_mm), &start),
-            search: None,
-            searches: 0,
-        },
+        LawKind::Tracker => {
+            let mut sup = Supervisor::new(sup_cfg);
+            let icu = if mode == Mode::Lss {
+                let t = sup.teach(&start);
+                recorder.state(0.0, 2, t.from.name(), t.to.name(), t.reason.text());
+                None
+            } else {
+                let tiles = crate::vss::observe(crack, &cfg.vss, seed);
+                let plan = crate::planner::plan(&tiles, &cfg.planner)
+                    .map_err(|e| SimError::Config(format!("path planning: {e}")))?;
+                let icu = IcuSim {
+                    icu: Icu::new(plan, &cfg.planner),
+                    to_rps: VecDeque::new(),
+                    to_icu: VecDeque::new(),
+                    byte_s: cfg.timing.bits_per_byte / cfg.icu.baud,
+                    compute_s: cfg.icu.compute_s,
+                    finished: None,
+                };
+                // The first path is in before the run starts: it was planned and sent while
+                // the crack travelled the 40 ft from the camera to the robot (§1.1).
+                let first = icu.icu.initial_path();
+                recorder.icu(0.0, "to_rps", "path", &first[0].pose(), &first);
+                let used = sup
+                    .path_received(&first)
+                    .map_err(|e| SimError::Config(format!("the planned path: {e}")))?;
+                if let PathUse::Start(tr) = used {
+                    recorder.state(
+                        0.0,
+                        mode.number(),
+                        tr.from.name(),
+                        tr.to.name(),
+                        tr.reason.text(),
+                    );
+                }
+                Some(icu)
+            };
+            Program::Supervised { sup, icu }
+        }
         LawKind::ReportGmf | LawKind::ReportAdept => {
+            if mode != Mode::Lss {
+                return Err(SimError::Config(format!(
+                    "mode {}: the report's lssint (App. D) is a Mode 2 program; Modes 1 and 3 run on the supervisor (law.kind = \"tracker\")",
+                    mode.number()
+                )));
+            }
             Program::Report(ReportLaw::new(cfg.law.report(), h0.to_degrees()))
         }
     };
@@ -216,8 +278,9 @@ pub fn run(
     };
 
     let length = crack.length_mm();
-    let timeout_s = cfg.run.timeout_factor * length / cfg.plant.speed_mm_s + 5.0;
-    let byte_s = cfg.timing.byte_time_s();
+    // Modes 1 and 3 wait for paths on a 4800 baud line: allow for a few.
+    let icu_allowance = if mode == Mode::Lss { 0.0 } else { 20.0 };
+    let timeout_s = cfg.run.timeout_factor * length / cfg.plant.speed_mm_s + 5.0 + icu_allowance;
     let profile_period = 1.0 / cfg.scan.rate_hz;
 
     let mut series = Series::default();
@@ -236,15 +299,20 @@ pub fn run(
     let mut next_stream_s = 0.0;
     let mut phase = Phase::Request;
     let mut cycles = 0u64;
-    let mut lost_events = 0u32;
     let mut profiles = 0u64;
     let (mut sum_sq, mut n_samples, mut max_off) = (0.0f64, 0u64, 0.0f64);
     let mut best_arc = 0.0f64;
     let mut nearest_segment = 0usize;
-    let mut off_crack = false;
+    let mut off_crack = mode != Mode::Lss;
+    let mut rejoin_s = 0.0f64;
     let mut searching_s = 0.0f64;
     let mut end_reason = String::from("timeout");
     let mut completed = false;
+    let mut icu_messages = 0u32;
+    // How many moves had been issued when the last move decided while following went out.
+    let mut last_follow_move = 0u64;
+    // The program has ended (end_crack or no_crack): the moves already issued finish.
+    let mut stopping: Option<String> = None;
     let streaming = cfg.plant.interface == Interface::Streaming;
 
     loop {
@@ -268,18 +336,26 @@ pub fn run(
             crack.locate_near(pose.position(), nearest_segment, 8)
         };
         nearest_segment = seg;
-        best_arc = best_arc.max(arc);
         let crack_heading = crack.heading_of(seg);
-        // SPEC §2.2: sampled while following. A search (and the way back onto the crack,
-        // until the tool is within 2 mm of it again) is not following.
-        if program.searching() {
+        // SPEC §2.2: sampled while following (and while the plant completes the moves
+        // issued then). A search, a centring, a wait for the ICU and the way back onto the
+        // crack (until the tool is within 2 mm of it again, or has followed for half a
+        // second) are not following.
+        // The moves issued while following are following until the plant has done them.
+        let finishing = !streaming && plant.moves_completed() < last_follow_move;
+        if !(program.following() || finishing) {
             off_crack = true;
-        } else if off_crack && dist < 2.0 {
-            off_crack = false;
+            rejoin_s = 0.0;
+        } else if off_crack {
+            rejoin_s += dt;
+            if dist < 2.0 || rejoin_s >= 0.5 {
+                off_crack = false;
+            }
         }
         if off_crack {
             searching_s += dt;
         } else {
+            best_arc = best_arc.max(arc);
             sum_sq += dist * dist;
             n_samples += 1;
             max_off = max_off.max(dist);
@@ -301,6 +377,57 @@ pub fn run(
         }
         if t > timeout_s {
             break;
+        }
+        if let Some(why) = &stopping {
+            if plant.idle() {
+                end_reason = why.clone();
+                break;
+            }
+            continue;
+        }
+
+        // The ICU link, both ways.
+        if let Program::Supervised {
+            sup,
+            icu: Some(icu),
+        } = &mut program
+        {
+            while icu.to_icu.front().is_some_and(|m| m.0 <= t) {
+                let (_, sig) = icu.to_icu.pop_front().expect("checked");
+                match icu.icu.on_status(sig.kind, &sig.at) {
+                    IcuAction::SendPath(p) => icu.send(t, p),
+                    IcuAction::Finish(k) => icu.finished = Some(k),
+                    IcuAction::None => {}
+                }
+            }
+            while icu.to_rps.front().is_some_and(|m| m.0 <= t) {
+                let (_, path) = icu.to_rps.pop_front().expect("checked");
+                recorder.icu(t, "to_rps", "path", &path[0].pose(), &path);
+                match sup.path_received(&path) {
+                    Ok(PathUse::Start(tr)) => recorder.state(
+                        t,
+                        mode.number(),
+                        tr.from.name(),
+                        tr.to.name(),
+                        tr.reason.text(),
+                    ),
+                    Ok(PathUse::Updated) => recorder.event(t, "path updated while following"),
+                    Ok(PathUse::Stale) => recorder.event(
+                        t,
+                        "path answers an older report (the crack is off it): kept, still waiting",
+                    ),
+                    Err(e) => recorder.event(t, &format!("ICU path refused: {e}")),
+                }
+            }
+            if let Some(k) = icu.finished {
+                end_reason = match k {
+                    SignalKind::NoCrack => "ICU: no_crack, nothing to follow".into(),
+                    _ => "ICU: end_crack".into(),
+                };
+                recorder.event(t, &end_reason);
+                stopping = Some(end_reason.clone());
+                continue;
+            }
         }
 
         // The LSS PC: scan at its own rate, analyse, answer a pending request.
@@ -327,35 +454,50 @@ pub fn run(
         }
 
         // The controller program.
+        let mut ctx = Ctx {
+            cfg,
+            t,
+            recorder: &mut *recorder,
+            icu_messages: &mut icu_messages,
+        };
         if streaming {
             if t + 1e-12 >= next_stream_s {
                 next_stream_s += cfg.plant.stream_period_s;
                 if let Some((r, at)) = latest_for_stream {
-                    match decide(&mut program, cfg, &plant, &r, &at, &mut lost_events) {
+                    match decide(&mut program, &mut ctx, &plant, &r, &at) {
                         Decision::Move(target, state) => {
-                            if let Err(e) = plant.issue(target) {
+                            let mut issued = plant.issue(target).map(|()| target);
+                            if issued.is_err() {
                                 // A refused search point: the other side of the search.
-                                let retry = match program.refused() {
-                                    Some(Decision::Move(p, _)) => plant.issue(p).is_ok(),
-                                    _ => false,
-                                };
-                                if !retry {
+                                if let Some(Decision::Move(p, _)) =
+                                    refused(&mut program, &mut ctx, &plant, &at)
+                                {
+                                    issued = plant.issue(p).map(|()| p);
+                                }
+                            }
+                            match issued {
+                                Ok(target) => {
+                                    cycles += 1;
+                                    if program.following() {
+                                        last_follow_move = cycles;
+                                    }
+                                    commands.push(CommandSample {
+                                        t_s: t,
+                                        target,
+                                        state: state.into(),
+                                    });
+                                    recorder.command(t, &target, state);
+                                }
+                                Err(e) => {
                                     end_reason = controller_error(e);
                                     break;
                                 }
                             }
-                            cycles += 1;
-                            commands.push(CommandSample {
-                                t_s: t,
-                                target,
-                                state: state.into(),
-                            });
-                            recorder.command(t, &target, state);
                         }
-                        Decision::Lost => {
-                            end_reason = program.lost_reason();
-                            recorder.event(t, &end_reason);
-                            break;
+                        Decision::Wait => {}
+                        Decision::Stop(why) => {
+                            recorder.event(t, &why);
+                            stopping = Some(why);
                         }
                     }
                 }
@@ -377,7 +519,7 @@ pub fn run(
                             raw_mm: r.raw.map(|c| c.offset_mm),
                             in_view: r.crack_in_view(),
                         });
-                        match decide(&mut program, cfg, &plant, &r, &at, &mut lost_events) {
+                        match decide(&mut program, &mut ctx, &plant, &r, &at) {
                             Decision::Move(target, state) => {
                                 phase = Phase::Computing {
                                     until_s: t + cfg.timing.controller_compute_s,
@@ -385,10 +527,11 @@ pub fn run(
                                     state,
                                 }
                             }
-                            Decision::Lost => {
-                                end_reason = program.lost_reason();
-                                recorder.event(t, &end_reason);
-                                break;
+                            Decision::Wait => phase = Phase::Request,
+                            Decision::Stop(why) => {
+                                recorder.event(t, &why);
+                                stopping = Some(why);
+                                continue;
                             }
                         }
                     }
@@ -409,6 +552,9 @@ pub fn run(
             match plant.issue(target) {
                 Ok(()) => {
                     cycles += 1;
+                    if program.following() {
+                        last_follow_move = cycles;
+                    }
                     commands.push(CommandSample {
                         t_s: t,
                         target,
@@ -418,14 +564,20 @@ pub fn run(
                     phase = Phase::Request;
                 }
                 Err(IssueError::Busy) => {}
-                Err(e) => match program.refused() {
+                Err(e) => match {
+                    ctx.recorder.event(
+                        t,
+                        &format!("target refused: {}", controller_error(e.clone())),
+                    );
+                    refused(&mut program, &mut ctx, &plant, &plant.pose())
+                } {
                     // A search point out of range ends that side of the search (App. G
                     // bounded search; never a command outside the workspace).
                     Some(Decision::Move(p, state)) => phase = Phase::Blocked { target: p, state },
-                    Some(Decision::Lost) => {
-                        end_reason = program.lost_reason();
-                        recorder.event(t, &end_reason);
-                        break;
+                    Some(Decision::Wait) => phase = Phase::Request,
+                    Some(Decision::Stop(why)) => {
+                        recorder.event(t, &why);
+                        stopping = Some(why);
                     }
                     None => {
                         end_reason = controller_error(e);
@@ -438,12 +590,18 @@ pub fn run(
     }
 
     let followed = best_arc.min(length);
+    let (searches, centrings, paths_received, lost_events) = match &program {
+        Program::Supervised { sup, .. } => {
+            (sup.searches, sup.centrings, sup.paths, sup.lost_events)
+        }
+        Program::Report(_) => (0, 0, 0, 0),
+    };
     let summary = Summary {
         completed,
         rms_offset_mm: (sum_sq / n_samples.max(1) as f64).sqrt(),
         max_offset_mm: max_off,
         lost_events,
-        searches: program.searches(),
+        searches,
         searching_s,
         duration_s: t,
         mean_speed_mm_s: followed / t.max(1e-9),
@@ -454,6 +612,10 @@ pub fn run(
         profiles,
         plant_steps: steps,
         followed_mm: followed,
+        mode: mode.number(),
+        paths_received,
+        centrings,
+        icu_messages,
     };
     Ok(SimOutput {
         summary,
@@ -465,72 +627,104 @@ pub fn run(
 
 enum Decision {
     Move(Pose, &'static str),
-    Lost,
+    /// Nothing to issue: read the LSS again.
+    Wait,
+    /// The program is over: the reason.
+    Stop(String),
+}
+
+/// What the program's decisions need besides the program and the plant.
+struct Ctx<'a> {
+    cfg: &'a SimConfig,
+    t: f64,
+    recorder: &'a mut dyn Recorder,
+    icu_messages: &'a mut u32,
+}
+
+fn signal_name(k: SignalKind) -> &'static str {
+    match k {
+        SignalKind::BeginSearch => "beg_srch",
+        SignalKind::BeginCentre => "beg_ctr",
+        SignalKind::NoCrack => "no_crack",
+        SignalKind::CrackPosition => "crack_pos",
+        SignalKind::EndCrack => "end_crack",
+    }
+}
+
+/// Logs a supervisor step's transition and signal, queues the signal for the ICU, and
+/// turns its command into a decision.
+fn supervised(
+    sup: &Supervisor,
+    icu: &mut Option<IcuSim>,
+    ctx: &mut Ctx,
+    s: acsm_core::supervisor::Step,
+) -> Decision {
+    let t = ctx.t;
+    if let Some(tr) = s.transition {
+        ctx.recorder.state(
+            t,
+            sup.mode().number(),
+            tr.from.name(),
+            tr.to.name(),
+            tr.reason.text(),
+        );
+    }
+    if let Some(sig) = s.signal {
+        *ctx.icu_messages += 1;
+        ctx.recorder
+            .icu(t, "to_icu", signal_name(sig.kind), &sig.at, &[]);
+        if let Some(icu) = icu {
+            // A status frame: 10 bytes on the ICU line.
+            let at = t + 10.0 * icu.byte_s;
+            icu.to_icu.push_back((at, sig));
+        }
+    }
+    match s.command {
+        Command::Move(p) => Decision::Move(
+            p,
+            if s.detail.is_empty() {
+                sup.state().name()
+            } else {
+                s.detail
+            },
+        ),
+        Command::Wait => Decision::Wait,
+        Command::Hold => Decision::Stop(match sup.state() {
+            State::Ended(End::EndOfCrack) => "end of the path: end_crack".into(),
+            State::Ended(End::NoCrack) if sup.searches > 0 => {
+                "crack lost: the search found nothing (no_crack)".into()
+            }
+            _ => "crack lost".into(),
+        }),
+    }
+}
+
+fn cycle_of(cfg: &SimConfig, plant: &KarelPlant, r: Option<&LssReading>, at: &Pose) -> Cycle {
+    Cycle {
+        sensed_at: if cfg.law.lag_compensation {
+            *at
+        } else {
+            plant.pose()
+        },
+        offset_mm: r.and_then(|r| r.crack_in_view().then_some(r.offset_mm)),
+        from: plant.last_target(),
+        pose: plant.pose(),
+        moves_pending: plant.pending() as u32,
+    }
 }
 
 fn decide(
     program: &mut Program,
-    cfg: &SimConfig,
+    ctx: &mut Ctx,
     plant: &KarelPlant,
     r: &LssReading,
     at: &Pose,
-    lost: &mut u32,
 ) -> Decision {
     match program {
-        Program::Tracker {
-            tracker,
-            search,
-            searches,
-        } => {
-            let sensed_at = if cfg.law.lag_compensation {
-                *at
-            } else {
-                plant.pose()
-            };
-            let offset = r.crack_in_view().then_some(r.offset_mm);
-            if let Some(s) = search {
-                return match s.step(&sensed_at, offset) {
-                    SearchStep::Move(p) => Decision::Move(p, "searching"),
-                    SearchStep::NotFound => Decision::Lost,
-                    SearchStep::Found { at, offset_mm } => {
-                        // Found (App. G `center`): start the path afresh, heading for the crack.
-                        let from = plant.last_target();
-                        let c = at.at(cfg.scan.lookahead_mm, offset_mm);
-                        let d = c - from.position();
-                        let heading = d.y.atan2(d.x);
-                        tracker.reset(&Pose::new(from.x_mm, from.y_mm, heading));
-                        *search = None;
-                        let s = tracker.step(&at, Some(offset_mm), &from);
-                        Decision::Move(s.target, "following")
-                    }
-                };
-            }
-            let s = tracker.step(&sensed_at, offset, &plant.last_target());
-            match s.state {
-                TrackState::Following => Decision::Move(s.target, "following"),
-                TrackState::Coasting { .. } => Decision::Move(s.target, "coasting"),
-                TrackState::Turning { .. } => Decision::Move(s.target, "turning"),
-                TrackState::Lost => {
-                    *lost += 1;
-                    if *searches >= cfg.law.max_searches {
-                        return Decision::Lost;
-                    }
-                    // Search at right angles to the crack, first on the side it was last seen.
-                    *searches += 1;
-                    let sc = SearchConfig {
-                        step_mm: cfg.law.search_step_mm,
-                        max_steps: cfg.law.search_max_steps,
-                    };
-                    let origin = plant.last_target();
-                    let mut srch = Search::new(sc, origin, tracker.last_offset_mm());
-                    let first = srch.step(&origin, None);
-                    *search = Some(srch);
-                    match first {
-                        SearchStep::Move(p) => Decision::Move(p, "searching"),
-                        _ => Decision::Lost,
-                    }
-                }
-            }
+        Program::Supervised { sup, icu } => {
+            let c = cycle_of(ctx.cfg, plant, Some(r), at);
+            let s = sup.step(&c);
+            supervised(sup, icu, ctx, s)
         }
         Program::Report(law) => {
             // §3.3.3: the GMF program sees the saturated, filtered value while the crack is
@@ -545,6 +739,23 @@ fn decide(
                 },
             )
         }
+    }
+}
+
+/// The controller refused the last target: the search's answer, or `None` for a fault.
+fn refused(
+    program: &mut Program,
+    ctx: &mut Ctx,
+    plant: &KarelPlant,
+    at: &Pose,
+) -> Option<Decision> {
+    match program {
+        Program::Supervised { sup, icu } => {
+            let c = cycle_of(ctx.cfg, plant, None, at);
+            let s = sup.refused(&c)?;
+            Some(supervised(sup, icu, ctx, s))
+        }
+        Program::Report(_) => None,
     }
 }
 

@@ -636,11 +636,16 @@ fn a_vanished_robot_port_stops_the_controller_and_signals_the_icu() {
     relays.into_iter().for_each(|r| r.join().unwrap());
     assert!(killed && !follow_ok, "{follow_err}");
     assert!(follow_err.contains("fault"), "{follow_err}");
-    assert_eq!(
-        frames.last().map(|f| f.kind),
-        Some(acsm_karel::icu::StatusKind::KarelError(
-            acsm::serial::follow::PORT_CLOSED
-        )),
+    // The rig held both the LSS and the motion ports: whichever the controller was using
+    // when they went is the fault it reports — a closed port, or a silent LSS.
+    let last = frames.last().map(|f| f.kind);
+    assert!(
+        [
+            acsm::serial::follow::PORT_CLOSED,
+            acsm::serial::follow::LSS_SILENT
+        ]
+        .iter()
+        .any(|&code| last == Some(acsm_karel::icu::StatusKind::KarelError(code))),
         "{frames:?}"
     );
 }

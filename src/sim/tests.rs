@@ -103,11 +103,27 @@ fn a_crack_resuming_to_the_side_is_found_by_the_search() {
         (p(1000.0, -60.0), 6.0, 10.0),
     ]);
     let out = run(&crack, &SimConfig::default(), 1, &mut NoRecorder).unwrap();
-    let s = out.summary;
+    let s = &out.summary;
     assert!(s.completed, "{s:?}");
     assert!(s.searches >= 1 && s.lost_events >= 1, "{s:?}");
-    // While following (the search excluded) the tool stays on the crack.
-    assert!(s.max_offset_mm < 25.4, "{s:?}");
+    // The coast across the gap runs straight on, up to the 60 mm jog off the centreline;
+    // once the search has found the crack again the tool stays on it.
+    assert!(s.max_offset_mm < 45.0, "{s:?}");
+    let found_s = out
+        .commands
+        .iter()
+        .filter(|c| c.state == "searching")
+        .map(|c| c.t_s)
+        .fold(0.0, f64::max);
+    let after = out
+        .series
+        .t_s
+        .iter()
+        .zip(&out.series.true_offset_mm)
+        .filter(|(t, _)| **t > found_s + 0.5)
+        .map(|(_, d)| *d)
+        .fold(0.0, f64::max);
+    assert!(after < 5.0, "after the search: {after}");
 }
 
 /// A crack that simply ends: the search is bounded (10 steps of 10 mm each side, App. G),

@@ -21,6 +21,12 @@ pub struct Waypoint {
     pub heading_rad: f64,
 }
 
+impl Waypoint {
+    pub fn pose(&self) -> Pose {
+        Pose::new(self.x_mm, self.y_mm, self.heading_rad)
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PathError {
     Empty,

@@ -101,6 +101,8 @@ pub enum Reason {
     Taught,
     AtStart,
     CrackInView,
+    /// The scan line is past the path's end: nothing to verify, the tool finishes the path.
+    ScanLinePastEnd,
     NoCrackAtStart,
     CrackLost,
     OffsetTooLarge,
@@ -120,6 +122,7 @@ impl Reason {
             Reason::Taught => "start taught (manual override)",
             Reason::AtStart => "at the start",
             Reason::CrackInView => "crack in view",
+            Reason::ScanLinePastEnd => "the scan line is past the path's end",
             Reason::NoCrackAtStart => "no crack at the start",
             Reason::CrackLost => "crack lost",
             Reason::OffsetTooLarge => "offset beyond the maximum",
@@ -131,6 +134,17 @@ impl Reason {
             Reason::EndOfPath => "last point reached",
         }
     }
+}
+
+/// What a received path did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PathUse {
+    /// Going to its start.
+    Start(Transition),
+    /// Mode 3: the directions were replaced while following.
+    Updated,
+    /// It answers an older report; still waiting for the answer to the latest.
+    Stale,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -220,6 +234,15 @@ pub struct SupervisorConfig {
     pub arrive_tolerance_mm: f64,
     /// The end of the path is reached this close to its last point (mm).
     pub end_tolerance_mm: f64,
+    /// Modes 1 and 3: at the path's last point, while the LSS still sees the crack, follow
+    /// it on in Mode 2 until it ends (the VSS may have missed its last tiles). The report
+    /// stops at the last point (§4.8.8 (5)).
+    pub follow_past_path_end: bool,
+    /// Before the lateral search, sweep the scan line around the last crack point seen.
+    pub corner_sweep: bool,
+    /// The farthest the tool may go back along its way to reach that point (mm): less than
+    /// the slide's monotonic tolerance (App. F).
+    pub max_backtrack_mm: f64,
 }
 
 impl Default for SupervisorConfig {
@@ -236,8 +259,26 @@ impl Default for SupervisorConfig {
             verify_readings: 3,
             arrive_tolerance_mm: 1.0,
             end_tolerance_mm: 15.0,
+            follow_past_path_end: true,
+            corner_sweep: true,
+            max_backtrack_mm: 25.0,
         }
     }
+}
+
+/// The corner sweep (beyond App. G): a crack that turns sharply leaves the field of view
+/// sideways from the corner, not after it. The tool goes back to the last crack point seen
+/// and turns there, `recover_turn_deg` at a time up to `recover_max_deg`, first toward the
+/// side the crack was last seen on, then the other; the scan line, which leads the tool,
+/// sweeps an arc that crosses a crack leaving the corner at any angle. Then the lateral
+/// search of App. G from where the crack was lost.
+#[derive(Clone, Copy, Debug)]
+struct Sweep {
+    centre: Pose,
+    side: f64,
+    k: u32,
+    second: bool,
+    resume: Pose,
 }
 
 /// Mode 3's memory: where the scan line crossed the crack, as (arc along the path, lateral
@@ -259,6 +300,9 @@ pub struct Supervisor {
     /// A path with one point is a taught start: no end is known.
     tracker: PathTracker,
     search: Option<Search>,
+    sweep: Option<Sweep>,
+    /// The sweep that found the crack (for the found step).
+    found_by_sweep: Option<Sweep>,
     memory: [Deviation; MEMORY],
     memory_len: usize,
     coast_mm: f64,
@@ -266,6 +310,14 @@ pub struct Supervisor {
     misses: u32,
     centre_steps: u32,
     start_issued: bool,
+    /// Where `ToStart` goes: the path's point nearest the tool, or its first.
+    start: Pose,
+    /// Past the end of the ICU's path, following on with the LSS alone.
+    past_end: bool,
+    /// The crack position last reported while waiting for a corrected path.
+    last_report: Option<Point>,
+    /// Modes 1 and 3: the newest crack point the LSS saw.
+    last_crack: Option<Point>,
     /// Mode 3: a `crack_pos` was sent for the current excursion beyond the maximum offset.
     reported_excursion: bool,
     pub searches: u32,
@@ -282,6 +334,8 @@ impl Supervisor {
             path: PlannedPath::default(),
             tracker: PathTracker::new(cfg.tracker, &Pose::default()),
             search: None,
+            sweep: None,
+            found_by_sweep: None,
             memory: [Deviation {
                 arc_mm: 0.0,
                 lateral_mm: 0.0,
@@ -293,6 +347,10 @@ impl Supervisor {
             misses: 0,
             centre_steps: 0,
             start_issued: false,
+            start: Pose::default(),
+            past_end: false,
+            last_report: None,
+            last_crack: None,
             reported_excursion: false,
             searches: 0,
             lost_events: 0,
@@ -348,20 +406,33 @@ impl Supervisor {
     }
 
     /// A path from the ICU (App. G `icu_points`). Waiting or ended: go to its start. While
-    /// following in Mode 3: the new directions are taken at once.
-    pub fn path_received(&mut self, points: &[Waypoint]) -> Result<Option<Transition>, PathError> {
+    /// following in Mode 3: the new directions are taken at once. While waiting for the
+    /// answer to a `crack_pos`, a path that leaves the reported crack farther than
+    /// `max_offset_mm` away answers an older report: it is kept, and the wait goes on.
+    pub fn path_received(&mut self, points: &[Waypoint]) -> Result<PathUse, PathError> {
         let path = PlannedPath::new(points)?;
         self.path = path;
         self.paths += 1;
         if self.state == State::Following && self.cfg.mode == Mode::LssWithVssDirection {
             self.relocate_memory();
             self.reported_excursion = false;
-            return Ok(None);
+            return Ok(PathUse::Updated);
+        }
+        if self.state == State::AwaitingUpdate {
+            if let Some(p) = self.last_report {
+                if self.path.locate(p).lateral_mm.abs() > self.cfg.max_offset_mm {
+                    return Ok(PathUse::Stale);
+                }
+            }
         }
         self.start_issued = false;
         self.misses = 0;
         self.search = None;
-        Ok(Some(self.go(State::ToStart, Reason::PathReceived)))
+        self.sweep = None;
+        self.last_report = None;
+        Ok(PathUse::Start(
+            self.go(State::ToStart, Reason::PathReceived),
+        ))
     }
 
     /// One cycle: the newest LSS reading and the robot's state in, the next command out.
@@ -373,11 +444,21 @@ impl Supervisor {
             State::AwaitingPath | State::AwaitingUpdate => Step::of(Command::Wait),
             State::Ended(_) => Step::of(Command::Hold),
             State::ToStart => {
-                let start = self.path.start();
                 if !self.start_issued {
+                    // The start of what is left of the path: its first point, or the point
+                    // nearest the tool if the tool is already past that (a path answering
+                    // an older report), so the robot never goes back along the crack.
+                    let arc = self.path.locate(c.from.position()).arc_mm;
+                    self.start = if arc > 0.0 && arc < self.path.length_mm() {
+                        let p = self.path.at_arc(arc);
+                        Pose::new(p.x_mm, p.y_mm, self.path.direction_at_x(p.x_mm))
+                    } else {
+                        self.path.start()
+                    };
                     self.start_issued = true;
-                    return Step::of(Command::Move(start));
+                    return Step::of(Command::Move(self.start));
                 }
+                let start = self.start;
                 if self.at_rest_near(c, &start) {
                     let t = self.go(State::Verifying, Reason::AtStart);
                     return Step {
@@ -407,6 +488,17 @@ impl Supervisor {
                     }
                     None => {
                         self.misses += 1;
+                        // Less path left than the sensor leads by: the scan line is past the
+                        // path's end, so the crack ended before it (§4.8.8 (5)).
+                        let left =
+                            self.path.length_mm() - self.path.locate(c.from.position()).arc_mm;
+                        if self.path.len() >= 2 && left < self.cfg.tracker.lookahead_mm {
+                            let t = self.go(State::Following, Reason::ScanLinePastEnd);
+                            self.start_following(&c.from);
+                            let mut s = self.follow(c, None);
+                            s.transition = s.transition.or(Some(t));
+                            return s;
+                        }
                         if self.misses >= self.cfg.verify_readings {
                             self.begin_search(c, Reason::NoCrackAtStart)
                         } else {
@@ -428,6 +520,10 @@ impl Supervisor {
         if self.state != State::Searching {
             return None;
         }
+        if let Some(w) = self.sweep {
+            // The corner is out of reach: search sideways from where the crack was lost.
+            return Some(self.lateral_search(c, w.resume));
+        }
         let s = self.search.as_mut()?.refused();
         Some(self.search_outcome(c, s))
     }
@@ -439,12 +535,17 @@ impl Supervisor {
 
     fn start_following(&mut self, at: &Pose) {
         self.tracker.reset(at);
+        self.past_end = false;
+        self.last_crack = None;
         self.memory_len = 0;
         self.coast_mm = 0.0;
         self.reported_excursion = false;
     }
 
     fn follow(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
+        if self.past_end {
+            return self.follow_lss(c, offset);
+        }
         match self.cfg.mode {
             Mode::Lss => self.follow_lss(c, offset),
             Mode::PathVerified | Mode::LssWithVssDirection => self.follow_path(c, offset),
@@ -480,7 +581,9 @@ impl Supervisor {
     /// Mode 2: the path-memory tracker.
     fn follow_lss(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
         let s = self.tracker.step(&c.sensed_at, offset, &c.from);
-        if self.near_end(&c.from, &c.sensed_at, s.state == TrackState::Lost) {
+        let lost = s.state == TrackState::Lost;
+        if (self.past_end && lost) || (!self.past_end && self.near_end(&c.from, &c.sensed_at, lost))
+        {
             return self.end_of_crack(c);
         }
         let detail = match s.state {
@@ -502,7 +605,27 @@ impl Supervisor {
     fn follow_path(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
         let cfg = self.cfg;
         let here = self.path.locate(c.from.position());
-        if here.arc_mm >= self.path.length_mm() - cfg.end_tolerance_mm {
+        // §4.8.8 (5): the last point of the path reached (it was the last target).
+        if here.arc_mm >= self.path.length_mm() - 0.5 {
+            if cfg.follow_past_path_end {
+                if offset.is_some() {
+                    self.past_end = true;
+                    self.tracker.reset(&c.from);
+                    let mut s = self.follow_lss(c, offset);
+                    s.detail = "past the path";
+                    return s;
+                }
+                // The crack ended under the scan line: finish at the last crack point seen
+                // if it lies ahead (the lead sensor saw it before the tool got there).
+                if let Some(p) = self.last_crack.take() {
+                    if self.path.locate(p).arc_mm > here.arc_mm + 2.0 {
+                        return Step {
+                            detail: "past the path",
+                            ..Step::of(Command::Move(Pose::new(p.x, p.y, c.from.heading_rad)))
+                        };
+                    }
+                }
+            }
             return self.end_of_crack(c);
         }
         let mut signal = None;
@@ -511,6 +634,7 @@ impl Supervisor {
                 self.coast_mm = 0.0;
                 self.last_offset_mm = o;
                 let crack = c.sensed_at.at(cfg.tracker.lookahead_mm, o);
+                self.last_crack = Some(crack);
                 let at = self.path.locate(crack);
                 if cfg.mode == Mode::PathVerified {
                     if at.lateral_mm.abs() > cfg.max_offset_mm {
@@ -615,14 +739,43 @@ impl Supervisor {
             return self.no_crack(c, Reason::SearchLimit);
         }
         self.searches += 1;
-        // Right angles to the last crack direction, first on the side it was last seen
-        // (§4.8.7); from the last commanded target, where the robot comes to rest.
-        let origin = c.from;
-        let mut search = Search::new(self.cfg.search, origin, self.last_offset_mm);
-        let first = search.step(&origin, None);
-        self.search = Some(search);
         let t = self.go(State::Searching, reason);
-        let mut s = self.search_outcome(c, first);
+        // A crack lost while following: first the corner sweep from where it was last seen.
+        let corner = match self.cfg.mode {
+            Mode::Lss => self.tracker.newest(),
+            _ => self.last_crack,
+        };
+        let mut s = match corner.filter(|_| self.cfg.corner_sweep && reason == Reason::CrackLost) {
+            Some(p) => {
+                // Back toward the corner, no farther than the slide allows.
+                let back = c.from.position() - p;
+                let d = back.norm();
+                let p = if d > self.cfg.max_backtrack_mm {
+                    c.from.position() - back * (self.cfg.max_backtrack_mm / d)
+                } else {
+                    p
+                };
+                // The crack's direction when it was lost (not the tool's heading, which a
+                // turn in place may have changed).
+                let way_rad = match self.cfg.mode {
+                    Mode::Lss => self.tracker.direction_rad(),
+                    _ => self.path.direction_at_x(p.x),
+                };
+                let sweep = Sweep {
+                    centre: Pose::new(p.x, p.y, way_rad),
+                    side: if self.last_offset_mm < 0.0 { -1.0 } else { 1.0 },
+                    k: 0,
+                    second: false,
+                    resume: c.from,
+                };
+                self.sweep = Some(sweep);
+                Step {
+                    detail: "searching",
+                    ..Step::of(Command::Move(sweep.centre))
+                }
+            }
+            None => self.lateral_search(c, c.from),
+        };
         s.transition = Some(t);
         s.signal = s.signal.or(Some(Signal {
             kind: SignalKind::BeginSearch,
@@ -631,7 +784,63 @@ impl Supervisor {
         s
     }
 
+    /// App. G: right angles to the last crack direction, first on the side it was last seen
+    /// (§4.8.7), from `origin`, where the robot came to rest.
+    fn lateral_search(&mut self, c: &Cycle, origin: Pose) -> Step {
+        self.sweep = None;
+        let mut search = Search::new(self.cfg.search, origin, self.last_offset_mm);
+        let first = search.step(&origin, None);
+        self.search = Some(search);
+        self.search_outcome(c, first)
+    }
+
+    /// The next heading of the corner sweep, or the lateral search once both sides are done.
+    fn sweep_step(&mut self, c: &Cycle) -> Step {
+        let Some(mut w) = self.sweep else {
+            return self.lateral_search(c, c.from);
+        };
+        let step = self.cfg.tracker.recover_turn_deg.to_radians();
+        let most = self.cfg.tracker.recover_max_deg.to_radians();
+        w.k += 1;
+        if w.k as f64 * step > most + 1e-9 {
+            if w.second {
+                return self.lateral_search(c, w.resume);
+            }
+            w.second = true;
+            w.side = -w.side;
+            w.k = 1;
+        }
+        self.sweep = Some(w);
+        let h = crate::angle::wrap_rad(w.centre.heading_rad + w.side * step * w.k as f64);
+        Step {
+            detail: "searching",
+            ..Step::of(Command::Move(Pose::new(w.centre.x_mm, w.centre.y_mm, h)))
+        }
+    }
+
     fn searching(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
+        if self.sweep.is_some() {
+            if let Some(o) = offset {
+                let w = self.sweep.take();
+                // A crack running back against the way the tool came cannot be followed
+                // (paths are monotonic, App. F): sweep on.
+                let runs_back =
+                    w.is_some_and(|w| c.sensed_at.tangent().dot(&w.centre.tangent()) <= 0.1);
+                if runs_back {
+                    self.sweep = w;
+                    return self.sweep_step(c);
+                }
+                self.found_by_sweep = w;
+                return self.search_outcome(
+                    c,
+                    SearchStep::Found {
+                        at: c.sensed_at,
+                        offset_mm: o,
+                    },
+                );
+            }
+            return self.sweep_step(c);
+        }
         let Some(search) = self.search.as_mut() else {
             return self.no_crack(c, Reason::SearchedBothSides);
         };
@@ -652,15 +861,46 @@ impl Supervisor {
                 if self.cfg.mode == Mode::Lss {
                     // Mode 2: the tracker starts afresh heading for the crack point; its first
                     // step is the centring. The ICU, if any, hears where the crack is.
+                    // Found by the corner sweep, the scan line crossed the crack at the
+                    // heading it was turned to: that is the crack's direction. Found sideways,
+                    // the crack runs on from the tool toward the point.
                     let crack = at.at(self.cfg.tracker.lookahead_mm, offset_mm);
                     let from = c.from;
-                    let d = crack - from.position();
-                    self.tracker
-                        .reset(&Pose::new(from.x_mm, from.y_mm, libm::atan2(d.y, d.x)));
                     let t = self.go(State::Following, Reason::Found);
-                    let s = self.tracker.step(&at, Some(offset_mm), &from);
+                    let target = if let Some(w) = self.found_by_sweep.take() {
+                        // The sweep found the crack leaving the corner: put the tool on the
+                        // crack, heading from the corner through the point found, and start
+                        // afresh from there — on the crack point, or farther along the crack
+                        // if that point lies more than the slide allows behind the way the
+                        // tool came.
+                        let way = w.centre.tangent();
+                        // The crack runs from the corner through the point found.
+                        let d = crack - w.centre.position();
+                        let heading = if d.norm() > 1.0 {
+                            libm::atan2(d.y, d.x)
+                        } else {
+                            at.heading_rad
+                        };
+                        let along = Pose::new(crack.x, crack.y, heading).tangent();
+                        let behind = -(crack - w.resume.position()).dot(&way);
+                        let ahead = along.dot(&way);
+                        let shift = if behind > self.cfg.max_backtrack_mm && ahead > 0.1 {
+                            (behind - self.cfg.max_backtrack_mm) / ahead
+                        } else {
+                            0.0
+                        };
+                        let p = crack + along * shift;
+                        let on = Pose::new(p.x, p.y, heading);
+                        self.tracker.reset(&on);
+                        on
+                    } else {
+                        let d = crack - from.position();
+                        self.tracker
+                            .reset(&Pose::new(from.x_mm, from.y_mm, libm::atan2(d.y, d.x)));
+                        self.tracker.step(&at, Some(offset_mm), &from).target
+                    };
                     Step {
-                        command: Command::Move(s.target),
+                        command: Command::Move(target),
                         signal: Some(Signal {
                             kind: SignalKind::CrackPosition,
                             at: Pose::new(crack.x, crack.y, at.heading_rad),
@@ -681,6 +921,7 @@ impl Supervisor {
 
     fn no_crack(&mut self, c: &Cycle, reason: Reason) -> Step {
         self.search = None;
+        self.sweep = None;
         // Modes 1 and 3: the ICU decides what comes next (§4.8.8 (3)); Mode 2 ends.
         let (to, command) = if self.cfg.mode == Mode::Lss {
             (State::Ended(End::NoCrack), Command::Hold)
@@ -736,6 +977,7 @@ impl Supervisor {
         match offset {
             Some(o) if o.abs() <= self.cfg.centre_tolerance_mm => {
                 let crack = c.sensed_at.at(self.cfg.tracker.lookahead_mm, o);
+                self.last_report = Some(crack);
                 let t = self.go(State::AwaitingUpdate, Reason::Centred);
                 Step {
                     command: Command::Wait,

@@ -102,6 +102,9 @@ pub struct SlideSolver {
     pub limits: SlideLimits,
     prev: Option<(f64, f64, SlideMove)>,
     direction: f64,
+    /// x of the path's first point: the direction is set once the path has gone more than
+    /// the tolerance from it (not by one step: small steps add up).
+    start_x: f64,
 }
 
 impl SlideSolver {
@@ -111,6 +114,7 @@ impl SlideSolver {
             limits,
             prev: None,
             direction: 0.0,
+            start_x: 0.0,
         }
     }
 
@@ -162,6 +166,7 @@ impl SlideSolver {
     ) -> Result<SlideMove, SlideError> {
         self.prev = None;
         self.direction = 0.0;
+        self.start_x = x_mm;
         let slide = self
             .arc_slide(x_mm, y_mm)
             .clamp(self.limits.min_mm, self.limits.max_mm);
@@ -179,8 +184,9 @@ impl SlideSolver {
             return self.start(x_mm, y_mm, heading_rad);
         };
         let dx = x_mm - x1;
-        if self.direction == 0.0 && dx.abs() > self.limits.monotonic_tolerance_mm {
-            self.direction = dx.signum();
+        let travelled = x_mm - self.start_x;
+        if self.direction == 0.0 && travelled.abs() > self.limits.monotonic_tolerance_mm {
+            self.direction = travelled.signum();
         }
         if self.direction != 0.0 && dx * self.direction < -self.limits.monotonic_tolerance_mm {
             return Err(SlideError::NonMonotonic {
@@ -251,6 +257,17 @@ mod tests {
         s.step(20.0, 0.0, 0.0).unwrap();
         assert!(matches!(
             s.step(10.0, 0.0, 0.0),
+            Err(SlideError::NonMonotonic { .. })
+        ));
+        // Small steps add up: the direction comes from the distance from the start, so a
+        // step back after many small steps forward is caught too.
+        let mut s = solver();
+        s.start(0.0, 0.0, 0.0).unwrap();
+        for k in 1..=10 {
+            s.step(1.5 * k as f64, 0.0, 0.0).unwrap();
+        }
+        assert!(matches!(
+            s.step(5.0, 0.0, 0.0),
             Err(SlideError::NonMonotonic { .. })
         ));
         // 300 mm in one step from a tool already at full arc radius: out of reach first.

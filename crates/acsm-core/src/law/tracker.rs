@@ -159,6 +159,12 @@ impl PathTracker {
         self.last_offset_mm
     }
 
+    /// The crack's direction as sensed (rad): the direction the extension past the newest
+    /// point runs in.
+    pub fn direction_rad(&self) -> f64 {
+        self.extension_rad
+    }
+
     /// The newest sensed crack point, if any.
     pub fn newest(&self) -> Option<Point> {
         (self.len > 0).then(|| self.point(self.len - 1))
