@@ -461,7 +461,7 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
     for seed in a.first_seed..a.first_seed + a.seeds {
         let (crack, off) = scenario::build(&a.scenario, seed).map_err(|e| e.to_string())?;
         let mut c = cfg.clone();
-        scenario::configure(&a.scenario, &mut c);
+        scenario::configure(&a.scenario, seed, &mut c);
         if let Some(m) = a.mode {
             c.supervisor.mode = m;
         }
@@ -520,7 +520,7 @@ fn sim(a: SimArgs) -> Result<(), String> {
         (None, s) => {
             let name = s.clone().unwrap_or_else(|| "wandering".into());
             let (c, off) = scenario::build(&name, a.seed).map_err(|e| e.to_string())?;
-            scenario::configure(&name, &mut cfg);
+            scenario::configure(&name, a.seed, &mut cfg);
             (
                 c,
                 name,

@@ -39,6 +39,10 @@ pub struct PlannerConfig {
     /// The part of the path the robot can reach: x range and |y| (mm).
     pub workspace_x_mm: [f64; 2],
     pub workspace_y_mm: f64,
+    /// After the RPS reports `no_crack`, try the path again this far on (mm)…
+    pub skip_mm: f64,
+    /// …at most this many times per crack.
+    pub max_skips: u32,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -56,6 +60,8 @@ impl Default for PlannerConfig {
             tangent: TangentChoice::Exact,
             workspace_x_mm: [-50.0, 1150.0],
             workspace_y_mm: 450.0,
+            skip_mm: 50.0,
+            max_skips: 3,
         }
     }
 }
@@ -427,6 +433,10 @@ pub struct Icu {
     pub spacing_mm: f64,
     pub method: TangentMethod,
     pub corrections: u32,
+    /// After `no_crack`, the path is tried again this far on (mm), at most `max_skips` times.
+    pub skip_mm: f64,
+    pub max_skips: u32,
+    pub skips: u32,
 }
 
 impl Icu {
@@ -437,6 +447,9 @@ impl Icu {
             spacing_mm: cfg.spacing_mm,
             method: cfg.tangent.method(),
             corrections: 0,
+            skip_mm: cfg.skip_mm,
+            max_skips: cfg.max_skips,
+            skips: 0,
         }
     }
 
@@ -477,7 +490,29 @@ impl Icu {
                 }
                 IcuAction::SendPath(rest)
             }
-            SignalKind::NoCrack | SignalKind::EndCrack => IcuAction::Finish(kind),
+            SignalKind::NoCrack => {
+                // The crack may be sealed or worn for a stretch (a gap the coast could not
+                // cross): try the path further on, a few times, before giving it up.
+                let path = self.initial_path();
+                let Ok(planned) = PlannedPath::new(&path) else {
+                    return IcuAction::Finish(kind);
+                };
+                let from = planned.locate(at.position()).arc_mm + self.skip_mm;
+                let rest: Vec<Waypoint> = path
+                    .iter()
+                    .filter(|w| planned.locate(Point::new(w.x_mm, w.y_mm)).arc_mm >= from)
+                    .copied()
+                    .collect();
+                let long_enough = rest.len() >= 2
+                    && PlannedPath::new(&rest).is_ok_and(|p| p.length_mm() >= 2.0 * self.skip_mm);
+                if self.skips < self.max_skips && long_enough {
+                    self.skips += 1;
+                    IcuAction::SendPath(rest)
+                } else {
+                    IcuAction::Finish(kind)
+                }
+            }
+            SignalKind::EndCrack => IcuAction::Finish(kind),
             SignalKind::BeginSearch | SignalKind::BeginCentre => IcuAction::None,
         }
     }
@@ -619,8 +654,22 @@ mod tests {
         assert!(path.iter().all(|w| w.x_mm >= 300.0));
         // On the crack (y = 0) from there to past its end.
         assert!(path.iter().all(|w| w.y_mm.abs() < 1e-3), "{path:?}");
+        // No crack at x = 300: the path again from 50 mm on, three times, then no more.
+        for k in 0..3 {
+            let IcuAction::SendPath(p) = icu.on_status(
+                SignalKind::NoCrack,
+                &Pose::new(300.0 + 60.0 * k as f64, 0.0, 0.0),
+            ) else {
+                panic!("try {k}: the rest of the path");
+            };
+            assert!(
+                p[0].x_mm >= 350.0 + 60.0 * k as f64 - 1.0 && p[0].x_mm < 380.0 + 60.0 * k as f64,
+                "{:?}",
+                p[0]
+            );
+        }
         assert_eq!(
-            icu.on_status(SignalKind::NoCrack, &Pose::default()),
+            icu.on_status(SignalKind::NoCrack, &Pose::new(500.0, 0.0, 0.0)),
             IcuAction::Finish(SignalKind::NoCrack)
         );
     }

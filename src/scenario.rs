@@ -43,13 +43,25 @@ pub const NAMES: &[(&str, &str)] = &[
         "the wandering crack, 15% of its tiles missed by the VSS and 1% speckle",
     ),
     (
+        "rough-voc",
+        "a rough crack (seeded), its VSS/VOC path off by a random 1–4 in and drifting",
+    ),
+    (
         "false-crack",
         "a sealed crack: the VSS sees it, the LSS finds nothing (§4.8.2)",
     ),
 ];
 
 /// The VSS/VOC errors a scenario prescribes, laid over `cfg` (§4.8.2).
-pub fn configure(name: &str, cfg: &mut crate::SimConfig) {
+pub fn configure(name: &str, seed: u64, cfg: &mut crate::SimConfig) {
+    if name == "rough-voc" {
+        let mut rng = Rng::new(seed ^ 0x0000_0C0C);
+        let e = 25.4 * (1.0 + 3.0 * rng.uniform());
+        let a = std::f64::consts::TAU * rng.uniform();
+        cfg.vss.voc_offset_mm = [e * a.cos(), e * a.sin()];
+        cfg.vss.voc_drift_mm_per_m = 20.0 * (rng.uniform() - 0.5);
+        return;
+    }
     let inches = match name {
         "voc-1in" => 1.0,
         "voc-2in" => 2.0,
@@ -126,7 +138,7 @@ pub fn build(name: &str, seed: u64) -> Result<(Crack, f64), UnknownScenario> {
             }
             (Crack::from_rows(&rows), 0.0)
         }
-        "rough" => (rough(seed), 0.0),
+        "rough" | "rough-voc" => (rough(seed), 0.0),
         "sharp-turn" => (turn(70.0), 0.0),
         "voc-1in" | "voc-2in" | "voc-3in" | "voc-4in" | "vss-noisy" => build("wandering", seed)?,
         "false-crack" => {
@@ -224,7 +236,7 @@ mod tests {
                 }
                 assert!(c.length_mm() > 500.0);
                 let mut cfg = crate::SimConfig::default();
-                configure(name, &mut cfg);
+                configure(name, seed, &mut cfg);
                 if name.starts_with("voc-") {
                     let e = cfg.vss.voc_offset_mm;
                     let inches = (e[0].hypot(e[1]) / 25.4).round();

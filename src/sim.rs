@@ -564,27 +564,28 @@ pub fn run(
                     phase = Phase::Request;
                 }
                 Err(IssueError::Busy) => {}
-                Err(e) => match {
-                    ctx.recorder.event(
-                        t,
-                        &format!("target refused: {}", controller_error(e.clone())),
-                    );
-                    refused(&mut program, &mut ctx, &plant, &plant.pose())
-                } {
-                    // A search point out of range ends that side of the search (App. G
-                    // bounded search; never a command outside the workspace).
-                    Some(Decision::Move(p, state)) => phase = Phase::Blocked { target: p, state },
-                    Some(Decision::Wait) => phase = Phase::Request,
-                    Some(Decision::Stop(why)) => {
-                        recorder.event(t, &why);
-                        stopping = Some(why);
+                Err(e) => {
+                    let why = format!("target refused: {}", controller_error(e));
+                    ctx.recorder.event(t, &why);
+                    let answer = refused(&mut program, &mut ctx, &plant, &plant.pose());
+                    match answer {
+                        // A search point out of range ends that side of the search (App. G
+                        // bounded search; never a command outside the workspace).
+                        Some(Decision::Move(p, state)) => {
+                            phase = Phase::Blocked { target: p, state }
+                        }
+                        Some(Decision::Wait) => phase = Phase::Request,
+                        Some(Decision::Stop(why)) => {
+                            recorder.event(t, &why);
+                            stopping = Some(why);
+                        }
+                        None => {
+                            end_reason = controller_error(e);
+                            recorder.event(t, &end_reason);
+                            break;
+                        }
                     }
-                    None => {
-                        end_reason = controller_error(e);
-                        recorder.event(t, &end_reason);
-                        break;
-                    }
-                },
+                }
             }
         }
     }

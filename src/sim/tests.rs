@@ -1,5 +1,6 @@
 use super::*;
 use crate::scenario;
+use acsm_core::kinematics::{Scara, ScaraLimits, SlideLimits, SlideSolver};
 
 fn go(name: &str, cfg: &SimConfig) -> Summary {
     let (crack, off) = scenario::build(name, 1).unwrap();
@@ -143,4 +144,178 @@ fn a_crack_that_ends_is_searched_for_then_given_up() {
     let widest = out.series.y_mm.iter().fold(0.0f64, |m, y| m.max(y.abs()));
     assert!(widest <= 100.0 + 5.0, "searched {widest} mm to the side");
     assert!(out.commands.iter().any(|c| c.state == "searching"));
+}
+
+/// Runs a built-in scenario (with its VSS/VOC errors) in `mode`.
+fn go_mode(name: &str, mode: u8, seed: u64, rec: &mut dyn Recorder) -> SimOutput {
+    let (crack, off) = scenario::build(name, seed).unwrap();
+    let mut cfg = SimConfig::default();
+    cfg.run.start_offset_mm = off;
+    cfg.supervisor.mode = mode;
+    scenario::configure(name, seed, &mut cfg);
+    run(&crack, &cfg, seed, rec).unwrap()
+}
+
+/// Keeps what the ICU sent and every state transition.
+#[derive(Default)]
+struct Capture {
+    paths: Vec<Vec<Waypoint>>,
+    to_icu: Vec<String>,
+    states: Vec<(String, String)>,
+}
+
+impl Recorder for Capture {
+    fn state(&mut self, _t: f64, _m: u8, from: &str, to: &str, _r: &str) {
+        self.states.push((from.into(), to.into()));
+    }
+    fn icu(&mut self, _t: f64, direction: &str, kind: &str, _at: &Pose, path: &[Waypoint]) {
+        if direction == "to_rps" {
+            self.paths.push(path.to_vec());
+        } else {
+            self.to_icu.push(kind.into());
+        }
+    }
+}
+
+/// Issue #5, done when: Mode 1 with a 3 in VOC offset finds the crack and follows it.
+#[test]
+fn mode_1_with_a_3_inch_voc_offset_finds_the_crack_and_follows_it() {
+    let mut cap = Capture::default();
+    let out = go_mode("voc-3in", 1, 1, &mut cap);
+    let s = &out.summary;
+    assert!(s.completed, "{s:?}");
+    // The path was off the crack by 3 in: the crack was not in view at the start; the RPS
+    // searched, centred, reported, and the ICU corrected the path (§4.8.4).
+    assert!(s.searches >= 1 && s.centrings >= 1, "{s:?}");
+    assert!(s.paths_received >= 2, "{s:?}");
+    let first = cap.to_icu.iter().position(|k| k == "beg_srch").unwrap();
+    assert!(
+        cap.to_icu[first..].iter().any(|k| k == "crack_pos"),
+        "{:?}",
+        cap.to_icu
+    );
+    // Open loop on the corrected path, the tool carries the VSS's tile quantisation
+    // (±1 in) up to the max-offset rule's 20 mm and a step beyond it.
+    assert!(s.rms_offset_mm < 12.7 && s.max_offset_mm < 31.75, "{s:?}");
+    assert_eq!(s.mode, 1);
+}
+
+/// Issue #5, done when: a false crack ends in no_crack after a bounded search that stays
+/// inside the workspace — in every mode.
+#[test]
+fn a_false_crack_ends_in_no_crack_after_a_bounded_search_in_the_workspace() {
+    let (crack, _) = scenario::build("false-crack", 1).unwrap();
+    let cfg = SimConfig::default();
+    let slide = SlideLimits::default();
+    for mode in [1, 2, 3] {
+        let mut cap = Capture::default();
+        let out = go_mode("false-crack", mode, 1, &mut cap);
+        let s = &out.summary;
+        assert!(
+            !s.completed && s.end_reason.contains("no_crack"),
+            "mode {mode}: {s:?}"
+        );
+        assert!(s.searches >= 1 && s.searches <= 4, "mode {mode}: {s:?}");
+        assert_eq!(
+            cap.to_icu.last().map(String::as_str),
+            Some("no_crack"),
+            "mode {mode}"
+        );
+        // Every command the robot accepted is one the slide solver can reach: replaying
+        // them through a fresh solver meets no error, and none strays more than the
+        // search's 100 mm (plus the path's half-tile ends) from the false crack.
+        let mut solver = SlideSolver::new(
+            Scara {
+                limits: ScaraLimits::default(),
+            },
+            SlideLimits {
+                monotonic_tolerance_mm: cfg.slide.monotonic_tolerance_mm,
+                ..slide
+            },
+        );
+        for (k, c) in out.commands.iter().enumerate() {
+            let r = if k == 0 {
+                solver.start(c.target.x_mm, c.target.y_mm, c.target.heading_rad)
+            } else {
+                solver.step(c.target.x_mm, c.target.y_mm, c.target.heading_rad)
+            };
+            assert!(r.is_ok(), "mode {mode}: command {k} {:?}: {r:?}", c.target);
+            let (d, _) = crack.locate(c.target.position());
+            assert!(
+                d <= 100.0 + 40.0,
+                "mode {mode}: {:?} is {d:.0} mm off",
+                c.target
+            );
+        }
+        assert!(!out.commands.is_empty());
+    }
+}
+
+/// Issue #5, done when: Mode 3 follows with the VSS direction.
+#[test]
+fn mode_3_follows_the_crack_with_the_vss_direction() {
+    for name in ["wandering", "voc-2in", "turn60"] {
+        let mut cap = Capture::default();
+        let out = go_mode(name, 3, 1, &mut cap);
+        let s = &out.summary;
+        assert!(s.completed && s.max_offset_mm < 25.4, "{name}: {s:?}");
+        // Every target decided while following the path has the heading the ICU's path
+        // gives at its x (as the supervisor holds it: f32 whole-degree directions).
+        let mut checked = 0;
+        for c in out.commands.iter().filter(|c| c.state == "following") {
+            let ok = cap.paths.iter().any(|p| {
+                let held = acsm_core::path::PlannedPath::new(p).unwrap();
+                (acsm_core::angle::wrap_rad(
+                    c.target.heading_rad - held.direction_at_x(c.target.x_mm),
+                ))
+                .abs()
+                    < 1e-6
+            });
+            if ok {
+                checked += 1;
+            }
+        }
+        let following = out
+            .commands
+            .iter()
+            .filter(|c| c.state == "following")
+            .count();
+        assert!(
+            checked * 10 >= following * 9 && following > 20,
+            "{name}: {checked} of {following}"
+        );
+    }
+}
+
+/// Issue #5, done when: a 20 mm gap is crossed or searched across (the gap scenario has
+/// gaps of 20 and 40 mm), in every mode.
+#[test]
+fn gaps_of_20_and_40_mm_are_crossed_in_every_mode() {
+    for mode in [1, 2, 3] {
+        let out = go_mode("gap", mode, 1, &mut NoRecorder);
+        let s = &out.summary;
+        assert!(s.completed && s.max_offset_mm < 5.0, "mode {mode}: {s:?}");
+        assert_eq!(s.searches, 0, "mode {mode}: crossed, not searched: {s:?}");
+    }
+}
+
+/// A crack that leaves the field of view at a sharp (70°) turn: found again in every mode.
+#[test]
+fn a_crack_leaving_the_view_at_a_sharp_turn_is_found_again() {
+    for mode in [1, 2, 3] {
+        let mut cap = Capture::default();
+        let s = go_mode("sharp-turn", mode, 1, &mut cap).summary;
+        assert!(s.completed, "mode {mode}: {s:?}");
+    }
+}
+
+/// Every transition is logged, and in order: each starts where the last one ended.
+#[test]
+fn every_transition_is_logged_in_order() {
+    let mut cap = Capture::default();
+    go_mode("voc-4in", 1, 1, &mut cap);
+    assert!(cap.states.len() >= 6);
+    for w in cap.states.windows(2) {
+        assert_eq!(w[0].1, w[1].0, "{:?}", cap.states);
+    }
 }

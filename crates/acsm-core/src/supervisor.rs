@@ -281,6 +281,9 @@ struct Sweep {
     resume: Pose,
 }
 
+/// Following cycles without progress before the supervisor searches.
+const STALL_CYCLES: u32 = 6;
+
 /// Mode 3's memory: where the scan line crossed the crack, as (arc along the path, lateral
 /// deviation), oldest first, plus the world point to re-locate on a new path.
 const MEMORY: usize = 32;
@@ -301,6 +304,10 @@ pub struct Supervisor {
     tracker: PathTracker,
     search: Option<Search>,
     sweep: Option<Sweep>,
+    /// Following cycles in a row without progress along the job.
+    stalled: u32,
+    /// The crack point the last centring move aims at.
+    centre_crack: Option<Point>,
     /// The sweep that found the crack (for the found step).
     found_by_sweep: Option<Sweep>,
     memory: [Deviation; MEMORY],
@@ -336,6 +343,8 @@ impl Supervisor {
             search: None,
             sweep: None,
             found_by_sweep: None,
+            stalled: 0,
+            centre_crack: None,
             memory: [Deviation {
                 arc_mm: 0.0,
                 lateral_mm: 0.0,
@@ -448,8 +457,17 @@ impl Supervisor {
                     // The start of what is left of the path: its first point, or the point
                     // nearest the tool if the tool is already past that (a path answering
                     // an older report), so the robot never goes back along the crack.
-                    let arc = self.path.locate(c.from.position()).arc_mm;
-                    self.start = if arc > 0.0 && arc < self.path.length_mm() {
+                    // And never farther behind the tool along the job than the slide
+                    // allows (App. F): the first point of the path that is not.
+                    let way = self.job_direction();
+                    let mut arc = self.path.locate(c.from.position()).arc_mm.max(0.0);
+                    let behind =
+                        |a: f64| -(self.path.at_arc(a).position() - c.from.position()).dot(&way);
+                    while arc < self.path.length_mm() && behind(arc) > self.cfg.max_backtrack_mm {
+                        arc += 5.0;
+                    }
+                    let arc = arc.min(self.path.length_mm());
+                    self.start = if arc > 0.0 {
                         let p = self.path.at_arc(arc);
                         Pose::new(p.x_mm, p.y_mm, self.path.direction_at_x(p.x_mm))
                     } else {
@@ -517,6 +535,23 @@ impl Supervisor {
     /// search ends (App. G's bounded search never leaves the workspace); anywhere else the
     /// driver has a fault to handle: `None`.
     pub fn refused(&mut self, c: &Cycle) -> Option<Step> {
+        if self.state == State::Centring {
+            // The crack is in view but the centring move is out of reach (a slanted normal
+            // goes back in x): report where the crack is, as centred, and let the ICU
+            // correct the path from there.
+            let crack = self.centre_crack?;
+            self.last_report = Some(crack);
+            let t = self.go(State::AwaitingUpdate, Reason::Centred);
+            return Some(Step {
+                command: Command::Wait,
+                signal: Some(Signal {
+                    kind: SignalKind::CrackPosition,
+                    at: Pose::new(crack.x, crack.y, c.from.heading_rad),
+                }),
+                transition: Some(t),
+                detail: "",
+            });
+        }
         if self.state != State::Searching {
             return None;
         }
@@ -579,8 +614,42 @@ impl Supervisor {
     }
 
     /// Mode 2: the path-memory tracker.
+    /// The way the job runs along the slide (world x, App. F): the sense in which the
+    /// path's start (taught or planned) heads.
+    fn job_direction(&self) -> Point {
+        let forward = libm::cos(self.path.start().heading_rad) >= 0.0;
+        Point::new(if forward { 1.0 } else { -1.0 }, 0.0)
+    }
+
+    /// A following target never behind `from` along the job's direction: a crack monotonic
+    /// in x is followed forward (App. F), so a target going back is the tracker misled (by a
+    /// stain, say), and steps back, each within the slide's tolerance, would add up.
+    fn not_behind(&self, from: &Pose, target: Pose) -> Pose {
+        let way = self.job_direction();
+        let back = -(target.position() - from.position()).dot(&way);
+        if back <= 0.0 {
+            return target;
+        }
+        let p = target.position() + way * back;
+        Pose::new(p.x, p.y, target.heading_rad)
+    }
+
     fn follow_lss(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
-        let s = self.tracker.step(&c.sensed_at, offset, &c.from);
+        let mut s = self.tracker.step(&c.sensed_at, offset, &c.from);
+        s.target = self.not_behind(&c.from, s.target);
+        // Held back for several cycles without turning: the tracker is misled; search.
+        let progress = (s.target.position() - c.from.position()).dot(&self.job_direction());
+        let turning = matches!(s.state, TrackState::Turning { .. });
+        self.stalled = if progress < 1.0 && !turning && !self.past_end {
+            self.stalled + 1
+        } else {
+            0
+        };
+        if self.stalled >= STALL_CYCLES {
+            self.stalled = 0;
+            self.last_offset_mm = self.tracker.last_offset_mm();
+            return self.begin_search(c, Reason::CrackLost);
+        }
         let lost = s.state == TrackState::Lost;
         if (self.past_end && lost) || (!self.past_end && self.near_end(&c.from, &c.sensed_at, lost))
         {
@@ -757,9 +826,15 @@ impl Supervisor {
                 };
                 // The crack's direction when it was lost (not the tool's heading, which a
                 // turn in place may have changed).
-                let way_rad = match self.cfg.mode {
+                let sensed_rad = match self.cfg.mode {
                     Mode::Lss => self.tracker.direction_rad(),
                     _ => self.path.direction_at_x(p.x),
+                };
+                let job = self.job_direction();
+                let way_rad = if Pose::new(0.0, 0.0, sensed_rad).tangent().dot(&job) > 0.1 {
+                    sensed_rad
+                } else {
+                    libm::atan2(job.y, job.x)
                 };
                 let sweep = Sweep {
                     centre: Pose::new(p.x, p.y, way_rad),
@@ -824,8 +899,7 @@ impl Supervisor {
                 let w = self.sweep.take();
                 // A crack running back against the way the tool came cannot be followed
                 // (paths are monotonic, App. F): sweep on.
-                let runs_back =
-                    w.is_some_and(|w| c.sensed_at.tangent().dot(&w.centre.tangent()) <= 0.1);
+                let runs_back = c.sensed_at.tangent().dot(&self.job_direction()) <= 0.1;
                 if runs_back {
                     self.sweep = w;
                     return self.sweep_step(c);
@@ -873,7 +947,7 @@ impl Supervisor {
                         // afresh from there — on the crack point, or farther along the crack
                         // if that point lies more than the slide allows behind the way the
                         // tool came.
-                        let way = w.centre.tangent();
+                        let way = self.job_direction();
                         // The crack runs from the corner through the point found.
                         let d = crack - w.centre.position();
                         let heading = if d.norm() > 1.0 {
@@ -958,6 +1032,7 @@ impl Supervisor {
 
     fn centre_move(&mut self, c: &Cycle, offset_mm: f64) -> Step {
         self.centre_steps += 1;
+        self.centre_crack = Some(c.sensed_at.at(self.cfg.tracker.lookahead_mm, offset_mm));
         let from = c.from;
         let p = from.position() + from.normal() * (self.cfg.centre_gain * offset_mm);
         Step {

@@ -102,8 +102,8 @@ pub struct SlideSolver {
     pub limits: SlideLimits,
     prev: Option<(f64, f64, SlideMove)>,
     direction: f64,
-    /// x of the path's first point: the direction is set once the path has gone more than
-    /// the tolerance from it (not by one step: small steps add up).
+    /// x of the path's first point: without a telling heading, the direction is set once
+    /// the path has gone more than the tolerance from it (small steps add up).
     start_x: f64,
 }
 
@@ -185,8 +185,15 @@ impl SlideSolver {
         };
         let dx = x_mm - x1;
         let travelled = x_mm - self.start_x;
-        if self.direction == 0.0 && travelled.abs() > self.limits.monotonic_tolerance_mm {
-            self.direction = travelled.signum();
+        if self.direction == 0.0 {
+            // The path runs the way the tool heads along it (a crack is followed forward); a
+            // sideways move (a search) does not say which way the path goes.
+            let c = libm::cos(heading_rad);
+            if c.abs() > 0.5 {
+                self.direction = c.signum();
+            } else if travelled.abs() > self.limits.monotonic_tolerance_mm {
+                self.direction = travelled.signum();
+            }
         }
         if self.direction != 0.0 && dx * self.direction < -self.limits.monotonic_tolerance_mm {
             return Err(SlideError::NonMonotonic {

@@ -344,7 +344,12 @@ fn mode_3_follows_an_offset_crack_with_the_path_direction() {
             }
         })
         .collect();
-    let mut sup = Supervisor::new(cfg(Mode::LssWithVssDirection));
+    // The crack runs on past the path's end; here the run stops at the path's end, as the
+    // report's does (§4.8.8 (5)).
+    let mut sup = Supervisor::new(SupervisorConfig {
+        follow_past_path_end: false,
+        ..cfg(Mode::LssWithVssDirection)
+    });
     sup.path_received(&path).unwrap();
     // Start 40 mm off: the crack is in view (offset 40 > max 20 → centre first).
     let log = run(
@@ -437,4 +442,69 @@ fn the_supervisor_is_small_and_fixed_size() {
         "{}",
         core::mem::size_of::<Supervisor>()
     );
+}
+
+#[test]
+fn past_the_paths_end_the_lss_follows_on_until_the_crack_ends() {
+    // The VSS missed the last 300 mm of the crack: the path ends at x = 700.
+    let world = World {
+        crack: std::vec![Point::new(-200.0, 0.0), Point::new(1000.0, 0.0)],
+    };
+    for mode in [Mode::PathVerified, Mode::LssWithVssDirection] {
+        let mut sup = Supervisor::new(cfg(mode));
+        sup.path_received(&path_along(0.0, 0.0, 700.0)).unwrap();
+        let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 3000, |_, _| {
+            None
+        });
+        assert_eq!(sup.state(), State::Ended(End::EndOfCrack), "{mode:?}");
+        let last = log.targets.last().unwrap();
+        // The crack ends under the scan line at x = 1000: the tool gets within a
+        // lookahead and a coast of it, and the ICU hears end_crack.
+        assert!(last.x_mm > 1000.0 - 50.0 - 60.0, "{mode:?}: {last:?}");
+        assert_eq!(log.kinds(), [SignalKind::EndCrack]);
+        assert!(log.following_error.iter().all(|&e| e < 1.0), "{mode:?}");
+    }
+}
+
+#[test]
+fn a_sharp_turn_is_found_again_by_the_corner_sweep() {
+    // 70° left at x = 400: the crack leaves the field of view sideways.
+    let a = 70f64.to_radians();
+    let corner = Point::new(400.0, 0.0);
+    let world = World {
+        crack: std::vec![
+            Point::new(-200.0, 0.0),
+            corner,
+            corner + Point::new(a.cos(), a.sin()) * 400.0
+        ],
+    };
+    let mut sup = Supervisor::new(cfg(Mode::Lss));
+    sup.teach(&Pose::new(0.0, 0.0, 0.0));
+    let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 3000, |_, _| {
+        None
+    });
+    // One search at the corner, which finds it; one where the branch ends (Mode 2 from a
+    // taught start knows no end), which does not.
+    assert_eq!(sup.searches, 2);
+    assert_eq!(
+        log.reasons()
+            .iter()
+            .filter(|r| **r == Reason::Found)
+            .count(),
+        1
+    );
+    assert_eq!(sup.state(), State::Ended(End::NoCrack));
+    // The sweep found it (no lateral step was needed) and the tool followed the new branch.
+    let turned = log.targets.iter().filter(|p| p.y_mm > 200.0).count();
+    assert!(turned > 5, "{:?}", log.reasons());
+    let lateral = log
+        .steps
+        .iter()
+        .filter(|(_, s)| {
+            matches!(s.command, Command::Move(p)
+                if s.detail == "searching" && (p.position() - corner).norm() > 60.0
+                    && p.y_mm < 300.0)
+        })
+        .count();
+    assert_eq!(lateral, 0);
 }
