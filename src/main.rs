@@ -152,6 +152,9 @@ struct FollowArgs {
     path_timeout_s: u64,
     #[arg(long)]
     report_json: Option<PathBuf>,
+    /// Control mode (1, 2 or 3, §4.8); default: the configuration's `supervisor.mode`.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
+    mode: Option<u8>,
 }
 
 #[derive(clap::Args)]
@@ -171,6 +174,14 @@ struct IcuArgs {
     /// Write each status frame as a JSON line.
     #[arg(long)]
     log: Option<PathBuf>,
+    /// `vss`: plan the path from the emulated VSS (with the configuration's and the
+    /// scenario's VSS/VOC errors) and correct it as the RPS reports; `exact`: send the
+    /// crack's own vertices once.
+    #[arg(long, value_parser = ["vss", "exact"], default_value = "vss")]
+    plan: String,
+    /// TOML overrides (the `vss` and `planner` sections matter here).
+    #[arg(long)]
+    config: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -287,7 +298,10 @@ fn rig(a: RigArgs) -> Result<(), String> {
 }
 
 fn follow(a: FollowArgs) -> Result<(), String> {
-    let cfg = load_config("default", a.config.as_ref())?;
+    let mut cfg = load_config("default", a.config.as_ref())?;
+    if let Some(m) = a.mode {
+        cfg.supervisor.mode = m;
+    }
     let o = acsm::serial::follow::FollowOptions {
         lss_port: &a.lss_port,
         motion_port: &a.motion_port,
@@ -302,8 +316,15 @@ fn follow(a: FollowArgs) -> Result<(), String> {
     let r = acsm::serial::follow::run(&o, &mut |line| eprintln!("acsm follow: {line}"))
         .map_err(|e| e.to_string())?;
     println!(
-        "acsm follow — {}: {} moves, {} readings, {} LSS timeouts, {} garbage bytes, {} path errors",
-        r.end, r.moves, r.readings, r.lss_timeouts, r.lss_garbage, r.path_errors
+        "acsm follow — {}: {} moves, {} readings, {} LSS timeouts, {} garbage bytes, {} path errors, {} paths, signals [{}]",
+        r.end,
+        r.moves,
+        r.readings,
+        r.lss_timeouts,
+        r.lss_garbage,
+        r.path_errors,
+        r.paths,
+        r.signals.join(" ")
     );
     if let Some(p) = &a.report_json {
         std::fs::write(p, serde_json::to_string_pretty(&r).expect("serialises"))
@@ -315,7 +336,6 @@ fn follow(a: FollowArgs) -> Result<(), String> {
 fn icu(a: IcuArgs) -> Result<(), String> {
     use std::io::Write;
     let crack = crack_arg(&a.crack, &a.scenario, a.seed)?;
-    let path = acsm::serial::icu::path_for(&crack);
     let mut log = match &a.log {
         Some(p) => Some(std::io::BufWriter::new(
             std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,
@@ -323,19 +343,55 @@ fn icu(a: IcuArgs) -> Result<(), String> {
         None => None,
     };
     let mut frames = 0u64;
-    let end = acsm::serial::icu::run(&a.port, a.baud, &path, std::time::Duration::from_secs(a.timeout_s), &mut |f| {
+    let mut on_frame = |f: &acsm_karel::icu::StatusFrame| {
         frames += 1;
         if let Some(w) = log.as_mut() {
-            let _ = writeln!(w, "{}", serde_json::json!({"kind": format!("{:?}", f.kind), "code": f.kind.code(), "x_mm": f.x_mm, "y_mm": f.y_mm, "r_deg": f.r_deg}));
+            let _ = writeln!(
+                w,
+                "{}",
+                serde_json::json!({"kind": format!("{:?}", f.kind), "code": f.kind.code(), "x_mm": f.x_mm, "y_mm": f.y_mm, "r_deg": f.r_deg})
+            );
+            let _ = w.flush();
         }
-    })
-    .map_err(|e| e.to_string())?;
-    println!(
-        "acsm icu — sent {} points; {} status frames; last: {:?}",
-        path.len(),
-        frames,
+    };
+    let timeout = std::time::Duration::from_secs(a.timeout_s);
+    let end = if a.plan == "exact" {
+        let path = acsm::serial::icu::path_for(&crack);
+        let end = acsm::serial::icu::run(&a.port, a.baud, &path, timeout, &mut on_frame)
+            .map_err(|e| e.to_string())?;
+        println!(
+            "acsm icu — sent {} points; {} status frames; last: {:?}",
+            path.len(),
+            frames,
+            end
+        );
         end
-    );
+    } else {
+        let mut cfg = load_config("default", a.config.as_ref())?;
+        if let Some(name) = &a.scenario {
+            scenario::configure(name, a.seed, &mut cfg);
+        }
+        let tiles = acsm::vss::observe(&crack, &cfg.vss, a.seed);
+        let plan =
+            acsm::planner::plan(&tiles, &cfg.planner).map_err(|e| format!("path planning: {e}"))?;
+        let stats = plan.stats.clone();
+        let mut icu = acsm::planner::Icu::new(plan, &cfg.planner);
+        let mut report = acsm::serial::icu::IcuReport::default();
+        let end = acsm::serial::icu::serve(
+            &a.port,
+            a.baud,
+            &mut icu,
+            timeout,
+            &mut report,
+            &mut on_frame,
+        )
+        .map_err(|e| e.to_string())?;
+        println!(
+            "acsm icu — planned from {} VSS tiles ({} visited); sent {} paths ({} corrections); {} status frames; last: {:?}",
+            stats.tiles, stats.visited, report.paths_sent, report.corrections, frames, end
+        );
+        end
+    };
     match end {
         acsm_karel::icu::StatusKind::EndCrack => Ok(()),
         other => Err(format!("the RPS ended with {other:?}")),

@@ -351,9 +351,10 @@ fn a_silent_lss_holds_motion_and_signals_the_icu() {
     relays.into_iter().for_each(|r| r.join().unwrap());
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&rig_json).unwrap()).unwrap();
-    // Moved to the start only, then held: no move after the fault.
+    // Held, with no move after the fault: the supervisor issues its first move (to the
+    // start) only on a reading, so a silent LSS leaves the robot where it was.
     assert_eq!(r["holds"], 1, "{rig_out}");
-    assert_eq!(r["moves"], 1, "{r}");
+    assert_eq!(r["moves"], 0, "{r}");
 }
 
 #[test]
@@ -385,6 +386,8 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
         &icu_end.name,
         "--scenario",
         "turn45",
+        "--plan",
+        "exact",
         "--log",
         icu_log.to_str().unwrap(),
     ]);
@@ -648,4 +651,135 @@ fn a_vanished_robot_port_stops_the_controller_and_signals_the_icu() {
         .any(|&code| last == Some(acsm_karel::icu::StatusKind::KarelError(code))),
         "{frames:?}"
     );
+}
+
+/// One crack through the rig, `acsm follow --mode M` and the planning ICU end
+/// (`acsm icu`, the VSS path with the scenario's errors): the ICU's result, the status
+/// frames it logged, the controller's output and the rig's summary.
+struct ModeRun {
+    icu_ok: bool,
+    icu_out: String,
+    follow_ok: bool,
+    follow_out: String,
+    codes: Vec<u64>,
+    rig: serde_json::Value,
+}
+
+fn mode_run(tag: &str, scenario: &str, mode: &str, follow_extra: &[&str]) -> ModeRun {
+    let mut c = Chain::new(tag);
+    let (lss_rig, lss_ctl) = c.cable();
+    let (mot_rig, mot_ctl) = c.cable();
+    let (icu_ctl, icu_end) = c.cable();
+    let rig_json = c.tmp.join("rig.json");
+    let icu_log = c.tmp.join("icu.jsonl");
+    let rig = spawn_rig(
+        &lss_rig,
+        &mot_rig,
+        scenario,
+        &[
+            "--max-s",
+            "40",
+            "--summary-json",
+            rig_json.to_str().unwrap(),
+        ],
+    );
+    let mut args = vec!["--mode", mode];
+    args.extend_from_slice(follow_extra);
+    let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &args);
+    let icu = spawn(&[
+        "icu",
+        "--port",
+        &icu_end,
+        "--scenario",
+        scenario,
+        "--log",
+        icu_log.to_str().unwrap(),
+    ]);
+    let relays = c.connect();
+    let (icu_ok, icu_out, icu_err) = wait(icu, Duration::from_secs(60));
+    let (follow_ok, follow_out, follow_err) = wait(follow, Duration::from_secs(40));
+    let _ = wait(rig, Duration::from_secs(45));
+    c.stop.store(true, Ordering::Relaxed);
+    relays.into_iter().for_each(|r| r.join().unwrap());
+    let codes = std::fs::read_to_string(&icu_log)
+        .unwrap_or_default()
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["code"]
+                .as_u64()
+                .unwrap()
+        })
+        .collect();
+    let rig = std::fs::read_to_string(&rig_json)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or(serde_json::Value::Null);
+    ModeRun {
+        icu_ok,
+        icu_out: format!("{icu_out}\n{icu_err}"),
+        follow_ok,
+        follow_out: format!("{follow_out}\n{follow_err}"),
+        codes,
+        rig,
+    }
+}
+
+/// Issue #5 over the serial links: Mode 1 with a 3 in VOC offset — the RPS searches,
+/// centres and reports `crack_pos`, the ICU corrects the path and sends it again, and the
+/// crack is followed to its end (`end_crack`), with no target refused.
+#[test]
+fn mode_1_with_a_3_inch_voc_offset_over_serial_links() {
+    let _one = one_at_a_time();
+    let r = mode_run("m1voc", "voc-3in", "1", &[]);
+    assert!(
+        r.icu_ok && r.follow_ok,
+        "icu: {}\nfollow: {}",
+        r.icu_out,
+        r.follow_out
+    );
+    let pos = |code| r.codes.iter().position(|&c| c == code);
+    let (search, found, end) = (pos(2), pos(16), pos(32));
+    assert!(search.is_some() && found.is_some(), "{:?}", r.codes);
+    assert!(search < found && found < end, "{:?}", r.codes);
+    assert!(r.icu_out.contains("corrections"), "{}", r.icu_out);
+    assert!(!r.icu_out.contains("(0 corrections)"), "{}", r.icu_out);
+    assert_eq!(r.rig["completed"], true, "{}", r.rig);
+    assert_eq!(r.rig["refused"], 0, "{}", r.rig);
+}
+
+/// Issue #5 over the serial links: a false crack (a sealed crack the VSS sees) ends in
+/// `no_crack` after bounded searches; the robot refused no target (none left the
+/// workspace), and the controller stops when no path comes.
+#[test]
+fn a_false_crack_over_serial_links_ends_in_no_crack() {
+    let _one = one_at_a_time();
+    let r = mode_run("m1false", "false-crack", "1", &["--path-timeout-s", "2"]);
+    assert!(!r.icu_ok && r.icu_out.contains("NoCrack"), "{}", r.icu_out);
+    assert!(r.follow_ok, "{}", r.follow_out);
+    assert_eq!(r.codes.last(), Some(&8), "{:?}", r.codes);
+    assert!(r.codes.contains(&2), "searched: {:?}", r.codes);
+    assert_eq!(r.rig["refused"], 0, "{}", r.rig);
+    assert_eq!(r.rig["completed"], false, "{}", r.rig);
+}
+
+/// Issue #5 over the serial links: Mode 3 (the LSS for position, the VSS direction for
+/// orientation) crosses the 20 and 40 mm gaps and follows the crack to its end.
+#[test]
+fn mode_3_crosses_the_gaps_over_serial_links() {
+    let _one = one_at_a_time();
+    let r = mode_run("m3gap", "gap", "3", &[]);
+    assert!(
+        r.icu_ok && r.follow_ok,
+        "icu: {}\nfollow: {}",
+        r.icu_out,
+        r.follow_out
+    );
+    assert_eq!(r.codes.last(), Some(&32), "{:?}", r.codes);
+    assert!(
+        !r.codes.contains(&2),
+        "crossed without a search: {:?}",
+        r.codes
+    );
+    assert_eq!(r.rig["completed"], true, "{}", r.rig);
+    assert!(r.rig["max_offset_mm"].as_f64().unwrap() < 25.4, "{}", r.rig);
 }

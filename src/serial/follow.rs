@@ -1,21 +1,30 @@
-//! `acsm follow`: the controller. It takes the path from the ICU (path download), moves the
-//! robot to its start over the motion link, then runs Mode 2 — the LSS handshake for every
-//! reading, the path-memory tracker for every target — and reports to the ICU (status
-//! upload) as each move is issued, and at the end.
+//! `acsm follow`: the controller. It runs the supervisor of App. G
+//! ([`acsm_core::supervisor`]) in Mode 1, 2 or 3 against real ports: the ICU's path
+//! downloads in (any time: the first, and each corrected one, acknowledged), the LSS
+//! handshake for every reading, the robot's pose and moves over the motion link, and the
+//! supervisor's signals out as status frames (`beg_srch`, `beg_ctr`, `crack_pos`,
+//! `no_crack`, `end_crack`), with an update frame for every move. Every transition is
+//! logged. The supervisor issues nothing until the first reading: a silent LSS leaves the
+//! robot where it is.
 //!
 //! Faults (issue #4), each a typed error, a logged line and a safe state — motion held, the
 //! ICU signalled — never a restart by itself:
 //! * a silent LSS: no byte within the timeout, [`FollowOptions::max_lss_timeouts`] times in
 //!   a row → [`FollowError::LssSilent`], ICU code [`LSS_SILENT`];
 //! * garbage from the LSS (bytes no request asked for) is logged and dropped;
-//! * a closed port → [`FollowError::Port`]; the robot is held if its link still works;
+//! * a closed port → [`FollowError::Port`]; the robot is held if its link still works (the
+//!   ICU closing its line while the RPS waits at rest for a path ends the job cleanly);
 //! * a truncated or malformed path is logged; the controller waits for a valid one;
-//! * a target the robot refuses → [`FollowError::Refused`], ICU code [`OUT_OF_RANGE`].
+//! * a target the robot refuses → the search's other side if searching, else
+//!   [`FollowError::Refused`], ICU code [`OUT_OF_RANGE`].
 
 use super::{open_polled, poll};
 use crate::config::SimConfig;
-use acsm_core::geometry::{Point, Pose};
-use acsm_core::law::{PathTracker, TrackState};
+use acsm_core::geometry::Pose;
+use acsm_core::path::Waypoint;
+use acsm_core::supervisor::{
+    Command as Next, Cycle, End, PathUse, SignalKind, State, Supervisor, Transition,
+};
 use acsm_karel::icu::{PATH_ACK, PathDecoder, PathEvent, PathPoint, StatusFrame, StatusKind};
 use acsm_karel::lss::{ControllerLink, Dialect, LinkError, LssReading};
 use acsm_karel::motion::{Command, LineDecoder, Reply};
@@ -54,6 +63,8 @@ pub enum FollowError {
     Refused(String),
     #[error("the robot link: {0}")]
     Robot(String),
+    #[error("configuration: {0}")]
+    Config(String),
 }
 
 #[derive(Debug, Clone, Default, serde::Serialize)]
@@ -64,6 +75,10 @@ pub struct FollowReport {
     pub lss_timeouts: u64,
     pub lss_garbage: u64,
     pub path_errors: u64,
+    /// Paths received (the first and every correction).
+    pub paths: u64,
+    /// Status messages sent besides updates, in order.
+    pub signals: Vec<String>,
     pub end: String,
 }
 
@@ -160,50 +175,32 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
         lines: LineDecoder::default(),
         buf: [0; 256],
     };
+    let sup_cfg = o.cfg.supervisor_config().map_err(FollowError::Config)?;
+    let mut sup = Supervisor::new(sup_cfg);
+    let mut paths = PathInbox::default();
 
-    // 1. The path (App. G `icu_points`).
-    let mut dec = PathDecoder::default();
-    let mut buf = [0u8; 256];
+    // 1. The first path (App. G `icu_points`).
     let t0 = Instant::now();
-    let path: Vec<PathPoint> = loop {
-        let n = poll(&mut *icu, &mut buf)?;
-        let mut got = None;
-        for e in dec.feed(&buf[..n]) {
-            match e {
-                PathEvent::Path(p) => got = Some(p),
-                PathEvent::Error(e) => {
-                    report.path_errors += 1;
-                    log(&format!("ICU: {e}"));
-                }
-            }
-        }
-        if let Some(p) = got {
-            write_all(&mut *icu, &[PATH_ACK])?;
-            break p;
+    loop {
+        if let Some(p) = paths.poll(&mut *icu, &mut report, log)? {
+            accept(&mut sup, &p, &mut report, log);
+            break;
         }
         if t0.elapsed() > o.path_timeout {
             return Err(FollowError::NoPath(o.path_timeout));
         }
         std::thread::sleep(Duration::from_millis(1));
-    };
-    report.points_received = path.len();
-    log(&format!("path of {} points received", path.len()));
-    let pt = |p: &PathPoint| Point::new(p.x_mm as f64, p.y_mm as f64);
-    let start = Pose::new(
-        path[0].x_mm as f64,
-        path[0].y_mm as f64,
-        (path[0].phi_deg as f64).to_radians(),
-    );
-    let end = pt(path.last().expect("a path has points"));
+    }
+    let start = sup.path().start();
 
-    // 2. To the start, and wait until the robot is there.
+    // 2–5. The supervisor's loop.
     let result = follow(
         o,
         &mut robot,
         &mut lss,
         &mut *icu,
-        &start,
-        end,
+        &mut sup,
+        &mut paths,
         &mut report,
         log,
     );
@@ -225,34 +222,143 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
     result.map(|()| report)
 }
 
+/// Path downloads as they arrive on the ICU line, each acknowledged (App. G: one byte when
+/// all points are in); malformed ones are logged and the decoder resyncs.
+#[derive(Default)]
+struct PathInbox {
+    dec: PathDecoder,
+    buf: Vec<u8>,
+}
+
+impl PathInbox {
+    fn poll(
+        &mut self,
+        icu: &mut dyn SerialPort,
+        report: &mut FollowReport,
+        log: &mut dyn FnMut(&str),
+    ) -> Result<Option<Vec<PathPoint>>, FollowError> {
+        self.buf.resize(256, 0);
+        let n = poll(icu, &mut self.buf)?;
+        let mut got = None;
+        for e in self.dec.feed(&self.buf[..n]) {
+            match e {
+                PathEvent::Path(p) => got = Some(p),
+                PathEvent::Error(e) => {
+                    report.path_errors += 1;
+                    log(&format!("ICU: {e}"));
+                }
+            }
+        }
+        if got.is_some() {
+            write_all(icu, &[PATH_ACK])?;
+        }
+        Ok(got)
+    }
+}
+
+fn waypoints(path: &[PathPoint]) -> Vec<Waypoint> {
+    path.iter()
+        .map(|p| Waypoint {
+            x_mm: p.x_mm as f64,
+            y_mm: p.y_mm as f64,
+            heading_rad: (p.phi_deg as f64).to_radians(),
+        })
+        .collect()
+}
+
+/// Gives a download to the supervisor and logs what it did with it.
+fn accept(
+    sup: &mut Supervisor,
+    p: &[PathPoint],
+    report: &mut FollowReport,
+    log: &mut dyn FnMut(&str),
+) {
+    report.points_received += p.len();
+    report.paths += 1;
+    match sup.path_received(&waypoints(p)) {
+        Ok(PathUse::Start(t)) => log(&transition_line(&t, p.len())),
+        Ok(PathUse::Updated) => log(&format!(
+            "path of {} points: directions updated while following",
+            p.len()
+        )),
+        Ok(PathUse::Stale) => log(&format!(
+            "path of {} points answers an older report: kept, still waiting",
+            p.len()
+        )),
+        Err(e) => {
+            report.path_errors += 1;
+            log(&format!("ICU path refused: {e}"));
+        }
+    }
+}
+
+fn transition_line(t: &Transition, points: usize) -> String {
+    let mut line = format!(
+        "state: {} → {} ({})",
+        t.from.name(),
+        t.to.name(),
+        t.reason.text()
+    );
+    if points > 0 {
+        line += &format!(", path of {points} points");
+    }
+    line
+}
+
+fn status_kind(k: SignalKind) -> StatusKind {
+    match k {
+        SignalKind::BeginSearch => StatusKind::BeginSearch,
+        SignalKind::BeginCentre => StatusKind::BeginCenter,
+        SignalKind::NoCrack => StatusKind::NoCrack,
+        SignalKind::CrackPosition => StatusKind::CrackPosition,
+        SignalKind::EndCrack => StatusKind::EndCrack,
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn follow(
     o: &FollowOptions,
     robot: &mut dyn MotionInterface,
     lss: &mut Box<dyn SerialPort>,
     icu: &mut dyn SerialPort,
-    start: &Pose,
-    end: Point,
+    sup: &mut Supervisor,
+    paths: &mut PathInbox,
     report: &mut FollowReport,
     log: &mut dyn FnMut(&str),
 ) -> Result<(), FollowError> {
-    robot.move_to(start)?;
-    loop {
-        let (p, pending) = robot.pose()?;
-        if pending == 0 && (p.position() - start.position()).norm() < 0.5 {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let cfg = o.cfg;
-    let mut tracker = PathTracker::new(cfg.law.tracker(&cfg.scan, cfg.scan.fov_mm / 2.0), start);
     let mut link = ControllerLink::new(o.dialect, o.lss_timeout);
-    let mut last_target = *start;
+    let (mut last_target, _) = robot.pose()?;
     let mut silent = 0u32;
     let mut buf = [0u8; 64];
     let t0 = Instant::now();
+    // Modes 1 and 3 after no_crack: the ICU decides; if it sends nothing, the job is over.
+    let mut waiting_since: Option<Instant> = None;
     loop {
-        // 3. A reading (the handshake).
+        match paths.poll(icu, report, log) {
+            Ok(Some(p)) => accept(sup, &p, report, log),
+            Ok(None) => {}
+            // The ICU ended the job while the RPS, at rest, waited for its answer.
+            Err(FollowError::Port(TransportError::Closed))
+                if sup.state() == State::AwaitingUpdate =>
+            {
+                report.end =
+                    "the ICU closed its line while the RPS waited for a path: stopped".into();
+                log(&report.end);
+                return Ok(());
+            }
+            Err(e) => return Err(e),
+        }
+        if sup.state() == State::AwaitingUpdate {
+            let since = *waiting_since.get_or_insert_with(Instant::now);
+            if since.elapsed() > o.path_timeout {
+                report.end = "no updated path from the ICU: stopped".into();
+                log(&report.end);
+                return Ok(());
+            }
+        } else {
+            waiting_since = None;
+        }
+        // A reading (the handshake).
         write_all(&mut **lss, &[link.request(t0.elapsed())])?;
         let reading = loop {
             let n = poll(&mut **lss, &mut buf)?;
@@ -292,36 +398,59 @@ fn follow(
         // The pose it goes with: asked for as soon as the byte is in, a processing time and a
         // byte time after the profile was taken (≈ 7 ms, §4.7.2) — the closest the controller
         // can get to the pose of the scan (lag compensation, §4.7.5).
-        let (pose, _) = robot.pose()?;
-        let offset = match reading {
-            LssReading::Offset(mm) => Some(mm),
-            LssReading::NoCrack => None,
+        let (pose, pending) = robot.pose()?;
+        let cycle = Cycle {
+            sensed_at: pose,
+            offset_mm: match reading {
+                LssReading::Offset(mm) => Some(mm),
+                LssReading::NoCrack => None,
+            },
+            from: last_target,
+            pose,
+            moves_pending: pending,
         };
-        // 4. The next target (Mode 2).
-        let s = tracker.step(&pose, offset, &last_target);
-        // 5. The end of the path (App. G: the last point reached): the commanded target
-        // there, or the crack running out under the scan line within a lookahead and a coast
-        // of it — the crack ends where the ICU's path ends.
-        let near_end = (last_target.position() - end).norm() < cfg.run.end_tolerance_mm
-            || (s.state == TrackState::Lost
-                && (pose.position() - end).norm() < cfg.scan.lookahead_mm + cfg.law.max_coast_mm);
-        if near_end {
-            robot.hold()?;
-            status(icu, StatusKind::EndCrack, &pose)?;
-            report.end = "end of the crack: end_crack sent".into();
-            log(&report.end);
-            return Ok(());
+        let mut step = sup.step(&cycle);
+        loop {
+            if let Some(t) = step.transition {
+                log(&transition_line(&t, 0));
+            }
+            if let Some(sig) = step.signal {
+                status(icu, status_kind(sig.kind), &sig.at)?;
+                report.signals.push(format!("{:?}", sig.kind));
+            }
+            match step.command {
+                Next::Move(target) => match robot.move_to(&target) {
+                    Ok(()) => {
+                        report.moves += 1;
+                        last_target = target;
+                        status(icu, StatusKind::Update, &target)?;
+                    }
+                    Err(FollowError::Refused(why)) => {
+                        // A search point out of reach ends that side of the search (App. G);
+                        // anywhere else a refusal is a fault.
+                        log(&format!("target refused: {why}"));
+                        match sup.refused(&cycle) {
+                            Some(s) => {
+                                step = s;
+                                continue;
+                            }
+                            None => return Err(FollowError::Refused(why)),
+                        }
+                    }
+                    Err(e) => return Err(e),
+                },
+                Next::Wait => {}
+                Next::Hold => {
+                    robot.hold()?;
+                    report.end = match sup.state() {
+                        State::Ended(End::EndOfCrack) => "end of the crack: end_crack sent".into(),
+                        _ => "crack lost: no_crack sent".into(),
+                    };
+                    log(&report.end);
+                    return Ok(());
+                }
+            }
+            break;
         }
-        if s.state == TrackState::Lost {
-            status(icu, StatusKind::NoCrack, &pose)?;
-            robot.hold()?;
-            report.end = "crack lost: no_crack sent".into();
-            log(&report.end);
-            return Ok(());
-        }
-        robot.move_to(&s.target)?;
-        report.moves += 1;
-        last_target = s.target;
-        status(icu, StatusKind::Update, &s.target)?;
     }
 }

@@ -1,6 +1,9 @@
-//! `acsm icu`: the ICU end. Sends a path (the crack's vertices as the VSS would plan them,
-//! at most 99 points) and prints and logs the status stream until the RPS reports the end
-//! of the crack, no crack, or an error.
+//! `acsm icu`: the ICU end. By default it plans the path as the ICU would (§4.3.3): the
+//! emulated VSS sees the crack (with the configured VSS/VOC errors), the planner makes the
+//! path, and [`serve`] sends it, corrects it on `crack_pos` and answers `no_crack` (§4.8.4).
+//! `--plan exact` sends the crack's own vertices instead ([`path_for`], [`run`]). Either
+//! way it prints and logs the status stream until the RPS reports the end of the crack, no
+//! crack, or an error.
 
 use super::{open_polled, poll};
 use acsm_karel::icu::{
@@ -74,6 +77,102 @@ pub fn run(
                         _ => {}
                     }
                 }
+            }
+        }
+        if t0.elapsed() > timeout {
+            return Err(IcuError::Timeout(timeout));
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// The path as the ICU line carries it: whole millimetres and degrees (App. G).
+pub fn to_wire(path: &[acsm_core::path::Waypoint]) -> Vec<PathPoint> {
+    path.iter()
+        .map(|w| PathPoint {
+            x_mm: w.x_mm.round() as i32,
+            y_mm: w.y_mm.round() as i32,
+            phi_deg: w.heading_rad.to_degrees().round() as i32,
+        })
+        .collect()
+}
+
+/// What [`serve`] did.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct IcuReport {
+    pub paths_sent: u32,
+    pub corrections: u32,
+    pub frames: u64,
+    pub line_errors: u64,
+}
+
+/// The planning ICU end (§4.8.4, §4.8.8): sends the planned path, answers `crack_pos` with
+/// a corrected path and `no_crack` with the path further on (or the end of the job), and
+/// stops at `end_crack`, the last `no_crack`, or a KAREL error. Acknowledgements of later
+/// downloads arrive between status frames; the status decoder skips them.
+pub fn serve(
+    port: &str,
+    baud: u32,
+    icu: &mut crate::planner::Icu,
+    timeout: Duration,
+    report: &mut IcuReport,
+    on_frame: &mut dyn FnMut(&StatusFrame),
+) -> Result<StatusKind, IcuError> {
+    use crate::planner::IcuAction;
+    use acsm_core::supervisor::SignalKind;
+    let mut p = open_polled(port, baud)?;
+    let send = |p: &mut dyn serialport::SerialPort,
+                path: &[acsm_core::path::Waypoint],
+                report: &mut IcuReport|
+     -> Result<(), IcuError> {
+        write_all(p, &encode_path(&to_wire(path))?)?;
+        report.paths_sent += 1;
+        Ok(())
+    };
+    send(&mut *p, &icu.initial_path(), report)?;
+    let mut buf = [0u8; 256];
+    let t0 = Instant::now();
+    let mut dec = StatusDecoder::default();
+    loop {
+        let n = poll(&mut *p, &mut buf)?;
+        // Acknowledgements ('D') are single bytes outside frames: drop them before the
+        // decoder, which would count them as noise.
+        let bytes: Vec<u8> = buf[..n]
+            .iter()
+            .copied()
+            .filter(|&b| b != PATH_ACK)
+            .collect();
+        for e in dec.feed(&bytes) {
+            let f = match e {
+                StatusEvent::Frame(f) => f,
+                StatusEvent::Error(_) => {
+                    report.line_errors += 1;
+                    continue;
+                }
+            };
+            report.frames += 1;
+            on_frame(&f);
+            let at = acsm_core::geometry::Pose::new(
+                f.x_mm as f64,
+                f.y_mm as f64,
+                (f.r_deg as f64).to_radians(),
+            );
+            let kind = match f.kind {
+                StatusKind::CrackPosition => SignalKind::CrackPosition,
+                StatusKind::NoCrack => SignalKind::NoCrack,
+                StatusKind::EndCrack => return Ok(f.kind),
+                StatusKind::KarelError(_) => return Ok(f.kind),
+                _ => continue,
+            };
+            match icu.on_status(kind, &at) {
+                IcuAction::SendPath(path) => {
+                    if kind == SignalKind::CrackPosition {
+                        report.corrections += 1;
+                    }
+                    send(&mut *p, &path, report)?;
+                }
+                IcuAction::Finish(_) => return Ok(f.kind),
+                IcuAction::None => {}
             }
         }
         if t0.elapsed() > timeout {

@@ -106,9 +106,11 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
         t += dt;
         let pose = plant.pose();
         let (dist, arc) = o.crack.locate(pose.position());
-        // Following starts when the tool first reaches the crack, and ends at the
-        // controller's first HOLD (the end of the crack, or a fault).
-        following |= s.holds == 0 && dist < 5.0 && arc < 20.0;
+        // Following starts when the tool first reaches the crack (wherever: after a search
+        // in Modes 1 and 3 that is past its start), and ends at the controller's first
+        // HOLD (the end of the crack, or a fault). The rig cannot tell a search from
+        // following: its offsets include any search after the start.
+        following |= s.holds == 0 && dist < 5.0;
         if s.holds > 0 {
             following = false;
         }
