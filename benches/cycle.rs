@@ -7,6 +7,8 @@ use acsm_core::filter::{LowpassSpec, SosState, design};
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{Scara, SlideLimits, SlideSolver};
 use acsm_core::law::{PathTracker, ReportGains, ReportLaw, TrackerConfig};
+use acsm_core::path::Waypoint;
+use acsm_core::supervisor::{Command, Cycle, Mode, Supervisor, SupervisorConfig};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
@@ -76,6 +78,54 @@ fn benches(c: &mut Criterion) {
     g.bench_function("report_law", |b| {
         b.iter(|| law.step(black_box(&Pose::new(1.0, 2.0, 0.1)), Some(0.5)))
     });
+    // The supervisor's step while following (issue #5): Mode 2 wraps the tracker; Modes 1
+    // and 3 locate the tool on the ICU's 40-point path and walk it.
+    let path: Vec<Waypoint> = (0..40)
+        .map(|k| Waypoint {
+            x_mm: 25.0 * k as f64,
+            y_mm: 0.0,
+            heading_rad: 0.0,
+        })
+        .collect();
+    for (name, mode) in [
+        ("supervisor_mode1", Mode::PathVerified),
+        ("supervisor_mode2", Mode::Lss),
+        ("supervisor_mode3", Mode::LssWithVssDirection),
+    ] {
+        let mut sup = Supervisor::new(SupervisorConfig {
+            mode,
+            ..SupervisorConfig::default()
+        });
+        sup.path_received(&path).unwrap();
+        let mut from = Pose::new(0.0, 0.0, 0.0);
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                // A straight crack along y = 0, where the scan line (50 mm ahead, across
+                // the heading) crosses it.
+                let s = from.at(50.0, 0.0);
+                let c = Cycle {
+                    sensed_at: from,
+                    offset_mm: Some(black_box(-s.y / from.normal().y)),
+                    from,
+                    pose: from,
+                    moves_pending: 0,
+                };
+                let ended = match sup.step(&c).command {
+                    Command::Move(p) => {
+                        from = p;
+                        false
+                    }
+                    Command::Wait => false,
+                    Command::Hold => true,
+                };
+                if ended || from.x_mm > 900.0 {
+                    // Back to the start of a fresh path (the same one).
+                    from = Pose::new(0.0, 0.0, 0.0);
+                    sup.path_received(&path).unwrap();
+                }
+            })
+        });
+    }
     let mut slide = SlideSolver::new(Scara::default(), SlideLimits::default());
     slide.start(0.0, 0.0, 0.0).unwrap();
     g.bench_function("slide_ik", |b| {

@@ -22,3 +22,18 @@ fn controller_state_fits_in_four_kib() {
     eprintln!("{sizes:?} total {total} bytes");
     assert!(total < 4096, "{total} bytes");
 }
+
+/// The supervisor (issue #5) holds its tracker, the ICU's path (99 waypoints in f32), the
+/// search and Mode 3's memory: with the filter and the slide solver, the whole controller.
+#[test]
+fn the_whole_controller_with_its_supervisor_fits_in_four_kib() {
+    let sup = std::mem::size_of::<acsm_core::supervisor::Supervisor>();
+    let rest = std::mem::size_of::<acsm_core::filter::Sos>()
+        + std::mem::size_of::<SosState>()
+        + std::mem::size_of::<SlideSolver>();
+    eprintln!(
+        "Supervisor {sup} bytes, with filter and slide solver {} bytes",
+        sup + rest
+    );
+    assert!(sup + rest < 4096, "{}", sup + rest);
+}
