@@ -35,6 +35,9 @@ enum Command {
         #[arg(long)]
         plots: Option<PathBuf>,
     },
+    /// Every mode (1, 2, 3) on each scenario: a markdown table of completion, true offsets,
+    /// searches, centrings, paths and time (docs/results.md).
+    Modes(ModesArgs),
     /// The hardware-in-the-loop rig: arm, slide, crack world and LSS in real time, with the
     /// LSS link and a robot motion link on serial ports (docs/protocols.md).
     Rig(RigArgs),
@@ -103,6 +106,20 @@ struct SweepArgs {
     /// Write every run's summary as JSON lines.
     #[arg(long)]
     jsonl: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct ModesArgs {
+    /// Comma-separated scenarios.
+    #[arg(
+        long,
+        default_value = "wandering,voc-1in,voc-2in,voc-3in,voc-4in,vss-noisy,false-crack,sharp-turn,gap,turn60,rough"
+    )]
+    scenarios: String,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[arg(long)]
+    config: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -398,6 +415,39 @@ fn icu(a: IcuArgs) -> Result<(), String> {
     }
 }
 
+fn modes(a: ModesArgs) -> Result<(), String> {
+    let cfg = load_config("default", a.config.as_ref())?;
+    println!(
+        "| scenario | mode | completed | RMS mm | max mm | searches | centrings | paths | time s | mm/s | end |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for name in a.scenarios.split(',').map(str::trim) {
+        let (crack, off) = scenario::build(name, a.seed).map_err(|e| e.to_string())?;
+        for mode in [1u8, 2, 3] {
+            let mut c = cfg.clone();
+            c.run.start_offset_mm = off;
+            c.supervisor.mode = mode;
+            scenario::configure(name, a.seed, &mut c);
+            let s = run(&crack, &c, a.seed, &mut NoRecorder)
+                .map_err(|e| format!("{name}, mode {mode}: {e}"))?
+                .summary;
+            println!(
+                "| {name} | {mode} | {} | {:.2} | {:.1} | {} | {} | {} | {:.2} | {:.0} | {} |",
+                if s.completed { "yes" } else { "no" },
+                s.rms_offset_mm,
+                s.max_offset_mm,
+                s.searches,
+                s.centrings,
+                s.paths_received,
+                s.duration_s,
+                s.mean_speed_mm_s,
+                s.end_reason
+            );
+        }
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command.unwrap_or(Command::Sim(SimArgs {
@@ -413,6 +463,7 @@ fn main() -> ExitCode {
         Command::Follow(a) => follow(a),
         Command::Icu(a) => icu(a),
         Command::LssServe(a) => lss_serve(a),
+        Command::Modes(a) => modes(a),
         Command::Scenarios => {
             for (n, d) in scenario::NAMES {
                 println!("{n:12} {d}");

@@ -640,7 +640,7 @@ impl Supervisor {
         // Held back for several cycles without turning: the tracker is misled; search.
         let progress = (s.target.position() - c.from.position()).dot(&self.job_direction());
         let turning = matches!(s.state, TrackState::Turning { .. });
-        self.stalled = if progress < 1.0 && !turning && !self.past_end {
+        self.stalled = if progress < 0.1 * self.cfg.tracker.step_mm && !turning && !self.past_end {
             self.stalled + 1
         } else {
             0
