@@ -445,6 +445,34 @@ fn modes(a: ModesArgs) -> Result<(), String> {
             );
         }
     }
+    // The ICU's plans of the same cracks: what the VSS saw, what the planner kept, and how
+    // far the eq 4-16 tangent is from the exact one (§4.3.3).
+    println!();
+    println!(
+        "| scenario | VSS tiles | isolated removed | grown | visited | chord-rule tangent error, max / RMS deg |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for name in a.scenarios.split(',').map(str::trim) {
+        let (crack, _) = scenario::build(name, a.seed).map_err(|e| e.to_string())?;
+        let mut c = cfg.clone();
+        scenario::configure(name, a.seed, &mut c);
+        let tiles = acsm::vss::observe(&crack, &c.vss, a.seed);
+        match acsm::planner::plan(&tiles, &c.planner) {
+            Ok(p) => {
+                let st = &p.stats;
+                println!(
+                    "| {name} | {} | {} | {} | {} | {:.2} / {:.2} |",
+                    st.tiles,
+                    st.isolated_removed,
+                    st.grown,
+                    st.visited,
+                    st.chord_error_max_deg,
+                    st.chord_error_rms_deg
+                );
+            }
+            Err(e) => println!("| {name} | {} | — | — | — | {e} |", tiles.count()),
+        }
+    }
     Ok(())
 }
 

@@ -306,6 +306,8 @@ pub struct Supervisor {
     sweep: Option<Sweep>,
     /// Following cycles in a row without progress along the job.
     stalled: u32,
+    /// The farthest following target along the job (see `not_behind`).
+    furthest: Option<f64>,
     /// The crack point the last centring move aims at.
     centre_crack: Option<Point>,
     /// The sweep that found the crack (for the found step).
@@ -344,6 +346,7 @@ impl Supervisor {
             sweep: None,
             found_by_sweep: None,
             stalled: 0,
+            furthest: None,
             centre_crack: None,
             memory: [Deviation {
                 arc_mm: 0.0,
@@ -411,6 +414,7 @@ impl Supervisor {
         .unwrap_or_default();
         self.tracker.reset(start);
         self.search = None;
+        self.furthest = None;
         self.go(State::Following, Reason::Taught)
     }
 
@@ -570,6 +574,7 @@ impl Supervisor {
 
     fn start_following(&mut self, at: &Pose) {
         self.tracker.reset(at);
+        self.furthest = None;
         self.past_end = false;
         self.last_crack = None;
         self.memory_len = 0;
@@ -621,22 +626,27 @@ impl Supervisor {
         Point::new(if forward { 1.0 } else { -1.0 }, 0.0)
     }
 
-    /// A following target never behind `from` along the job's direction: a crack monotonic
-    /// in x is followed forward (App. F), so a target going back is the tracker misled (by a
-    /// stain, say), and steps back, each within the slide's tolerance, would add up.
-    fn not_behind(&self, from: &Pose, target: Pose) -> Pose {
+    /// A following target never more than a step behind the farthest one along the job's
+    /// direction: a crack monotonic in x is followed forward (App. F), so targets going back
+    /// are the tracker misled (by a stain, say), and steps back, each within the slide's
+    /// tolerance, would add up. A little back is allowed: a sharp turn's targets may dip.
+    fn not_behind(&mut self, target: Pose) -> Pose {
         let way = self.job_direction();
-        let back = -(target.position() - from.position()).dot(&way);
-        if back <= 0.0 {
+        let along = target.position().dot(&way);
+        let floor = self
+            .furthest
+            .map_or(along, |f| f - self.cfg.tracker.step_mm);
+        self.furthest = Some(self.furthest.map_or(along, |f| f.max(along)));
+        if along >= floor {
             return target;
         }
-        let p = target.position() + way * back;
+        let p = target.position() + way * (floor - along);
         Pose::new(p.x, p.y, target.heading_rad)
     }
 
     fn follow_lss(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
         let mut s = self.tracker.step(&c.sensed_at, offset, &c.from);
-        s.target = self.not_behind(&c.from, s.target);
+        s.target = self.not_behind(s.target);
         // Held back for several cycles without turning: the tracker is misled; search.
         let progress = (s.target.position() - c.from.position()).dot(&self.job_direction());
         let turning = matches!(s.state, TrackState::Turning { .. });
@@ -940,6 +950,7 @@ impl Supervisor {
                     // the crack runs on from the tool toward the point.
                     let crack = at.at(self.cfg.tracker.lookahead_mm, offset_mm);
                     let from = c.from;
+                    self.furthest = None;
                     let t = self.go(State::Following, Reason::Found);
                     let target = if let Some(w) = self.found_by_sweep.take() {
                         // The sweep found the crack leaving the corner: put the tool on the

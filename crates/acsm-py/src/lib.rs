@@ -404,6 +404,11 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     d.set_item("law", &s.law)?;
     d.set_item("profiles", s.profiles)?;
     d.set_item("followed_mm", s.followed_mm)?;
+    d.set_item("plant_steps", s.plant_steps)?;
+    d.set_item("mode", s.mode)?;
+    d.set_item("paths_received", s.paths_received)?;
+    d.set_item("centrings", s.centrings)?;
+    d.set_item("icu_messages", s.icu_messages)?;
     Ok(d)
 }
 
@@ -421,13 +426,15 @@ fn simulate<'py>(
     config: Option<&str>,
     preset: &str,
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
-    if mode != 2 {
-        return Err(value_error(format!(
-            "mode {mode}: this release runs Mode 2 (Modes 1 and 3 need the ICU/VSS supervisor)"
-        )));
+    if !(1..=3).contains(&mode) {
+        return Err(value_error(format!("mode {mode}: modes are 1, 2 and 3")));
     }
     let mut cfg = config_from(preset, config)?;
+    cfg.supervisor.mode = mode;
     let (crack, offset) = crack_from(crack, scenario, seed)?;
+    if let Some(name) = scenario {
+        acsm::scenario::configure(name, seed, &mut cfg);
+    }
     if cfg.run.start_offset_mm == 0.0 {
         cfg.run.start_offset_mm = offset;
     }
@@ -451,7 +458,8 @@ fn simulate<'py>(
 /// Runs a scenario for each seed in Rust threads with the GIL released; `progress(done,
 /// total)` is called from this thread as runs finish. Returns the summaries in seed order.
 #[pyfunction]
-#[pyo3(signature = (seeds, scenario="rough", config=None, preset="default", threads=None, progress=None))]
+#[pyo3(signature = (seeds, scenario="rough", config=None, preset="default", threads=None, progress=None, mode=2))]
+#[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
     seeds: Vec<u64>,
@@ -460,8 +468,13 @@ fn sweep<'py>(
     preset: &str,
     threads: Option<usize>,
     progress: Option<Bound<'py, PyAny>>,
+    mode: u8,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    let cfg = config_from(preset, config)?;
+    if !(1..=3).contains(&mode) {
+        return Err(value_error(format!("mode {mode}: modes are 1, 2 and 3")));
+    }
+    let mut cfg = config_from(preset, config)?;
+    cfg.supervisor.mode = mode;
     acsm::scenario::build(scenario, 0).map_err(value_error)?;
     let threads = threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
@@ -484,6 +497,7 @@ fn sweep<'py>(
                         .map_err(|e| e.to_string())
                         .and_then(|(crack, off)| {
                             let mut c = cfg.clone();
+                            acsm::scenario::configure(scenario, seed, &mut c);
                             if c.run.start_offset_mm == 0.0 {
                                 c.run.start_offset_mm = off;
                             }

@@ -166,3 +166,32 @@ def test_compare_sensor_reproduces_the_reports_ordering():
     f = acsm.compare_sensor("force", "kink")
     r = acsm.compare_sensor("relative", "kink")
     assert f["overshoot"] < 0.05 and r["overshoot"] > 2 * f["overshoot"]
+
+
+def test_modes_1_and_3_run_with_the_scenario_s_vss_errors_and_match_the_cli(tmp_path):
+    """simulate(mode=...) is `acsm sim --mode ...`, field by field, VSS/VOC errors included."""
+    import json
+
+    for mode in (1, 3):
+        summary, series = acsm.simulate(scenario="voc-3in", mode=mode)
+        assert summary["mode"] == mode and summary["completed"]
+        assert summary["paths_received"] >= 2 and summary["searches"] >= 1
+        out = tmp_path / f"m{mode}.json"
+        subprocess.run(
+            [str(BIN), "sim", "--scenario", "voc-3in", "--mode", str(mode), "--summary-json", str(out)],
+            check=True,
+            capture_output=True,
+        )
+        cli = json.loads(out.read_text())
+        for k, v in summary.items():
+            assert cli[k] == pytest.approx(v), k
+    with pytest.raises(ValueError, match="modes are 1, 2 and 3"):
+        acsm.simulate(mode=4)
+
+
+def test_a_false_crack_ends_in_no_crack_in_every_mode():
+    for mode in (1, 2, 3):
+        s, _ = acsm.simulate(scenario="false-crack", mode=mode)
+        assert not s["completed"] and "no_crack" in s["end_reason"], (mode, s)
+    runs = acsm.sweep([1, 2, 3], scenario="rough-voc", mode=3, threads=2)
+    assert [r["mode"] for r in runs] == [3, 3, 3]

@@ -30,6 +30,11 @@ class Summary(TypedDict):
     law: str
     profiles: int
     followed_mm: float
+    plant_steps: int
+    mode: int
+    paths_received: int
+    centrings: int
+    icu_messages: int
 
 class Series(TypedDict):
     t_s: npt.NDArray[np.float64]
@@ -87,7 +92,8 @@ def simulate(
     config: Optional[str] = None,
     preset: Literal["default", "report-gmf"] = "default",
 ) -> Tuple[Summary, Series]:
-    """Runs `acsm sim` in-process (GIL released). config is TOML text laid over the preset."""
+    """Runs `acsm sim` in-process (GIL released). config is TOML text laid over the preset.
+    mode is §4.8's 1, 2 or 3; a scenario brings its VSS/VOC errors (as `acsm sim`)."""
 
 def sweep(
     seeds: Sequence[int],
@@ -96,6 +102,7 @@ def sweep(
     preset: Literal["default", "report-gmf"] = "default",
     threads: Optional[int] = None,
     progress: Optional[Callable[[int, int], None]] = None,
+    mode: int = 2,
 ) -> list[Summary]:
     """Runs a scenario for each seed in Rust threads with the GIL released."""
 
