@@ -42,3 +42,25 @@ def test_bad_crack_file_names_the_line(tmp_path):
     r = subprocess.run([str(BIN), "sim", "--crack", str(bad)], capture_output=True, text=True)
     assert r.returncode != 0
     assert "line 3" in r.stderr and "not a number" in r.stderr
+
+
+def test_a_mode_1_log_holds_every_transition_and_icu_message(tmp_path):
+    """SPEC §2.3 (ICU messages, mode/state): a Mode 1 run with a 3 in VOC error logs the
+    supervisor's transitions on /rps/state, chained, and both directions of the ICU link on
+    /icu, with the paths the RPS received."""
+    log, summ = tmp_path / "m1.mcap", tmp_path / "s.json"
+    subprocess.run([str(BIN), "sim", "--scenario", "voc-3in", "--mode", "1", "--mcap", str(log), "--summary-json", str(summ)], check=True)
+    s = json.loads(summ.read_text())
+    states, icu = [], []
+    with open(log, "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(topics=["/rps/state", "/icu"]):
+            d = json.loads(message.data)
+            (states if channel.topic == "/rps/state" else icu).append(d)
+    assert states[0]["from"] == "awaiting_path" and all(d["mode"] == 1 for d in states)
+    for a, b in zip(states, states[1:]):
+        assert a["to"] == b["from"], (a, b)
+    assert {"searching", "centring", "awaiting_update", "following"} <= {d["to"] for d in states}
+    paths = [d for d in icu if d["direction"] == "to_rps"]
+    assert len(paths) == s["paths_received"] and all(len(p["path"]) == p["points"] > 1 for p in paths)
+    sent = [d["kind"] for d in icu if d["direction"] == "to_icu"]
+    assert sent.count("crack_pos") >= 1 and "beg_srch" in sent and len(sent) == s["icu_messages"]
