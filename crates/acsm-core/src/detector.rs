@@ -142,7 +142,20 @@ pub fn detect(
     let h = &mut h[..n];
     let mut valid = 0usize;
     let mut last_valid: Option<usize> = None;
-    for i in 0..n {
+    let mut i = 0;
+    while i < n {
+        // Most points are valid: eight at a time while they all are and nothing waits to
+        // be bridged (a check of the bits vectorises; the general case below does not).
+        if i + LANES <= n && last_valid.is_some_and(|j| j + 1 == i) {
+            let chunk = &heights_mm[i..i + LANES];
+            if chunk.iter().fold(true, |ok, v| ok & v.is_finite()) {
+                h[i..i + LANES].copy_from_slice(chunk);
+                valid += LANES;
+                last_valid = Some(i + LANES - 1);
+                i += LANES;
+                continue;
+            }
+        }
         let v = heights_mm[i];
         if v.is_finite() {
             match last_valid {
@@ -160,6 +173,7 @@ pub fn detect(
             last_valid = Some(i);
             valid += 1;
         }
+        i += 1;
     }
     let needed = n.div_ceil(2);
     if valid < needed {
@@ -188,19 +202,20 @@ pub fn detect(
     // 3. Quadratic baseline on every FIT_STRIDE-th point (it is smooth: a quarter of the work
     // for an error far below the roughness). A wide crack bends the first fit into a bowl
     // around itself, so the refits drop what lies a little below, then what lies clearly below.
-    // The refits start coarse (every 8th point) and end on every 4th.
-    let mut fit = Quadratic::fit(r, n, 2 * FIT_STRIDE, |_, _| true);
-    for (below, stride) in [
-        (1.0, 2 * FIT_STRIDE),
-        (1.5, 2 * FIT_STRIDE),
-        (2.0, FIT_STRIDE),
-    ] {
-        let (lo, hi) = (-below * fit.rms, 3.0 * fit.rms);
-        let c = fit.c;
-        fit = Quadratic::fit(r, n, stride, |t, y| {
-            let res = y - (c[0] + t * (c[1] + t * c[2]));
-            res > lo && res < hi
-        });
+    // The refits start coarse (every 8th point) and end on every 4th. The strided points are
+    // gathered once; each fit works on the residual of the one before (small numbers, so f32
+    // lanes lose nothing) and corrects its coefficients.
+    let mut grid = FitGrid::EMPTY;
+    grid.gather(r, n);
+    let mut fit = grid.fit(
+        Quadratic::level(&grid),
+        Level::Coarse,
+        f32::NEG_INFINITY,
+        f32::INFINITY,
+    );
+    for (below, level) in [(1.0, Level::Coarse), (1.5, Level::Coarse), (2.0, Level::Fine)] {
+        let rms = fit.rms as f32;
+        fit = grid.fit(fit, level, -below * rms, 3.0 * rms);
     }
     // Residual in f32 (heights are f32): the loop vectorises.
     let inv_half = (2.0 / (n - 1) as f64) as f32;
@@ -242,7 +257,14 @@ pub fn detect(
         *slot = (c.first.saturating_sub(2), (c.last + 2).min(n - 1));
     }
     let spans = &mut spans[..found.len];
-    spans.sort_unstable_by_key(|s| s.0);
+    // At most eight, nearly in order (the walk goes left to right): insertion sort.
+    for k in 1..spans.len() {
+        let mut j = k;
+        while j > 0 && spans[j - 1].0 > spans[j].0 {
+            spans.swap(j - 1, j);
+            j -= 1;
+        }
+    }
     let (mut sum, mut sum_sq, mut count) = (0.0f64, 0.0f64, 0usize);
     let mut from = 0usize;
     for &(a, b) in spans.iter().chain(core::iter::once(&(n, n))) {
@@ -488,40 +510,105 @@ fn median3(a: f32, b: f32, c: f32) -> f32 {
     if lo > c { lo } else { c }
 }
 
-/// Least-squares quadratic `c0 + c1·t + c2·t²` in `t ∈ [−1, 1]` over the points `keep` accepts.
+/// Least-squares quadratic `c0 + c1·t + c2·t²` in `t ∈ [−1, 1]`, and its RMS residual.
 #[derive(Clone, Copy)]
 struct Quadratic {
     c: [f64; 3],
     rms: f64,
 }
 
-impl Quadratic {
-    /// `keep(t, y)` says whether the point at `t` with height `y` takes part.
-    fn fit(r: &[f32], n: usize, stride: usize, keep: impl Fn(f64, f64) -> bool) -> Self {
-        let half = (n - 1) as f64 * 0.5;
-        let inv_half = 1.0 / half;
-        let (mut s0, mut s1, mut s2, mut s3, mut s4) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        let (mut y0, mut y1, mut y2, mut yy) = (0.0, 0.0, 0.0, 0.0);
-        for (i, &v) in r.iter().enumerate().take(n).step_by(stride) {
-            let t = (i as f64 - half) * inv_half;
-            let y = v as f64;
-            if !keep(t, y) {
-                continue;
-            }
-            let t2 = t * t;
-            s0 += 1.0;
-            s1 += t;
-            s2 += t2;
-            s3 += t2 * t;
-            s4 += t2 * t2;
-            y0 += y;
-            y1 += y * t;
-            y2 += y * t2;
-            yy += y * y;
+/// The baseline's points, gathered once: every [`FIT_STRIDE`]-th height and its `t` (fine),
+/// and every second of those (coarse), each contiguous so the fits run in f32 lanes.
+struct FitGrid {
+    fine: Points,
+    coarse: Points,
+}
+
+struct Points {
+    t: [f32; MAX_POINTS / FIT_STRIDE],
+    y: [f32; MAX_POINTS / FIT_STRIDE],
+    len: usize,
+}
+
+impl Points {
+    const EMPTY: Self = Self {
+        t: [0.0; MAX_POINTS / FIT_STRIDE],
+        y: [0.0; MAX_POINTS / FIT_STRIDE],
+        len: 0,
+    };
+
+    /// Every `stride`-th point of `r`, in place (the arrays are large: no moves).
+    fn gather(&mut self, r: &[f32], n: usize, stride: usize) {
+        let inv_half = 2.0 / (n - 1) as f32;
+        self.len = n.div_ceil(stride);
+        for (k, &v) in r.iter().step_by(stride).enumerate() {
+            self.t[k] = (k * stride) as f32 * inv_half - 1.0;
+            self.y[k] = v;
         }
+        let full = self.len.div_ceil(FIT_LANES) * FIT_LANES;
+        self.y[self.len..full].fill(f32::NAN);
+    }
+}
+
+/// Lanes of the fit's moments: nine accumulators of four lanes fill SSE2's registers
+/// without spilling (eight lanes would not).
+const FIT_LANES: usize = 4;
+
+/// Which of the grid's point sets a fit uses.
+#[derive(Clone, Copy)]
+enum Level {
+    Coarse,
+    Fine,
+}
+
+impl FitGrid {
+    const EMPTY: Self = Self {
+        fine: Points::EMPTY,
+        coarse: Points::EMPTY,
+    };
+
+    fn gather(&mut self, r: &[f32], n: usize) {
+        self.fine.gather(r, n, FIT_STRIDE);
+        self.coarse.gather(r, n, 2 * FIT_STRIDE);
+    }
+
+    /// Refits on the `level`'s points whose residual from `prev` lies in (lo, hi): the
+    /// least-squares correction of `prev`, from weighted moments summed in f32 lanes.
+    fn fit(&self, prev: Quadratic, level: Level, lo: f32, hi: f32) -> Quadratic {
+        let pts = match level {
+            Level::Coarse => &self.coarse,
+            Level::Fine => &self.fine,
+        };
+        let [p0, p1, p2] = prev.c.map(|v| v as f32);
+        // Moments Σw, Σwt, Σwt², Σwt³, Σwt⁴, Σwe, Σwet, Σwet², Σwe², per lane. The padding
+        // after the last point is NaN, which no band holds: it weighs 0 (selected, never
+        // multiplied, so the NaN goes nowhere).
+        let mut m = [[0f32; FIT_LANES]; 9];
+        let full = pts.len.div_ceil(FIT_LANES) * FIT_LANES;
+        for c in (0..full).step_by(FIT_LANES) {
+            for j in 0..FIT_LANES {
+                let (tk, yk) = (pts.t[c + j], pts.y[c + j]);
+                let e = yk - (p0 + tk * (p1 + tk * p2));
+                let inside = e > lo && e < hi;
+                let w = if inside { 1.0f32 } else { 0.0 };
+                let we = if inside { e } else { 0.0 };
+                let t2 = tk * tk;
+                m[0][j] += w;
+                m[1][j] += w * tk;
+                m[2][j] += w * t2;
+                m[3][j] += w * t2 * tk;
+                m[4][j] += w * t2 * t2;
+                m[5][j] += we;
+                m[6][j] += we * tk;
+                m[7][j] += we * t2;
+                m[8][j] += we * we;
+            }
+        }
+        let [s0, s1, s2, s3, s4, y0, y1, y2, yy] =
+            m.map(|l| l.iter().map(|&v| v as f64).sum::<f64>());
         // Normal equations, symmetric 3×3, by Cramer's rule.
-        let m = [[s0, s1, s2], [s1, s2, s3], [s2, s3, s4]];
-        let det = det3(m);
+        let mat = [[s0, s1, s2], [s1, s2, s3], [s2, s3, s4]];
+        let det = det3(mat);
         if s0 < 3.0 || det.abs() < 1e-12 {
             let mean = if s0 > 0.0 { y0 / s0 } else { 0.0 };
             let var = if s0 > 0.0 {
@@ -529,25 +616,38 @@ impl Quadratic {
             } else {
                 0.0
             };
-            return Self {
-                c: [mean, 0.0, 0.0],
+            return Quadratic {
+                c: [prev.c[0] + mean, prev.c[1], prev.c[2]],
                 rms: libm::sqrt(var),
             };
         }
         let rhs = [y0, y1, y2];
-        let mut c = [0.0; 3];
-        for (k, ck) in c.iter_mut().enumerate() {
-            let mut mk = m;
+        let mut dc = [0.0; 3];
+        for (col, d) in dc.iter_mut().enumerate() {
+            let mut mk = mat;
             for row in 0..3 {
-                mk[row][k] = rhs[row];
+                mk[row][col] = rhs[row];
             }
-            *ck = det3(mk) / det;
+            *d = det3(mk) / det;
         }
-        // Residual sum of squares from the moments: Σ(y − ŷ)² = Σy² − cᵀ·rhs at the optimum.
-        let sse = (yy - (c[0] * y0 + c[1] * y1 + c[2] * y2)).max(0.0);
-        Self {
-            c,
+        // Residual sum of squares from the moments: Σ(e − ê)² = Σe² − Δcᵀ·rhs at the optimum.
+        let sse = (yy - (dc[0] * y0 + dc[1] * y1 + dc[2] * y2)).max(0.0);
+        Quadratic {
+            c: [prev.c[0] + dc[0], prev.c[1] + dc[1], prev.c[2] + dc[2]],
             rms: libm::sqrt(sse / s0),
+        }
+    }
+}
+
+impl Quadratic {
+    /// The level of the grid's mean height: where the first fit starts from, so that it
+    /// too works on small residuals.
+    fn level(g: &FitGrid) -> Self {
+        let p = &g.coarse;
+        let mean = p.y[..p.len].iter().map(|&v| v as f64).sum::<f64>() / p.len as f64;
+        Self {
+            c: [mean, 0.0, 0.0],
+            rms: 0.0,
         }
     }
 }
