@@ -143,6 +143,14 @@ fn benches(c: &mut Criterion) {
     let mut st = SosState::new();
     let mut tr = PathTracker::new(TrackerConfig::default(), &Pose::new(0.0, 0.0, 0.0));
     let mut slide = SlideSolver::new(Scara::default(), SlideLimits::default());
+    // The walk below is a path the solver takes without an error (so the bench times the
+    // solution, not an early return).
+    slide.start(0.0, 0.0, 0.0).unwrap();
+    for k in 1..40 {
+        slide.step(14.0 * k as f64 + 14.0, 0.0, 0.0).expect("a reachable walk");
+    }
+    slide.start(0.0, 0.0, 0.0).unwrap();
+    let mut k = 0u32;
     g.bench_function("full", |b| {
         b.iter(|| {
             let d = detect(&det, black_box(&prof), spacing).unwrap();
@@ -150,8 +158,15 @@ fn benches(c: &mut Criterion) {
             let f = raw.map(|o| sos.process(&mut st, o));
             let from = Pose::new(0.0, 0.0, 0.0);
             let s = tr.step(&from, f, &from);
-            slide.start(0.0, 0.0, 0.0).unwrap();
-            black_box(slide.step(s.target.x_mm, s.target.y_mm, s.target.heading_rad))
+            // One slide/IK step per cycle, as the controller takes them: each target 14 mm
+            // on from the last along the path, which starts afresh every 40 cycles (560 mm;
+            // the restart, `startslide`, is not part of a cycle and is amortised here).
+            k = (k + 1) % 40;
+            if k == 0 {
+                slide.start(0.0, 0.0, 0.0).unwrap();
+            }
+            let x = 14.0 * k as f64 + s.target.x_mm;
+            black_box(slide.step(x, s.target.y_mm, s.target.heading_rad))
         })
     });
     g.finish();

@@ -110,7 +110,7 @@ proptest! {
 /// Issue #2 asks that a crack ≥ 3 spacings wide and 4 roughnesses deep be always found. On
 /// correlated texture (1–5 mm) the crack floor carries the same texture, and at 4σ a floor
 /// bump or a rim bump makes the depth test fail now and then. This measures the rate
-/// (4.9% missed with the seed below) and guards it: it must not grow past 6%. Raising the
+/// (5.2% missed with the seed below) and guards it: it must not grow past 6%. Raising the
 /// rate means lowering `min_depth_sigma`, which costs false cracks on flat road (1.5% at 2σ).
 #[test]
 fn four_roughness_cracks_are_found() {
