@@ -147,7 +147,9 @@ fn benches(c: &mut Criterion) {
     // solution, not an early return).
     slide.start(0.0, 0.0, 0.0).unwrap();
     for k in 1..40 {
-        slide.step(14.0 * k as f64 + 14.0, 0.0, 0.0).expect("a reachable walk");
+        slide
+            .step(14.0 * k as f64 + 14.0, 0.0, 0.0)
+            .expect("a reachable walk");
     }
     slide.start(0.0, 0.0, 0.0).unwrap();
     let mut k = 0u32;

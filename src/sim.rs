@@ -285,7 +285,6 @@ pub fn run(
 
     let mut series = Series::default();
     let mut readings = Vec::new();
-    let mut commands = Vec::new();
     let mut profile = vec![0f32; cfg.scan.points];
 
     let mut t = 0.0f64;
@@ -298,7 +297,6 @@ pub fn run(
     let mut latest_for_stream: Option<(LssReading, Pose)> = None;
     let mut next_stream_s = 0.0;
     let mut phase = Phase::Request;
-    let mut cycles = 0u64;
     let mut profiles = 0u64;
     let (mut sum_sq, mut n_samples, mut max_off) = (0.0f64, 0u64, 0.0f64);
     let mut best_arc = 0.0f64;
@@ -309,8 +307,7 @@ pub fn run(
     let mut end_reason = String::from("timeout");
     let mut completed = false;
     let mut icu_messages = 0u32;
-    // How many moves had been issued when the last move decided while following went out.
-    let mut last_follow_move = 0u64;
+    let mut issues = Issues::default();
     // The program has ended (end_crack or no_crack): the moves already issued finish.
     let mut stopping: Option<String> = None;
     let streaming = cfg.plant.interface == Interface::Streaming;
@@ -342,7 +339,7 @@ pub fn run(
         // crack (until the tool is within 2 mm of it again, or has followed for half a
         // second) are not following.
         // The moves issued while following are following until the plant has done them.
-        let finishing = !streaming && plant.moves_completed() < last_follow_move;
+        let finishing = !streaming && plant.moves_completed() < issues.last_following;
         if !(program.following() || finishing) {
             off_crack = true;
             rejoin_s = 0.0;
@@ -476,18 +473,13 @@ pub fn run(
                                 }
                             }
                             match issued {
-                                Ok(target) => {
-                                    cycles += 1;
-                                    if program.following() {
-                                        last_follow_move = cycles;
-                                    }
-                                    commands.push(CommandSample {
-                                        t_s: t,
-                                        target,
-                                        state: state.into(),
-                                    });
-                                    recorder.command(t, &target, state);
-                                }
+                                Ok(target) => issues.record(
+                                    t,
+                                    target,
+                                    state,
+                                    program.following(),
+                                    &mut *recorder,
+                                ),
                                 Err(e) => {
                                     end_reason = controller_error(e);
                                     break;
@@ -551,16 +543,7 @@ pub fn run(
         if let Phase::Blocked { target, state } = phase {
             match plant.issue(target) {
                 Ok(()) => {
-                    cycles += 1;
-                    if program.following() {
-                        last_follow_move = cycles;
-                    }
-                    commands.push(CommandSample {
-                        t_s: t,
-                        target,
-                        state: state.into(),
-                    });
-                    recorder.command(t, &target, state);
+                    issues.record(t, target, state, program.following(), &mut *recorder);
                     phase = Phase::Request;
                 }
                 Err(IssueError::Busy) => {}
@@ -607,7 +590,7 @@ pub fn run(
         duration_s: t,
         mean_speed_mm_s: followed / t.max(1e-9),
         crack_length_mm: length,
-        cycles,
+        cycles: issues.cycles,
         end_reason,
         law: law_name.into(),
         profiles,
@@ -622,8 +605,39 @@ pub fn run(
         summary,
         series,
         readings,
-        commands,
+        commands: issues.commands,
     })
+}
+
+/// The moves the plant accepted.
+#[derive(Default)]
+struct Issues {
+    cycles: u64,
+    /// How many had been issued when the last one decided while following went out.
+    last_following: u64,
+    commands: Vec<CommandSample>,
+}
+
+impl Issues {
+    fn record(
+        &mut self,
+        t: f64,
+        target: Pose,
+        state: &str,
+        following: bool,
+        recorder: &mut dyn Recorder,
+    ) {
+        self.cycles += 1;
+        if following {
+            self.last_following = self.cycles;
+        }
+        self.commands.push(CommandSample {
+            t_s: t,
+            target,
+            state: state.into(),
+        });
+        recorder.command(t, &target, state);
+    }
 }
 
 enum Decision {

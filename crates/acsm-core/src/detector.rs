@@ -216,7 +216,11 @@ pub fn detect(
         f32::NEG_INFINITY,
         f32::INFINITY,
     );
-    for (below, level) in [(1.0, Level::Coarse), (1.5, Level::Coarse), (2.0, Level::Fine)] {
+    for (below, level) in [
+        (1.0, Level::Coarse),
+        (1.5, Level::Coarse),
+        (2.0, Level::Fine),
+    ] {
         let rms = fit.rms as f32;
         fit = grid.fit(fit, level, -below * rms, 3.0 * rms);
     }
