@@ -319,6 +319,7 @@ fn follow(a: FollowArgs) -> Result<(), String> {
     if let Some(m) = a.mode {
         cfg.supervisor.mode = m;
     }
+    acsm::sim::validate(&cfg).map_err(|e| e.to_string())?;
     let o = acsm::serial::follow::FollowOptions {
         lss_port: &a.lss_port,
         motion_port: &a.motion_port,
@@ -388,6 +389,7 @@ fn icu(a: IcuArgs) -> Result<(), String> {
         if let Some(name) = &a.scenario {
             scenario::configure(name, a.seed, &mut cfg);
         }
+        acsm::sim::validate(&cfg).map_err(|e| e.to_string())?;
         let tiles = acsm::vss::observe(&crack, &cfg.vss, a.seed);
         let plan =
             acsm::planner::plan(&tiles, &cfg.planner).map_err(|e| format!("path planning: {e}"))?;

@@ -781,7 +781,8 @@ fn controller_error(e: IssueError) -> String {
     }
 }
 
-fn validate(cfg: &SimConfig) -> Result<(), SimError> {
+/// Checks every setting a run depends on; the error names the key.
+pub fn validate(cfg: &SimConfig) -> Result<(), SimError> {
     let bad = |what: &str| Err(SimError::Config(what.to_string()));
     if !(cfg.plant.dt_s > 0.0 && cfg.plant.dt_s <= 0.01) {
         return bad("plant.dt_s must be in (0, 0.01] s");
@@ -800,6 +801,31 @@ fn validate(cfg: &SimConfig) -> Result<(), SimError> {
     }
     if cfg.law.step_mm <= 0.0 {
         return bad("law.step_mm must be positive");
+    }
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if !(positive(cfg.vss.tile_mm) && positive(cfg.vss.direction_step_deg)) {
+        return bad("vss.tile_mm and vss.direction_step_deg must be positive");
+    }
+    if !(0.0..=1.0).contains(&cfg.vss.miss_probability)
+        || !(0.0..=1.0).contains(&cfg.vss.speckle_probability)
+    {
+        return bad("vss.miss_probability and vss.speckle_probability must be within 0..=1");
+    }
+    if !(positive(cfg.planner.spacing_mm) && cfg.planner.grow_tiles >= 0.0) {
+        return bad("planner.spacing_mm must be positive and planner.grow_tiles at least 0");
+    }
+    if !(positive(cfg.icu.baud) && cfg.icu.compute_s >= 0.0) {
+        return bad("icu.baud must be positive and icu.compute_s at least 0");
+    }
+    let sup = &cfg.supervisor;
+    if !(positive(sup.max_offset_mm)
+        && positive(sup.centre_gain)
+        && positive(sup.centre_tolerance_mm)
+        && positive(sup.arrive_tolerance_mm))
+    {
+        return bad(
+            "supervisor.max_offset_mm, centre_gain, centre_tolerance_mm and arrive_tolerance_mm must be positive",
+        );
     }
     Ok(())
 }

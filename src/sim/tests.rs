@@ -319,3 +319,28 @@ fn every_transition_is_logged_in_order() {
         assert_eq!(w[0].1, w[1].0, "{:?}", cap.states);
     }
 }
+
+/// Bad VSS, planner, ICU or supervisor settings are refused by name, before anything runs.
+#[test]
+fn bad_mode_settings_are_refused_by_name() {
+    let (crack, _) = scenario::build("wandering", 1).unwrap();
+    for (toml, key) in [
+        ("[planner]\nspacing_mm = 0\n", "planner.spacing_mm"),
+        ("[vss]\ntile_mm = -1\n", "vss.tile_mm"),
+        ("[vss]\nmiss_probability = 2\n", "vss.miss_probability"),
+        ("[icu]\nbaud = 0\n", "icu.baud"),
+        (
+            "[supervisor]\nmax_offset_mm = 0\n",
+            "supervisor.max_offset_mm",
+        ),
+        ("[supervisor]\nmode = 7\n", "supervisor.mode"),
+    ] {
+        let mut cfg = SimConfig::default().with_toml(toml).unwrap();
+        cfg.supervisor.mode = if key == "supervisor.mode" { 7 } else { 1 };
+        let e = run(&crack, &cfg, 1, &mut NoRecorder)
+            .err()
+            .expect(key)
+            .to_string();
+        assert!(e.contains(key), "{key}: {e}");
+    }
+}
