@@ -163,7 +163,8 @@ impl IcuSim {
 
 enum Program {
     Supervised {
-        sup: Supervisor,
+        // Boxed: the supervisor (3 KiB, its path inside) dwarfs the report's law.
+        sup: Box<Supervisor>,
         icu: Option<IcuSim>,
     },
     Report(ReportLaw),
@@ -224,7 +225,7 @@ pub fn run(
     let byte_s = cfg.timing.byte_time_s();
     let mut program = match cfg.law.kind {
         LawKind::Tracker => {
-            let mut sup = Supervisor::new(sup_cfg);
+            let mut sup = Box::new(Supervisor::new(sup_cfg));
             let icu = if mode == Mode::Lss {
                 let t = sup.teach(&start);
                 recorder.state(0.0, 2, t.from.name(), t.to.name(), t.reason.text());
