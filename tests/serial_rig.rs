@@ -448,6 +448,10 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
         r["max_offset_mm"].as_f64().unwrap(),
         r["rms_offset_mm"].as_f64().unwrap(),
     );
+    eprintln!(
+        "rig: RMS {rig_rms:.2} mm, max {rig_max:.2} mm; in-process: RMS {:.2} mm, max {:.2} mm",
+        sim.rms_offset_mm, sim.max_offset_mm
+    );
     assert!(
         r["followed_mm"].as_f64().unwrap() > sim.crack_length_mm - 40.0,
         "{r}"
