@@ -167,25 +167,45 @@ impl PlannedPath {
         }
     }
 
-    /// The nearest point of the polyline to `p`: its arc length and `p`'s signed lateral
-    /// distance. Before the start and past the end the path continues along its first and
-    /// last segments, so a point ahead of the end gets an arc past the length.
-    pub fn locate(&self, p: Point) -> Located {
-        if self.len == 1 {
-            let h = self.heading[0] as f64;
-            let d = p - self.point(0);
-            let (t, n) = (
-                Point::new(libm::cos(h), libm::sin(h)),
-                Point::new(-libm::sin(h), libm::cos(h)),
-            );
-            return Located {
-                arc_mm: d.dot(&t),
-                lateral_mm: d.dot(&n),
-            };
+    /// [`Self::locate`], looking first at the segments around `hint` (the segment found
+    /// last time): the answer is the same, since it is taken from the window only when no
+    /// segment outside can be nearer — the path is monotonic in x, so a segment left of the
+    /// window is at least `p.x − x(window start)` away, and one right of it at least
+    /// `x(window end) − p.x` (less the monotonic tolerance). Otherwise the whole path is
+    /// scanned. Returns the segment for the next call's hint.
+    pub fn locate_near(&self, p: Point, hint: usize) -> (Located, usize) {
+        const WINDOW: usize = 4;
+        if self.len < 2 {
+            return (self.locate(p), 0);
         }
         let last = self.len - 2;
+        let lo = hint.min(last).saturating_sub(WINDOW);
+        let hi = (hint + WINDOW).min(last);
+        let (best, k) = self.nearest_in(p, lo, hi);
+        let margin = MONOTONIC_TOLERANCE_MM;
+        let left_ok = lo == 0 || p.x - self.x[lo] as f64 - margin >= best.0;
+        let right_ok = hi == last || self.x[hi + 1] as f64 - p.x - margin >= best.0;
+        let (best, k) = if left_ok && right_ok {
+            (best, k)
+        } else {
+            self.nearest_in(p, 0, last)
+        };
+        (
+            Located {
+                arc_mm: best.1,
+                lateral_mm: best.2,
+            },
+            k,
+        )
+    }
+
+    /// The nearest of segments `lo..=hi` (the first and the last of the path extended):
+    /// (distance, arc, lateral) and its index.
+    fn nearest_in(&self, p: Point, lo: usize, hi: usize) -> ((f64, f64, f64), usize) {
+        let last = self.len - 2;
         let mut best = (f64::INFINITY, 0.0, 0.0);
-        for k in 0..=last {
+        let mut at = lo;
+        for k in lo..=hi {
             let a = self.point(k);
             let d = self.point(k + 1) - a;
             let l = d.norm();
@@ -205,8 +225,29 @@ impl PlannedPath {
             if dist < best.0 {
                 let n = Point::new(-u.y, u.x);
                 best = (dist, self.arc[k] as f64 + s, (p - q).dot(&n));
+                at = k;
             }
         }
+        (best, at)
+    }
+
+    /// The nearest point of the polyline to `p`: its arc length and `p`'s signed lateral
+    /// distance. Before the start and past the end the path continues along its first and
+    /// last segments, so a point ahead of the end gets an arc past the length.
+    pub fn locate(&self, p: Point) -> Located {
+        if self.len == 1 {
+            let h = self.heading[0] as f64;
+            let d = p - self.point(0);
+            let (t, n) = (
+                Point::new(libm::cos(h), libm::sin(h)),
+                Point::new(-libm::sin(h), libm::cos(h)),
+            );
+            return Located {
+                arc_mm: d.dot(&t),
+                lateral_mm: d.dot(&n),
+            };
+        }
+        let (best, _) = self.nearest_in(p, 0, self.len - 2);
         Located {
             arc_mm: best.1,
             lateral_mm: best.2,
@@ -290,6 +331,29 @@ mod tests {
         let q = PlannedPath::new(&[w(0.0, 0.0, 0.0), w(100.0, 0.0, 40.0)]).unwrap();
         assert!((q.direction_at_x(25.0) - 10f64.to_radians()).abs() < 1e-6);
         assert_eq!(q.direction_at_x(-5.0), 0.0);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config { cases: 400, rng_seed: proptest::test_runner::RngSeed::Fixed(0x10CA7E), ..proptest::test_runner::Config::default() })]
+        /// The hinted search gives exactly the full scan's answer, whatever the hint.
+        #[test]
+        fn locate_near_equals_locate(
+            steps in proptest::collection::vec((5.0f64..40.0, -30.0f64..30.0), 2..60),
+            px in -100.0f64..1500.0, py in -400.0f64..400.0, hint in 0usize..80,
+        ) {
+            let mut x = 0.0;
+            let mut y = 0.0;
+            let pts: Vec<Waypoint> = core::iter::once((0.0, 0.0)).chain(steps.iter().copied()).map(|(dx, dy)| {
+                x += dx;
+                y += dy;
+                w(x, y, 0.0)
+            }).collect();
+            let path = PlannedPath::new(&pts[..pts.len().min(CAPACITY)]).unwrap();
+            let p = Point::new(px, py);
+            let full = path.locate(p);
+            let (near, _) = path.locate_near(p, hint);
+            proptest::prop_assert_eq!(full, near);
+        }
     }
 
     #[test]

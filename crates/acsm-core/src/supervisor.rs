@@ -310,6 +310,9 @@ pub struct Supervisor {
     furthest: Option<f64>,
     /// The crack point the last centring move aims at.
     centre_crack: Option<Point>,
+    /// The path segments the tool and the crack point were last found on (search hints).
+    hint_tool: usize,
+    hint_crack: usize,
     /// The sweep that found the crack (for the found step).
     found_by_sweep: Option<Sweep>,
     memory: [Deviation; MEMORY],
@@ -348,6 +351,8 @@ impl Supervisor {
             stalled: 0,
             furthest: None,
             centre_crack: None,
+            hint_tool: 0,
+            hint_crack: 0,
             memory: [Deviation {
                 arc_mm: 0.0,
                 lateral_mm: 0.0,
@@ -683,7 +688,8 @@ impl Supervisor {
     /// Modes 1 and 3: walk the path; Mode 3 shifts it by the deviation the LSS measured.
     fn follow_path(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
         let cfg = self.cfg;
-        let here = self.path.locate(c.from.position());
+        let (here, seg) = self.path.locate_near(c.from.position(), self.hint_tool);
+        self.hint_tool = seg;
         // §4.8.8 (5): the last point of the path reached (it was the last target).
         if here.arc_mm >= self.path.length_mm() - 0.5 {
             if cfg.follow_past_path_end {
@@ -714,7 +720,8 @@ impl Supervisor {
                 self.last_offset_mm = o;
                 let crack = c.sensed_at.at(cfg.tracker.lookahead_mm, o);
                 self.last_crack = Some(crack);
-                let at = self.path.locate(crack);
+                let (at, seg) = self.path.locate_near(crack, self.hint_crack);
+                self.hint_crack = seg;
                 if cfg.mode == Mode::PathVerified {
                     if at.lateral_mm.abs() > cfg.max_offset_mm {
                         return self.begin_centring(c, o, Reason::OffsetTooLarge);
