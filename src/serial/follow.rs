@@ -224,10 +224,18 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
 
 /// Path downloads as they arrive on the ICU line, each acknowledged (App. G: one byte when
 /// all points are in); malformed ones are logged and the decoder resyncs.
-#[derive(Default)]
 struct PathInbox {
     dec: PathDecoder,
-    buf: Vec<u8>,
+    buf: [u8; 256],
+}
+
+impl Default for PathInbox {
+    fn default() -> Self {
+        Self {
+            dec: PathDecoder::default(),
+            buf: [0; 256],
+        }
+    }
 }
 
 impl PathInbox {
@@ -237,7 +245,6 @@ impl PathInbox {
         report: &mut FollowReport,
         log: &mut dyn FnMut(&str),
     ) -> Result<Option<Vec<PathPoint>>, FollowError> {
-        self.buf.resize(256, 0);
         let n = poll(icu, &mut self.buf)?;
         let mut got = None;
         for e in self.dec.feed(&self.buf[..n]) {

@@ -135,16 +135,13 @@ pub fn serve(
     let mut dec = StatusDecoder::default();
     loop {
         let n = poll(&mut *p, &mut buf)?;
-        // Acknowledgements ('D') are single bytes outside frames: drop them before the
-        // decoder, which would count them as noise.
-        let bytes: Vec<u8> = buf[..n]
-            .iter()
-            .copied()
-            .filter(|&b| b != PATH_ACK)
-            .collect();
-        for e in dec.feed(&bytes) {
+        // Acknowledgements ('D') arrive between frames; the decoder skips them as it
+        // resyncs on the start word (filtering the byte out would cut 0x44 out of a frame's
+        // words too: a y of 68 mm is 0x0044).
+        for e in dec.feed(&buf[..n]) {
             let f = match e {
                 StatusEvent::Frame(f) => f,
+                // An acknowledgement, or noise.
                 StatusEvent::Error(_) => {
                     report.line_errors += 1;
                     continue;
@@ -179,5 +176,35 @@ pub fn serve(
             return Err(IcuError::Timeout(timeout));
         }
         std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An acknowledgement between status frames is skipped by the decoder's resync, and a
+    /// frame whose words hold the acknowledgement's byte (68 = 0x44) comes through whole.
+    #[test]
+    fn acknowledgements_between_frames_leave_the_frames_whole() {
+        let f = StatusFrame {
+            kind: StatusKind::CrackPosition,
+            x_mm: 68,
+            y_mm: 0x4444,
+            r_deg: 68,
+        };
+        let mut bytes = vec![PATH_ACK];
+        bytes.extend_from_slice(&f.encode());
+        bytes.push(PATH_ACK);
+        bytes.extend_from_slice(&f.encode());
+        let frames: Vec<StatusFrame> = StatusDecoder::default()
+            .feed(&bytes)
+            .into_iter()
+            .filter_map(|e| match e {
+                StatusEvent::Frame(f) => Some(f),
+                StatusEvent::Error(_) => None,
+            })
+            .collect();
+        assert_eq!(frames, [f, f]);
     }
 }
