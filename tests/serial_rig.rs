@@ -226,14 +226,69 @@ impl Chain {
         self.ptys.push(p);
         (name, m)
     }
-    /// Lets go of the slaves (after the children opened theirs) and starts the relays.
-    fn connect(&mut self) -> Vec<thread::JoinHandle<()>> {
-        thread::sleep(Duration::from_millis(300));
+    /// Waits until `children` hold every slave of this chain, then lets go of this
+    /// process's slave handles and starts the relays.
+    fn connect(&mut self, children: &[&Child]) -> Vec<thread::JoinHandle<()>> {
+        let names: Vec<&str> = self.ptys.iter().map(|p| p.name.as_str()).collect();
+        await_open(children, &names);
         for p in &mut self.ptys {
             release(p);
         }
         self.relays.drain(..).map(|r| r()).collect()
     }
+}
+
+/// Waits until each of `names` is open in one of `children`, read from their
+/// `/proc/PID/fd` links. A pty whose slave nobody holds hangs up, and the relay then reads
+/// EIO and closes every cable: so this process lets go of its own slave handles only once
+/// each program holds its port. A fixed sleep is not enough: python3 with pyserial takes
+/// 0.3–0.5 s to open its port on a loaded 2-core machine (issue #11).
+fn await_open(children: &[&Child], names: &[&str]) {
+    let limit = Duration::from_secs(20);
+    let t0 = Instant::now();
+    loop {
+        let open: Vec<String> = children.iter().flat_map(|c| open_files(c.id())).collect();
+        let missing: Vec<&&str> = names
+            .iter()
+            .filter(|n| !open.iter().any(|o| o == *n))
+            .collect();
+        if missing.is_empty() {
+            return;
+        }
+        // A child that has exited (a zombie until it is waited for) will never open one.
+        if let Some(c) = children.iter().find(|c| has_exited(c.id())) {
+            panic!("child {} exited before {missing:?} were opened", c.id());
+        }
+        assert!(
+            t0.elapsed() < limit,
+            "{missing:?} not opened by any child within {limit:?}"
+        );
+        thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// Whether a child has exited (`/proc/PID/stat` state `Z`; gone altogether counts too).
+fn has_exited(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .map(|s| {
+            s.rsplit(')')
+                .next()
+                .unwrap_or("")
+                .trim_start()
+                .starts_with('Z')
+        })
+        .unwrap_or(true)
+}
+
+/// The paths of a process's open files (empty once it has exited).
+fn open_files(pid: u32) -> Vec<String> {
+    std::fs::read_dir(format!("/proc/{pid}/fd"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| std::fs::read_link(e.path()).ok())
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect()
 }
 
 fn path_json(dir: &Path, scenario: &str) -> std::path::PathBuf {
@@ -272,7 +327,7 @@ fn an_independent_python_icu_peer_drives_the_same_run() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("python3 with pyserial");
-    let relays = c.connect();
+    let relays = c.connect(&[&rig, &follow, &peer]);
     let (peer_ok, _, peer_err) = wait(peer, Duration::from_secs(60));
     let (follow_ok, follow_out, follow_err) = wait(follow, Duration::from_secs(30));
     let (rig_ok, rig_out, _) = wait(rig, Duration::from_secs(40));
@@ -325,7 +380,7 @@ fn a_silent_lss_holds_motion_and_signals_the_icu() {
         ],
     );
     let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &["--lss-timeout-ms", "50"]);
-    let relays = c.connect();
+    let relays = c.connect(&[&rig, &follow]);
     let (crack, _) = acsm::scenario::build("straight", 1).unwrap();
     icu.write_all(&acsm_karel::icu::encode_path(&acsm::serial::icu::path_for(&crack)).unwrap())
         .unwrap();
@@ -360,17 +415,15 @@ fn a_silent_lss_holds_motion_and_signals_the_icu() {
 #[test]
 fn a_crack_followed_through_the_rig_over_serial_lines() {
     let _one = one_at_a_time();
-    let tmp = std::env::temp_dir().join(format!("acsm-rig-{}", std::process::id()));
-    std::fs::create_dir_all(&tmp).unwrap();
-    let stop = Arc::new(AtomicBool::new(false));
-    let (mut lss_rig, mut lss_ctl, lss_relay) = cable(&stop);
-    let (mut mot_rig, mut mot_ctl, mot_relay) = cable(&stop);
-    let (mut icu_ctl, mut icu_end, icu_relay) = cable(&stop);
-    let rig_json = tmp.join("rig.json");
-    let icu_log = tmp.join("icu.jsonl");
+    let mut c = Chain::new("rig");
+    let (lss_rig, lss_ctl) = c.cable();
+    let (mot_rig, mot_ctl) = c.cable();
+    let (icu_ctl, icu_end) = c.cable();
+    let rig_json = c.tmp.join("rig.json");
+    let icu_log = c.tmp.join("icu.jsonl");
     let rig = spawn_rig(
-        &lss_rig.name,
-        &mot_rig.name,
+        &lss_rig,
+        &mot_rig,
         "turn45",
         &[
             "--max-s",
@@ -379,11 +432,11 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
             rig_json.to_str().unwrap(),
         ],
     );
-    let follow = spawn_follow(&lss_ctl.name, &mot_ctl.name, &icu_ctl.name, &[]);
+    let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &[]);
     let icu = spawn(&[
         "icu",
         "--port",
-        &icu_end.name,
+        &icu_end,
         "--scenario",
         "turn45",
         "--plan",
@@ -391,19 +444,7 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
         "--log",
         icu_log.to_str().unwrap(),
     ]);
-    // Let the children open their slaves, then let go of ours so a hang-up reaches the relay.
-    thread::sleep(Duration::from_millis(300));
-    for p in [
-        &mut lss_rig,
-        &mut lss_ctl,
-        &mut mot_rig,
-        &mut mot_ctl,
-        &mut icu_ctl,
-        &mut icu_end,
-    ] {
-        release(p);
-    }
-    let relays = [lss_relay(), mot_relay(), icu_relay()];
+    let relays = c.connect(&[&rig, &follow, &icu]);
 
     let (icu_ok, icu_out, icu_err) = wait(icu, Duration::from_secs(60));
     let (follow_ok, follow_out, follow_err) = wait(follow, Duration::from_secs(30));
@@ -411,7 +452,7 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
     // 30 s limit.
     let (rig_ok, rig_out, rig_err) = wait(rig, Duration::from_secs(40));
     assert!(rig_out.contains("was closed"), "rig: {rig_out}");
-    stop.store(true, Ordering::Relaxed);
+    c.stop.store(true, Ordering::Relaxed);
     for r in relays {
         r.join().unwrap();
     }
@@ -467,7 +508,6 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
         sim.rms_offset_mm
     );
     assert_eq!(r["refused"].as_u64().unwrap(), 0);
-    let _ = Path::new(&tmp);
 }
 
 /// Status frames in bytes from the ICU line (the path's `D` acknowledgement skipped).
@@ -538,7 +578,7 @@ fn lss_serve_replays_a_log_one_byte_per_request() {
         "--replay",
         log.to_str().unwrap(),
     ]);
-    c.connect();
+    c.connect(&[&serve]);
     let mut buf = [0u8; 64];
     // Not asked: nothing comes.
     thread::sleep(Duration::from_millis(100));
@@ -582,7 +622,7 @@ fn garbage_on_the_lss_line_is_logged_and_dropped() {
     let rig = spawn_rig(&lss_rig, &mot_rig, "straight", &["--max-s", "30"]);
     let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &[]);
     let icu = spawn(&["icu", "--port", &icu_end, "--scenario", "straight"]);
-    let relays = c.connect();
+    let relays = c.connect(&[&rig, &follow, &icu]);
     let (icu_ok, icu_out, _) = wait(icu, Duration::from_secs(60));
     let (follow_ok, follow_out, follow_err) = wait(follow, Duration::from_secs(30));
     let _ = wait(rig, Duration::from_secs(40));
@@ -614,7 +654,7 @@ fn a_vanished_robot_port_stops_the_controller_and_signals_the_icu() {
     let (icu_ctl, mut icu) = c.end();
     let mut rig = spawn_rig(&lss_rig, &mot_rig, "straight", &["--max-s", "30"]);
     let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &[]);
-    let relays = c.connect();
+    let relays = c.connect(&[&rig, &follow]);
     let (crack, _) = acsm::scenario::build("straight", 1).unwrap();
     icu.write_all(&acsm_karel::icu::encode_path(&acsm::serial::icu::path_for(&crack)).unwrap())
         .unwrap();
@@ -699,7 +739,7 @@ fn mode_run(tag: &str, scenario: &str, mode: &str, follow_extra: &[&str]) -> Mod
         "--log",
         icu_log.to_str().unwrap(),
     ]);
-    let relays = c.connect();
+    let relays = c.connect(&[&rig, &follow, &icu]);
     let (icu_ok, icu_out, icu_err) = wait(icu, Duration::from_secs(60));
     let (follow_ok, follow_out, follow_err) = wait(follow, Duration::from_secs(40));
     let _ = wait(rig, Duration::from_secs(45));

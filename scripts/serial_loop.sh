@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Runs the serial-rig suite (tests/serial_rig.rs, real pty pairs) N times in a row and counts
+# the passes (issue #11: the suite must pass 50 runs in a row on a 2-core machine).
+#
+#   scripts/serial_loop.sh [N]        # default 50; stops at the first failure with its log
+set -euo pipefail
+cd "$(dirname "$0")/.."
+n="${1:-50}"
+cargo test --release --test serial_rig --no-run --quiet
+log="$(mktemp)"
+for i in $(seq 1 "$n"); do
+  if ! cargo test --release --test serial_rig --quiet > "$log" 2>&1; then
+    tail -60 "$log"
+    echo "serial suite: $((i - 1)) of $n runs passed; run $i failed"
+    exit 1
+  fi
+  echo "run $i: $(grep -E '^test result' "$log")"
+done
+echo "serial suite: $n of $n runs passed"
