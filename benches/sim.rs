@@ -1,8 +1,8 @@
 //! Simulating the default scenario end to end (issue #3: ≥ 1000× faster than real time).
 
-use acsm::config::SimConfig;
-use acsm::scenario;
-use acsm::sim::{NoRecorder, run};
+use acsm_sim::config::SimConfig;
+use acsm_sim::scenario;
+use acsm_sim::sim::{NoRecorder, run};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn benches(c: &mut Criterion) {

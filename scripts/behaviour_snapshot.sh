@@ -13,14 +13,49 @@
 set -euo pipefail
 
 if [[ "${1:-}" == "--compare" ]]; then
-  before="$2"; after="$3"
-  if diff -r "$before" "$after" > /tmp/behaviour_snapshot.diff; then
-    echo "behaviour snapshot: $(find "$before" -type f | wc -l) outputs identical"
-    exit 0
-  fi
-  echo "behaviour snapshot: outputs differ"
-  head -60 /tmp/behaviour_snapshot.diff
-  exit 1
+  # Wall-clock lines ("simulated … s in … s") differ run to run, and `end_code` (the typed
+  # end reason's code, added beside its text in the JSON summaries by issue #10) is new:
+  # both are left out of the comparison; everything else must match to the last digit.
+  python3 - "$2" "$3" <<'PY'
+import json, pathlib, re, sys
+
+def norm(path):
+    out = []
+    for line in path.read_text().splitlines():
+        if re.search(r"simulated .* s in ", line):
+            continue
+        try:
+            v = json.loads(line)
+        except ValueError:
+            out.append(line)
+            continue
+        out.append(json.dumps(strip(v), sort_keys=True))
+    if path.suffix == ".json":
+        return [json.dumps(strip(json.loads(path.read_text())), sort_keys=True)]
+    return out
+
+def strip(v):
+    if isinstance(v, dict):
+        return {k: strip(x) for k, x in v.items() if k != "end_code"}
+    return v
+
+before, after = map(pathlib.Path, sys.argv[1:3])
+names = sorted(p.relative_to(before) for p in before.rglob("*") if p.is_file())
+bad = 0
+for n in names:
+    a, b = norm(before / n), (norm(after / n) if (after / n).exists() else None)
+    if a != b:
+        bad += 1
+        print(f"differs: {n}")
+        if b is not None:
+            for k, (x, y) in enumerate(zip(a, b)):
+                if x != y:
+                    print(f"  line {k + 1}:\n  - {x[:300]}\n  + {y[:300]}")
+                    break
+print(f"behaviour snapshot: {len(names) - bad} of {len(names)} outputs identical")
+sys.exit(1 if bad else 0)
+PY
+  exit $?
 fi
 
 bin="$(realpath "$1")"; out="$2"

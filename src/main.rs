@@ -1,14 +1,92 @@
 //! `acsm` — the ACSM RPS command line. `acsm sim` runs the closed loop in simulation
-//! (SPEC §2.2); with no arguments it runs the built-in default scenario.
+//! (SPEC §2.2); with no arguments it runs the built-in default scenario. This binary only
+//! parses arguments and wires the crates together (`acsm-sim`, `acsm-rps`, `acsm-icu`);
+//! `clap` and `indicatif` live here and nowhere below.
 
-use acsm::config::{LawKind, SimConfig};
-use acsm::log::McapRecorder;
-use acsm::sim::{NoRecorder, Recorder, SimOutput, run};
-use acsm::{plot, scenario};
-use acsm_lss::Crack;
+use acsm_karel::icu::StatusKind;
+use acsm_lss::{Crack, CrackLoadError};
+use acsm_rps::config::{LawKind, RpsConfig};
+use acsm_sim::config::{ConfigFileError, SimConfig};
+use acsm_sim::log::McapRecorder;
+use acsm_sim::plot;
+use acsm_sim::scenario::{self, UnknownScenario};
+use acsm_sim::sim::{NoRecorder, Recorder, SimError, SimOutput, run};
+use acsm_sim::sweep::{RunError, RunSpec, SweepError};
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// What can stop a command, with what and where.
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    #[error("{path}: {source}")]
+    Config {
+        path: PathBuf,
+        source: ConfigFileError,
+    },
+    #[error("{0}")]
+    Preset(ConfigFileError),
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{0}")]
+    Crack(#[from] CrackLoadError),
+    #[error("{0}")]
+    Scenario(#[from] UnknownScenario),
+    #[error("{0}")]
+    Sim(#[from] SimError),
+    #[error("{context}: {source}")]
+    Run { context: String, source: RunError },
+    #[error("{0}")]
+    Sweep(#[from] SweepError),
+    #[error("configuration: {0}")]
+    Invalid(#[from] acsm_core::config::ConfigError),
+    #[error("{0}")]
+    Follow(#[from] acsm_rps::follow::FollowError),
+    #[error("{0}")]
+    Icu(#[from] acsm_icu::serial::IcuError),
+    #[error("path planning: {0}")]
+    Plan(#[from] acsm_icu::planner::PlanError),
+    #[error("{0}")]
+    Rig(#[from] acsm_sim::rig::RigError),
+    #[error("{0}")]
+    Serve(#[from] acsm_sim::lss_serve::ServeError),
+    #[error("{path}: {source}")]
+    Log {
+        path: PathBuf,
+        source: acsm_sim::log::ReadError,
+    },
+    #[error("{path}: {source}")]
+    Mcap {
+        path: PathBuf,
+        source: mcap::McapError,
+    },
+    #[error("{0}: no /lss/offset channel")]
+    NoOffsets(PathBuf),
+    #[error("the RPS ended with {0:?}")]
+    RpsEnded(StatusKind),
+    #[error("progress bar: {0}")]
+    Progress(#[from] indicatif::style::TemplateError),
+    #[error("the configuration does not serialise: {0}")]
+    Serialise(#[from] toml::ser::Error),
+}
+
+fn io_at(path: &Path) -> impl FnOnce(std::io::Error) -> CliError + '_ {
+    move |source| CliError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes `text` to `path`, creating its folder.
+fn write_file(path: &Path, text: &str) -> Result<(), CliError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io_at(dir))?;
+    }
+    std::fs::write(path, text).map_err(io_at(path))
+}
 
 #[derive(Parser)]
 #[command(
@@ -54,6 +132,9 @@ enum Command {
     Config {
         #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
         preset: String,
+        /// Print the controller's configuration (`acsm follow --config`) instead.
+        #[arg(long)]
+        rps: bool,
     },
 }
 
@@ -90,9 +171,12 @@ struct SimArgs {
 struct SweepArgs {
     #[arg(long, default_value = "rough")]
     scenario: String,
-    /// Number of seeds.
-    #[arg(long, default_value_t = 100)]
+    /// Number of seeds (at least 1).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
     seeds: u64,
+    /// Runs at once (threads); default: the machine's cores. The results do not depend on it.
+    #[arg(long)]
+    jobs: Option<usize>,
     /// The first seed (seeds run from here on; pick unseen ones to judge a change).
     #[arg(long, default_value_t = 1)]
     first_seed: u64,
@@ -159,14 +243,18 @@ struct FollowArgs {
     config: Option<PathBuf>,
     #[arg(long, default_value_t = 4800)]
     baud: u32,
-    /// No LSS byte within this long is a timeout.
-    #[arg(long, default_value_t = 100)]
-    lss_timeout_ms: u64,
-    /// This many timeouts in a row: hold motion, signal the ICU, stop.
-    #[arg(long, default_value_t = 3)]
-    max_lss_timeouts: u32,
-    #[arg(long, default_value_t = 30)]
-    path_timeout_s: u64,
+    /// No LSS byte within this long is a timeout (ms); default: the configuration's
+    /// `link.lss_timeout_ms` (100).
+    #[arg(long)]
+    lss_timeout_ms: Option<u64>,
+    /// This many timeouts in a row: hold motion, signal the ICU, stop; default: the
+    /// configuration's `link.max_lss_timeouts` (3).
+    #[arg(long)]
+    max_lss_timeouts: Option<u32>,
+    /// With no valid path from the ICU within this long (s), stop; default: the
+    /// configuration's `link.path_timeout_s` (30).
+    #[arg(long)]
+    path_timeout_s: Option<f64>,
     #[arg(long)]
     report_json: Option<PathBuf>,
     /// Control mode (1, 2 or 3, §4.8); default: the configuration's `supervisor.mode`.
@@ -227,8 +315,8 @@ struct LssServeArgs {
     max_s: f64,
 }
 
-fn lss_serve(a: LssServeArgs) -> Result<(), String> {
-    use acsm::serial::lss_serve::{Source, run};
+fn lss_serve(a: LssServeArgs) -> Result<(), CliError> {
+    use acsm_sim::lss_serve::{Source, run};
     let cfg = SimConfig::default();
     let dialect = if a.dialect == "adept" {
         acsm_karel::lss::Dialect::Adept
@@ -238,12 +326,15 @@ fn lss_serve(a: LssServeArgs) -> Result<(), String> {
     let crack;
     let source = match &a.replay {
         Some(p) => {
-            let cols = acsm::log::read_columns(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            let cols = acsm_sim::log::read_columns(p).map_err(|source| CliError::Log {
+                path: p.clone(),
+                source,
+            })?;
             let offsets_mm = cols
                 .get("/lss/offset")
                 .and_then(|c| c.get("filtered_mm"))
                 .cloned()
-                .ok_or_else(|| format!("{}: no /lss/offset channel", p.display()))?;
+                .ok_or_else(|| CliError::NoOffsets(p.clone()))?;
             Source::Replay { offsets_mm }
         }
         None => {
@@ -255,8 +346,7 @@ fn lss_serve(a: LssServeArgs) -> Result<(), String> {
             }
         }
     };
-    let r = run(&a.port, a.baud, dialect, &cfg, source, a.rate_hz, a.max_s)
-        .map_err(|e| e.to_string())?;
+    let r = run(&a.port, a.baud, dialect, &cfg, source, a.rate_hz, a.max_s)?;
     println!(
         "acsm lss-serve — {}: {} values, {} sent, {} noise bytes",
         r.end, r.values, r.sent, r.noise_bytes
@@ -264,27 +354,23 @@ fn lss_serve(a: LssServeArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// The crack of `--crack FILE` or `--scenario NAME` (default: wandering).
 fn crack_arg(
     crack: &Option<PathBuf>,
     scenario: &Option<String>,
     seed: u64,
-) -> Result<Crack, String> {
-    match crack {
-        Some(path) => {
-            let text =
-                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            Crack::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))
-        }
-        None => scenario::build(scenario.as_deref().unwrap_or("wandering"), seed)
-            .map(|c| c.0)
-            .map_err(|e| e.to_string()),
-    }
+) -> Result<Crack, CliError> {
+    Ok(match crack {
+        Some(path) => Crack::read_csv_file(path)?,
+        None => scenario::build(scenario.as_deref().unwrap_or("wandering"), seed)?.0,
+    })
 }
 
-fn rig(a: RigArgs) -> Result<(), String> {
+fn rig(a: RigArgs) -> Result<(), CliError> {
     let cfg = load_config(&a.preset, a.config.as_ref())?;
+    cfg.check()?;
     let crack = crack_arg(&a.crack, &a.scenario, a.seed)?;
-    let o = acsm::serial::rig::RigOptions {
+    let o = acsm_sim::rig::RigOptions {
         lss_port: &a.lss_port,
         motion_port: &a.motion_port,
         crack: &crack,
@@ -294,7 +380,7 @@ fn rig(a: RigArgs) -> Result<(), String> {
         dialect: acsm_karel::lss::Dialect::Gmf,
         max_s: a.max_s,
     };
-    let s = acsm::serial::rig::run(&o).map_err(|e| e.to_string())?;
+    let s = acsm_sim::rig::run(&o)?;
     println!(
         "acsm rig — {} ({:.2} s): RMS {:.2} mm, max {:.2} mm, followed {:.0} of {:.0} mm, {} moves ({} refused, {} holds)",
         s.end_reason,
@@ -308,31 +394,51 @@ fn rig(a: RigArgs) -> Result<(), String> {
         s.holds
     );
     if let Some(p) = &a.summary_json {
-        std::fs::write(p, serde_json::to_string_pretty(&s).expect("serialises"))
-            .map_err(|e| format!("{}: {e}", p.display()))?;
+        write_file(p, &serde_json::to_string_pretty(&s).expect("serialises"))?;
     }
     Ok(())
 }
 
-fn follow(a: FollowArgs) -> Result<(), String> {
-    let mut cfg = load_config("default", a.config.as_ref())?;
+/// The controller's configuration: the file's (an `RpsConfig` TOML, see `acsm config
+/// --rps`) or the defaults, with the command line's overrides; checked before any port opens.
+fn rps_config(a: &FollowArgs) -> Result<RpsConfig, CliError> {
+    let mut cfg = match &a.config {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(io_at(p))?;
+            toml::from_str(&text).map_err(|e| CliError::Config {
+                path: p.clone(),
+                source: ConfigFileError::Toml(e),
+            })?
+        }
+        None => RpsConfig::default(),
+    };
     if let Some(m) = a.mode {
         cfg.supervisor.mode = m;
     }
-    acsm::sim::validate(&cfg).map_err(|e| e.to_string())?;
-    let o = acsm::serial::follow::FollowOptions {
+    if let Some(v) = a.lss_timeout_ms {
+        cfg.link.lss_timeout_ms = v;
+    }
+    if let Some(v) = a.max_lss_timeouts {
+        cfg.link.max_lss_timeouts = v;
+    }
+    if let Some(v) = a.path_timeout_s {
+        cfg.link.path_timeout_s = v;
+    }
+    cfg.supervisor_config()?;
+    Ok(cfg)
+}
+
+fn follow(a: FollowArgs) -> Result<(), CliError> {
+    let cfg = rps_config(&a)?;
+    let o = acsm_rps::follow::FollowOptions {
         lss_port: &a.lss_port,
         motion_port: &a.motion_port,
         icu_port: &a.icu_port,
         cfg: &cfg,
         baud: a.baud,
         dialect: acsm_karel::lss::Dialect::Gmf,
-        lss_timeout: std::time::Duration::from_millis(a.lss_timeout_ms),
-        max_lss_timeouts: a.max_lss_timeouts,
-        path_timeout: std::time::Duration::from_secs(a.path_timeout_s),
     };
-    let r = acsm::serial::follow::run(&o, &mut |line| eprintln!("acsm follow: {line}"))
-        .map_err(|e| e.to_string())?;
+    let r = acsm_rps::follow::run(&o, &mut |line| eprintln!("acsm follow: {line}"))?;
     println!(
         "acsm follow — {}: {} moves, {} readings, {} LSS timeouts, {} garbage bytes, {} path errors, {} paths, signals [{}]",
         r.end,
@@ -345,18 +451,22 @@ fn follow(a: FollowArgs) -> Result<(), String> {
         r.signals.join(" ")
     );
     if let Some(p) = &a.report_json {
-        std::fs::write(p, serde_json::to_string_pretty(&r).expect("serialises"))
-            .map_err(|e| format!("{}: {e}", p.display()))?;
+        write_file(p, &serde_json::to_string_pretty(&r).expect("serialises"))?;
     }
     Ok(())
 }
 
-fn icu(a: IcuArgs) -> Result<(), String> {
+fn icu(a: IcuArgs) -> Result<(), CliError> {
     use std::io::Write;
     let crack = crack_arg(&a.crack, &a.scenario, a.seed)?;
+    let mut cfg = load_config("default", a.config.as_ref())?;
+    if let Some(name) = &a.scenario {
+        scenario::configure(name, a.seed, &mut cfg);
+    }
+    cfg.check()?;
     let mut log = match &a.log {
         Some(p) => Some(std::io::BufWriter::new(
-            std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,
+            std::fs::File::create(p).map_err(io_at(p))?,
         )),
         None => None,
     };
@@ -374,9 +484,8 @@ fn icu(a: IcuArgs) -> Result<(), String> {
     };
     let timeout = std::time::Duration::from_secs(a.timeout_s);
     let end = if a.plan == "exact" {
-        let path = acsm::serial::icu::path_for(&crack);
-        let end = acsm::serial::icu::run(&a.port, a.baud, &path, timeout, &mut on_frame)
-            .map_err(|e| e.to_string())?;
+        let path = acsm_sim::icu_link::path_for(&crack);
+        let end = acsm_icu::serial::run(&a.port, a.baud, &path, timeout, &mut on_frame)?;
         println!(
             "acsm icu — sent {} points; {} status frames; last: {:?}",
             path.len(),
@@ -385,26 +494,19 @@ fn icu(a: IcuArgs) -> Result<(), String> {
         );
         end
     } else {
-        let mut cfg = load_config("default", a.config.as_ref())?;
-        if let Some(name) = &a.scenario {
-            scenario::configure(name, a.seed, &mut cfg);
-        }
-        acsm::sim::validate(&cfg).map_err(|e| e.to_string())?;
-        let tiles = acsm::vss::observe(&crack, &cfg.vss, a.seed);
-        let plan =
-            acsm::planner::plan(&tiles, &cfg.planner).map_err(|e| format!("path planning: {e}"))?;
+        let tiles = acsm_sim::vss::observe(&crack, &cfg.vss, a.seed);
+        let plan = acsm_icu::planner::plan(&tiles, &cfg.planner)?;
         let stats = plan.stats.clone();
-        let mut icu = acsm::planner::Icu::new(plan, &cfg.planner);
-        let mut report = acsm::serial::icu::IcuReport::default();
-        let end = acsm::serial::icu::serve(
+        let mut icu = acsm_icu::end::Icu::new(plan, &cfg.planner);
+        let mut report = acsm_icu::serial::IcuReport::default();
+        let end = acsm_icu::serial::serve(
             &a.port,
             a.baud,
             &mut icu,
             timeout,
             &mut report,
             &mut on_frame,
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         println!(
             "acsm icu — planned from {} VSS tiles ({} visited); sent {} paths ({} corrections); {} status frames; last: {:?}",
             stats.tiles, stats.visited, report.paths_sent, report.corrections, frames, end
@@ -412,27 +514,29 @@ fn icu(a: IcuArgs) -> Result<(), String> {
         end
     };
     match end {
-        acsm_karel::icu::StatusKind::EndCrack => Ok(()),
-        other => Err(format!("the RPS ended with {other:?}")),
+        StatusKind::EndCrack => Ok(()),
+        other => Err(CliError::RpsEnded(other)),
     }
 }
 
-fn modes(a: ModesArgs) -> Result<(), String> {
+fn modes(a: ModesArgs) -> Result<(), CliError> {
     let cfg = load_config("default", a.config.as_ref())?;
     println!(
         "| scenario | mode | completed | RMS mm | max mm | searches | centrings | paths | time s | mm/s | end |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for name in a.scenarios.split(',').map(str::trim) {
-        let (crack, off) = scenario::build(name, a.seed).map_err(|e| e.to_string())?;
         for mode in [1u8, 2, 3] {
-            let mut c = cfg.clone();
-            c.run.start_offset_mm = off;
-            c.supervisor.mode = mode;
-            scenario::configure(name, a.seed, &mut c);
-            let s = run(&crack, &c, a.seed, &mut NoRecorder)
-                .map_err(|e| format!("{name}, mode {mode}: {e}"))?
-                .summary;
+            let spec = RunSpec {
+                scenario: name,
+                seed: a.seed,
+                mode: Some(mode),
+                base: &cfg,
+            };
+            let s = spec.run().map_err(|source| CliError::Run {
+                context: format!("{name}, mode {mode}"),
+                source,
+            })?;
             println!(
                 "| {name} | {mode} | {} | {:.2} | {:.1} | {} | {} | {} | {:.2} | {:.0} | {} |",
                 if s.completed { "yes" } else { "no" },
@@ -443,7 +547,7 @@ fn modes(a: ModesArgs) -> Result<(), String> {
                 s.paths_received,
                 s.duration_s,
                 s.mean_speed_mm_s,
-                s.end_reason
+                s.end
             );
         }
     }
@@ -455,11 +559,15 @@ fn modes(a: ModesArgs) -> Result<(), String> {
     );
     println!("|---|---|---|---|---|---|");
     for name in a.scenarios.split(',').map(str::trim) {
-        let (crack, _) = scenario::build(name, a.seed).map_err(|e| e.to_string())?;
-        let mut c = cfg.clone();
-        scenario::configure(name, a.seed, &mut c);
-        let tiles = acsm::vss::observe(&crack, &c.vss, a.seed);
-        match acsm::planner::plan(&tiles, &c.planner) {
+        let spec = RunSpec {
+            scenario: name,
+            seed: a.seed,
+            mode: None,
+            base: &cfg,
+        };
+        let (crack, c) = spec.prepare()?;
+        let tiles = acsm_sim::vss::observe(&crack, &c.vss, a.seed);
+        match acsm_icu::planner::plan(&tiles, &c.planner) {
             Ok(p) => {
                 let st = &p.stats;
                 println!(
@@ -500,15 +608,7 @@ fn main() -> ExitCode {
             }
             Ok(())
         }
-        Command::Config { preset } => {
-            let c = if preset == "report-gmf" {
-                SimConfig::report_gmf()
-            } else {
-                SimConfig::default()
-            };
-            print!("{}", toml::to_string(&c).expect("config serialises"));
-            Ok(())
-        }
+        Command::Config { preset, rps } => print_config(&preset, rps),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -519,21 +619,33 @@ fn main() -> ExitCode {
     }
 }
 
-fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<SimConfig, String> {
-    let cfg = SimConfig::preset(preset)?;
+fn print_config(preset: &str, rps: bool) -> Result<(), CliError> {
+    let text = if rps {
+        toml::to_string(&RpsConfig::default())?
+    } else {
+        toml::to_string(&SimConfig::preset(preset).map_err(CliError::Preset)?)?
+    };
+    print!("{text}");
+    Ok(())
+}
+
+fn load_config(preset: &str, file: Option<&PathBuf>) -> Result<SimConfig, CliError> {
+    let cfg = SimConfig::preset(preset).map_err(CliError::Preset)?;
     match file {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            cfg.with_toml(&text)
-                .map_err(|e| format!("{}: {e}", p.display()))
+            let text = std::fs::read_to_string(p).map_err(io_at(p))?;
+            cfg.with_toml(&text).map_err(|source| CliError::Config {
+                path: p.clone(),
+                source,
+            })
         }
         None => Ok(cfg),
     }
 }
 
-fn compare(plots: Option<PathBuf>) -> Result<(), String> {
-    use acsm::compare::{Sensor, path, simulate, svg};
+fn compare(plots: Option<PathBuf>) -> Result<(), CliError> {
     use acsm_core::geometry::Point;
+    use acsm_sim::compare::{Sensor, path, simulate, svg};
     println!(
         "App. A plant, dt 0.02 s, PID kp 20 ki 10, 5 in/s, start (0, 1) in, heading 0.754 rad"
     );
@@ -561,59 +673,57 @@ fn compare(plots: Option<PathBuf>) -> Result<(), String> {
             );
         }
         if let Some(dir) = &plots {
-            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
             let f = dir.join(format!("compare-{p}.svg"));
-            std::fs::write(
+            write_file(
                 &f,
-                svg(
+                &svg(
                     &crack,
                     &traces,
                     &format!("Three sensors on the App. A plant — path {p}"),
                 ),
-            )
-            .map_err(|e| format!("{}: {e}", f.display()))?;
+            )?;
         }
     }
     Ok(())
 }
 
-fn sweep(a: SweepArgs) -> Result<(), String> {
+fn sweep(a: SweepArgs) -> Result<(), CliError> {
     use std::io::Write;
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
     let cfg = load_config(&a.preset, a.config.as_ref())?;
-    let bar = indicatif::ProgressBar::new(a.seeds);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} seeds, {elapsed} ({eta} left)",
-        )
-        .map_err(|e| e.to_string())?,
-    );
+    cfg.check()?;
+    scenario::build(&a.scenario, a.first_seed)?;
     let mut out = match &a.jsonl {
         Some(p) => Some(std::io::BufWriter::new(
-            std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,
+            std::fs::File::create(p).map_err(io_at(p))?,
         )),
         None => None,
     };
+    let bar = indicatif::ProgressBar::new(a.seeds);
+    bar.set_style(indicatif::ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} seeds, {elapsed} ({eta} left)",
+    )?);
+    let seeds: Vec<u64> = (a.first_seed..a.first_seed + a.seeds).collect();
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let started = std::time::Instant::now();
-    let mut runs = Vec::new();
-    for seed in a.first_seed..a.first_seed + a.seeds {
-        let (crack, off) = scenario::build(&a.scenario, seed).map_err(|e| e.to_string())?;
-        let mut c = cfg.clone();
-        scenario::configure(&a.scenario, seed, &mut c);
-        if let Some(m) = a.mode {
-            c.supervisor.mode = m;
+    let (done, cancel) = (AtomicUsize::new(0), AtomicBool::new(false));
+    let runs = std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            acsm_sim::sweep::sweep(&cfg, &a.scenario, &seeds, a.mode, jobs, &done, &cancel)
+        });
+        while !worker.is_finished() {
+            bar.set_position(done.load(Ordering::Acquire) as u64);
+            std::thread::sleep(std::time::Duration::from_millis(50));
         }
-        if c.run.start_offset_mm == 0.0 {
-            c.run.start_offset_mm = off;
-        }
-        let s = run(&crack, &c, seed, &mut NoRecorder)
-            .map_err(|e| e.to_string())?
-            .summary;
-        if let Some(w) = out.as_mut() {
+        worker.join().expect("the sweep does not panic")
+    })?;
+    if let Some(w) = out.as_mut() {
+        for (seed, s) in seeds.iter().zip(&runs) {
             writeln!(w, "{}", serde_json::json!({"seed": seed, "summary": s}))
-                .map_err(|e| e.to_string())?;
+                .map_err(io_at(a.jsonl.as_deref().expect("open")))?;
         }
-        runs.push(s);
-        bar.inc(1);
     }
     bar.finish_and_clear();
     let n = runs.len() as f64;
@@ -642,57 +752,60 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn sim(a: SimArgs) -> Result<(), String> {
-    let mut cfg = load_config(&a.preset, a.config.as_ref())?;
-    if let Some(m) = a.mode {
-        cfg.supervisor.mode = m;
-    }
-    let (crack, name, start_offset) = match (&a.crack, &a.scenario) {
+fn sim(a: SimArgs) -> Result<(), CliError> {
+    let base = load_config(&a.preset, a.config.as_ref())?;
+    let (crack, name, cfg) = match (&a.crack, &a.scenario) {
         (Some(path), _) => {
-            let text =
-                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let c = Crack::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-            (c, path.display().to_string(), cfg.run.start_offset_mm)
+            let mut cfg = base;
+            if let Some(m) = a.mode {
+                cfg.supervisor.mode = m;
+            }
+            (Crack::read_csv_file(path)?, path.display().to_string(), cfg)
         }
         (None, s) => {
             let name = s.clone().unwrap_or_else(|| "wandering".into());
-            let (c, off) = scenario::build(&name, a.seed).map_err(|e| e.to_string())?;
-            scenario::configure(&name, a.seed, &mut cfg);
-            (
-                c,
-                name,
-                if cfg.run.start_offset_mm != 0.0 {
-                    cfg.run.start_offset_mm
-                } else {
-                    off
-                },
-            )
+            let spec = RunSpec {
+                scenario: &name,
+                seed: a.seed,
+                mode: a.mode,
+                base: &base,
+            };
+            let (crack, cfg) = spec.prepare()?;
+            (crack, name, cfg)
         }
     };
-    cfg.run.start_offset_mm = start_offset;
+    // Every setting is checked before any output file is created.
+    cfg.check()?;
     for p in [&a.summary_json, &a.mcap, &a.plot].into_iter().flatten() {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            std::fs::create_dir_all(dir).map_err(io_at(dir))?;
         }
     }
     let started = std::time::Instant::now();
     let out: SimOutput = match &a.mcap {
         Some(p) => {
-            let mut rec =
-                McapRecorder::create(p, &crack).map_err(|e| format!("{}: {e}", p.display()))?;
-            let out = run(&crack, &cfg, a.seed, &mut rec as &mut dyn Recorder)
-                .map_err(|e| e.to_string())?;
-            rec.finish().map_err(|e| format!("{}: {e}", p.display()))?;
+            let mut rec = McapRecorder::create(p, &crack).map_err(|source| CliError::Mcap {
+                path: p.clone(),
+                source,
+            })?;
+            let out = run(&crack, &cfg, a.seed, &mut rec as &mut dyn Recorder)?;
+            rec.finish().map_err(|source| CliError::Mcap {
+                path: p.clone(),
+                source,
+            })?;
             out
         }
-        None => run(&crack, &cfg, a.seed, &mut NoRecorder).map_err(|e| e.to_string())?,
+        None => run(&crack, &cfg, a.seed, &mut NoRecorder)?,
     };
     let wall = started.elapsed().as_secs_f64();
     let s = &out.summary;
     let law = match cfg.law.kind {
-        LawKind::Tracker => "path-memory tracker (scan line 50 mm ahead)",
-        LawKind::ReportGmf => "report's lssint, GMF gains (App. D)",
-        LawKind::ReportAdept => "report's law, Adept gains (App. C)",
+        LawKind::Tracker => format!(
+            "path-memory tracker (scan line {} mm ahead)",
+            cfg.scan.lookahead_mm
+        ),
+        LawKind::ReportGmf => "report's lssint, GMF gains (App. D)".into(),
+        LawKind::ReportAdept => "report's law, Adept gains (App. C)".into(),
     };
     println!(
         "acsm sim — {name} (seed {}), Mode {}, {law}",
@@ -706,7 +819,7 @@ fn sim(a: SimArgs) -> Result<(), String> {
     println!(
         "  completed        {}  ({})",
         if s.completed { "yes" } else { "NO" },
-        s.end_reason
+        s.end
     );
     println!(
         "  true offset      RMS {:.2} mm, max {:.2} mm  (report's tolerance 25.4 mm)",
@@ -733,19 +846,17 @@ fn sim(a: SimArgs) -> Result<(), String> {
         s.duration_s / wall.max(1e-9)
     );
     if let Some(p) = &a.summary_json {
-        std::fs::write(
+        write_file(
             p,
-            serde_json::to_string_pretty(s).expect("summary serialises"),
-        )
-        .map_err(|e| format!("{}: {e}", p.display()))?;
+            &serde_json::to_string_pretty(s).expect("summary serialises"),
+        )?;
         println!("  summary          {}", p.display());
     }
     if let Some(p) = &a.mcap {
         println!("  log              {}", p.display());
     }
     if let Some(p) = &a.plot {
-        std::fs::write(p, plot::svg(&crack, &out, &name))
-            .map_err(|e| format!("{}: {e}", p.display()))?;
+        write_file(p, &plot::svg(&crack, &out, &name))?;
         println!("  plot             {}", p.display());
     }
     Ok(())

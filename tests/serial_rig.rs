@@ -7,7 +7,6 @@
 
 use serialport::{SerialPort, TTYPort};
 use std::io::{Read, Write};
-use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -130,7 +129,11 @@ fn spawn_rig(lss: &str, motion: &str, scenario: &str, extra: &[&str]) -> Child {
     spawn(&args)
 }
 
-/// `acsm follow` on `lss`, `motion` and `icu`, with `extra` arguments.
+/// `acsm follow` on `lss`, `motion` and `icu`, with `extra` arguments. Tests that are not
+/// about the LSS timeout give it 300 ms instead of the default 100: on a loaded 2-core
+/// machine (a build beside the tests) a real-time rig can be descheduled for longer than
+/// 100 ms three times in a row, which is a silent LSS to the controller, not what such a test
+/// measures.
 fn spawn_follow(lss: &str, motion: &str, icu: &str, extra: &[&str]) -> Child {
     let mut args = vec![
         "follow",
@@ -141,6 +144,9 @@ fn spawn_follow(lss: &str, motion: &str, icu: &str, extra: &[&str]) -> Child {
         "--icu-port",
         icu,
     ];
+    if !extra.contains(&"--lss-timeout-ms") {
+        args.extend_from_slice(&["--lss-timeout-ms", "300"]);
+    }
     args.extend_from_slice(extra);
     spawn(&args)
 }
@@ -291,9 +297,9 @@ fn open_files(pid: u32) -> Vec<String> {
         .collect()
 }
 
-fn path_json(dir: &Path, scenario: &str) -> std::path::PathBuf {
-    let (crack, _) = acsm::scenario::build(scenario, 1).unwrap();
-    let pts: Vec<[i32; 3]> = acsm::serial::icu::path_for(&crack)
+fn path_json(dir: &std::path::Path, scenario: &str) -> std::path::PathBuf {
+    let (crack, _) = acsm_sim::scenario::build(scenario, 1).unwrap();
+    let pts: Vec<[i32; 3]> = acsm_sim::icu_link::path_for(&crack)
         .iter()
         .map(|p| [p.x_mm, p.y_mm, p.phi_deg])
         .collect();
@@ -381,8 +387,8 @@ fn a_silent_lss_holds_motion_and_signals_the_icu() {
     );
     let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &["--lss-timeout-ms", "50"]);
     let relays = c.connect(&[&rig, &follow]);
-    let (crack, _) = acsm::scenario::build("straight", 1).unwrap();
-    icu.write_all(&acsm_karel::icu::encode_path(&acsm::serial::icu::path_for(&crack)).unwrap())
+    let (crack, _) = acsm_sim::scenario::build("straight", 1).unwrap();
+    icu.write_all(&acsm_karel::icu::encode_path(&acsm_sim::icu_link::path_for(&crack)).unwrap())
         .unwrap();
     let mut dec = acsm_karel::icu::StatusDecoder::default();
     let mut frames = Vec::new();
@@ -398,7 +404,7 @@ fn a_silent_lss_holds_motion_and_signals_the_icu() {
     assert_eq!(
         frames.first().map(|f| f.kind),
         Some(acsm_karel::icu::StatusKind::KarelError(
-            acsm::serial::follow::LSS_SILENT
+            acsm_rps::signals::LSS_SILENT
         ))
     );
     let (_, rig_out, _) = wait(rig, Duration::from_secs(30));
@@ -476,12 +482,12 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
     // The rig followed the crack, within a stated tolerance of the in-process simulation.
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&rig_json).unwrap()).unwrap();
-    let (crack, _) = acsm::scenario::build("turn45", 1).unwrap();
-    let sim = acsm::sim::run(
+    let (crack, _) = acsm_sim::scenario::build("turn45", 1).unwrap();
+    let sim = acsm_sim::sim::run(
         &crack,
-        &acsm::config::SimConfig::default(),
+        &acsm_sim::config::SimConfig::default(),
         1,
-        &mut acsm::sim::NoRecorder,
+        &mut acsm_sim::sim::NoRecorder,
     )
     .unwrap()
     .summary;
@@ -565,7 +571,7 @@ fn lss_serve_replays_a_log_one_byte_per_request() {
             .status
             .success()
     );
-    let recorded = acsm::log::read_columns(&log).unwrap()["/lss/offset"]["filtered_mm"].clone();
+    let recorded = acsm_sim::log::read_columns(&log).unwrap()["/lss/offset"]["filtered_mm"].clone();
     let bytes: std::collections::BTreeSet<u8> = recorded
         .iter()
         .map(|&v| acsm_karel::lss::Dialect::Gmf.encode(acsm_karel::lss::LssReading::Offset(v)))
@@ -655,8 +661,8 @@ fn a_vanished_robot_port_stops_the_controller_and_signals_the_icu() {
     let mut rig = spawn_rig(&lss_rig, &mot_rig, "straight", &["--max-s", "30"]);
     let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &[]);
     let relays = c.connect(&[&rig, &follow]);
-    let (crack, _) = acsm::scenario::build("straight", 1).unwrap();
-    icu.write_all(&acsm_karel::icu::encode_path(&acsm::serial::icu::path_for(&crack)).unwrap())
+    let (crack, _) = acsm_sim::scenario::build("straight", 1).unwrap();
+    icu.write_all(&acsm_karel::icu::encode_path(&acsm_sim::icu_link::path_for(&crack)).unwrap())
         .unwrap();
     let mut dec = acsm_karel::icu::StatusDecoder::default();
     let mut frames = Vec::new();
@@ -688,8 +694,8 @@ fn a_vanished_robot_port_stops_the_controller_and_signals_the_icu() {
     let last = frames.last().map(|f| f.kind);
     assert!(
         [
-            acsm::serial::follow::PORT_CLOSED,
-            acsm::serial::follow::LSS_SILENT
+            acsm_rps::signals::PORT_CLOSED,
+            acsm_rps::signals::LSS_SILENT
         ]
         .iter()
         .any(|&code| last == Some(acsm_karel::icu::StatusKind::KarelError(code))),

@@ -32,7 +32,10 @@ pub const MAX_POINTS: usize = 1024;
 pub const MIN_POINTS: usize = 16;
 
 /// Tuning of the detector; defaults suit the MVS-30 (75 mm, < 0.4 mm resolution, §3.2).
+/// With the `serde` feature it is the `[detector]` section of a config file as it is.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct DetectorConfig {
     /// An edge step exceeds this many average roughnesses (mean |Δh|).
     pub edge_factor: f64,

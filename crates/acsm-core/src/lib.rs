@@ -14,11 +14,16 @@
 //!   max-offset rule and ICU signalling (§4.8), over the ICU's [`path`];
 //! * [`bezier`] — the path planner's cubic Bézier segments and the tangent as a function of
 //!   x, exact and by the chord rule of eq 4-16 (§4.3.3);
-//! * [`angle`] and [`geometry`] — wrapping and the task frame.
+//! * [`angle`] and [`geometry`] — wrapping and the task frame;
+//! * [`config`] — the typed error of every configuration check.
+//!
+//! The `serde` feature derives `Serialize`/`Deserialize` on the configurations that an
+//! application loads as they are ([`detector::DetectorConfig`]).
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 
 pub mod angle;
 pub mod bezier;
+pub mod config;
 pub mod detector;
 pub mod filter;
 pub mod geometry;

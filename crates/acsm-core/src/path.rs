@@ -56,6 +56,8 @@ impl core::fmt::Display for PathError {
     }
 }
 
+impl core::error::Error for PathError {}
+
 /// Where a point lies relative to the path.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Located {

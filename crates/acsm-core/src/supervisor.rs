@@ -91,6 +91,22 @@ impl State {
             State::Ended(End::NoCrack) => "no_crack",
         }
     }
+
+    /// A number per state, in the order above (0 = awaiting_path … 8 = no_crack), so a plot
+    /// can draw the state over time.
+    pub fn code(&self) -> u8 {
+        match self {
+            State::AwaitingPath => 0,
+            State::ToStart => 1,
+            State::Verifying => 2,
+            State::Following => 3,
+            State::Searching => 4,
+            State::Centring => 5,
+            State::AwaitingUpdate => 6,
+            State::Ended(End::EndOfCrack) => 7,
+            State::Ended(End::NoCrack) => 8,
+        }
+    }
 }
 
 /// Why a transition happened.

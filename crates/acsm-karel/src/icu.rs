@@ -17,6 +17,10 @@
 //! Both decoders are total: any byte sequence gives frames and typed errors that name the byte
 //! offset, and they resynchronise on the next start without losing the frame that follows.
 
+use alloc::format;
+use alloc::string::String;
+use alloc::vec::Vec;
+
 /// Start flag of a path download, and the RPS's acknowledgement.
 pub const PATH_START: u8 = b'D';
 pub const PATH_ACK: u8 = b'D';
@@ -190,7 +194,7 @@ impl Default for PathDecoder {
 }
 
 fn parse_field(buf: &[u8], field: Field) -> Option<i32> {
-    let text = std::str::from_utf8(buf).ok()?;
+    let text = core::str::from_utf8(buf).ok()?;
     let t = text.trim_start_matches(' ');
     // Count may be zero-padded; no spaces inside a number; at least one digit.
     if t.is_empty() || t.contains(' ') {
@@ -207,14 +211,20 @@ impl PathDecoder {
         self.offset
     }
 
-    /// Feeds bytes; returns what they completed, in order.
-    pub fn feed(&mut self, bytes: &[u8]) -> Vec<PathEvent> {
-        let mut out = Vec::new();
+    /// Feeds bytes; hands what they completed to `on`, in order.
+    pub fn feed_each(&mut self, bytes: &[u8], mut on: impl FnMut(PathEvent)) {
         for &b in bytes {
             if let Some(e) = self.byte(b) {
-                out.push(e);
+                on(e);
             }
         }
+    }
+
+    /// Feeds bytes; returns what they completed, in order (a convenience over
+    /// [`Self::feed_each`] that collects).
+    pub fn feed(&mut self, bytes: &[u8]) -> Vec<PathEvent> {
+        let mut out = Vec::new();
+        self.feed_each(bytes, |e| out.push(e));
         out
     }
 
@@ -317,7 +327,7 @@ impl PathDecoder {
                                 stray: 0,
                                 since: at + 1,
                             };
-                            return Some(PathEvent::Path(std::mem::take(&mut self.points)));
+                            return Some(PathEvent::Path(core::mem::take(&mut self.points)));
                         }
                         self.state = PathState::Field {
                             field: Field::X,
@@ -347,6 +357,19 @@ pub enum StatusKind {
 }
 
 impl StatusKind {
+    /// The listing's name of the data type (App. G), `karel_error` for an error code.
+    pub fn name(self) -> &'static str {
+        match self {
+            StatusKind::Update => "update",
+            StatusKind::BeginSearch => "beg_srch",
+            StatusKind::BeginCenter => "beg_ctr",
+            StatusKind::NoCrack => "no_crack",
+            StatusKind::CrackPosition => "crack_pos",
+            StatusKind::EndCrack => "end_crack",
+            StatusKind::KarelError(_) => "karel_error",
+        }
+    }
+
     pub fn code(self) -> u16 {
         match self {
             StatusKind::Update => 1,
@@ -416,9 +439,18 @@ pub enum StatusEvent {
 }
 
 impl StatusDecoder {
+    /// Feeds bytes; returns what they completed, in order (a convenience over
+    /// [`Self::feed_each`] that collects).
     pub fn feed(&mut self, bytes: &[u8]) -> Vec<StatusEvent> {
-        self.buf.extend_from_slice(bytes);
         let mut out = Vec::new();
+        self.feed_each(bytes, |e| out.push(e));
+        out
+    }
+
+    /// Feeds bytes; hands what they completed to `on`, in order. At most 9 bytes (a frame
+    /// begun) are kept between calls.
+    pub fn feed_each(&mut self, bytes: &[u8], mut on: impl FnMut(StatusEvent)) {
+        self.buf.extend_from_slice(bytes);
         let start = STATUS_START.to_be_bytes();
         loop {
             // Find a start word.
@@ -427,23 +459,23 @@ impl StatusDecoder {
                 let keep = usize::from(self.buf.last() == Some(&start[0]));
                 let drop = self.buf.len() - keep;
                 if drop > 0 {
-                    out.push(StatusEvent::Error(IcuError::Stray {
+                    on(StatusEvent::Error(IcuError::Stray {
                         offset: self.base,
                         count: drop,
                     }));
                 }
                 self.consume(drop);
-                return out;
+                return;
             };
             if pos > 0 {
-                out.push(StatusEvent::Error(IcuError::Stray {
+                on(StatusEvent::Error(IcuError::Stray {
                     offset: self.base,
                     count: pos,
                 }));
                 self.consume(pos);
             }
             if self.buf.len() < 10 {
-                return out;
+                return;
             }
             let word = |k: usize| u16::from_be_bytes([self.buf[2 * k], self.buf[2 * k + 1]]);
             match StatusKind::from_code(word(1)) {
@@ -454,12 +486,12 @@ impl StatusDecoder {
                         y_mm: word(3) as i16,
                         r_deg: word(4) as i16,
                     };
-                    out.push(StatusEvent::Frame(f));
+                    on(StatusEvent::Frame(f));
                     self.consume(10);
                 }
                 None => {
                     // Not a frame after all (a 32767 inside data, or noise): skip one byte.
-                    out.push(StatusEvent::Error(IcuError::BadType {
+                    on(StatusEvent::Error(IcuError::BadType {
                         offset: self.base + 2,
                         value: word(1) as i16,
                     }));

@@ -9,7 +9,16 @@
 //!   the ASCII 26 request/response handshake for both ends;
 //! * [`icu`] — the ICU path download (`icu_com`) and status upload (`point_send`).
 
+//!
+//! `no_std` with `alloc` (paths and text lines are heap values); the `serialport` feature (on
+//! by default) adds [`transport`] and needs `std`. Without default features the crate builds
+//! for `thumbv7em-none-eabihf` (CI does).
+#![cfg_attr(not(any(test, feature = "std")), no_std)]
+
+extern crate alloc;
+
 pub mod icu;
 pub mod lss;
 pub mod motion;
+#[cfg(feature = "serialport")]
 pub mod transport;

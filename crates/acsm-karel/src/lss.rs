@@ -11,7 +11,7 @@
 //!   largest offset sent is ±50.0 mm (1.97 in). The listing's `if ibyte > 127` test is read as
 //!   the two's-complement sign (KAREL reads the byte unsigned).
 
-use std::time::Duration;
+use core::time::Duration;
 
 /// mm per count: 4 in over 256 counts.
 pub const SCALE_MM: f64 = 4.0 * 25.4 / 256.0;
@@ -34,11 +34,9 @@ pub enum LssReading {
 
 impl Dialect {
     /// Largest |offset| (mm) the dialect can carry.
+    /// Both dialects clamp at ±126 counts (§3.3.1), so this is the same for both.
     pub fn full_scale_mm(self) -> f64 {
-        match self {
-            Dialect::Adept => 126.0 * SCALE_MM,
-            Dialect::Gmf => 126.0 * SCALE_MM,
-        }
+        126.0 * SCALE_MM
     }
 
     /// The byte for a reading; offsets are rounded to the nearest count and clamped to the
@@ -46,7 +44,7 @@ impl Dialect {
     pub fn encode(self, r: LssReading) -> u8 {
         let counts = match r {
             LssReading::Offset(mm) if mm.is_finite() => {
-                (mm / SCALE_MM).round().clamp(-126.0, 126.0) as i16
+                libm::round(mm / SCALE_MM).clamp(-126.0, 126.0) as i16
             }
             _ => {
                 return match self {
@@ -157,7 +155,7 @@ impl SensorLink {
 
     /// A new filtered value: the byte to send if a request is pending (§3.3.2).
     pub fn on_new_value(&mut self, dialect: Dialect, r: LssReading) -> Option<u8> {
-        if std::mem::take(&mut self.pending) {
+        if core::mem::take(&mut self.pending) {
             Some(dialect.encode(r))
         } else {
             None

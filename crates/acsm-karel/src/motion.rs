@@ -11,6 +11,10 @@
 //! or unparsable lines give a typed error with their offset, and decoding resumes at the next
 //! line.
 
+use alloc::format;
+use alloc::string::{String, ToString};
+use alloc::vec::Vec;
+
 pub const MAX_LINE: usize = 96;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -131,19 +135,19 @@ impl LineDecoder {
         &mut self,
         bytes: &[u8],
         parse: impl Fn(&str) -> Option<T>,
-    ) -> Vec<Result<T, LineError>> {
-        let mut out = Vec::new();
+        mut on: impl FnMut(Result<T, LineError>),
+    ) {
         for &b in bytes {
             let at = self.offset;
             self.offset += 1;
             if b == b'\n' {
                 if self.overflow {
-                    out.push(Err(LineError::TooLong { offset: self.start }));
+                    on(Err(LineError::TooLong { offset: self.start }));
                 } else {
                     let text = String::from_utf8_lossy(&self.buf);
                     let text = text.trim_end_matches('\r').trim();
                     if !text.is_empty() {
-                        out.push(parse(text).ok_or_else(|| LineError::Unparsable {
+                        on(parse(text).ok_or_else(|| LineError::Unparsable {
                             offset: self.start,
                             text: text.to_string(),
                         }));
@@ -158,17 +162,30 @@ impl LineDecoder {
                 self.overflow = true;
             }
         }
+    }
+
+    /// The robot end: hands each command line to `on`.
+    pub fn commands_each(&mut self, bytes: &[u8], on: impl FnMut(Result<Command, LineError>)) {
+        self.feed_with(bytes, Command::parse, on)
+    }
+
+    /// The controller end: hands each reply line to `on`.
+    pub fn replies_each(&mut self, bytes: &[u8], on: impl FnMut(Result<Reply, LineError>)) {
+        self.feed_with(bytes, Reply::parse, on)
+    }
+
+    /// The robot end: commands, collected.
+    pub fn commands(&mut self, bytes: &[u8]) -> Vec<Result<Command, LineError>> {
+        let mut out = Vec::new();
+        self.commands_each(bytes, |c| out.push(c));
         out
     }
 
-    /// The robot end: commands.
-    pub fn commands(&mut self, bytes: &[u8]) -> Vec<Result<Command, LineError>> {
-        self.feed_with(bytes, Command::parse)
-    }
-
-    /// The controller end: replies.
+    /// The controller end: replies, collected.
     pub fn replies(&mut self, bytes: &[u8]) -> Vec<Result<Reply, LineError>> {
-        self.feed_with(bytes, Reply::parse)
+        let mut out = Vec::new();
+        self.replies_each(bytes, |r| out.push(r));
+        out
     }
 }
 

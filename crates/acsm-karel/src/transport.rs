@@ -58,6 +58,20 @@ pub fn open(
         })
 }
 
+/// Opens a port for a loop that polls: reads return at once (timeout 0), with the report's
+/// line settings at `baud`.
+pub fn open_polled(
+    path: &str,
+    baud: u32,
+) -> Result<Box<dyn serialport::SerialPort>, TransportError> {
+    let s = LineSettings {
+        baud,
+        timeout: Duration::ZERO,
+        ..LineSettings::default()
+    };
+    open(path, &s)
+}
+
 /// Reads what is there (up to `buf.len()`): `Ok(0)` on a timeout, [`TransportError::Closed`]
 /// when the other end is gone.
 pub fn read_some(port: &mut dyn Read, buf: &mut [u8]) -> Result<usize, TransportError> {

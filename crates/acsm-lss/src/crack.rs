@@ -55,7 +55,35 @@ pub enum CrackFileError {
     Row { row: usize, problem: String },
 }
 
+/// A crack file that cannot be opened or read, with its path.
+#[derive(Debug, thiserror::Error)]
+pub enum CrackLoadError {
+    #[error("{path}: {source}")]
+    Io {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: {source}")]
+    File {
+        path: std::path::PathBuf,
+        source: CrackFileError,
+    },
+}
+
 impl Crack {
+    /// Reads a crack file (SPEC §2.1); the error names the file, and the line where it is
+    /// the file's content.
+    pub fn read_csv_file(path: &std::path::Path) -> Result<Self, CrackLoadError> {
+        let text = std::fs::read_to_string(path).map_err(|source| CrackLoadError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse_csv(&text).map_err(|source| CrackLoadError::File {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
     /// A crack through `vertices` with one cross-section throughout.
     pub fn from_vertices(vertices: &[Point], width_mm: f64, depth_mm: f64) -> Self {
         let rows: Vec<(Point, f64, f64)> =

@@ -13,6 +13,6 @@ pub mod pipeline;
 pub mod rng;
 pub mod texture;
 
-pub use crack::{Crack, CrackFileError, Segment};
+pub use crack::{Crack, CrackFileError, CrackLoadError, Segment};
 pub use emulator::{LssEmulator, ScanConfig};
 pub use pipeline::{LssPipeline, LssReading, PipelineConfig};

@@ -2,8 +2,6 @@
 //! to the Rust crates, numpy out; errors become `ValueError` (bad input) or `OSError` (files).
 //! The Python package is `acsm` (`python/acsm`), this extension `acsm._acsm`.
 
-use acsm::config::SimConfig;
-use acsm::sim::{NoRecorder, Summary, run};
 use acsm_core::detector::{Detection, DetectorConfig, detect};
 use acsm_core::filter::{Biquad, FilterKind, LowpassSpec, Sos, SosState, design};
 use acsm_core::geometry::Pose;
@@ -14,11 +12,14 @@ use acsm_core::law::{
     PathTracker as CoreTracker, ReportGains, ReportLaw as CoreReport, TrackState, TrackerConfig,
 };
 use acsm_lss::Crack;
+use acsm_sim::config::SimConfig;
+use acsm_sim::sim::{NoRecorder, Summary, run};
+use acsm_sim::sweep::RunSpec;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -343,49 +344,40 @@ fn config_from(preset: &str, config: Option<&str>) -> PyResult<SimConfig> {
     }
 }
 
-fn crack_from(
-    crack: Option<&Bound<'_, PyAny>>,
-    scenario: Option<&str>,
-    seed: u64,
-) -> PyResult<(Crack, f64)> {
-    match (crack, scenario) {
-        (Some(_), Some(_)) => Err(value_error("give crack or scenario, not both")),
-        (Some(c), None) => {
-            if let Ok(path) = c.extract::<std::path::PathBuf>() {
-                let text = std::fs::read_to_string(&path)
-                    .map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))?;
-                return Ok((
-                    Crack::parse_csv(&text)
-                        .map_err(|e| value_error(format!("{}: {e}", path.display())))?,
-                    0.0,
-                ));
-            }
-            let a: PyReadonlyArray2<f64> = c.extract().map_err(|_| value_error("crack must be a CSV path or an (n, 2..4) array of x_mm, y_mm[, width_mm[, depth_mm]]"))?;
-            let a = a.as_array();
-            if !(2..=4).contains(&a.ncols()) {
-                return Err(value_error(format!(
-                    "crack array has {} columns; 2 to 4",
-                    a.ncols()
-                )));
-            }
-            let rows: Vec<(f64, f64, f64, f64)> = a
-                .rows()
-                .into_iter()
-                .map(|r| {
-                    (
-                        r[0],
-                        r[1],
-                        if r.len() > 2 { r[2] } else { 6.0 },
-                        if r.len() > 3 { r[3] } else { 10.0 },
-                    )
-                })
-                .collect();
-            Ok((Crack::try_from_rows(&rows).map_err(value_error)?, 0.0))
-        }
-        (None, name) => {
-            acsm::scenario::build(name.unwrap_or("wandering"), seed).map_err(value_error)
-        }
+/// A crack given as a CSV path or an `(n, 2..4)` array.
+fn crack_from(c: &Bound<'_, PyAny>) -> PyResult<Crack> {
+    if let Ok(path) = c.extract::<std::path::PathBuf>() {
+        return match Crack::read_csv_file(&path) {
+            Ok(c) => Ok(c),
+            Err(e @ acsm_lss::CrackLoadError::Io { .. }) => Err(PyOSError::new_err(e.to_string())),
+            Err(e) => Err(value_error(e)),
+        };
     }
+    let a: PyReadonlyArray2<f64> = c.extract().map_err(|_| {
+        value_error(
+            "crack must be a CSV path or an (n, 2..4) array of x_mm, y_mm[, width_mm[, depth_mm]]",
+        )
+    })?;
+    let a = a.as_array();
+    if !(2..=4).contains(&a.ncols()) {
+        return Err(value_error(format!(
+            "crack array has {} columns; 2 to 4",
+            a.ncols()
+        )));
+    }
+    let rows: Vec<(f64, f64, f64, f64)> = a
+        .rows()
+        .into_iter()
+        .map(|r| {
+            (
+                r[0],
+                r[1],
+                if r.len() > 2 { r[2] } else { 6.0 },
+                if r.len() > 3 { r[3] } else { 10.0 },
+            )
+        })
+        .collect();
+    Crack::try_from_rows(&rows).map_err(value_error)
 }
 
 fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
@@ -400,7 +392,8 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     d.set_item("mean_speed_mm_s", s.mean_speed_mm_s)?;
     d.set_item("crack_length_mm", s.crack_length_mm)?;
     d.set_item("cycles", s.cycles)?;
-    d.set_item("end_reason", &s.end_reason)?;
+    d.set_item("end_reason", s.end.to_string())?;
+    d.set_item("end_code", s.end.code())?;
     d.set_item("law", &s.law)?;
     d.set_item("profiles", s.profiles)?;
     d.set_item("followed_mm", s.followed_mm)?;
@@ -429,15 +422,24 @@ fn simulate<'py>(
     if !(1..=3).contains(&mode) {
         return Err(value_error(format!("mode {mode}: modes are 1, 2 and 3")));
     }
-    let mut cfg = config_from(preset, config)?;
-    cfg.supervisor.mode = mode;
-    let (crack, offset) = crack_from(crack, scenario, seed)?;
-    if let Some(name) = scenario {
-        acsm::scenario::configure(name, seed, &mut cfg);
-    }
-    if cfg.run.start_offset_mm == 0.0 {
-        cfg.run.start_offset_mm = offset;
-    }
+    let base = config_from(preset, config)?;
+    let (crack, cfg) = match (crack, scenario) {
+        (Some(_), Some(_)) => return Err(value_error("give crack or scenario, not both")),
+        (Some(c), None) => {
+            let mut cfg = base;
+            cfg.supervisor.mode = mode;
+            (crack_from(c)?, cfg)
+        }
+        (None, name) => RunSpec {
+            scenario: name.unwrap_or("wandering"),
+            seed,
+            mode: Some(mode),
+            base: &base,
+        }
+        .prepare()
+        .map_err(value_error)?,
+    };
+    cfg.check().map_err(value_error)?;
     let out = py
         .detach(|| run(&crack, &cfg, seed, &mut NoRecorder))
         .map_err(value_error)?;
@@ -473,75 +475,51 @@ fn sweep<'py>(
     if !(1..=3).contains(&mode) {
         return Err(value_error(format!("mode {mode}: modes are 1, 2 and 3")));
     }
-    let mut cfg = config_from(preset, config)?;
-    cfg.supervisor.mode = mode;
-    acsm::scenario::build(scenario, 0).map_err(value_error)?;
+    let cfg = config_from(preset, config)?;
+    cfg.check().map_err(value_error)?;
+    acsm_sim::scenario::build(scenario, 0).map_err(value_error)?;
     let threads = threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
         .max(1);
     let total = seeds.len();
-    let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
-    let results: Vec<std::sync::Mutex<Option<Result<Summary, String>>>> =
-        (0..total).map(|_| std::sync::Mutex::new(None)).collect();
-    std::thread::scope(|scope| -> PyResult<()> {
-        for _ in 0..threads.min(total.max(1)) {
-            scope.spawn(|| {
-                loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    if k >= total {
-                        break;
-                    }
-                    let seed = seeds[k];
-                    let r = acsm::scenario::build(scenario, seed)
-                        .map_err(|e| e.to_string())
-                        .and_then(|(crack, off)| {
-                            let mut c = cfg.clone();
-                            acsm::scenario::configure(scenario, seed, &mut c);
-                            if c.run.start_offset_mm == 0.0 {
-                                c.run.start_offset_mm = off;
-                            }
-                            run(&crack, &c, seed, &mut NoRecorder)
-                                .map(|o| o.summary)
-                                .map_err(|e| e.to_string())
-                        });
-                    *results[k]
-                        .lock()
-                        .expect("no worker panics while holding it") = Some(r);
-                    done.fetch_add(1, Ordering::Release);
-                }
-            });
-        }
-        // Wait without the GIL; report progress with it.
+    let cancel = AtomicBool::new(false);
+    let summaries = std::thread::scope(|scope| -> PyResult<_> {
+        let worker = scope.spawn(|| {
+            acsm_sim::sweep::sweep(&cfg, scenario, &seeds, Some(mode), threads, &done, &cancel)
+        });
+        // Wait without the GIL; report progress with it. An exception in the callback (or
+        // Ctrl-C raised there) stops the workers before their next run.
         let mut reported = usize::MAX;
-        loop {
+        while !worker.is_finished() {
             let now = py.detach(|| {
                 std::thread::sleep(std::time::Duration::from_millis(20));
                 done.load(Ordering::Acquire)
             });
-            if let Some(cb) = &progress {
-                if now != reported {
-                    cb.call1((now, total))?;
+            let checked = py.check_signals().and_then(|()| match &progress {
+                Some(cb) if now != reported => {
                     reported = now;
+                    cb.call1((now, total)).map(|_| ())
                 }
-            }
-            if now >= total {
-                return Ok(());
+                _ => Ok(()),
+            });
+            if let Err(e) = checked {
+                cancel.store(true, Ordering::Relaxed);
+                let _ = worker.join();
+                return Err(e);
             }
         }
-    })?;
-    results
-        .into_iter()
-        .map(|m| {
-            match m
-                .into_inner()
-                .expect("workers finished")
-                .expect("every seed ran")
-            {
-                Ok(s) => summary_dict(py, &s),
-                Err(e) => Err(value_error(e)),
+        if let Some(cb) = &progress {
+            if reported != total {
+                cb.call1((total, total))?;
             }
-        })
+        }
+        Ok(worker.join().expect("the sweep does not panic"))
+    })?;
+    summaries
+        .map_err(value_error)?
+        .iter()
+        .map(|s| summary_dict(py, s))
         .collect()
 }
 
@@ -550,9 +528,11 @@ fn sweep<'py>(
 #[pyfunction]
 fn read_mcap<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let cols = py
-        .detach(|| acsm::log::read_columns(&path))
+        .detach(|| acsm_sim::log::read_columns(&path))
         .map_err(|e| match e {
-            acsm::log::ReadError::Io(io) => PyOSError::new_err(format!("{}: {io}", path.display())),
+            acsm_sim::log::ReadError::Io(io) => {
+                PyOSError::new_err(format!("{}: {io}", path.display()))
+            }
             other => value_error(format!("{}: {other}", path.display())),
         })?;
     let out = PyDict::new(py);
@@ -578,7 +558,7 @@ fn compare_sensor<'py>(
     steps: usize,
     speed_in_s: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use acsm::compare::{Sensor, path as report_path, simulate as run_sensor};
+    use acsm_sim::compare::{Sensor, path as report_path, simulate as run_sensor};
     let s = match sensor {
         "force" => Sensor::Force,
         "absolute" => Sensor::AbsoluteProximity,
@@ -613,7 +593,7 @@ fn compare_sensor<'py>(
 /// The built-in scenario names.
 #[pyfunction]
 fn scenarios() -> Vec<&'static str> {
-    acsm::scenario::NAMES.iter().map(|n| n.0).collect()
+    acsm_sim::scenario::NAMES.iter().map(|n| n.0).collect()
 }
 
 #[pymodule(gil_used = false)]

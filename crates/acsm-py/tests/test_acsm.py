@@ -192,6 +192,6 @@ def test_modes_1_and_3_run_with_the_scenario_s_vss_errors_and_match_the_cli(tmp_
 def test_a_false_crack_ends_in_no_crack_in_every_mode():
     for mode in (1, 2, 3):
         s, _ = acsm.simulate(scenario="false-crack", mode=mode)
-        assert not s["completed"] and "no_crack" in s["end_reason"], (mode, s)
+        assert not s["completed"] and s["end_code"] in ("icu_no_crack", "search_found_nothing"), (mode, s)
     runs = acsm.sweep([1, 2, 3], scenario="rough-voc", mode=3, threads=2)
     assert [r["mode"] for r in runs] == [3, 3, 3]

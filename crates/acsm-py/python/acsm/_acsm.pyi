@@ -27,6 +27,10 @@ class Summary(TypedDict):
     crack_length_mm: float
     cycles: int
     end_reason: str
+    """How the run ended, for a person (e.g. "reached the end of the crack")."""
+    end_code: str
+    """How the run ended, stable: timeout, end_of_crack, end_of_path, icu_no_crack,
+    icu_end_crack, search_found_nothing, lost, controller_error, controller_busy."""
     law: str
     profiles: int
     followed_mm: float

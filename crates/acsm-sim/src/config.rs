@@ -6,28 +6,47 @@
 //! `--preset report-gmf` flag) runs the report's own program, `lssint` of App. D, with its
 //! gains and its 4 Hz Chebyshev filter.
 
-use crate::planner::PlannerConfig;
+//!
+//! The configuration is a composition: the controller's sections (`[law]`, `[supervisor]`)
+//! are `acsm_rps`'s, the detector's is `acsm_core`'s, the planner's `acsm_icu`'s, each
+//! written once; [`SimConfig::rps`] is the one rule that turns the rest into the
+//! controller's configuration.
+
 use crate::vss::VssConfig;
+use acsm_core::config::ConfigError;
 use acsm_core::detector::DetectorConfig;
 use acsm_core::filter::{FilterKind, LowpassSpec};
-use acsm_core::law::SearchConfig;
-use acsm_core::law::{Orientation, ReportGains, TrackerConfig};
-use acsm_core::supervisor::{Mode, SupervisorConfig};
+use acsm_core::supervisor::SupervisorConfig;
+use acsm_icu::planner::PlannerConfig;
 use acsm_lss::ScanConfig;
+use acsm_rps::config::{
+    LawConfig, LawKind, MotionLimits, RpsConfig, SensorMount, SupervisorSection,
+};
 use serde::{Deserialize, Serialize};
+
+/// A configuration file or override that could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigFileError {
+    #[error("unknown preset {0:?}; presets: default, report-gmf")]
+    UnknownPreset(String),
+    #[error("{0}")]
+    Toml(#[from] toml::de::Error),
+    #[error("{0}")]
+    Serialise(#[from] toml::ser::Error),
+}
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
     pub scan: ScanConfig,
-    pub detector: DetectorToml,
+    pub detector: DetectorConfig,
     pub filter: FilterToml,
-    pub law: LawToml,
+    pub law: LawConfig,
     pub plant: PlantConfig,
     pub timing: TimingConfig,
     pub slide: SlideToml,
     pub run: RunConfig,
-    pub supervisor: SupervisorToml,
+    pub supervisor: SupervisorSection,
     pub vss: VssConfig,
     pub planner: PlannerConfig,
     pub icu: IcuLinkConfig,
@@ -37,17 +56,17 @@ impl Default for SimConfig {
     fn default() -> Self {
         Self {
             scan: ScanConfig::default(),
-            detector: DetectorToml::default(),
+            detector: DetectorConfig::default(),
             filter: FilterToml {
                 enabled: false,
                 ..FilterToml::default()
             },
-            law: LawToml::default(),
+            law: LawConfig::default(),
             plant: PlantConfig::default(),
             timing: TimingConfig::default(),
             slide: SlideToml::default(),
             run: RunConfig::default(),
-            supervisor: SupervisorToml::default(),
+            supervisor: SupervisorSection::default(),
             vss: VssConfig::default(),
             planner: PlannerConfig::default(),
             icu: IcuLinkConfig::default(),
@@ -71,52 +90,97 @@ impl SimConfig {
     }
 
     /// A named starting point: `default` or `report-gmf`.
-    pub fn preset(name: &str) -> Result<Self, String> {
+    pub fn preset(name: &str) -> Result<Self, ConfigFileError> {
         match name {
             "default" => Ok(Self::default()),
             "report-gmf" => Ok(Self::report_gmf()),
-            other => Err(format!(
-                "unknown preset {other:?}; presets: default, report-gmf"
-            )),
+            other => Err(ConfigFileError::UnknownPreset(other.to_string())),
         }
     }
 
     /// This configuration with the keys of a TOML document laid over it, key by key.
-    pub fn with_toml(&self, text: &str) -> Result<Self, String> {
-        let mut base = toml::Value::try_from(self).map_err(|e| e.to_string())?;
-        let over: toml::Value = toml::from_str(text).map_err(|e| e.to_string())?;
+    pub fn with_toml(&self, text: &str) -> Result<Self, ConfigFileError> {
+        let mut base = toml::Value::try_from(self)?;
+        let over: toml::Value = toml::from_str(text)?;
         merge(&mut base, over);
-        base.try_into().map_err(|e: toml::de::Error| e.to_string())
+        Ok(base.try_into()?)
     }
 
-    /// The supervisor's configuration (App. G, §4.8) from the law and supervisor sections.
-    pub fn supervisor_config(&self) -> Result<SupervisorConfig, String> {
-        let mode = Mode::from_number(self.supervisor.mode).ok_or_else(|| {
-            format!(
-                "supervisor.mode = {}: modes are 1, 2 and 3",
-                self.supervisor.mode
-            )
-        })?;
-        let s = &self.supervisor;
-        Ok(SupervisorConfig {
-            mode,
-            tracker: self.law.tracker(&self.scan, self.scan.fov_mm / 2.0),
-            search: SearchConfig {
-                step_mm: self.law.search_step_mm,
-                max_steps: self.law.search_max_steps,
+    /// The controller's configuration: its own sections, the sensor where `[scan]` mounts
+    /// it, and the motion limits of `[slide]` and `[run]`.
+    pub fn rps(&self) -> RpsConfig {
+        RpsConfig {
+            law: self.law,
+            supervisor: self.supervisor,
+            mount: SensorMount {
+                lookahead_mm: self.scan.lookahead_mm,
+                fov_mm: self.scan.fov_mm,
             },
-            max_searches: self.law.max_searches,
-            max_offset_mm: s.max_offset_mm,
-            centre_gain: s.centre_gain,
-            centre_tolerance_mm: s.centre_tolerance_mm,
-            centre_max_steps: s.centre_max_steps,
-            verify_readings: s.verify_readings,
-            arrive_tolerance_mm: s.arrive_tolerance_mm,
-            end_tolerance_mm: self.run.end_tolerance_mm,
-            follow_past_path_end: s.follow_past_path_end,
-            corner_sweep: s.corner_sweep,
-            max_backtrack_mm: (self.slide.monotonic_tolerance_mm - 5.0).max(0.0),
-        })
+            limits: MotionLimits {
+                monotonic_tolerance_mm: self.slide.monotonic_tolerance_mm,
+                end_tolerance_mm: self.run.end_tolerance_mm,
+            },
+            ..RpsConfig::default()
+        }
+    }
+
+    /// The supervisor's configuration (App. G, §4.8); the error names the key.
+    pub fn supervisor_config(&self) -> Result<SupervisorConfig, ConfigError> {
+        self.rps().supervisor_config()
+    }
+
+    /// Every setting a run depends on, checked once before anything is created or moves;
+    /// the error names the key and the range.
+    pub fn check(&self) -> Result<(), ConfigError> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let non_negative = |v: f64| v.is_finite() && v >= 0.0;
+        let probability = |v: f64| (0.0..=1.0).contains(&v);
+        ConfigError::check(
+            "plant.dt_s",
+            self.plant.dt_s,
+            "a time in (0, 0.01] s",
+            |v| v > 0.0 && v <= 0.01,
+        )?;
+        let (p, v) = (&self.plant, &self.vss);
+        for (key, value) in [
+            ("plant.speed_mm_s", p.speed_mm_s),
+            ("plant.accel_mm_s2", p.accel_mm_s2),
+            ("scan.rate_hz", self.scan.rate_hz),
+            ("vss.tile_mm", v.tile_mm),
+            ("vss.direction_step_deg", v.direction_step_deg),
+            ("planner.spacing_mm", self.planner.spacing_mm),
+            ("icu.baud", self.icu.baud),
+        ] {
+            ConfigError::check(key, value, "a positive number", positive)?;
+        }
+        ConfigError::check(
+            "plant.max_pending_moves",
+            p.max_pending_moves as f64,
+            "at least 1",
+            |v| v >= 1.0,
+        )?;
+        ConfigError::check(
+            "scan.points",
+            self.scan.points as f64,
+            "16..=1024 points",
+            |v| {
+                (acsm_core::detector::MIN_POINTS as f64..=acsm_core::detector::MAX_POINTS as f64)
+                    .contains(&v)
+            },
+        )?;
+        for (key, value) in [
+            ("vss.miss_probability", v.miss_probability),
+            ("vss.speckle_probability", v.speckle_probability),
+        ] {
+            ConfigError::check(key, value, "a probability in 0..=1", probability)?;
+        }
+        for (key, value) in [
+            ("planner.grow_tiles", self.planner.grow_tiles),
+            ("icu.compute_s", self.icu.compute_s),
+        ] {
+            ConfigError::check(key, value, "a number at least 0", non_negative)?;
+        }
+        self.rps().check()
     }
 
     pub fn filter_spec(&self) -> Option<LowpassSpec> {
@@ -150,41 +214,6 @@ fn merge(base: &mut toml::Value, over: toml::Value) {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct DetectorToml {
-    pub edge_factor: f64,
-    pub min_depth_sigma: f64,
-    pub min_depth_mm: f64,
-    pub min_width_mm: f64,
-    pub max_width_mm: f64,
-}
-
-impl Default for DetectorToml {
-    fn default() -> Self {
-        let d = DetectorConfig::default();
-        Self {
-            edge_factor: d.edge_factor,
-            min_depth_sigma: d.min_depth_sigma,
-            min_depth_mm: d.min_depth_mm,
-            min_width_mm: d.min_width_mm,
-            max_width_mm: d.max_width_mm,
-        }
-    }
-}
-
-impl From<DetectorToml> for DetectorConfig {
-    fn from(d: DetectorToml) -> Self {
-        Self {
-            edge_factor: d.edge_factor,
-            min_depth_sigma: d.min_depth_sigma,
-            min_depth_mm: d.min_depth_mm,
-            min_width_mm: d.min_width_mm,
-            max_width_mm: d.max_width_mm,
-        }
-    }
-}
-
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FilterFamily {
@@ -214,104 +243,6 @@ impl Default for FilterToml {
             cutoff_hz: 4.0,
             ripple_db: 0.5,
         }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum LawKind {
-    Tracker,
-    ReportGmf,
-    ReportAdept,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct LawToml {
-    pub kind: LawKind,
-    /// Tracker: arc length per cycle (mm).
-    pub step_mm: f64,
-    pub fit_span_mm: f64,
-    pub max_coast_mm: f64,
-    pub max_turn_per_step_deg: f64,
-    /// Tracker: a newest segment this far (deg) off the fitted direction is a kink.
-    pub kink_deg: f64,
-    /// Tracker: step factor while turning hard.
-    pub turn_slowdown: f64,
-    /// Tracker: a crack lost after a reading this far off centre (mm) is searched for by
-    /// turning in place toward that side, `recover_turn_deg` per cycle up to `recover_max_deg`.
-    pub recover_offset_mm: f64,
-    pub recover_turn_deg: f64,
-    pub recover_max_deg: f64,
-    /// Mode 2 search when the tracker loses the crack (App. G): step, steps per side, and
-    /// how many searches a run may make (0 = no search).
-    pub search_step_mm: f64,
-    pub search_max_steps: u32,
-    pub max_searches: u32,
-    /// Tracker: use the pose when the profile was taken (lag compensation, §4.7.5).
-    pub lag_compensation: bool,
-    /// Report law: override the preset's step `vg` (mm); 0 keeps the preset's.
-    pub report_step_mm: f64,
-    /// Report law: 0 = the listing's secant; N ≥ 2 = least squares through N points.
-    pub report_fit_points: usize,
-}
-
-impl Default for LawToml {
-    fn default() -> Self {
-        let t = TrackerConfig::default();
-        Self {
-            kind: LawKind::Tracker,
-            step_mm: t.step_mm,
-            fit_span_mm: t.fit_span_mm,
-            max_coast_mm: t.max_coast_mm,
-            max_turn_per_step_deg: t.max_turn_per_step_deg,
-            kink_deg: t.kink_deg,
-            turn_slowdown: t.turn_slowdown,
-            recover_offset_mm: t.recover_offset_mm,
-            recover_turn_deg: t.recover_turn_deg,
-            recover_max_deg: t.recover_max_deg,
-            search_step_mm: 10.0,
-            search_max_steps: 10,
-            max_searches: 10,
-            lag_compensation: true,
-            report_step_mm: 0.0,
-            report_fit_points: 0,
-        }
-    }
-}
-
-impl LawToml {
-    pub fn tracker(&self, scan: &ScanConfig, saturation_mm: f64) -> TrackerConfig {
-        TrackerConfig {
-            lookahead_mm: scan.lookahead_mm,
-            step_mm: self.step_mm,
-            fit_span_mm: self.fit_span_mm,
-            max_coast_mm: self.max_coast_mm,
-            min_point_spacing_mm: TrackerConfig::default().min_point_spacing_mm,
-            max_turn_per_step_deg: self.max_turn_per_step_deg,
-            saturation_mm: saturation_mm - 1.0,
-            kink_deg: self.kink_deg,
-            turn_slowdown: self.turn_slowdown,
-            recover_offset_mm: self.recover_offset_mm,
-            recover_turn_deg: self.recover_turn_deg,
-            recover_max_deg: self.recover_max_deg,
-        }
-    }
-
-    pub fn report(&self) -> ReportGains {
-        let mut g = match self.kind {
-            LawKind::ReportAdept => ReportGains::ADEPT,
-            _ => ReportGains::GMF,
-        };
-        if self.report_step_mm > 0.0 {
-            g.step_mm = self.report_step_mm;
-        }
-        if self.report_fit_points >= 2 {
-            g.orientation = Orientation::LeastSquares {
-                points: self.report_fit_points,
-            };
-        }
-        g
     }
 }
 
@@ -433,48 +364,6 @@ impl Default for RunConfig {
     }
 }
 
-/// The supervisor (App. G, §4.8): the mode and the rules around following.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SupervisorToml {
-    /// 1: the ICU's path verified by the LSS; 2: the LSS alone (taught start); 3: the LSS
-    /// for position, the VSS direction for orientation.
-    pub mode: u8,
-    /// §4.8.8 (a): the largest offset accepted inside the field of view (mm).
-    pub max_offset_mm: f64,
-    /// App. G `center`: gain on the offset per step, tolerance (mm), most steps.
-    pub centre_gain: f64,
-    pub centre_tolerance_mm: f64,
-    pub centre_max_steps: u32,
-    /// Readings without a crack at the start before searching.
-    pub verify_readings: u32,
-    /// At a target: this close (mm) with no moves pending.
-    pub arrive_tolerance_mm: f64,
-    /// Modes 1 and 3: follow on with the LSS past the path's last point while the crack
-    /// is still in view (the report stops there).
-    pub follow_past_path_end: bool,
-    /// On a loss, sweep the scan line around the last crack point before the lateral
-    /// search (a sharp turn leaves the field of view from the corner).
-    pub corner_sweep: bool,
-}
-
-impl Default for SupervisorToml {
-    fn default() -> Self {
-        let d = SupervisorConfig::default();
-        Self {
-            mode: 2,
-            max_offset_mm: d.max_offset_mm,
-            centre_gain: d.centre_gain,
-            centre_tolerance_mm: d.centre_tolerance_mm,
-            centre_max_steps: d.centre_max_steps,
-            verify_readings: d.verify_readings,
-            arrive_tolerance_mm: d.arrive_tolerance_mm,
-            follow_past_path_end: d.follow_past_path_end,
-            corner_sweep: d.corner_sweep,
-        }
-    }
-}
-
 /// The ICU's side of the link in simulation: how long it takes to plan and send.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -518,6 +407,7 @@ mod tests {
             SimConfig::default()
                 .with_toml("[plant]\nsped = 1\n")
                 .unwrap_err()
+                .to_string()
                 .contains("sped")
         );
         assert!(SimConfig::preset("nope").is_err());
@@ -525,6 +415,12 @@ mod tests {
         let text = toml::to_string(&SimConfig::default()).unwrap();
         assert_eq!(SimConfig::from_toml(&text).unwrap(), SimConfig::default());
     }
+    #[test]
+    fn the_controllers_defaults_are_the_simulations() {
+        // `acsm follow` with no config file runs what `acsm sim` runs.
+        assert_eq!(SimConfig::default().rps(), RpsConfig::default());
+    }
+
     #[test]
     fn damping_is_the_reports() {
         assert!((PlantConfig::default().damping - 0.275).abs() < 1e-12);

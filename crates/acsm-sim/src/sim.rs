@@ -13,19 +13,20 @@
 //! pose the profile was taken at (the controller's pose log at arrival minus the known
 //! latency), the report's law `curpos`, as listed.
 
-use crate::config::{Interface, LawKind, SimConfig};
-use crate::planner::{Icu, IcuAction};
+use crate::config::{Interface, SimConfig};
+use crate::icu_link::IcuSim;
+use crate::outcome::EndReason;
 use crate::plant::{IssueError, KarelPlant};
+use acsm_core::config::ConfigError;
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{Scara, ScaraLimits, SlideError, SlideLimits, SlideSolver};
 use acsm_core::law::ReportLaw;
 use acsm_core::path::Waypoint;
-use acsm_core::supervisor::{
-    Command, Cycle, End, Mode, PathUse, Signal, SignalKind, State, Supervisor,
-};
+use acsm_core::supervisor::{Command, Cycle, End, Mode, PathUse, State, Supervisor, Transition};
+use acsm_karel::icu::StatusKind;
 use acsm_lss::{Crack, LssEmulator, LssPipeline, LssReading, PipelineConfig};
+use acsm_rps::config::LawKind;
 use serde::Serialize;
-use std::collections::VecDeque;
 
 /// The summary of SPEC §2.2 (and a little more).
 #[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
@@ -41,7 +42,9 @@ pub struct Summary {
     pub mean_speed_mm_s: f64,
     pub crack_length_mm: f64,
     pub cycles: u64,
-    pub end_reason: String,
+    /// `end_reason` (the text) and `end_code` (a stable identifier) in JSON.
+    #[serde(flatten)]
+    pub end: EndReason,
     pub law: String,
     pub profiles: u64,
     pub plant_steps: u64,
@@ -91,6 +94,26 @@ pub struct SimOutput {
     pub commands: Vec<CommandSample>,
 }
 
+/// A message on the ICU link.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum IcuMessage<'a> {
+    /// RPS → ICU: a status frame's data type and the pose it reports.
+    Status { kind: StatusKind, at: Pose },
+    /// ICU → RPS: a path download.
+    Path(&'a [Waypoint]),
+}
+
+impl IcuMessage<'_> {
+    /// As a log writes it: the direction (`to_icu`, `to_rps`), the kind (App. G's name, or
+    /// `path`), the pose and the path's points.
+    pub fn parts(&self) -> (&'static str, &'static str, Pose, &[Waypoint]) {
+        match *self {
+            IcuMessage::Status { kind, at } => ("to_icu", kind.name(), at, &[]),
+            IcuMessage::Path(p) => ("to_rps", "path", p[0].pose(), p),
+        }
+    }
+}
+
 /// Hooks for a log writer (MCAP): called as the simulation runs.
 pub trait Recorder {
     fn profile(&mut self, _t_s: f64, _tool: &Pose, _heights: &[f32], _reading: &LssReading) {}
@@ -98,9 +121,9 @@ pub trait Recorder {
     fn command(&mut self, _t_s: f64, _target: &Pose, _state: &str) {}
     fn event(&mut self, _t_s: f64, _text: &str) {}
     /// A supervisor transition (every one is logged, App. G).
-    fn state(&mut self, _t_s: f64, _mode: u8, _from: &str, _to: &str, _reason: &str) {}
-    /// A message on the ICU link: `to_icu` (a status) or `to_rps` (a path).
-    fn icu(&mut self, _t_s: f64, _direction: &str, _kind: &str, _at: &Pose, _path: &[Waypoint]) {}
+    fn state(&mut self, _t_s: f64, _mode: Mode, _transition: &Transition) {}
+    /// A message on the ICU link.
+    fn icu(&mut self, _t_s: f64, _message: IcuMessage) {}
 }
 
 /// Records nothing.
@@ -114,7 +137,17 @@ pub enum SimError {
     #[error("the start pose is out of the robot's workspace: {0}")]
     Start(SlideError),
     #[error("configuration: {0}")]
-    Config(String),
+    Config(#[from] ConfigError),
+    #[error("path planning: {0}")]
+    Plan(#[from] acsm_icu::planner::PlanError),
+    #[error("the planned path: {0}")]
+    PlannedPath(#[from] acsm_core::path::PathError),
+    #[error(
+        "mode {0}: the report's lssint (App. D) is a Mode 2 program; Modes 1 and 3 run on the supervisor (law.kind = \"tracker\")"
+    )]
+    ReportLawMode(u8),
+    #[error("the LSS pipeline: {0}")]
+    Profile(#[from] acsm_core::detector::ProfileError),
 }
 
 enum Phase {
@@ -129,36 +162,6 @@ enum Phase {
         target: Pose,
         state: &'static str,
     },
-}
-
-/// The ICU end in simulated time: it plans from the emulated VSS, sends paths down the
-/// 4800 baud line (a path of N points takes (3 + 14 N) bytes, App. G), and answers status
-/// messages after their byte time.
-struct IcuSim {
-    icu: Icu,
-    to_rps: VecDeque<(f64, Vec<Waypoint>)>,
-    to_icu: VecDeque<(f64, Signal)>,
-    byte_s: f64,
-    compute_s: f64,
-    finished: Option<SignalKind>,
-}
-
-impl IcuSim {
-    /// The path as the link carries it: whole mm and degrees (App. G).
-    fn send(&mut self, now: f64, path: Vec<Waypoint>) {
-        let wire: Vec<Waypoint> = path
-            .iter()
-            .map(|w| Waypoint {
-                x_mm: w.x_mm.round(),
-                y_mm: w.y_mm.round(),
-                heading_rad: w.heading_rad.to_degrees().round().to_radians(),
-            })
-            .collect();
-        let bytes = 3 + 14 * wire.len();
-        let last = self.to_rps.back().map_or(now, |m| m.0);
-        let at = last.max(now) + self.compute_s + bytes as f64 * self.byte_s;
-        self.to_rps.push_back((at, wire));
-    }
 }
 
 enum Program {
@@ -191,7 +194,7 @@ pub fn run(
 ) -> Result<SimOutput, SimError> {
     validate(cfg)?;
     let dt = cfg.plant.dt_s;
-    let sup_cfg = cfg.supervisor_config().map_err(SimError::Config)?;
+    let sup_cfg = cfg.supervisor_config()?;
     let mode = sup_cfg.mode;
     // The taught start (Mode 2, §4.8.5): the crack's start and direction, possibly off it.
     // In Modes 1 and 3 the robot starts there too and goes to the start of the ICU's path.
@@ -228,35 +231,16 @@ pub fn run(
             let mut sup = Box::new(Supervisor::new(sup_cfg));
             let icu = if mode == Mode::Lss {
                 let t = sup.teach(&start);
-                recorder.state(0.0, 2, t.from.name(), t.to.name(), t.reason.text());
+                recorder.state(0.0, mode, &t);
                 None
             } else {
-                let tiles = crate::vss::observe(crack, &cfg.vss, seed);
-                let plan = crate::planner::plan(&tiles, &cfg.planner)
-                    .map_err(|e| SimError::Config(format!("path planning: {e}")))?;
-                let icu = IcuSim {
-                    icu: Icu::new(plan, &cfg.planner),
-                    to_rps: VecDeque::new(),
-                    to_icu: VecDeque::new(),
-                    byte_s: cfg.timing.bits_per_byte / cfg.icu.baud,
-                    compute_s: cfg.icu.compute_s,
-                    finished: None,
-                };
+                let icu = IcuSim::plan(crack, cfg, seed)?;
                 // The first path is in before the run starts: it was planned and sent while
                 // the crack travelled the 40 ft from the camera to the robot (§1.1).
                 let first = icu.icu.initial_path();
-                recorder.icu(0.0, "to_rps", "path", &first[0].pose(), &first);
-                let used = sup
-                    .path_received(&first)
-                    .map_err(|e| SimError::Config(format!("the planned path: {e}")))?;
-                if let PathUse::Start(tr) = used {
-                    recorder.state(
-                        0.0,
-                        mode.number(),
-                        tr.from.name(),
-                        tr.to.name(),
-                        tr.reason.text(),
-                    );
+                recorder.icu(0.0, IcuMessage::Path(&first));
+                if let PathUse::Start(tr) = sup.path_received(&first)? {
+                    recorder.state(0.0, mode, &tr);
                 }
                 Some(icu)
             };
@@ -264,10 +248,7 @@ pub fn run(
         }
         LawKind::ReportGmf | LawKind::ReportAdept => {
             if mode != Mode::Lss {
-                return Err(SimError::Config(format!(
-                    "mode {}: the report's lssint (App. D) is a Mode 2 program; Modes 1 and 3 run on the supervisor (law.kind = \"tracker\")",
-                    mode.number()
-                )));
+                return Err(SimError::ReportLawMode(mode.number()));
             }
             Program::Report(ReportLaw::new(cfg.law.report(), h0.to_degrees()))
         }
@@ -305,12 +286,12 @@ pub fn run(
     let mut off_crack = mode != Mode::Lss;
     let mut rejoin_s = 0.0f64;
     let mut searching_s = 0.0f64;
-    let mut end_reason = String::from("timeout");
+    let mut end_reason = EndReason::Timeout;
     let mut completed = false;
     let mut icu_messages = 0u32;
     let mut issues = Issues::default();
     // The program has ended (end_crack or no_crack): the moves already issued finish.
-    let mut stopping: Option<String> = None;
+    let mut stopping: Option<EndReason> = None;
     let streaming = cfg.plant.interface == Interface::Streaming;
 
     loop {
@@ -370,7 +351,7 @@ pub fn run(
 
         if best_arc >= length - cfg.run.end_tolerance_mm {
             completed = true;
-            end_reason = "reached the end of the crack".into();
+            end_reason = EndReason::EndOfCrack;
             break;
         }
         if t > timeout_s {
@@ -390,25 +371,11 @@ pub fn run(
             icu: Some(icu),
         } = &mut program
         {
-            while icu.to_icu.front().is_some_and(|m| m.0 <= t) {
-                let (_, sig) = icu.to_icu.pop_front().expect("checked");
-                match icu.icu.on_status(sig.kind, &sig.at) {
-                    IcuAction::SendPath(p) => icu.send(t, p),
-                    IcuAction::Finish(k) => icu.finished = Some(k),
-                    IcuAction::None => {}
-                }
-            }
-            while icu.to_rps.front().is_some_and(|m| m.0 <= t) {
-                let (_, path) = icu.to_rps.pop_front().expect("checked");
-                recorder.icu(t, "to_rps", "path", &path[0].pose(), &path);
+            icu.answer(t);
+            while let Some(path) = icu.delivered(t) {
+                recorder.icu(t, IcuMessage::Path(&path));
                 match sup.path_received(&path) {
-                    Ok(PathUse::Start(tr)) => recorder.state(
-                        t,
-                        mode.number(),
-                        tr.from.name(),
-                        tr.to.name(),
-                        tr.reason.text(),
-                    ),
+                    Ok(PathUse::Start(tr)) => recorder.state(t, mode, &tr),
                     Ok(PathUse::Updated) => recorder.event(t, "path updated while following"),
                     Ok(PathUse::Stale) => recorder.event(
                         t,
@@ -419,10 +386,10 @@ pub fn run(
             }
             if let Some(k) = icu.finished {
                 end_reason = match k {
-                    SignalKind::NoCrack => "ICU: no_crack, nothing to follow".into(),
-                    _ => "ICU: end_crack".into(),
+                    StatusKind::NoCrack => EndReason::IcuNoCrack,
+                    _ => EndReason::IcuEndCrack,
                 };
-                recorder.event(t, &end_reason);
+                recorder.event(t, &end_reason.to_string());
                 stopping = Some(end_reason.clone());
                 continue;
             }
@@ -438,9 +405,7 @@ pub fn run(
             if t + 1e-12 >= ready {
                 processing = None;
                 let spacing = cfg.scan.spacing_mm();
-                let r = pipeline
-                    .process(&profile, spacing)
-                    .map_err(|e| SimError::Config(e.to_string()))?;
+                let r = pipeline.process(&profile, spacing)?;
                 profiles += 1;
                 recorder.profile(t, &at, &profile, &r);
                 latest_for_stream = Some((r, at));
@@ -489,7 +454,7 @@ pub fn run(
                         }
                         Decision::Wait => {}
                         Decision::Stop(why) => {
-                            recorder.event(t, &why);
+                            recorder.event(t, &why.to_string());
                             stopping = Some(why);
                         }
                     }
@@ -522,7 +487,7 @@ pub fn run(
                             }
                             Decision::Wait => phase = Phase::Request,
                             Decision::Stop(why) => {
-                                recorder.event(t, &why);
+                                recorder.event(t, &why.to_string());
                                 stopping = Some(why);
                                 continue;
                             }
@@ -549,7 +514,7 @@ pub fn run(
                 }
                 Err(IssueError::Busy) => {}
                 Err(e) => {
-                    let why = format!("target refused: {}", controller_error(e));
+                    let why = format!("target refused: {}", controller_error(e.clone()));
                     ctx.recorder.event(t, &why);
                     let answer = refused(&mut program, &mut ctx, &plant, &plant.pose());
                     match answer {
@@ -560,12 +525,12 @@ pub fn run(
                         }
                         Some(Decision::Wait) => phase = Phase::Request,
                         Some(Decision::Stop(why)) => {
-                            recorder.event(t, &why);
+                            recorder.event(t, &why.to_string());
                             stopping = Some(why);
                         }
                         None => {
                             end_reason = controller_error(e);
-                            recorder.event(t, &end_reason);
+                            recorder.event(t, &end_reason.to_string());
                             break;
                         }
                     }
@@ -592,7 +557,7 @@ pub fn run(
         mean_speed_mm_s: followed / t.max(1e-9),
         crack_length_mm: length,
         cycles: issues.cycles,
-        end_reason,
+        end: end_reason,
         law: law_name.into(),
         profiles,
         plant_steps: steps,
@@ -646,7 +611,7 @@ enum Decision {
     /// Nothing to issue: read the LSS again.
     Wait,
     /// The program is over: the reason.
-    Stop(String),
+    Stop(EndReason),
 }
 
 /// What the program's decisions need besides the program and the plant.
@@ -655,16 +620,6 @@ struct Ctx<'a> {
     t: f64,
     recorder: &'a mut dyn Recorder,
     icu_messages: &'a mut u32,
-}
-
-fn signal_name(k: SignalKind) -> &'static str {
-    match k {
-        SignalKind::BeginSearch => "beg_srch",
-        SignalKind::BeginCentre => "beg_ctr",
-        SignalKind::NoCrack => "no_crack",
-        SignalKind::CrackPosition => "crack_pos",
-        SignalKind::EndCrack => "end_crack",
-    }
 }
 
 /// Logs a supervisor step's transition and signal, queues the signal for the ICU, and
@@ -677,22 +632,14 @@ fn supervised(
 ) -> Decision {
     let t = ctx.t;
     if let Some(tr) = s.transition {
-        ctx.recorder.state(
-            t,
-            sup.mode().number(),
-            tr.from.name(),
-            tr.to.name(),
-            tr.reason.text(),
-        );
+        ctx.recorder.state(t, sup.mode(), &tr);
     }
     if let Some(sig) = s.signal {
         *ctx.icu_messages += 1;
-        ctx.recorder
-            .icu(t, "to_icu", signal_name(sig.kind), &sig.at, &[]);
+        let kind = acsm_rps::signals::status_kind(sig.kind);
+        ctx.recorder.icu(t, IcuMessage::Status { kind, at: sig.at });
         if let Some(icu) = icu {
-            // A status frame: 10 bytes on the ICU line.
-            let at = t + 10.0 * icu.byte_s;
-            icu.to_icu.push_back((at, sig));
+            icu.receive(t, sig);
         }
     }
     match s.command {
@@ -706,11 +653,9 @@ fn supervised(
         ),
         Command::Wait => Decision::Wait,
         Command::Hold => Decision::Stop(match sup.state() {
-            State::Ended(End::EndOfCrack) => "end of the path: end_crack".into(),
-            State::Ended(End::NoCrack) if sup.searches > 0 => {
-                "crack lost: the search found nothing (no_crack)".into()
-            }
-            _ => "crack lost".into(),
+            State::Ended(End::EndOfCrack) => EndReason::EndOfPath,
+            State::Ended(End::NoCrack) if sup.searches > 0 => EndReason::SearchFoundNothing,
+            _ => EndReason::Lost,
         }),
     }
 }
@@ -775,60 +720,16 @@ fn refused(
     }
 }
 
-fn controller_error(e: IssueError) -> String {
+fn controller_error(e: IssueError) -> EndReason {
     match e {
-        IssueError::Controller(s) => format!("controller error: {s}"),
-        IssueError::Busy => "controller busy".into(),
+        IssueError::Controller(s) => EndReason::ControllerError(s.to_string()),
+        IssueError::Busy => EndReason::ControllerBusy,
     }
 }
 
 /// Checks every setting a run depends on; the error names the key.
 pub fn validate(cfg: &SimConfig) -> Result<(), SimError> {
-    let bad = |what: &str| Err(SimError::Config(what.to_string()));
-    if !(cfg.plant.dt_s > 0.0 && cfg.plant.dt_s <= 0.01) {
-        return bad("plant.dt_s must be in (0, 0.01] s");
-    }
-    if cfg.plant.speed_mm_s <= 0.0 || cfg.plant.accel_mm_s2 <= 0.0 {
-        return bad("plant.speed_mm_s and plant.accel_mm_s2 must be positive");
-    }
-    if cfg.plant.max_pending_moves == 0 {
-        return bad("plant.max_pending_moves must be at least 1");
-    }
-    if cfg.scan.rate_hz <= 0.0
-        || cfg.scan.points < acsm_core::detector::MIN_POINTS
-        || cfg.scan.points > acsm_core::detector::MAX_POINTS
-    {
-        return bad("scan.rate_hz must be positive and scan.points within 16..=1024");
-    }
-    if cfg.law.step_mm <= 0.0 {
-        return bad("law.step_mm must be positive");
-    }
-    let positive = |v: f64| v.is_finite() && v > 0.0;
-    if !(positive(cfg.vss.tile_mm) && positive(cfg.vss.direction_step_deg)) {
-        return bad("vss.tile_mm and vss.direction_step_deg must be positive");
-    }
-    if !(0.0..=1.0).contains(&cfg.vss.miss_probability)
-        || !(0.0..=1.0).contains(&cfg.vss.speckle_probability)
-    {
-        return bad("vss.miss_probability and vss.speckle_probability must be within 0..=1");
-    }
-    if !(positive(cfg.planner.spacing_mm) && cfg.planner.grow_tiles >= 0.0) {
-        return bad("planner.spacing_mm must be positive and planner.grow_tiles at least 0");
-    }
-    if !(positive(cfg.icu.baud) && cfg.icu.compute_s >= 0.0) {
-        return bad("icu.baud must be positive and icu.compute_s at least 0");
-    }
-    let sup = &cfg.supervisor;
-    if !(positive(sup.max_offset_mm)
-        && positive(sup.centre_gain)
-        && positive(sup.centre_tolerance_mm)
-        && positive(sup.arrive_tolerance_mm))
-    {
-        return bad(
-            "supervisor.max_offset_mm, centre_gain, centre_tolerance_mm and arrive_tolerance_mm must be positive",
-        );
-    }
-    Ok(())
+    Ok(cfg.check()?)
 }
 
 #[cfg(test)]

@@ -3,11 +3,10 @@
 //! --mcap` log — goes out as one byte if the controller has asked (ASCII 26); otherwise the
 //! LSS goes on to the next profile.
 
-use super::{open_polled, poll};
 use crate::config::SimConfig;
 use acsm_core::geometry::Pose;
 use acsm_karel::lss::{Dialect, LssReading, SensorLink};
-use acsm_karel::transport::{TransportError, write_all};
+use acsm_karel::transport::{TransportError, open_polled, read_some as poll, write_all};
 use acsm_lss::{Crack, LssEmulator, LssPipeline, PipelineConfig};
 use std::time::{Duration, Instant};
 

@@ -19,6 +19,7 @@
 //! * **speckle**: isolated false tiles with `speckle_probability` per tile.
 
 use acsm_core::geometry::Point;
+use acsm_icu::tiles::{Tile, TileMap, VocPlacement};
 use acsm_lss::Crack;
 use acsm_lss::rng::Rng;
 use serde::{Deserialize, Serialize};
@@ -61,75 +62,23 @@ impl Default for VssConfig {
     }
 }
 
-/// One crack tile: its direction number (0‥15 of `direction_step_deg`, modulo 180°, so
-/// 0‥7 for 22.5°), or `None` for a tile the planner filled in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Tile {
-    pub direction: Option<u8>,
-}
-
-/// The VSS output in the robot frame: a grid of tiles, and where the VOC puts each centre.
-#[derive(Clone, Debug)]
-pub struct TileMap {
-    pub cols: usize,
-    pub rows: usize,
-    pub tile_mm: f64,
-    pub direction_step_deg: f64,
-    /// The true centre of tile (0, 0), and the VOC's error model.
-    origin: Point,
-    voc_offset: Point,
-    voc_drift_per_mm: f64,
-    pub cells: Vec<Option<Tile>>,
-}
-
-impl TileMap {
-    pub fn get(&self, col: usize, row: usize) -> Option<Tile> {
-        self.cells[row * self.cols + col]
-    }
-
-    pub fn set(&mut self, col: usize, row: usize, t: Option<Tile>) {
-        self.cells[row * self.cols + col] = t;
-    }
-
-    /// Where the VOC reports the centre of tile (col, row), in the robot frame.
-    pub fn centre(&self, col: f64, row: f64) -> Point {
-        let true_centre = self.origin + Point::new(col, row) * self.tile_mm;
-        true_centre
-            + self.voc_offset
-            + Point::new(0.0, self.voc_drift_per_mm * (true_centre.x - self.origin.x))
-    }
-
-    /// The direction (rad, in (−90°, 90°]) of a direction number.
-    pub fn direction_rad(&self, n: u8) -> f64 {
-        let a = (n as f64 * self.direction_step_deg).to_radians();
-        if a > std::f64::consts::FRAC_PI_2 {
-            a - std::f64::consts::PI
-        } else {
-            a
-        }
-    }
-
-    pub fn count(&self) -> usize {
-        self.cells.iter().filter(|c| c.is_some()).count()
-    }
-}
-
 /// What the VSS reports for `crack` (and the false cracks of `cfg`), seeded.
 pub fn observe(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
     let tile = cfg.tile_mm;
     let origin = Point::new(cfg.grid_origin_mm[0], cfg.grid_origin_mm[1]);
     // The 12 ft camera swath over the robot's workspace: 48 × 24 tiles from the origin.
     let (cols, rows) = (48usize, 24usize);
-    let mut map = TileMap {
+    let mut map = TileMap::new(
         cols,
         rows,
-        tile_mm: tile,
-        direction_step_deg: cfg.direction_step_deg,
-        origin: origin + Point::new(0.5, 0.5) * tile,
-        voc_offset: Point::new(cfg.voc_offset_mm[0], cfg.voc_offset_mm[1]),
-        voc_drift_per_mm: cfg.voc_drift_mm_per_m / 1000.0,
-        cells: vec![None; cols * rows],
-    };
+        tile,
+        cfg.direction_step_deg,
+        VocPlacement {
+            origin: origin + Point::new(0.5, 0.5) * tile,
+            offset: Point::new(cfg.voc_offset_mm[0], cfg.voc_offset_mm[1]),
+            drift_per_mm: cfg.voc_drift_mm_per_m / 1000.0,
+        },
+    );
     // Per tile, the sum of the doubled-angle unit vectors of the crack inside it (a mean
     // direction modulo 180°).
     let mut sums = vec![Point::zeros(); cols * rows];

@@ -140,7 +140,7 @@ fn a_crack_that_ends_is_searched_for_then_given_up() {
     let out = run(&crack, &SimConfig::default(), 1, &mut NoRecorder).unwrap();
     let s = &out.summary;
     assert!(!s.completed && s.searches == 1, "{s:?}");
-    assert!(s.end_reason.contains("no_crack"), "{}", s.end_reason);
+    assert_eq!(s.end, EndReason::SearchFoundNothing, "{s:?}");
     let widest = out.series.y_mm.iter().fold(0.0f64, |m, y| m.max(y.abs()));
     assert!(widest <= 100.0 + 5.0, "searched {widest} mm to the side");
     assert!(out.commands.iter().any(|c| c.state == "searching"));
@@ -148,11 +148,14 @@ fn a_crack_that_ends_is_searched_for_then_given_up() {
 
 /// Runs a built-in scenario (with its VSS/VOC errors) in `mode`.
 fn go_mode(name: &str, mode: u8, seed: u64, rec: &mut dyn Recorder) -> SimOutput {
-    let (crack, off) = scenario::build(name, seed).unwrap();
-    let mut cfg = SimConfig::default();
-    cfg.run.start_offset_mm = off;
-    cfg.supervisor.mode = mode;
-    scenario::configure(name, seed, &mut cfg);
+    let base = SimConfig::default();
+    let spec = crate::sweep::RunSpec {
+        scenario: name,
+        seed,
+        mode: Some(mode),
+        base: &base,
+    };
+    let (crack, cfg) = spec.prepare().unwrap();
     run(&crack, &cfg, seed, rec).unwrap()
 }
 
@@ -165,14 +168,14 @@ struct Capture {
 }
 
 impl Recorder for Capture {
-    fn state(&mut self, _t: f64, _m: u8, from: &str, to: &str, _r: &str) {
-        self.states.push((from.into(), to.into()));
+    fn state(&mut self, _t: f64, _m: Mode, tr: &Transition) {
+        self.states
+            .push((tr.from.name().into(), tr.to.name().into()));
     }
-    fn icu(&mut self, _t: f64, direction: &str, kind: &str, _at: &Pose, path: &[Waypoint]) {
-        if direction == "to_rps" {
-            self.paths.push(path.to_vec());
-        } else {
-            self.to_icu.push(kind.into());
+    fn icu(&mut self, _t: f64, message: IcuMessage) {
+        match message {
+            IcuMessage::Path(path) => self.paths.push(path.to_vec()),
+            IcuMessage::Status { kind, .. } => self.to_icu.push(kind.name().into()),
         }
     }
 }
@@ -211,10 +214,7 @@ fn a_false_crack_ends_in_no_crack_after_a_bounded_search_in_the_workspace() {
         let mut cap = Capture::default();
         let out = go_mode("false-crack", mode, 1, &mut cap);
         let s = &out.summary;
-        assert!(
-            !s.completed && s.end_reason.contains("no_crack"),
-            "mode {mode}: {s:?}"
-        );
+        assert!(!s.completed && s.end.is_no_crack(), "mode {mode}: {s:?}");
         assert!(s.searches >= 1 && s.searches <= 4, "mode {mode}: {s:?}");
         assert_eq!(
             cap.to_icu.last().map(String::as_str),

@@ -6,9 +6,9 @@
 //! simulated time so that a crash loses at most the open chunk; [`McapRecorder::finish`]
 //! writes the summary section.
 
-use crate::sim::Recorder;
+use crate::sim::{IcuMessage, Recorder};
 use acsm_core::geometry::Pose;
-use acsm_core::path::Waypoint;
+use acsm_core::supervisor::{Mode, Transition};
 use acsm_lss::{Crack, LssReading};
 use mcap::records::MessageHeader;
 use serde_json::json;
@@ -31,17 +31,6 @@ pub struct McapRecorder {
 }
 
 /// The supervisor's states in the order of `state_code`.
-const STATES: [&str; 9] = [
-    "awaiting_path",
-    "to_start",
-    "verifying",
-    "following",
-    "searching",
-    "centring",
-    "awaiting_update",
-    "end_crack",
-    "no_crack",
-];
 
 fn schema(props: serde_json::Value) -> Vec<u8> {
     serde_json::to_vec(&json!({"type": "object", "properties": props})).expect("static schema")
@@ -212,19 +201,16 @@ impl Recorder for McapRecorder {
     fn event(&mut self, t_s: f64, text: &str) {
         self.write("/events", t_s, &json!({"t_s": t_s, "text": text}));
     }
-    fn state(&mut self, t_s: f64, mode: u8, from: &str, to: &str, reason: &str) {
+    fn state(&mut self, t_s: f64, mode: Mode, tr: &Transition) {
         // A number per state too, so Foxglove's plot panel can draw the state over time.
-        let code = STATES
-            .iter()
-            .position(|s| *s == to)
-            .map_or(-1.0, |i| i as f64);
         self.write(
             "/rps/state",
             t_s,
-            &json!({"t_s": t_s, "mode": mode, "from": from, "to": to, "reason": reason, "state_code": code}),
+            &json!({"t_s": t_s, "mode": mode.number(), "from": tr.from.name(), "to": tr.to.name(), "reason": tr.reason.text(), "state_code": tr.to.code() as f64}),
         );
     }
-    fn icu(&mut self, t_s: f64, direction: &str, kind: &str, at: &Pose, path: &[Waypoint]) {
+    fn icu(&mut self, t_s: f64, message: IcuMessage) {
+        let (direction, kind, at, path) = message.parts();
         let pts: Vec<[f64; 3]> = path
             .iter()
             .map(|w| [w.x_mm, w.y_mm, w.heading_rad.to_degrees()])

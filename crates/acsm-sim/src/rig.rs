@@ -4,14 +4,13 @@
 //! against it unchanged. Metrics are the simulator's: the true distance from the tool to the
 //! crack centreline at every 1 ms step.
 
-use super::{open_polled, poll};
 use crate::config::SimConfig;
 use crate::plant::{IssueError, KarelPlant};
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{Scara, SlideLimits, SlideSolver};
 use acsm_karel::lss::{Dialect, LssReading, SensorLink};
 use acsm_karel::motion::{Command, LineDecoder, Reply};
-use acsm_karel::transport::{TransportError, write_all};
+use acsm_karel::transport::{TransportError, open_polled, read_some as poll, write_all};
 use acsm_lss::{Crack, LssEmulator, LssPipeline, PipelineConfig};
 use std::time::{Duration, Instant};
 

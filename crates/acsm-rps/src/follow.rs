@@ -9,8 +9,7 @@
 //!
 //! Faults (issue #4), each a typed error, a logged line and a safe state — motion held, the
 //! ICU signalled — never a restart by itself:
-//! * a silent LSS: no byte within the timeout, [`FollowOptions::max_lss_timeouts`] times in
-//!   a row → [`FollowError::LssSilent`], ICU code [`LSS_SILENT`];
+//! * a silent LSS: no byte within the timeout, `link.max_lss_timeouts` times in a row → [`FollowError::LssSilent`], ICU code [`LSS_SILENT`];
 //! * garbage from the LSS (bytes no request asked for) is logged and dropped;
 //! * a closed port → [`FollowError::Port`]; the robot is held if its link still works (the
 //!   ICU closing its line while the RPS waits at rest for a path ends the job cleanly);
@@ -18,37 +17,25 @@
 //! * a target the robot refuses → the search's other side if searching, else
 //!   [`FollowError::Refused`], ICU code [`OUT_OF_RANGE`].
 
-use super::{open_polled, poll};
-use crate::config::SimConfig;
+use crate::config::RpsConfig;
+use crate::signals::{LSS_SILENT, OUT_OF_RANGE, PORT_CLOSED, status_kind};
 use acsm_core::geometry::Pose;
 use acsm_core::path::Waypoint;
-use acsm_core::supervisor::{
-    Command as Next, Cycle, End, PathUse, SignalKind, State, Supervisor, Transition,
-};
+use acsm_core::supervisor::{Command as Next, Cycle, End, PathUse, State, Supervisor, Transition};
 use acsm_karel::icu::{PATH_ACK, PathDecoder, PathEvent, PathPoint, StatusFrame, StatusKind};
 use acsm_karel::lss::{ControllerLink, Dialect, LinkError, LssReading};
 use acsm_karel::motion::{Command, LineDecoder, Reply};
-use acsm_karel::transport::{TransportError, write_all};
+use acsm_karel::transport::{TransportError, open_polled, read_some as poll, write_all};
 use serialport::SerialPort;
 use std::time::{Duration, Instant};
-
-/// ICU error code: the LSS fell silent (a KAREL-style code, App. G `handl_err`).
-pub const LSS_SILENT: u16 = 1001;
-/// ICU error code: the robot refused a target (out of range).
-pub const OUT_OF_RANGE: u16 = 1002;
-/// ICU error code: a port closed under the controller.
-pub const PORT_CLOSED: u16 = 1003;
 
 pub struct FollowOptions<'a> {
     pub lss_port: &'a str,
     pub motion_port: &'a str,
     pub icu_port: &'a str,
-    pub cfg: &'a SimConfig,
+    pub cfg: &'a RpsConfig,
     pub baud: u32,
     pub dialect: Dialect,
-    pub lss_timeout: Duration,
-    pub max_lss_timeouts: u32,
-    pub path_timeout: Duration,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -64,7 +51,7 @@ pub enum FollowError {
     #[error("the robot link: {0}")]
     Robot(String),
     #[error("configuration: {0}")]
-    Config(String),
+    Config(#[from] acsm_core::config::ConfigError),
 }
 
 #[derive(Debug, Clone, Default, serde::Serialize)]
@@ -116,7 +103,11 @@ impl SerialRobot {
         let deadline = Instant::now() + Duration::from_millis(500);
         loop {
             let n = poll(&mut *self.port, &mut self.buf)?;
-            if let Some(r) = self.lines.replies(&self.buf[..n]).into_iter().next() {
+            let mut reply = None;
+            self.lines.replies_each(&self.buf[..n], |r| {
+                reply.get_or_insert(r);
+            });
+            if let Some(r) = reply {
                 return r.map_err(|e| FollowError::Robot(e.to_string()));
             }
             if Instant::now() > deadline {
@@ -175,7 +166,8 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
         lines: LineDecoder::default(),
         buf: [0; 256],
     };
-    let sup_cfg = o.cfg.supervisor_config().map_err(FollowError::Config)?;
+    let sup_cfg = o.cfg.supervisor_config()?;
+    let path_timeout = Duration::from_secs_f64(o.cfg.link.path_timeout_s);
     let mut sup = Supervisor::new(sup_cfg);
     let mut paths = PathInbox::default();
 
@@ -186,8 +178,8 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
             accept(&mut sup, &p, &mut report, log);
             break;
         }
-        if t0.elapsed() > o.path_timeout {
-            return Err(FollowError::NoPath(o.path_timeout));
+        if t0.elapsed() > path_timeout {
+            return Err(FollowError::NoPath(path_timeout));
         }
         std::thread::sleep(Duration::from_millis(1));
     }
@@ -247,15 +239,13 @@ impl PathInbox {
     ) -> Result<Option<Vec<PathPoint>>, FollowError> {
         let n = poll(icu, &mut self.buf)?;
         let mut got = None;
-        for e in self.dec.feed(&self.buf[..n]) {
-            match e {
-                PathEvent::Path(p) => got = Some(p),
-                PathEvent::Error(e) => {
-                    report.path_errors += 1;
-                    log(&format!("ICU: {e}"));
-                }
+        self.dec.feed_each(&self.buf[..n], |e| match e {
+            PathEvent::Path(p) => got = Some(p),
+            PathEvent::Error(e) => {
+                report.path_errors += 1;
+                log(&format!("ICU: {e}"));
             }
-        }
+        });
         if got.is_some() {
             write_all(icu, &[PATH_ACK])?;
         }
@@ -312,16 +302,6 @@ fn transition_line(t: &Transition, points: usize) -> String {
     line
 }
 
-fn status_kind(k: SignalKind) -> StatusKind {
-    match k {
-        SignalKind::BeginSearch => StatusKind::BeginSearch,
-        SignalKind::BeginCentre => StatusKind::BeginCenter,
-        SignalKind::NoCrack => StatusKind::NoCrack,
-        SignalKind::CrackPosition => StatusKind::CrackPosition,
-        SignalKind::EndCrack => StatusKind::EndCrack,
-    }
-}
-
 #[allow(clippy::too_many_arguments)]
 fn follow(
     o: &FollowOptions,
@@ -333,7 +313,10 @@ fn follow(
     report: &mut FollowReport,
     log: &mut dyn FnMut(&str),
 ) -> Result<(), FollowError> {
-    let mut link = ControllerLink::new(o.dialect, o.lss_timeout);
+    let lss_timeout = Duration::from_millis(o.cfg.link.lss_timeout_ms);
+    let max_lss_timeouts = o.cfg.link.max_lss_timeouts;
+    let path_timeout = Duration::from_secs_f64(o.cfg.link.path_timeout_s);
+    let mut link = ControllerLink::new(o.dialect, lss_timeout);
     let (mut last_target, _) = robot.pose()?;
     let mut silent = 0u32;
     let mut buf = [0u8; 64];
@@ -357,7 +340,7 @@ fn follow(
         }
         if sup.state() == State::AwaitingUpdate {
             let since = *waiting_since.get_or_insert_with(Instant::now);
-            if since.elapsed() > o.path_timeout {
+            if since.elapsed() > path_timeout {
                 report.end = "no updated path from the ICU: stopped".into();
                 log(&report.end);
                 return Ok(());
@@ -392,9 +375,9 @@ fn follow(
             report.lss_timeouts += 1;
             log(&format!(
                 "LSS: no reply within {:?} ({silent} in a row)",
-                o.lss_timeout
+                lss_timeout
             ));
-            if silent >= o.max_lss_timeouts {
+            if silent >= max_lss_timeouts {
                 return Err(FollowError::LssSilent(silent));
             }
             // Motion is held while the LSS is silent: nothing new is issued.

@@ -1,17 +1,15 @@
-//! `acsm icu`: the ICU end. By default it plans the path as the ICU would (§4.3.3): the
-//! emulated VSS sees the crack (with the configured VSS/VOC errors), the planner makes the
-//! path, and [`serve`] sends it, corrects it on `crack_pos` and answers `no_crack` (§4.8.4).
-//! `--plan exact` sends the crack's own vertices instead ([`path_for`], [`run`]). Either
-//! way it prints and logs the status stream until the RPS reports the end of the crack, no
+//! `acsm icu`: the ICU's program over a serial line. [`serve`] sends the planned path,
+//! corrects it on `crack_pos` and answers `no_crack` (§4.8.4) through [`crate::end::Icu`];
+//! [`run`] sends one fixed path (e.g. a crack's own vertices). Either way it prints and logs the status stream until the RPS reports the end of the crack, no
 //! crack, or an error.
 
-use super::{open_polled, poll};
+use crate::end::{Icu, IcuAction};
+use acsm_core::geometry::Pose;
+use acsm_core::path::Waypoint;
 use acsm_karel::icu::{
-    MAX_POINTS, PATH_ACK, PathPoint, StatusDecoder, StatusEvent, StatusFrame, StatusKind,
-    encode_path,
+    PATH_ACK, PathPoint, StatusDecoder, StatusEvent, StatusFrame, StatusKind, encode_path,
 };
-use acsm_karel::transport::{TransportError, write_all};
-use acsm_lss::Crack;
+use acsm_karel::transport::{TransportError, open_polled, read_some as poll, write_all};
 use std::time::{Duration, Instant};
 
 #[derive(Debug, thiserror::Error)]
@@ -24,22 +22,6 @@ pub enum IcuError {
     NoAck(Duration),
     #[error("no end of the crack within {0:?}")]
     Timeout(Duration),
-}
-
-/// The crack as a path download: its start, then points along it every `crack/98` of its
-/// length, with the direction of the crack at each.
-pub fn path_for(crack: &Crack) -> Vec<PathPoint> {
-    let n = MAX_POINTS.min(crack.segments.len() + 1).max(2);
-    (0..n)
-        .map(|k| {
-            let (p, h) = crack.at(crack.length_mm() * k as f64 / (n - 1) as f64);
-            PathPoint {
-                x_mm: p.x.round() as i32,
-                y_mm: p.y.round() as i32,
-                phi_deg: h.to_degrees().round() as i32,
-            }
-        })
-        .collect()
 }
 
 pub fn run(
@@ -67,16 +49,21 @@ pub fn run(
             }
         }
         if acked {
-            for e in dec.feed(bytes) {
-                if let StatusEvent::Frame(f) = e {
+            let mut end = None;
+            dec.feed_each(bytes, |e| {
+                if let StatusEvent::Frame(f) = e
+                    && end.is_none()
+                {
                     on_frame(&f);
-                    match f.kind {
-                        StatusKind::EndCrack | StatusKind::NoCrack | StatusKind::KarelError(_) => {
-                            return Ok(f.kind);
-                        }
-                        _ => {}
+                    if let StatusKind::EndCrack | StatusKind::NoCrack | StatusKind::KarelError(_) =
+                        f.kind
+                    {
+                        end = Some(f.kind);
                     }
                 }
+            });
+            if let Some(kind) = end {
+                return Ok(kind);
             }
         }
         if t0.elapsed() > timeout {
@@ -113,16 +100,14 @@ pub struct IcuReport {
 pub fn serve(
     port: &str,
     baud: u32,
-    icu: &mut crate::planner::Icu,
+    icu: &mut Icu,
     timeout: Duration,
     report: &mut IcuReport,
     on_frame: &mut dyn FnMut(&StatusFrame),
 ) -> Result<StatusKind, IcuError> {
-    use crate::planner::IcuAction;
-    use acsm_core::supervisor::SignalKind;
     let mut p = open_polled(port, baud)?;
     let send = |p: &mut dyn serialport::SerialPort,
-                path: &[acsm_core::path::Waypoint],
+                path: &[Waypoint],
                 report: &mut IcuReport|
      -> Result<(), IcuError> {
         write_all(p, &encode_path(&to_wire(path))?)?;
@@ -138,7 +123,9 @@ pub fn serve(
         // Acknowledgements ('D') arrive between frames; the decoder skips them as it
         // resyncs on the start word (filtering the byte out would cut 0x44 out of a frame's
         // words too: a y of 68 mm is 0x0044).
-        for e in dec.feed(&buf[..n]) {
+        let mut events = Vec::new();
+        dec.feed_each(&buf[..n], |e| events.push(e));
+        for e in events {
             let f = match e {
                 StatusEvent::Frame(f) => f,
                 // An acknowledgement, or noise.
@@ -149,26 +136,15 @@ pub fn serve(
             };
             report.frames += 1;
             on_frame(&f);
-            let at = acsm_core::geometry::Pose::new(
-                f.x_mm as f64,
-                f.y_mm as f64,
-                (f.r_deg as f64).to_radians(),
-            );
-            let kind = match f.kind {
-                StatusKind::CrackPosition => SignalKind::CrackPosition,
-                StatusKind::NoCrack => SignalKind::NoCrack,
-                StatusKind::EndCrack => return Ok(f.kind),
-                StatusKind::KarelError(_) => return Ok(f.kind),
-                _ => continue,
-            };
-            match icu.on_status(kind, &at) {
+            let at = Pose::new(f.x_mm as f64, f.y_mm as f64, (f.r_deg as f64).to_radians());
+            match icu.on_status(f.kind, &at) {
                 IcuAction::SendPath(path) => {
-                    if kind == SignalKind::CrackPosition {
+                    if f.kind == StatusKind::CrackPosition {
                         report.corrections += 1;
                     }
                     send(&mut *p, &path, report)?;
                 }
-                IcuAction::Finish(_) => return Ok(f.kind),
+                IcuAction::Finish(kind) => return Ok(kind),
                 IcuAction::None => {}
             }
         }

@@ -1,0 +1,302 @@
+//! The controller's configuration: every gain, rate and limit `acsm follow` uses, loaded from
+//! TOML at the edge (the binary) and checked once before the first move. Defaults are the
+//! report's GMF A-510 set-up driven by our path-memory tracker; `law.kind = "report-gmf"`
+//! selects the report's own program (App. D `lssint`) where a driver runs it.
+//!
+//! The simulator composes its own configuration from these sections (`acsm_sim::config`),
+//! so a `[law]` or `[supervisor]` section means the same thing to both.
+
+use acsm_core::config::ConfigError;
+use acsm_core::law::{Orientation, ReportGains, SearchConfig, TrackerConfig};
+use acsm_core::supervisor::{Mode, SupervisorConfig};
+use serde::{Deserialize, Serialize};
+
+/// Everything the controller program needs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RpsConfig {
+    pub law: LawConfig,
+    pub supervisor: SupervisorSection,
+    pub mount: SensorMount,
+    pub limits: MotionLimits,
+    pub link: LinkConfig,
+}
+
+
+/// Where the LSS is on the tool (§3.2): the scan line's distance ahead of the tool and the
+/// width it sees.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorMount {
+    /// The scan line leads the tool by this much (mm); 0 is the report's mounting.
+    pub lookahead_mm: f64,
+    /// Field of view along the scan line (mm): 75 for the MVS-30.
+    pub fov_mm: f64,
+}
+
+impl Default for SensorMount {
+    fn default() -> Self {
+        Self {
+            lookahead_mm: 50.0,
+            fov_mm: 75.0,
+        }
+    }
+}
+
+/// Limits of the motion the controller asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MotionLimits {
+    /// How far (mm) a target may go back along the slide's x (App. F's monotonic paths; the
+    /// slide's own tolerance, of which the supervisor keeps 5 mm in hand).
+    pub monotonic_tolerance_mm: f64,
+    /// The end of the path counts as reached this close (mm).
+    pub end_tolerance_mm: f64,
+}
+
+impl Default for MotionLimits {
+    fn default() -> Self {
+        Self {
+            monotonic_tolerance_mm: 30.0,
+            end_tolerance_mm: 15.0,
+        }
+    }
+}
+
+/// The LSS and ICU links' timing (§3.3.1, App. G).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LinkConfig {
+    /// No LSS byte within this long after a request is a timeout (ms).
+    pub lss_timeout_ms: u64,
+    /// This many timeouts in a row hold the robot (ICU code 1001).
+    pub max_lss_timeouts: u32,
+    /// With no valid path from the ICU within this long, stop (s).
+    pub path_timeout_s: f64,
+}
+
+impl Default for LinkConfig {
+    fn default() -> Self {
+        Self {
+            lss_timeout_ms: 100,
+            max_lss_timeouts: 3,
+            path_timeout_s: 30.0,
+        }
+    }
+}
+
+impl RpsConfig {
+    /// The supervisor's configuration (App. G, §4.8); the error names the key.
+    pub fn supervisor_config(&self) -> Result<SupervisorConfig, ConfigError> {
+        self.check()?;
+        let mode = self.mode()?;
+        let s = &self.supervisor;
+        Ok(SupervisorConfig {
+            mode,
+            tracker: self.law.tracker(&self.mount),
+            search: SearchConfig {
+                step_mm: self.law.search_step_mm,
+                max_steps: self.law.search_max_steps,
+            },
+            max_searches: self.law.max_searches,
+            max_offset_mm: s.max_offset_mm,
+            centre_gain: s.centre_gain,
+            centre_tolerance_mm: s.centre_tolerance_mm,
+            centre_max_steps: s.centre_max_steps,
+            verify_readings: s.verify_readings,
+            arrive_tolerance_mm: s.arrive_tolerance_mm,
+            end_tolerance_mm: self.limits.end_tolerance_mm,
+            follow_past_path_end: s.follow_past_path_end,
+            corner_sweep: s.corner_sweep,
+            max_backtrack_mm: (self.limits.monotonic_tolerance_mm - 5.0).max(0.0),
+        })
+    }
+
+    /// The control mode of `supervisor.mode`.
+    pub fn mode(&self) -> Result<Mode, ConfigError> {
+        Mode::from_number(self.supervisor.mode).ok_or(ConfigError {
+            key: "supervisor.mode",
+            value: self.supervisor.mode as f64,
+            expected: "1, 2 or 3",
+        })
+    }
+
+    /// Every setting the controller depends on, checked once.
+    pub fn check(&self) -> Result<(), ConfigError> {
+        self.mode()?;
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let s = &self.supervisor;
+        for (key, value) in [
+            ("law.step_mm", self.law.step_mm),
+            ("supervisor.max_offset_mm", s.max_offset_mm),
+            ("supervisor.centre_gain", s.centre_gain),
+            ("supervisor.centre_tolerance_mm", s.centre_tolerance_mm),
+            ("supervisor.arrive_tolerance_mm", s.arrive_tolerance_mm),
+        ] {
+            ConfigError::check(key, value, "a positive number", positive)?;
+        }
+        let l = &self.link;
+        ConfigError::check(
+            "link.path_timeout_s",
+            l.path_timeout_s,
+            "a number of seconds in (0, 1e6]",
+            |v| v > 0.0 && v <= 1e6,
+        )?;
+        ConfigError::check(
+            "link.lss_timeout_ms",
+            l.lss_timeout_ms as f64,
+            "at least 1 ms",
+            |v| v >= 1.0,
+        )?;
+        ConfigError::check(
+            "link.max_lss_timeouts",
+            l.max_lss_timeouts as f64,
+            "at least 1",
+            |v| v >= 1.0,
+        )?;
+        Ok(())
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawKind {
+    Tracker,
+    ReportGmf,
+    ReportAdept,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LawConfig {
+    pub kind: LawKind,
+    /// Tracker: arc length per cycle (mm).
+    pub step_mm: f64,
+    pub fit_span_mm: f64,
+    pub max_coast_mm: f64,
+    pub max_turn_per_step_deg: f64,
+    /// Tracker: a newest segment this far (deg) off the fitted direction is a kink.
+    pub kink_deg: f64,
+    /// Tracker: step factor while turning hard.
+    pub turn_slowdown: f64,
+    /// Tracker: a crack lost after a reading this far off centre (mm) is searched for by
+    /// turning in place toward that side, `recover_turn_deg` per cycle up to `recover_max_deg`.
+    pub recover_offset_mm: f64,
+    pub recover_turn_deg: f64,
+    pub recover_max_deg: f64,
+    /// Mode 2 search when the tracker loses the crack (App. G): step, steps per side, and
+    /// how many searches a run may make (0 = no search).
+    pub search_step_mm: f64,
+    pub search_max_steps: u32,
+    pub max_searches: u32,
+    /// Tracker: use the pose when the profile was taken (lag compensation, §4.7.5).
+    pub lag_compensation: bool,
+    /// Report law: override the preset's step `vg` (mm); 0 keeps the preset's.
+    pub report_step_mm: f64,
+    /// Report law: 0 = the listing's secant; N ≥ 2 = least squares through N points.
+    pub report_fit_points: usize,
+}
+
+impl Default for LawConfig {
+    fn default() -> Self {
+        let t = TrackerConfig::default();
+        Self {
+            kind: LawKind::Tracker,
+            step_mm: t.step_mm,
+            fit_span_mm: t.fit_span_mm,
+            max_coast_mm: t.max_coast_mm,
+            max_turn_per_step_deg: t.max_turn_per_step_deg,
+            kink_deg: t.kink_deg,
+            turn_slowdown: t.turn_slowdown,
+            recover_offset_mm: t.recover_offset_mm,
+            recover_turn_deg: t.recover_turn_deg,
+            recover_max_deg: t.recover_max_deg,
+            search_step_mm: 10.0,
+            search_max_steps: 10,
+            max_searches: 10,
+            lag_compensation: true,
+            report_step_mm: 0.0,
+            report_fit_points: 0,
+        }
+    }
+}
+
+impl LawConfig {
+    /// The tracker's configuration with the sensor where `mount` puts it; a reading lost
+    /// at the edge of the field of view saturates 1 mm inside it (§3.3.3).
+    pub fn tracker(&self, mount: &SensorMount) -> TrackerConfig {
+        let saturation_mm = mount.fov_mm / 2.0;
+        TrackerConfig {
+            lookahead_mm: mount.lookahead_mm,
+            step_mm: self.step_mm,
+            fit_span_mm: self.fit_span_mm,
+            max_coast_mm: self.max_coast_mm,
+            min_point_spacing_mm: TrackerConfig::default().min_point_spacing_mm,
+            max_turn_per_step_deg: self.max_turn_per_step_deg,
+            saturation_mm: saturation_mm - 1.0,
+            kink_deg: self.kink_deg,
+            turn_slowdown: self.turn_slowdown,
+            recover_offset_mm: self.recover_offset_mm,
+            recover_turn_deg: self.recover_turn_deg,
+            recover_max_deg: self.recover_max_deg,
+        }
+    }
+
+    pub fn report(&self) -> ReportGains {
+        let mut g = match self.kind {
+            LawKind::ReportAdept => ReportGains::ADEPT,
+            _ => ReportGains::GMF,
+        };
+        if self.report_step_mm > 0.0 {
+            g.step_mm = self.report_step_mm;
+        }
+        if self.report_fit_points >= 2 {
+            g.orientation = Orientation::LeastSquares {
+                points: self.report_fit_points,
+            };
+        }
+        g
+    }
+}
+
+/// The supervisor (App. G, §4.8): the mode and the rules around following.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SupervisorSection {
+    /// 1: the ICU's path verified by the LSS; 2: the LSS alone (taught start); 3: the LSS
+    /// for position, the VSS direction for orientation.
+    pub mode: u8,
+    /// §4.8.8 (a): the largest offset accepted inside the field of view (mm).
+    pub max_offset_mm: f64,
+    /// App. G `center`: gain on the offset per step, tolerance (mm), most steps.
+    pub centre_gain: f64,
+    pub centre_tolerance_mm: f64,
+    pub centre_max_steps: u32,
+    /// Readings without a crack at the start before searching.
+    pub verify_readings: u32,
+    /// At a target: this close (mm) with no moves pending.
+    pub arrive_tolerance_mm: f64,
+    /// Modes 1 and 3: follow on with the LSS past the path's last point while the crack
+    /// is still in view (the report stops there).
+    pub follow_past_path_end: bool,
+    /// On a loss, sweep the scan line around the last crack point before the lateral
+    /// search (a sharp turn leaves the field of view from the corner).
+    pub corner_sweep: bool,
+}
+
+impl Default for SupervisorSection {
+    fn default() -> Self {
+        let d = SupervisorConfig::default();
+        Self {
+            mode: 2,
+            max_offset_mm: d.max_offset_mm,
+            centre_gain: d.centre_gain,
+            centre_tolerance_mm: d.centre_tolerance_mm,
+            centre_max_steps: d.centre_max_steps,
+            verify_readings: d.verify_readings,
+            arrive_tolerance_mm: d.arrive_tolerance_mm,
+            follow_past_path_end: d.follow_past_path_end,
+            corner_sweep: d.corner_sweep,
+        }
+    }
+}
