@@ -22,7 +22,6 @@ pub struct RpsConfig {
     pub link: LinkConfig,
 }
 
-
 /// Where the LSS is on the tool (§3.2): the scan line's distance ahead of the tool and the
 /// width it sees.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -298,5 +297,39 @@ impl Default for SupervisorSection {
             follow_past_path_end: d.follow_past_path_end,
             corner_sweep: d.corner_sweep,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bad_value_is_refused_with_its_key() {
+        let mut c = RpsConfig::default();
+        c.law.step_mm = f64::NAN;
+        assert_eq!(c.supervisor_config().unwrap_err().key, "law.step_mm");
+        let mut c = RpsConfig::default();
+        c.supervisor.mode = 4;
+        let e = c.supervisor_config().unwrap_err();
+        assert_eq!((e.key, e.value), ("supervisor.mode", 4.0));
+        let mut c = RpsConfig::default();
+        c.link.path_timeout_s = -1.0;
+        assert_eq!(c.check().unwrap_err().key, "link.path_timeout_s");
+        assert!(RpsConfig::default().supervisor_config().is_ok());
+    }
+
+    #[test]
+    fn the_file_round_trips_and_refuses_unknown_keys() {
+        let text = toml_text(&RpsConfig::default());
+        let back: RpsConfig = toml::from_str(&text).unwrap();
+        assert_eq!(back, RpsConfig::default());
+        assert!(toml::from_str::<RpsConfig>("[link]\nlss_timout_ms = 5\n").is_err());
+        let c: RpsConfig = toml::from_str("[mount]\nlookahead_mm = 0\n").unwrap();
+        assert_eq!(c.supervisor_config().unwrap().tracker.lookahead_mm, 0.0);
+    }
+
+    fn toml_text(c: &RpsConfig) -> String {
+        toml::to_string(c).unwrap()
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! KAREL point-to-point semantics: a move's destination cannot change once issued; at most
 //! two moves whose destinations are not yet reached; a third move command blocks the
-//! program until one completes ([`KarelPlant::issue`] answers [`Busy`]). Termination
+//! program until one completes ([`KarelPlant::issue`] answers [`IssueError::Busy`]). Termination
 //! NODECEL: with a next move queued the interpolator carries its speed through the corner;
 //! with none it decelerates to stop at the destination. The interpolated reference then
 //! passes through the per-axis second-order dynamics of App. A (ωn = 192 rad/s, ζ = 0.275),
@@ -15,10 +15,6 @@ use acsm_core::angle::wrap_rad;
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{SlideError, SlideMove, SlideSolver};
 use std::collections::VecDeque;
-
-/// The program must wait: two moves are pending.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Busy;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum IssueError {
@@ -119,10 +115,6 @@ impl KarelPlant {
     /// The last destination issued.
     pub fn last_target(&self) -> Pose {
         self.last_target
-    }
-
-    pub fn slide_mm(&self) -> f64 {
-        self.last_solution.map_or(0.0, |s| s.slide_mm)
     }
 
     /// Moves not yet completed (the executing one included).
