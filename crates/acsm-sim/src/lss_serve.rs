@@ -34,8 +34,12 @@ pub struct ServeReport {
 pub enum ServeError {
     #[error("{0}")]
     Port(#[from] TransportError),
-    #[error("{0}")]
-    Setup(String),
+    #[error("the start pose is out of the robot's workspace: {0}")]
+    Start(#[from] acsm_core::kinematics::SlideError),
+    #[error("filter design: {0}")]
+    Filter(#[from] acsm_core::filter::DesignError),
+    #[error("the LSS pipeline: {0}")]
+    Profile(#[from] acsm_core::detector::ProfileError),
 }
 
 /// Serves `source` on `port` at `rate_hz` until it runs out, the port closes or `max_s` passes.
@@ -64,7 +68,7 @@ pub fn run(
                 filter: cfg.filter_spec(),
                 saturation_mm: cfg.scan.fov_mm / 2.0,
             };
-            let pipeline = LssPipeline::new(pcfg).map_err(|e| ServeError::Setup(e.to_string()))?;
+            let pipeline = LssPipeline::new(pcfg)?;
             Some((
                 LssEmulator::new(cfg.scan, *seed),
                 pipeline,
@@ -98,11 +102,7 @@ pub fn run(
             let value = match live.as_mut() {
                 Some((emu, pipe, pose, profile, crack)) => {
                     emu.scan(crack, pose, profile);
-                    Some(
-                        pipe.process(profile, cfg.scan.spacing_mm())
-                            .map_err(|e| ServeError::Setup(e.to_string()))?
-                            .offset_mm,
-                    )
+                    Some(pipe.process(profile, cfg.scan.spacing_mm())?.offset_mm)
                 }
                 None => replay.get(k).copied(),
             };

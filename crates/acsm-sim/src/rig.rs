@@ -34,8 +34,12 @@ pub struct RigSummary {
 pub enum RigError {
     #[error("{0}")]
     Port(#[from] TransportError),
-    #[error("{0}")]
-    Setup(String),
+    #[error("the start pose is out of the robot's workspace: {0}")]
+    Start(#[from] acsm_core::kinematics::SlideError),
+    #[error("filter design: {0}")]
+    Filter(#[from] acsm_core::filter::DesignError),
+    #[error("the LSS pipeline: {0}")]
+    Profile(#[from] acsm_core::detector::ProfileError),
 }
 
 pub struct RigOptions<'a> {
@@ -67,15 +71,14 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
         cfg.plant,
         SlideSolver::new(Scara::default(), slide),
         Pose::new(rest.x, rest.y, h0),
-    )
-    .map_err(|e| RigError::Setup(e.to_string()))?;
+    )?;
     let mut lss = LssEmulator::new(cfg.scan, o.seed);
     let pcfg = PipelineConfig {
         detector: cfg.detector.into(),
         filter: cfg.filter_spec(),
         saturation_mm: cfg.scan.fov_mm / 2.0,
     };
-    let mut pipeline = LssPipeline::new(pcfg).map_err(|e| RigError::Setup(e.to_string()))?;
+    let mut pipeline = LssPipeline::new(pcfg)?;
     let mut sensor = SensorLink::default();
     let mut lines = LineDecoder::default();
     let mut profile = vec![0f32; cfg.scan.points];
@@ -122,9 +125,7 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
         if t >= next_profile {
             next_profile += 1.0 / cfg.scan.rate_hz;
             lss.scan(o.crack, &pose, &mut profile);
-            let r = pipeline
-                .process(&profile, cfg.scan.spacing_mm())
-                .map_err(|e| RigError::Setup(e.to_string()))?;
+            let r = pipeline.process(&profile, cfg.scan.spacing_mm())?;
             if let Some(byte) = sensor.on_new_value(o.dialect, LssReading::Offset(r.offset_mm)) {
                 write_all(&mut *lss_port, &[byte])?;
                 s.lss_bytes_sent += 1;
