@@ -431,6 +431,15 @@ fn follow(
                 },
                 Next::Wait => {}
                 Next::Hold => {
+                    // At the end of the crack the moves already issued still seal it: let
+                    // the robot finish them (at most 5 s), then hold. Holding at once left the
+                    // tool up to two steps (~15–30 mm) short of the crack's end.
+                    if sup.state() == State::Ended(End::EndOfCrack) {
+                        let t_end = Instant::now();
+                        while robot.pose()?.1 > 0 && t_end.elapsed() < Duration::from_secs(5) {
+                            std::thread::sleep(Duration::from_millis(5));
+                        }
+                    }
                     robot.hold()?;
                     report.end = match sup.state() {
                         State::Ended(End::EndOfCrack) => "end of the crack: end_crack sent".into(),
