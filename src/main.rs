@@ -51,8 +51,6 @@ enum CliError {
     Plan(#[from] acsm_icu::planner::PlanError),
     #[error("{0}")]
     Rig(#[from] acsm_sim::rig::RigError),
-    #[error("{0}")]
-    Serve(#[from] acsm_sim::lss_serve::ServeError),
     #[error("{path}: {source}")]
     Log {
         path: PathBuf,
@@ -424,7 +422,7 @@ fn rps_config(a: &FollowArgs) -> Result<RpsConfig, CliError> {
     if let Some(v) = a.path_timeout_s {
         cfg.link.path_timeout_s = v;
     }
-    cfg.supervisor_config()?;
+    cfg.check()?;
     Ok(cfg)
 }
 

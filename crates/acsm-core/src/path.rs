@@ -25,6 +25,25 @@ impl Waypoint {
     pub fn pose(&self) -> Pose {
         Pose::new(self.x_mm, self.y_mm, self.heading_rad)
     }
+
+    /// The point as the ICU line carries it (App. G `icu_com`): whole millimetres for X and
+    /// Y, whole degrees for PHI, each rounded half away from zero.
+    pub fn wire_fields(&self) -> (i32, i32, i32) {
+        (
+            libm::round(self.x_mm) as i32,
+            libm::round(self.y_mm) as i32,
+            libm::round(self.heading_rad.to_degrees()) as i32,
+        )
+    }
+
+    /// A point received on the ICU line (the inverse of [`Self::wire_fields`]).
+    pub fn from_wire(x_mm: i32, y_mm: i32, phi_deg: i32) -> Self {
+        Self {
+            x_mm: x_mm as f64,
+            y_mm: y_mm as f64,
+            heading_rad: (phi_deg as f64).to_radians(),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

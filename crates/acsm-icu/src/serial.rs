@@ -1,7 +1,8 @@
 //! `acsm icu`: the ICU's program over a serial line. [`serve`] sends the planned path,
 //! corrects it on `crack_pos` and answers `no_crack` (§4.8.4) through [`crate::end::Icu`];
-//! [`run`] sends one fixed path (e.g. a crack's own vertices). Either way it prints and logs the status stream until the RPS reports the end of the crack, no
-//! crack, or an error.
+//! [`run`] sends one fixed path (e.g. a crack's own vertices). Either way it hands every
+//! status frame to the caller until the RPS reports the end of the crack, no crack, or an
+//! error.
 
 use crate::end::{Icu, IcuAction};
 use acsm_core::geometry::Pose;
@@ -73,13 +74,16 @@ pub fn run(
     }
 }
 
-/// The path as the ICU line carries it: whole millimetres and degrees (App. G).
-pub fn to_wire(path: &[acsm_core::path::Waypoint]) -> Vec<PathPoint> {
+/// The path as the ICU line carries it ([`Waypoint::wire_fields`]).
+pub fn to_wire(path: &[Waypoint]) -> Vec<PathPoint> {
     path.iter()
-        .map(|w| PathPoint {
-            x_mm: w.x_mm.round() as i32,
-            y_mm: w.y_mm.round() as i32,
-            phi_deg: w.heading_rad.to_degrees().round() as i32,
+        .map(|w| {
+            let (x_mm, y_mm, phi_deg) = w.wire_fields();
+            PathPoint {
+                x_mm,
+                y_mm,
+                phi_deg,
+            }
         })
         .collect()
 }
@@ -123,9 +127,7 @@ pub fn serve(
         // Acknowledgements ('D') arrive between frames; the decoder skips them as it
         // resyncs on the start word (filtering the byte out would cut 0x44 out of a frame's
         // words too: a y of 68 mm is 0x0044).
-        let mut events = Vec::new();
-        dec.feed_each(&buf[..n], |e| events.push(e));
-        for e in events {
+        for e in dec.feed(&buf[..n]) {
             let f = match e {
                 StatusEvent::Frame(f) => f,
                 // An acknowledgement, or noise.

@@ -8,7 +8,6 @@
 //! * [`lss`] — the LSS offset byte in the Adept (offset binary) and GMF (signed) dialects, and
 //!   the ASCII 26 request/response handshake for both ends;
 //! * [`icu`] — the ICU path download (`icu_com`) and status upload (`point_send`).
-
 //!
 //! `no_std` with `alloc` (paths and text lines are heap values); the `serialport` feature (on
 //! by default) adds [`transport`] and needs `std`. Without default features the crate builds

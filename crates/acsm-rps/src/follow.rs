@@ -255,11 +255,7 @@ impl PathInbox {
 
 fn waypoints(path: &[PathPoint]) -> Vec<Waypoint> {
     path.iter()
-        .map(|p| Waypoint {
-            x_mm: p.x_mm as f64,
-            y_mm: p.y_mm as f64,
-            heading_rad: (p.phi_deg as f64).to_radians(),
-        })
+        .map(|p| Waypoint::from_wire(p.x_mm, p.y_mm, p.phi_deg))
         .collect()
 }
 

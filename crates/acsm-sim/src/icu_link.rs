@@ -73,14 +73,13 @@ impl IcuSim {
     }
 
     /// Queues a path: computed, then its bytes after any path still on the line. The path
-    /// as the link carries it: whole mm and degrees (App. G).
+    /// as the link carries it ([`Waypoint::wire_fields`]).
     fn send(&mut self, now: f64, path: Vec<Waypoint>) {
         let wire: Vec<Waypoint> = path
             .iter()
-            .map(|w| Waypoint {
-                x_mm: w.x_mm.round(),
-                y_mm: w.y_mm.round(),
-                heading_rad: w.heading_rad.to_degrees().round().to_radians(),
+            .map(|w| {
+                let (x, y, phi) = w.wire_fields();
+                Waypoint::from_wire(x, y, phi)
             })
             .collect();
         let bytes = 3 + 14 * wire.len();

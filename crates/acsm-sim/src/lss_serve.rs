@@ -30,17 +30,8 @@ pub struct ServeReport {
     pub end: String,
 }
 
-#[derive(Debug, thiserror::Error)]
-pub enum ServeError {
-    #[error("{0}")]
-    Port(#[from] TransportError),
-    #[error("the start pose is out of the robot's workspace: {0}")]
-    Start(#[from] acsm_core::kinematics::SlideError),
-    #[error("filter design: {0}")]
-    Filter(#[from] acsm_core::filter::DesignError),
-    #[error("the LSS pipeline: {0}")]
-    Profile(#[from] acsm_core::detector::ProfileError),
-}
+/// The LSS PC end fails as the rig does: a port, or its set-up (the same LSS pipeline).
+pub use crate::rig::RigError as ServeError;
 
 /// Serves `source` on `port` at `rate_hz` until it runs out, the port closes or `max_s` passes.
 pub fn run(

@@ -30,6 +30,7 @@ pub struct RigSummary {
     pub end_reason: String,
 }
 
+/// What stops the rig (or `lss-serve`, which shares it): a port, or its set-up.
 #[derive(Debug, thiserror::Error)]
 pub enum RigError {
     #[error("{0}")]

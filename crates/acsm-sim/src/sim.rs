@@ -109,7 +109,13 @@ impl IcuMessage<'_> {
     pub fn parts(&self) -> (&'static str, &'static str, Pose, &[Waypoint]) {
         match *self {
             IcuMessage::Status { kind, at } => ("to_icu", kind.name(), at, &[]),
-            IcuMessage::Path(p) => ("to_rps", "path", p[0].pose(), p),
+            // A path's pose is its start (an empty path, which no planner sends, the origin).
+            IcuMessage::Path(p) => (
+                "to_rps",
+                "path",
+                p.first().map_or(Pose::new(0.0, 0.0, 0.0), Waypoint::pose),
+                p,
+            ),
         }
     }
 }
@@ -192,7 +198,7 @@ pub fn run(
     seed: u64,
     recorder: &mut dyn Recorder,
 ) -> Result<SimOutput, SimError> {
-    validate(cfg)?;
+    cfg.check()?;
     let dt = cfg.plant.dt_s;
     let sup_cfg = cfg.supervisor_config()?;
     let mode = sup_cfg.mode;
@@ -725,11 +731,6 @@ fn controller_error(e: IssueError) -> EndReason {
         IssueError::Controller(s) => EndReason::ControllerError(s.to_string()),
         IssueError::Busy => EndReason::ControllerBusy,
     }
-}
-
-/// Checks every setting a run depends on; the error names the key.
-pub fn validate(cfg: &SimConfig) -> Result<(), SimError> {
-    Ok(cfg.check()?)
 }
 
 #[cfg(test)]
