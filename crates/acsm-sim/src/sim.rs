@@ -649,14 +649,7 @@ fn supervised(
         }
     }
     match s.command {
-        Command::Move(p) => Decision::Move(
-            p,
-            if s.detail.is_empty() {
-                sup.state().name()
-            } else {
-                s.detail
-            },
-        ),
+        Command::Move(p) => Decision::Move(p, s.detail.label(sup.state())),
         Command::Wait => Decision::Wait,
         Command::Hold => Decision::Stop(match sup.state() {
             State::Ended(End::EndOfCrack) => EndReason::EndOfPath,

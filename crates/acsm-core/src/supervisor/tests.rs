@@ -74,7 +74,7 @@ impl Log {
         self.steps
             .iter()
             .filter_map(|(_, s)| match s.command {
-                Command::Move(p) if s.detail == "searching" => Some(p),
+                Command::Move(p) if s.detail == Detail::Searching => Some(p),
                 _ => None,
             })
             .collect()
@@ -381,7 +381,7 @@ fn mode_3_follows_an_offset_crack_with_the_path_direction() {
     assert!(worst < 1.5, "worst {worst}");
     // The heading of every following target is the path's direction at its x.
     for (_, s) in &log.steps {
-        if let (Command::Move(p), "following") = (s.command, s.detail) {
+        if let (Command::Move(p), Detail::Following) = (s.command, s.detail) {
             assert!((p.heading_rad - sup.path().direction_at_x(p.x_mm)).abs() < 1e-6);
         }
     }
@@ -502,7 +502,7 @@ fn a_sharp_turn_is_found_again_by_the_corner_sweep() {
         .iter()
         .filter(|(_, s)| {
             matches!(s.command, Command::Move(p)
-                if s.detail == "searching" && (p.position() - corner).norm() > 60.0
+                if s.detail == Detail::Searching && (p.position() - corner).norm() > 60.0
                     && p.y_mm < 300.0)
         })
         .count();

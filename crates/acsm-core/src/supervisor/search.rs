@@ -1,0 +1,220 @@
+//! Loss and search (App. G `search`, §4.8.7): the corner sweep from the last crack point
+//! seen, then the lateral search at right angles to the crack, and what a found crack or an
+//! empty search leads to.
+
+use super::*;
+
+impl Supervisor {
+    pub(super) fn begin_search(&mut self, c: &Cycle, reason: Reason) -> Step {
+        self.lost_events += 1;
+        if self.cfg.mode == Mode::Lss && self.searches >= self.cfg.max_searches {
+            return self.no_crack(c, Reason::SearchLimit);
+        }
+        self.searches += 1;
+        let from = self.phase.state();
+        // A crack lost while following: first the corner sweep from where it was last seen.
+        let corner = match self.cfg.mode {
+            Mode::Lss => self.tracker.newest(),
+            _ => self.last_crack,
+        };
+        let mut s = match corner.filter(|_| self.cfg.corner_sweep && reason == Reason::CrackLost) {
+            Some(p) => {
+                // Back toward the corner, no farther than the slide allows.
+                let back = c.from.position() - p;
+                let d = back.norm();
+                let p = if d > self.cfg.max_backtrack_mm {
+                    c.from.position() - back * (self.cfg.max_backtrack_mm / d)
+                } else {
+                    p
+                };
+                // The crack's direction when it was lost (not the tool's heading, which a
+                // turn in place may have changed).
+                let sensed_rad = match self.cfg.mode {
+                    Mode::Lss => self.tracker.direction_rad(),
+                    _ => self.path.direction_at_x(p.x),
+                };
+                let job = self.job_direction();
+                let way_rad = if Pose::new(0.0, 0.0, sensed_rad).tangent().dot(&job) > 0.1 {
+                    sensed_rad
+                } else {
+                    libm::atan2(job.y, job.x)
+                };
+                let sweep = Sweep {
+                    centre: Pose::new(p.x, p.y, way_rad),
+                    side: if self.last_offset_mm < 0.0 { -1.0 } else { 1.0 },
+                    k: 0,
+                    second: false,
+                    resume: c.from,
+                };
+                self.phase = Phase::Searching(Hunt::Corner(sweep));
+                Step {
+                    detail: Detail::Searching,
+                    ..Step::of(Command::Move(sweep.centre))
+                }
+            }
+            None => self.lateral_search(c, c.from),
+        };
+        s.transition = Some(Transition {
+            from,
+            to: State::Searching,
+            reason,
+        });
+        s.signal = s.signal.or(Some(Signal {
+            kind: SignalKind::BeginSearch,
+            at: c.from,
+        }));
+        s
+    }
+
+    /// App. G: right angles to the last crack direction, first on the side it was last seen
+    /// (§4.8.7), from `origin`, where the robot came to rest.
+    pub(super) fn lateral_search(&mut self, c: &Cycle, origin: Pose) -> Step {
+        let mut search = Search::new(self.cfg.search, origin, self.last_offset_mm);
+        let first = search.step(&origin, None);
+        self.phase = Phase::Searching(Hunt::Lateral(search));
+        self.search_outcome(c, first, None)
+    }
+
+    /// The next heading of the corner sweep, or the lateral search once both sides are done.
+    pub(super) fn sweep_step(&mut self, c: &Cycle, mut w: Sweep) -> Step {
+        let step = self.cfg.tracker.recover_turn_deg.to_radians();
+        let most = self.cfg.tracker.recover_max_deg.to_radians();
+        w.k += 1;
+        if w.k as f64 * step > most + 1e-9 {
+            if w.second {
+                return self.lateral_search(c, w.resume);
+            }
+            w.second = true;
+            w.side = -w.side;
+            w.k = 1;
+        }
+        self.phase = Phase::Searching(Hunt::Corner(w));
+        let h = crate::angle::wrap_rad(w.centre.heading_rad + w.side * step * w.k as f64);
+        Step {
+            detail: Detail::Searching,
+            ..Step::of(Command::Move(Pose::new(w.centre.x_mm, w.centre.y_mm, h)))
+        }
+    }
+
+    pub(super) fn searching(&mut self, c: &Cycle, hunt: Hunt, offset: Option<f64>) -> Step {
+        match hunt {
+            Hunt::Corner(w) => {
+                // A crack running back against the way the tool came cannot be followed
+                // (paths are monotonic, App. F): sweep on.
+                match offset {
+                    Some(o) if c.sensed_at.tangent().dot(&self.job_direction()) > 0.1 => self
+                        .search_outcome(
+                            c,
+                            SearchStep::Found {
+                                at: c.sensed_at,
+                                offset_mm: o,
+                            },
+                            Some(w),
+                        ),
+                    _ => self.sweep_step(c, w),
+                }
+            }
+            Hunt::Lateral(mut search) => {
+                let s = search.step(&c.sensed_at, offset);
+                self.phase = Phase::Searching(Hunt::Lateral(search));
+                self.search_outcome(c, s, None)
+            }
+        }
+    }
+
+    /// What a search step means; `by_sweep` is the corner sweep that found the crack.
+    pub(super) fn search_outcome(
+        &mut self,
+        c: &Cycle,
+        s: SearchStep,
+        by_sweep: Option<Sweep>,
+    ) -> Step {
+        match s {
+            SearchStep::Move(p) => Step {
+                detail: Detail::Searching,
+                ..Step::of(Command::Move(p))
+            },
+            SearchStep::NotFound => self.no_crack(c, Reason::SearchedBothSides),
+            SearchStep::Found { at, offset_mm } => {
+                self.last_offset_mm = offset_mm;
+                if self.cfg.mode == Mode::Lss {
+                    // Mode 2: the tracker starts afresh heading for the crack point; its first
+                    // step is the centring. The ICU, if any, hears where the crack is.
+                    // Found by the corner sweep, the scan line crossed the crack at the
+                    // heading it was turned to: that is the crack's direction. Found sideways,
+                    // the crack runs on from the tool toward the point.
+                    let crack = at.at(self.cfg.tracker.lookahead_mm, offset_mm);
+                    let from = c.from;
+                    self.furthest = None;
+                    let t = self.go(Phase::FOLLOWING, Reason::Found);
+                    let target = if let Some(w) = by_sweep {
+                        // The sweep found the crack leaving the corner: put the tool on the
+                        // crack, heading from the corner through the point found, and start
+                        // afresh from there — on the crack point, or farther along the crack
+                        // if that point lies more than the slide allows behind the way the
+                        // tool came.
+                        let way = self.job_direction();
+                        // The crack runs from the corner through the point found.
+                        let d = crack - w.centre.position();
+                        let heading = if d.norm() > 1.0 {
+                            libm::atan2(d.y, d.x)
+                        } else {
+                            at.heading_rad
+                        };
+                        let along = Pose::new(crack.x, crack.y, heading).tangent();
+                        let behind = -(crack - w.resume.position()).dot(&way);
+                        let ahead = along.dot(&way);
+                        let shift = if behind > self.cfg.max_backtrack_mm && ahead > 0.1 {
+                            (behind - self.cfg.max_backtrack_mm) / ahead
+                        } else {
+                            0.0
+                        };
+                        let p = crack + along * shift;
+                        let on = Pose::new(p.x, p.y, heading);
+                        self.tracker.reset(&on);
+                        on
+                    } else {
+                        let d = crack - from.position();
+                        self.tracker
+                            .reset(&Pose::new(from.x_mm, from.y_mm, libm::atan2(d.y, d.x)));
+                        self.tracker.step(&at, Some(offset_mm), &from).target
+                    };
+                    Step {
+                        command: Command::Move(target),
+                        signal: Some(Signal {
+                            kind: SignalKind::CrackPosition,
+                            at: Pose::new(crack.x, crack.y, at.heading_rad),
+                        }),
+                        transition: Some(t),
+                        detail: Detail::Following,
+                    }
+                } else {
+                    let cyc = Cycle {
+                        sensed_at: at,
+                        ..*c
+                    };
+                    self.begin_centring(&cyc, offset_mm, Reason::Found)
+                }
+            }
+        }
+    }
+
+    pub(super) fn no_crack(&mut self, c: &Cycle, reason: Reason) -> Step {
+        // Modes 1 and 3: the ICU decides what comes next (§4.8.8 (3)); Mode 2 ends.
+        let (to, command) = if self.cfg.mode == Mode::Lss {
+            (Phase::Ended(End::NoCrack), Command::Hold)
+        } else {
+            (Phase::AwaitingUpdate { report: None }, Command::Wait)
+        };
+        let t = self.go(to, reason);
+        Step {
+            command,
+            signal: Some(Signal {
+                kind: SignalKind::NoCrack,
+                at: c.pose,
+            }),
+            transition: Some(t),
+            detail: Detail::None,
+        }
+    }
+}
