@@ -601,8 +601,8 @@ fn main() -> ExitCode {
         Command::LssServe(a) => lss_serve(a),
         Command::Modes(a) => modes(a),
         Command::Scenarios => {
-            for (n, d) in scenario::NAMES {
-                println!("{n:12} {d}");
+            for s in scenario::SCENARIOS {
+                println!("{:12} {}", s.name, s.about);
             }
             Ok(())
         }

@@ -593,7 +593,10 @@ fn compare_sensor<'py>(
 /// The built-in scenario names.
 #[pyfunction]
 fn scenarios() -> Vec<&'static str> {
-    acsm_sim::scenario::NAMES.iter().map(|n| n.0).collect()
+    acsm_sim::scenario::SCENARIOS
+        .iter()
+        .map(|s| s.name)
+        .collect()
 }
 
 #[pymodule(gil_used = false)]

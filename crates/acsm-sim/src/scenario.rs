@@ -5,157 +5,267 @@ use acsm_core::geometry::Point;
 use acsm_lss::Crack;
 use acsm_lss::rng::Rng;
 
-pub const NAMES: &[(&str, &str)] = &[
-    (
-        "wandering",
-        "the default: a gently wandering crack with a 45° bend and a 20 mm gap",
-    ),
-    (
-        "report-yx",
-        "Fig 4.12a: the line y = x, the tool starting 1 in off it",
-    ),
-    (
-        "report-kink",
-        "Fig 4.12b: y = x, then slope 0.5 (continuous)",
-    ),
-    ("straight", "a straight crack along x"),
-    ("turn25", "a 25° turn (the largest the report expects, §6)"),
-    ("turn45", "a 45° turn (very hard for the report's loop, §6)"),
-    ("turn60", "a 60° turn"),
-    (
-        "rough",
-        "a rough random-walk crack with 45–60° kinks (seeded)",
-    ),
-    ("gap", "a straight crack with gaps of 20 and 40 mm"),
-    (
-        "sharp-turn",
-        "a 70° turn: the crack leaves the field of view sideways",
-    ),
-    (
-        "voc-1in",
-        "the wandering crack, the VSS/VOC path 1 in off (and drifting 5 mm/m)",
-    ),
-    ("voc-2in", "the same, 2 in off (10 mm/m drift)"),
-    ("voc-3in", "the same, 3 in off (15 mm/m drift)"),
-    ("voc-4in", "the same, 4 in off (20 mm/m drift)"),
-    (
-        "vss-noisy",
-        "the wandering crack, 15% of its tiles missed by the VSS and 1% speckle",
-    ),
-    (
-        "rough-voc",
-        "a rough crack (seeded), its VSS/VOC path off by a random 1–4 in and drifting",
-    ),
-    (
-        "false-crack",
-        "a sealed crack: the VSS sees it, the LSS finds nothing (§4.8.2)",
-    ),
-];
+/// A built-in scenario: the crack (by seed), where the tool starts, and the VSS/VOC errors
+/// it prescribes (§4.8.2), in one row.
+pub struct Scenario {
+    pub name: &'static str,
+    pub about: &'static str,
+    /// The tool starts this far to the left of the crack's start (mm), as if badly taught.
+    pub start_offset_mm: f64,
+    crack: fn(u64) -> Crack,
+    errors: fn(u64, &mut crate::SimConfig),
+}
 
-/// The VSS/VOC errors a scenario prescribes, laid over `cfg` (§4.8.2).
-pub fn configure(name: &str, seed: u64, cfg: &mut crate::SimConfig) {
-    if name == "rough-voc" {
-        let mut rng = Rng::new(seed ^ 0x0000_0C0C);
-        let e = 25.4 * (1.0 + 3.0 * rng.uniform());
-        let a = std::f64::consts::TAU * rng.uniform();
-        cfg.vss.voc_offset_mm = [e * a.cos(), e * a.sin()];
-        cfg.vss.voc_drift_mm_per_m = 20.0 * (rng.uniform() - 0.5);
-        return;
+impl Scenario {
+    /// The crack for `seed` (only the rough ones depend on it).
+    pub fn crack(&self, seed: u64) -> Crack {
+        (self.crack)(seed)
     }
-    let inches = match name {
-        "voc-1in" => 1.0,
-        "voc-2in" => 2.0,
-        "voc-3in" => 3.0,
-        "voc-4in" => 4.0,
-        _ => 0.0,
-    };
-    if inches > 0.0 {
-        // Mostly across the lane (encoder slip shows as a sideways shift at the robot),
-        // partly along it, which moves where the path's turns are.
-        let e = 25.4 * inches;
-        cfg.vss.voc_offset_mm = [0.5 * e, 0.866 * e];
-        cfg.vss.voc_drift_mm_per_m = 5.0 * inches;
-    }
-    if name == "vss-noisy" {
-        cfg.vss.miss_probability = 0.15;
-        cfg.vss.speckle_probability = 0.01;
+
+    /// Lays the scenario's VSS/VOC errors over `cfg`.
+    pub fn configure(&self, seed: u64, cfg: &mut crate::SimConfig) {
+        (self.errors)(seed, cfg)
     }
 }
 
-#[derive(Debug, thiserror::Error)]
-#[error("unknown scenario {0:?}; built in: {list}", list = NAMES.iter().map(|n| n.0).collect::<Vec<_>>().join(", "))]
-pub struct UnknownScenario(pub String);
+const fn row(
+    name: &'static str,
+    about: &'static str,
+    start_offset_mm: f64,
+    crack: fn(u64) -> Crack,
+    errors: fn(u64, &mut crate::SimConfig),
+) -> Scenario {
+    Scenario {
+        name,
+        about,
+        start_offset_mm,
+        crack,
+        errors,
+    }
+}
 
-/// The crack and the start offset (mm, + = left) a scenario prescribes.
-pub fn build(name: &str, seed: u64) -> Result<(Crack, f64), UnknownScenario> {
-    let p = Point::new;
-    Ok(match name {
-        "straight" => (
-            Crack::from_vertices(&[p(0.0, 0.0), p(1000.0, 0.0)], 6.0, 10.0),
-            0.0,
-        ),
-        "report-yx" => (
-            Crack::from_vertices(&[p(0.0, -350.0), p(650.0, 300.0)], 6.0, 10.0),
-            25.4,
-        ),
-        "report-kink" => (
+fn exact(_: u64, _: &mut crate::SimConfig) {}
+
+/// Every built-in scenario, in the order `acsm scenarios` lists them.
+pub const SCENARIOS: &[Scenario] = &[
+    row(
+        "wandering",
+        "the default: a gently wandering crack with a 45° bend and a 20 mm gap",
+        0.0,
+        |_| wandering(),
+        exact,
+    ),
+    row(
+        "report-yx",
+        "Fig 4.12a: the line y = x, the tool starting 1 in off it",
+        25.4,
+        |_| {
+            Crack::from_vertices(
+                &[Point::new(0.0, -350.0), Point::new(650.0, 300.0)],
+                6.0,
+                10.0,
+            )
+        },
+        exact,
+    ),
+    row(
+        "report-kink",
+        "Fig 4.12b: y = x, then slope 0.5 (continuous)",
+        0.0,
+        |_| {
+            let p = Point::new;
             Crack::from_vertices(
                 &[p(0.0, -350.0), p(400.0, 50.0), p(1000.0, 350.0)],
                 6.0,
                 10.0,
-            ),
-            0.0,
-        ),
-        "turn25" => (turn(25.0), 0.0),
-        "turn45" => (turn(45.0), 0.0),
-        "turn60" => (turn(60.0), 0.0),
-        "gap" => {
-            let rows = [
-                (p(0.0, 0.0), 6.0, 10.0),
-                (p(350.0, 0.0), 0.0, 10.0),
-                (p(370.0, 0.0), 6.0, 10.0),
-                (p(650.0, 0.0), 0.0, 10.0),
-                (p(690.0, 0.0), 6.0, 10.0),
-                (p(1000.0, 0.0), 6.0, 10.0),
-            ];
-            (Crack::from_rows(&rows), 0.0)
+            )
+        },
+        exact,
+    ),
+    row(
+        "straight",
+        "a straight crack along x",
+        0.0,
+        |_| Crack::from_vertices(&[Point::new(0.0, 0.0), Point::new(1000.0, 0.0)], 6.0, 10.0),
+        exact,
+    ),
+    row(
+        "turn25",
+        "a 25° turn (the largest the report expects, §6)",
+        0.0,
+        |_| turn(25.0),
+        exact,
+    ),
+    row(
+        "turn45",
+        "a 45° turn (very hard for the report's loop, §6)",
+        0.0,
+        |_| turn(45.0),
+        exact,
+    ),
+    row("turn60", "a 60° turn", 0.0, |_| turn(60.0), exact),
+    row(
+        "rough",
+        "a rough random-walk crack with 45–60° kinks (seeded)",
+        0.0,
+        rough,
+        exact,
+    ),
+    row(
+        "gap",
+        "a straight crack with gaps of 20 and 40 mm",
+        0.0,
+        |_| gap(),
+        exact,
+    ),
+    row(
+        "sharp-turn",
+        "a 70° turn: the crack leaves the field of view sideways",
+        0.0,
+        |_| turn(70.0),
+        exact,
+    ),
+    row(
+        "voc-1in",
+        "the wandering crack, the VSS/VOC path 1 in off (and drifting 5 mm/m)",
+        0.0,
+        |_| wandering(),
+        |_, c| voc_error(1.0, c),
+    ),
+    row(
+        "voc-2in",
+        "the same, 2 in off (10 mm/m drift)",
+        0.0,
+        |_| wandering(),
+        |_, c| voc_error(2.0, c),
+    ),
+    row(
+        "voc-3in",
+        "the same, 3 in off (15 mm/m drift)",
+        0.0,
+        |_| wandering(),
+        |_, c| voc_error(3.0, c),
+    ),
+    row(
+        "voc-4in",
+        "the same, 4 in off (20 mm/m drift)",
+        0.0,
+        |_| wandering(),
+        |_, c| voc_error(4.0, c),
+    ),
+    row(
+        "vss-noisy",
+        "the wandering crack, 15% of its tiles missed by the VSS and 1% speckle",
+        0.0,
+        |_| wandering(),
+        |_, c| {
+            c.vss.miss_probability = 0.15;
+            c.vss.speckle_probability = 0.01;
+        },
+    ),
+    row(
+        "rough-voc",
+        "a rough crack (seeded), its VSS/VOC path off by a random 1–4 in and drifting",
+        0.0,
+        rough,
+        random_voc_error,
+    ),
+    row(
+        "false-crack",
+        "a sealed crack: the VSS sees it, the LSS finds nothing (§4.8.2)",
+        0.0,
+        |_| false_crack(),
+        exact,
+    ),
+];
+
+#[derive(Debug, thiserror::Error)]
+#[error("unknown scenario {0:?}; built in: {list}", list = SCENARIOS.iter().map(|s| s.name).collect::<Vec<_>>().join(", "))]
+pub struct UnknownScenario(pub String);
+
+/// The scenario called `name`.
+pub fn find(name: &str) -> Result<&'static Scenario, UnknownScenario> {
+    SCENARIOS
+        .iter()
+        .find(|s| s.name == name)
+        .ok_or_else(|| UnknownScenario(name.to_string()))
+}
+
+/// The VSS/VOC errors a scenario prescribes, laid over `cfg` (§4.8.2); none for an unknown
+/// name.
+pub fn configure(name: &str, seed: u64, cfg: &mut crate::SimConfig) {
+    if let Ok(s) = find(name) {
+        s.configure(seed, cfg);
+    }
+}
+
+/// The crack and the start offset (mm, + = left) a scenario prescribes.
+pub fn build(name: &str, seed: u64) -> Result<(Crack, f64), UnknownScenario> {
+    let s = find(name)?;
+    Ok((s.crack(seed), s.start_offset_mm))
+}
+
+/// A VOC error of `inches`: mostly across the lane (encoder slip shows as a sideways shift
+/// at the robot), partly along it, which moves where the path's turns are; drifting
+/// 5 mm/m per inch.
+fn voc_error(inches: f64, cfg: &mut crate::SimConfig) {
+    let e = 25.4 * inches;
+    cfg.vss.voc_offset_mm = [0.5 * e, 0.866 * e];
+    cfg.vss.voc_drift_mm_per_m = 5.0 * inches;
+}
+
+/// A VOC error of 1–4 in in a random direction, drifting up to ±10 mm/m (seeded).
+fn random_voc_error(seed: u64, cfg: &mut crate::SimConfig) {
+    let mut rng = Rng::new(seed ^ 0x0000_0C0C);
+    let e = 25.4 * (1.0 + 3.0 * rng.uniform());
+    let a = std::f64::consts::TAU * rng.uniform();
+    cfg.vss.voc_offset_mm = [e * a.cos(), e * a.sin()];
+    cfg.vss.voc_drift_mm_per_m = 20.0 * (rng.uniform() - 0.5);
+}
+
+fn gap() -> Crack {
+    let p = Point::new;
+    Crack::from_rows(&[
+        (p(0.0, 0.0), 6.0, 10.0),
+        (p(350.0, 0.0), 0.0, 10.0),
+        (p(370.0, 0.0), 6.0, 10.0),
+        (p(650.0, 0.0), 0.0, 10.0),
+        (p(690.0, 0.0), 6.0, 10.0),
+        (p(1000.0, 0.0), 6.0, 10.0),
+    ])
+}
+
+fn wandering() -> Crack {
+    let mut rows = Vec::new();
+    for k in 0..=100 {
+        let x = k as f64 * 10.0;
+        // A slow meander, then a 45° bend at x = 550 flattening out again.
+        let mut y = -150.0 + 25.0 * (x / 130.0).sin() + 10.0 * (x / 47.0).sin();
+        if x > 550.0 {
+            y += (x - 550.0).min(180.0);
         }
-        "wandering" => {
-            let mut rows = Vec::new();
-            for k in 0..=100 {
-                let x = k as f64 * 10.0;
-                // A slow meander, then a 45° bend at x = 550 flattening out again.
-                let mut y = -150.0 + 25.0 * (x / 130.0).sin() + 10.0 * (x / 47.0).sin();
-                if x > 550.0 {
-                    y += (x - 550.0).min(180.0);
-                }
-                let w = if (450.0..470.0).contains(&x) {
-                    0.0
-                } else {
-                    5.0 + 2.0 * (x / 90.0).sin()
-                };
-                rows.push((p(x, y), w, 8.0));
-            }
-            (Crack::from_rows(&rows), 0.0)
-        }
-        "rough" | "rough-voc" => (rough(seed), 0.0),
-        "sharp-turn" => (turn(70.0), 0.0),
-        "voc-1in" | "voc-2in" | "voc-3in" | "voc-4in" | "vss-noisy" => build("wandering", seed)?,
-        "false-crack" => {
-            // Sealed all along (width 0, SPEC §2.1): dark to the camera, flat to the laser.
-            let rows: Vec<(Point, f64, f64)> = (0..=20)
-                .map(|k| {
-                    (
-                        p(50.0 * k as f64, -100.0 + 30.0 * (k as f64 / 4.0).sin()),
-                        0.0,
-                        10.0,
-                    )
-                })
-                .collect();
-            (Crack::from_rows(&rows), 0.0)
-        }
-        other => return Err(UnknownScenario(other.to_string())),
-    })
+        let w = if (450.0..470.0).contains(&x) {
+            0.0
+        } else {
+            5.0 + 2.0 * (x / 90.0).sin()
+        };
+        rows.push((Point::new(x, y), w, 8.0));
+    }
+    Crack::from_rows(&rows)
+}
+
+/// Sealed all along (width 0, SPEC §2.1): dark to the camera, flat to the laser.
+fn false_crack() -> Crack {
+    let rows: Vec<(Point, f64, f64)> = (0..=20)
+        .map(|k| {
+            (
+                Point::new(50.0 * k as f64, -100.0 + 30.0 * (k as f64 / 4.0).sin()),
+                0.0,
+                10.0,
+            )
+        })
+        .collect();
+    Crack::from_rows(&rows)
 }
 
 fn turn(deg: f64) -> Crack {
@@ -227,7 +337,7 @@ mod tests {
     use super::*;
     #[test]
     fn every_scenario_is_monotonic_in_x_and_in_the_workspace() {
-        for (name, _) in NAMES {
+        for name in SCENARIOS.iter().map(|s| s.name) {
             for seed in 0..5 {
                 let (c, _) = build(name, seed).unwrap();
                 for s in &c.segments {
