@@ -49,6 +49,23 @@ impl Pose {
     }
 }
 
+/// Where the line `origin + u·dir` crosses the segment `a`–`b`: `u` (signed, in units of
+/// `dir`; mm along a unit `dir`), or `None` when the two are parallel or the crossing lies off
+/// the segment. An LSS scan line is `origin` = the scan centre, `dir` = n̂, so `u` is the
+/// offset it reads of a crack through `a`–`b`.
+pub fn line_crosses_segment(origin: Point, dir: Point, a: Point, b: Point) -> Option<f64> {
+    // Solve origin + u·dir = a + t·(b − a) by Cramer's rule.
+    let ab = b - a;
+    let det = dir.x * (-ab.y) - dir.y * (-ab.x);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let r = a - origin;
+    let u = (r.x * (-ab.y) - r.y * (-ab.x)) / det;
+    let t = (dir.x * r.y - dir.y * r.x) / det;
+    (0.0..=1.0).contains(&t).then_some(u)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

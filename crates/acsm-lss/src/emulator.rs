@@ -277,9 +277,10 @@ mod tests {
             let c = lss.scan_centre(&tool);
             let n = tool.normal();
             let dir = Point::new(0.3f64.cos(), 0.3f64.sin());
-            let r = Point::new(-500.0, 20.0) - c;
-            let det = n.x * (-dir.y) - n.y * (-dir.x);
-            let truth = (r.x * (-dir.y) - r.y * (-dir.x)) / det;
+            let on = Point::new(-500.0, 20.0);
+            let truth =
+                acsm_core::geometry::line_crosses_segment(c, n, on - dir * 1e4, on + dir * 1e4)
+                    .expect("the scan line crosses the crack's line");
             let d = detect(&DetectorConfig::default(), &prof, lss.cfg.spacing_mm()).unwrap();
             let got = d
                 .crack()

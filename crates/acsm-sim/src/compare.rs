@@ -15,6 +15,7 @@
 //!   taking secant lines") the direction comes from the tool's own motion.
 
 use acsm_core::angle::wrap_rad;
+use acsm_core::geometry::line_crosses_segment;
 use acsm_core::geometry::{Point, Pose};
 use acsm_lss::Crack;
 
@@ -99,23 +100,14 @@ fn signed_distance(c: &Crack, p: Point) -> (f64, f64) {
 
 /// Distance along the scan line (across `pose`'s heading, + = left) to the path.
 fn along_scan_line(c: &Crack, pose: &Pose) -> Option<f64> {
-    let n = pose.normal();
-    let s = pose.position();
-    let mut best: Option<f64> = None;
-    for seg in &c.segments {
-        let ab = seg.b - seg.a;
-        let det = n.x * (-ab.y) - n.y * (-ab.x);
-        if det.abs() < 1e-12 {
-            continue;
-        }
-        let r = seg.a - s;
-        let u = (r.x * (-ab.y) - r.y * (-ab.x)) / det;
-        let t = (n.x * r.y - n.y * r.x) / det;
-        if (0.0..=1.0).contains(&t) && best.is_none_or(|b: f64| u.abs() < b.abs()) {
-            best = Some(u);
-        }
-    }
-    best
+    let (n, s) = (pose.normal(), pose.position());
+    c.segments
+        .iter()
+        .filter_map(|seg| line_crosses_segment(s, n, seg.a, seg.b))
+        .fold(None, |best: Option<f64>, u| match best {
+            Some(b) if b.abs() <= u.abs() => Some(b),
+            _ => Some(u),
+        })
 }
 
 struct Plant {

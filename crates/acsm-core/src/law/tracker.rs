@@ -372,18 +372,10 @@ mod tests {
         let n = pose.normal();
         let mut best: Option<f64> = None;
         for w in crack.windows(2) {
-            let (a, b) = (w[0], w[1]);
-            // Solve s + u·n = a + t·(b − a).
-            let ab = b - a;
-            let det = n.x * (-ab.y) - n.y * (-ab.x);
-            if det.abs() < 1e-12 {
+            let Some(u) = crate::geometry::line_crosses_segment(s, n, w[0], w[1]) else {
                 continue;
-            }
-            let r = a - s;
-            let u = (r.x * (-ab.y) - r.y * (-ab.x)) / det;
-            let t = (n.x * r.y - n.y * r.x) / det;
-            if (0.0..=1.0).contains(&t) && u.abs() < 37.5 && best.is_none_or(|o| u.abs() < o.abs())
-            {
+            };
+            if u.abs() < 37.5 && best.is_none_or(|o| u.abs() < o.abs()) {
                 best = Some(u);
             }
         }

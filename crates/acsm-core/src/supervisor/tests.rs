@@ -19,21 +19,10 @@ impl World {
     fn read(&self, tool: &Pose, lookahead: f64) -> Option<f64> {
         let s = tool.at(lookahead, 0.0);
         let n = tool.normal();
-        for w in self.crack.windows(2) {
-            let (a, d) = (w[0], w[1] - w[0]);
-            // s + u n = a + v d
-            let det = n.x * (-d.y) - n.y * (-d.x);
-            if det.abs() < 1e-12 {
-                continue;
-            }
-            let r = a - s;
-            let u = (r.x * (-d.y) - r.y * (-d.x)) / det;
-            let v = (n.x * r.y - n.y * r.x) / det;
-            if (0.0..=1.0).contains(&v) && u.abs() <= 37.5 {
-                return Some(u);
-            }
-        }
-        None
+        self.crack
+            .windows(2)
+            .filter_map(|w| crate::geometry::line_crosses_segment(s, n, w[0], w[1]))
+            .find(|u| u.abs() <= 37.5)
     }
 
     fn distance(&self, p: Point) -> f64 {
