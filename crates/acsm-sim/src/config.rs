@@ -183,6 +183,27 @@ impl SimConfig {
         self.rps().check()
     }
 
+    /// The slide's limits of `[slide]` (App. F).
+    pub fn slide_limits(&self) -> acsm_core::kinematics::SlideLimits {
+        let s = &self.slide;
+        acsm_core::kinematics::SlideLimits {
+            min_mm: s.min_mm,
+            max_mm: s.max_mm,
+            arc_radius_mm: s.arc_radius_mm,
+            monotonic_tolerance_mm: s.monotonic_tolerance_mm,
+        }
+    }
+
+    /// The LSS PC's pipeline: the detector, the filter, and saturation at the edge of the
+    /// field of view (§3.3.3).
+    pub fn pipeline(&self) -> acsm_lss::PipelineConfig {
+        acsm_lss::PipelineConfig {
+            detector: self.detector,
+            filter: self.filter_spec(),
+            saturation_mm: self.scan.fov_mm / 2.0,
+        }
+    }
+
     pub fn filter_spec(&self) -> Option<LowpassSpec> {
         self.filter.enabled.then(|| LowpassSpec {
             kind: match self.filter.kind {

@@ -24,6 +24,7 @@ pub mod config;
 pub mod icu_link;
 pub mod log;
 pub mod lss_serve;
+pub mod metrics;
 pub mod outcome;
 pub mod plant;
 pub mod plot;

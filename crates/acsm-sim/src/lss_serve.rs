@@ -7,7 +7,7 @@ use crate::config::SimConfig;
 use acsm_core::geometry::Pose;
 use acsm_karel::lss::{Dialect, LssReading, SensorLink};
 use acsm_karel::transport::{TransportError, open_polled, read_some as poll, write_all};
-use acsm_lss::{Crack, LssEmulator, LssPipeline, PipelineConfig};
+use acsm_lss::{Crack, LssEmulator, LssPipeline};
 use std::time::{Duration, Instant};
 
 /// Where the offsets come from.
@@ -54,12 +54,7 @@ pub fn run(
         } => {
             let h = crack.start_heading();
             let at = crack.start() + Pose::new(0.0, 0.0, h).normal() * *offset_mm;
-            let pcfg = PipelineConfig {
-                detector: cfg.detector.into(),
-                filter: cfg.filter_spec(),
-                saturation_mm: cfg.scan.fov_mm / 2.0,
-            };
-            let pipeline = LssPipeline::new(pcfg)?;
+            let pipeline = LssPipeline::new(cfg.pipeline())?;
             Some((
                 LssEmulator::new(cfg.scan, *seed),
                 pipeline,

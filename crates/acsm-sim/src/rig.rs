@@ -5,13 +5,14 @@
 //! crack centreline at every 1 ms step.
 
 use crate::config::SimConfig;
+use crate::metrics::OffsetStats;
 use crate::plant::{IssueError, KarelPlant};
 use acsm_core::geometry::Pose;
-use acsm_core::kinematics::{Scara, SlideLimits, SlideSolver};
+use acsm_core::kinematics::{Scara, SlideSolver};
 use acsm_karel::lss::{Dialect, LssReading, SensorLink};
 use acsm_karel::motion::{Command, LineDecoder, Reply};
 use acsm_karel::transport::{TransportError, open_polled, read_some as poll, write_all};
-use acsm_lss::{Crack, LssEmulator, LssPipeline, PipelineConfig};
+use acsm_lss::{Crack, LssEmulator, LssPipeline};
 use std::time::{Duration, Instant};
 
 #[derive(Debug, Clone, serde::Serialize)]
@@ -59,12 +60,7 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
     let cfg = o.cfg;
     let mut lss_port = open_polled(o.lss_port, o.baud)?;
     let mut motion_port = open_polled(o.motion_port, o.baud)?;
-    let slide = SlideLimits {
-        min_mm: cfg.slide.min_mm,
-        max_mm: cfg.slide.max_mm,
-        arc_radius_mm: cfg.slide.arc_radius_mm,
-        monotonic_tolerance_mm: cfg.slide.monotonic_tolerance_mm,
-    };
+    let slide = cfg.slide_limits();
     // The robot waits at a rest pose until the controller moves it to the crack's start.
     let h0 = o.crack.start_heading();
     let rest = o.crack.start() - Pose::new(0.0, 0.0, h0).tangent() * 60.0;
@@ -74,12 +70,7 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
         Pose::new(rest.x, rest.y, h0),
     )?;
     let mut lss = LssEmulator::new(cfg.scan, o.seed);
-    let pcfg = PipelineConfig {
-        detector: cfg.detector.into(),
-        filter: cfg.filter_spec(),
-        saturation_mm: cfg.scan.fov_mm / 2.0,
-    };
-    let mut pipeline = LssPipeline::new(pcfg)?;
+    let mut pipeline = LssPipeline::new(cfg.pipeline())?;
     let mut sensor = SensorLink::default();
     let mut lines = LineDecoder::default();
     let mut profile = vec![0f32; cfg.scan.points];
@@ -87,7 +78,7 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
     let dt = cfg.plant.dt_s;
     let start = Instant::now();
     let (mut t, mut next_profile) = (0.0f64, 0.0f64);
-    let (mut sum_sq, mut n, mut max_off, mut best_arc) = (0.0, 0u64, 0.0f64, 0.0f64);
+    let mut offsets = OffsetStats::default();
     let mut following = false;
     let mut s = RigSummary {
         duration_s: 0.0,
@@ -118,10 +109,7 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
             following = false;
         }
         if following {
-            best_arc = best_arc.max(arc);
-            sum_sq += dist * dist;
-            n += 1;
-            max_off = max_off.max(dist);
+            offsets.add(dist, arc);
         }
         if t >= next_profile {
             next_profile += 1.0 / cfg.scan.rate_hz;
@@ -196,9 +184,9 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
         }
     }
     s.duration_s = t;
-    s.rms_offset_mm = (sum_sq / n.max(1) as f64).sqrt();
-    s.max_offset_mm = max_off;
-    s.followed_mm = best_arc.min(length);
-    s.completed = best_arc >= length - cfg.run.end_tolerance_mm;
+    s.rms_offset_mm = offsets.rms_mm();
+    s.max_offset_mm = offsets.max_mm();
+    s.followed_mm = offsets.followed_mm(length);
+    s.completed = offsets.reached_end(length, cfg.run.end_tolerance_mm);
     Ok(s)
 }

@@ -15,16 +15,17 @@
 
 use crate::config::{Interface, SimConfig};
 use crate::icu_link::IcuSim;
+use crate::metrics::OffsetStats;
 use crate::outcome::EndReason;
 use crate::plant::{IssueError, KarelPlant};
 use acsm_core::config::ConfigError;
 use acsm_core::geometry::Pose;
-use acsm_core::kinematics::{Scara, ScaraLimits, SlideError, SlideLimits, SlideSolver};
+use acsm_core::kinematics::{Scara, ScaraLimits, SlideError, SlideSolver};
 use acsm_core::law::ReportLaw;
 use acsm_core::path::Waypoint;
 use acsm_core::supervisor::{Command, Cycle, End, Mode, PathUse, State, Supervisor, Transition};
 use acsm_karel::icu::StatusKind;
-use acsm_lss::{Crack, LssEmulator, LssPipeline, LssReading, PipelineConfig};
+use acsm_lss::{Crack, LssEmulator, LssPipeline, LssReading};
 use acsm_rps::config::LawKind;
 use serde::Serialize;
 
@@ -180,6 +181,88 @@ enum Program {
 }
 
 impl Program {
+    /// The controller program of `law.kind`, with its path: Mode 2 taught at `start`
+    /// (§4.8.5), Modes 1 and 3 with the first path the ICU planned from the VSS.
+    fn new(
+        crack: &Crack,
+        cfg: &SimConfig,
+        seed: u64,
+        start: &Pose,
+        recorder: &mut dyn Recorder,
+    ) -> Result<Self, SimError> {
+        let sup_cfg = cfg.supervisor_config()?;
+        let mode = sup_cfg.mode;
+        match cfg.law.kind {
+            LawKind::Tracker => {
+                let mut sup = Box::new(Supervisor::new(sup_cfg));
+                let icu = if mode == Mode::Lss {
+                    let t = sup.teach(start);
+                    recorder.state(0.0, mode, &t);
+                    None
+                } else {
+                    let icu = IcuSim::plan(crack, cfg, seed)?;
+                    // The first path is in before the run starts: it was planned and sent
+                    // while the crack travelled the 40 ft from the camera to the robot (§1.1).
+                    let first = icu.icu.initial_path();
+                    recorder.icu(0.0, IcuMessage::Path(&first));
+                    if let PathUse::Start(tr) = sup.path_received(&first)? {
+                        recorder.state(0.0, mode, &tr);
+                    }
+                    Some(icu)
+                };
+                Ok(Program::Supervised { sup, icu })
+            }
+            LawKind::ReportGmf | LawKind::ReportAdept => {
+                if mode != Mode::Lss {
+                    return Err(SimError::ReportLawMode(mode.number()));
+                }
+                Ok(Program::Report(ReportLaw::new(
+                    cfg.law.report(),
+                    start.heading_rad.to_degrees(),
+                )))
+            }
+        }
+    }
+
+    fn law_name(&self, cfg: &SimConfig) -> &'static str {
+        match cfg.law.kind {
+            LawKind::Tracker => "tracker",
+            LawKind::ReportGmf => "report-gmf",
+            LawKind::ReportAdept => "report-adept",
+        }
+    }
+
+    /// The ICU link at `t`, both ways: the ICU answers the frames that have arrived, and the
+    /// paths that have arrived go to the supervisor. `Some` when the ICU ended the job.
+    fn exchange_with_icu(&mut self, t: f64, recorder: &mut dyn Recorder) -> Option<EndReason> {
+        let Program::Supervised {
+            sup,
+            icu: Some(icu),
+        } = self
+        else {
+            return None;
+        };
+        icu.answer(t);
+        while let Some(path) = icu.delivered(t) {
+            recorder.icu(t, IcuMessage::Path(&path));
+            match sup.path_received(&path) {
+                Ok(PathUse::Start(tr)) => recorder.state(t, sup.mode(), &tr),
+                Ok(PathUse::Updated) => recorder.event(t, "path updated while following"),
+                Ok(PathUse::Stale) => recorder.event(
+                    t,
+                    "path answers an older report (the crack is off it): kept, still waiting",
+                ),
+                Err(e) => recorder.event(t, &format!("ICU path refused: {e}")),
+            }
+        }
+        let why = match icu.finished? {
+            StatusKind::NoCrack => EndReason::IcuNoCrack,
+            _ => EndReason::IcuEndCrack,
+        };
+        recorder.event(t, &why.to_string());
+        Some(why)
+    }
+
     /// Following the crack: the state in which offsets count (SPEC §2.2).
     fn following(&self) -> bool {
         match self {
@@ -216,54 +299,13 @@ pub fn run(
     let arm = Scara {
         limits: ScaraLimits::default(),
     };
-    let slide = SlideLimits {
-        min_mm: cfg.slide.min_mm,
-        max_mm: cfg.slide.max_mm,
-        arc_radius_mm: cfg.slide.arc_radius_mm,
-        monotonic_tolerance_mm: cfg.slide.monotonic_tolerance_mm,
-    };
+    let slide = cfg.slide_limits();
     let mut plant =
         KarelPlant::new(cfg.plant, SlideSolver::new(arm, slide), start).map_err(SimError::Start)?;
     let mut lss = LssEmulator::new(cfg.scan, seed);
-    let pcfg = PipelineConfig {
-        detector: cfg.detector.into(),
-        filter: cfg.filter_spec(),
-        saturation_mm: cfg.scan.fov_mm / 2.0,
-    };
-    let mut pipeline = LssPipeline::new(pcfg)?;
+    let mut pipeline = LssPipeline::new(cfg.pipeline())?;
     let byte_s = cfg.timing.byte_time_s();
-    let mut program = match cfg.law.kind {
-        LawKind::Tracker => {
-            let mut sup = Box::new(Supervisor::new(sup_cfg));
-            let icu = if mode == Mode::Lss {
-                let t = sup.teach(&start);
-                recorder.state(0.0, mode, &t);
-                None
-            } else {
-                let icu = IcuSim::plan(crack, cfg, seed)?;
-                // The first path is in before the run starts: it was planned and sent while
-                // the crack travelled the 40 ft from the camera to the robot (§1.1).
-                let first = icu.icu.initial_path();
-                recorder.icu(0.0, IcuMessage::Path(&first));
-                if let PathUse::Start(tr) = sup.path_received(&first)? {
-                    recorder.state(0.0, mode, &tr);
-                }
-                Some(icu)
-            };
-            Program::Supervised { sup, icu }
-        }
-        LawKind::ReportGmf | LawKind::ReportAdept => {
-            if mode != Mode::Lss {
-                return Err(SimError::ReportLawMode(mode.number()));
-            }
-            Program::Report(ReportLaw::new(cfg.law.report(), h0.to_degrees()))
-        }
-    };
-    let law_name = match cfg.law.kind {
-        LawKind::Tracker => "tracker",
-        LawKind::ReportGmf => "report-gmf",
-        LawKind::ReportAdept => "report-adept",
-    };
+    let mut program = Program::new(crack, cfg, seed, &start, recorder)?;
 
     let length = crack.length_mm();
     // Modes 1 and 3 wait for paths on a 4800 baud line: allow for a few.
@@ -271,7 +313,6 @@ pub fn run(
     let timeout_s = cfg.run.timeout_factor * length / cfg.plant.speed_mm_s + 5.0 + icu_allowance;
     let profile_period = 1.0 / cfg.scan.rate_hz;
 
-    let mut series = Series::default();
     let mut readings = Vec::new();
     let mut profile = vec![0f32; cfg.scan.points];
 
@@ -286,12 +327,7 @@ pub fn run(
     let mut next_stream_s = 0.0;
     let mut phase = Phase::Request;
     let mut profiles = 0u64;
-    let (mut sum_sq, mut n_samples, mut max_off) = (0.0f64, 0u64, 0.0f64);
-    let mut best_arc = 0.0f64;
-    let mut nearest_segment = 0usize;
-    let mut off_crack = mode != Mode::Lss;
-    let mut rejoin_s = 0.0f64;
-    let mut searching_s = 0.0f64;
+    let mut truth = Truth::new(mode != Mode::Lss);
     let mut end_reason = EndReason::Timeout;
     let mut completed = false;
     let mut icu_messages = 0u32;
@@ -306,56 +342,12 @@ pub fn run(
         steps += 1;
         let pose = plant.pose();
 
-        // True error: distance to the centreline while the crack is being followed. The
-        // search starts from the last nearest segment (a full search every 100 steps keeps
-        // it honest should the tool ever jump).
-        let (dist, arc, seg) = if steps % 100 == 1 {
-            let (d, a) = crack.locate(pose.position());
-            let k = crack
-                .segments
-                .iter()
-                .position(|g| a <= g.start_mm + g.length_mm())
-                .unwrap_or(0);
-            (d, a, k)
-        } else {
-            crack.locate_near(pose.position(), nearest_segment, 8)
-        };
-        nearest_segment = seg;
-        let crack_heading = crack.heading_of(seg);
-        // SPEC §2.2: sampled while following (and while the plant completes the moves
-        // issued then). A search, a centring, a wait for the ICU and the way back onto the
-        // crack (until the tool is within 2 mm of it again, or has followed for half a
-        // second) are not following.
         // The moves issued while following are following until the plant has done them.
         let finishing = !streaming && plant.moves_completed() < issues.last_following;
-        if !(program.following() || finishing) {
-            off_crack = true;
-            rejoin_s = 0.0;
-        } else if off_crack {
-            rejoin_s += dt;
-            if dist < 2.0 || rejoin_s >= 0.5 {
-                off_crack = false;
-            }
-        }
-        if off_crack {
-            searching_s += dt;
-        } else {
-            best_arc = best_arc.max(arc);
-            sum_sq += dist * dist;
-            n_samples += 1;
-            max_off = max_off.max(dist);
-        }
-        series.t_s.push(t);
-        series.x_mm.push(pose.x_mm);
-        series.y_mm.push(pose.y_mm);
-        series.heading_rad.push(pose.heading_rad);
-        series.true_offset_mm.push(dist);
-        series
-            .heading_error_rad
-            .push(acsm_core::angle::wrap_rad(crack_heading - pose.heading_rad));
+        let dist = truth.sample(crack, t, steps, &pose, program.following() || finishing, dt);
         recorder.plant(t, &pose, dist);
 
-        if best_arc >= length - cfg.run.end_tolerance_mm {
+        if truth.offsets.reached_end(length, cfg.run.end_tolerance_mm) {
             completed = true;
             end_reason = EndReason::EndOfCrack;
             break;
@@ -372,33 +364,10 @@ pub fn run(
         }
 
         // The ICU link, both ways.
-        if let Program::Supervised {
-            sup,
-            icu: Some(icu),
-        } = &mut program
-        {
-            icu.answer(t);
-            while let Some(path) = icu.delivered(t) {
-                recorder.icu(t, IcuMessage::Path(&path));
-                match sup.path_received(&path) {
-                    Ok(PathUse::Start(tr)) => recorder.state(t, mode, &tr),
-                    Ok(PathUse::Updated) => recorder.event(t, "path updated while following"),
-                    Ok(PathUse::Stale) => recorder.event(
-                        t,
-                        "path answers an older report (the crack is off it): kept, still waiting",
-                    ),
-                    Err(e) => recorder.event(t, &format!("ICU path refused: {e}")),
-                }
-            }
-            if let Some(k) = icu.finished {
-                end_reason = match k {
-                    StatusKind::NoCrack => EndReason::IcuNoCrack,
-                    _ => EndReason::IcuEndCrack,
-                };
-                recorder.event(t, &end_reason.to_string());
-                stopping = Some(end_reason.clone());
-                continue;
-            }
+        if let Some(why) = program.exchange_with_icu(t, recorder) {
+            end_reason = why.clone();
+            stopping = Some(why);
+            continue;
         }
 
         // The LSS PC: scan at its own rate, analyse, answer a pending request.
@@ -545,7 +514,7 @@ pub fn run(
         }
     }
 
-    let followed = best_arc.min(length);
+    let followed = truth.offsets.followed_mm(length);
     let (searches, centrings, paths_received, lost_events) = match &program {
         Program::Supervised { sup, .. } => {
             (sup.searches, sup.centrings, sup.paths, sup.lost_events)
@@ -554,17 +523,17 @@ pub fn run(
     };
     let summary = Summary {
         completed,
-        rms_offset_mm: (sum_sq / n_samples.max(1) as f64).sqrt(),
-        max_offset_mm: max_off,
+        rms_offset_mm: truth.offsets.rms_mm(),
+        max_offset_mm: truth.offsets.max_mm(),
         lost_events,
         searches,
-        searching_s,
+        searching_s: truth.searching_s,
         duration_s: t,
         mean_speed_mm_s: followed / t.max(1e-9),
         crack_length_mm: length,
         cycles: issues.cycles,
         end: end_reason,
-        law: law_name.into(),
+        law: program.law_name(cfg).into(),
         profiles,
         plant_steps: steps,
         followed_mm: followed,
@@ -575,10 +544,92 @@ pub fn run(
     };
     Ok(SimOutput {
         summary,
-        series,
+        series: truth.series,
         readings,
         commands: issues.commands,
     })
+}
+
+/// The true error, sampled at every plant step (SPEC §2.2): the distance to the centreline
+/// while the crack is being followed, the series for plots, and the time off the crack.
+struct Truth {
+    offsets: OffsetStats,
+    series: Series,
+    /// The crack segment the tool was nearest last step (the search starts there).
+    nearest_segment: usize,
+    /// Off the crack: searching, centring, waiting for the ICU or on the way back.
+    off_crack: bool,
+    /// Following again for this long since the last time off the crack.
+    rejoin_s: f64,
+    searching_s: f64,
+}
+
+impl Truth {
+    fn new(off_crack: bool) -> Self {
+        Self {
+            offsets: OffsetStats::default(),
+            series: Series::default(),
+            nearest_segment: 0,
+            off_crack,
+            rejoin_s: 0.0,
+            searching_s: 0.0,
+        }
+    }
+
+    /// One plant step at `t` (the `steps`th) with the tool at `pose`; `following`: the
+    /// program follows (or the plant completes moves issued while it did). Returns the
+    /// distance to the centreline.
+    fn sample(
+        &mut self,
+        crack: &Crack,
+        t: f64,
+        steps: u64,
+        pose: &Pose,
+        following: bool,
+        dt: f64,
+    ) -> f64 {
+        // The search starts from the last nearest segment (a full search every 100 steps
+        // keeps it honest should the tool ever jump).
+        let (dist, arc, seg) = if steps % 100 == 1 {
+            let (d, a) = crack.locate(pose.position());
+            let k = crack
+                .segments
+                .iter()
+                .position(|g| a <= g.start_mm + g.length_mm())
+                .unwrap_or(0);
+            (d, a, k)
+        } else {
+            crack.locate_near(pose.position(), self.nearest_segment, 8)
+        };
+        self.nearest_segment = seg;
+        let crack_heading = crack.heading_of(seg);
+        // A search, a centring, a wait for the ICU and the way back onto the crack (until
+        // the tool is within 2 mm of it again, or has followed for half a second) are not
+        // following.
+        if !following {
+            self.off_crack = true;
+            self.rejoin_s = 0.0;
+        } else if self.off_crack {
+            self.rejoin_s += dt;
+            if dist < 2.0 || self.rejoin_s >= 0.5 {
+                self.off_crack = false;
+            }
+        }
+        if self.off_crack {
+            self.searching_s += dt;
+        } else {
+            self.offsets.add(dist, arc);
+        }
+        let s = &mut self.series;
+        s.t_s.push(t);
+        s.x_mm.push(pose.x_mm);
+        s.y_mm.push(pose.y_mm);
+        s.heading_rad.push(pose.heading_rad);
+        s.true_offset_mm.push(dist);
+        s.heading_error_rad
+            .push(acsm_core::angle::wrap_rad(crack_heading - pose.heading_rad));
+        dist
+    }
 }
 
 /// The moves the plant accepted.
