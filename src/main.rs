@@ -136,37 +136,99 @@ enum Command {
     },
 }
 
-#[derive(clap::Args, Default)]
-struct SimArgs {
-    /// A crack file (CSV: x_mm,y_mm[,width_mm[,depth_mm]]).
+/// The configuration: a preset with a file of overrides laid over it.
+#[derive(clap::Args)]
+struct ConfigArgs {
+    /// TOML overrides of the configuration: any gain, rate or limit (`acsm config` prints
+    /// them all).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Start from the report's own set-up (App. D `lssint`, GMF gains, 4 Hz filter) instead
+    /// of ours.
+    #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
+    preset: String,
+}
+
+impl Default for ConfigArgs {
+    fn default() -> Self {
+        Self {
+            config: None,
+            preset: "default".into(),
+        }
+    }
+}
+
+impl ConfigArgs {
+    fn load(&self) -> Result<SimConfig, CliError> {
+        load_config(&self.preset, self.config.as_ref())
+    }
+}
+
+/// The crack: a file, or a built-in scenario and its seed.
+#[derive(clap::Args)]
+struct CrackArgs {
+    /// A crack file (CSV, SPEC §2.1: `x_mm,y_mm[,width_mm[,depth_mm]]`).
     #[arg(long, conflicts_with = "scenario")]
     crack: Option<PathBuf>,
     /// A built-in scenario (see `acsm scenarios`); default: wandering.
     #[arg(long)]
     scenario: Option<String>,
+    /// The seed of everything random: rough cracks, pavement texture, sensor noise, VSS and
+    /// VOC errors. The same seed gives the same run to the last digit.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+impl Default for CrackArgs {
+    fn default() -> Self {
+        Self {
+            crack: None,
+            scenario: None,
+            seed: 1,
+        }
+    }
+}
+
+impl CrackArgs {
+    fn load(&self) -> Result<Crack, CliError> {
+        crack_arg(&self.crack, &self.scenario, self.seed)
+    }
+}
+
+/// A serial line's rate.
+#[derive(clap::Args)]
+struct LineArgs {
+    /// Line rate in baud (the report's links run at 4800, 8 data bits, odd parity, App. D).
+    #[arg(long, default_value_t = 4800)]
+    baud: u32,
+}
+
+#[derive(clap::Args, Default)]
+struct SimArgs {
+    #[command(flatten)]
+    crack: CrackArgs,
     /// Control mode (§4.8): 1 = the ICU's path verified by the LSS, 2 = the LSS alone from
     /// a taught start, 3 = the LSS for position and the VSS direction for orientation.
     /// Default: the configuration's `supervisor.mode` (2).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
     mode: Option<u8>,
-    /// TOML overrides of the configuration (see `acsm config`).
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Start from the report's own set-up (App. D `lssint`, GMF gains, 4 Hz filter).
-    #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
-    preset: String,
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    #[command(flatten)]
+    cfg: ConfigArgs,
+    /// Write the run's summary as JSON (SPEC §2.2: completed, offsets, speed, ...).
     #[arg(long)]
     summary_json: Option<PathBuf>,
+    /// Write a log of the run as MCAP (SPEC §2.3; Foxglove and the `mcap` Python package
+    /// read it).
     #[arg(long)]
     mcap: Option<PathBuf>,
+    /// Draw the crack, the tool's path and the true offset as SVG.
     #[arg(long)]
     plot: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
 struct SweepArgs {
+    /// The built-in scenario to run (see `acsm scenarios`).
     #[arg(long, default_value = "rough")]
     scenario: String,
     /// Number of seeds (at least 1).
@@ -178,10 +240,8 @@ struct SweepArgs {
     /// The first seed (seeds run from here on; pick unseen ones to judge a change).
     #[arg(long, default_value_t = 1)]
     first_seed: u64,
-    #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
-    preset: String,
-    #[arg(long)]
-    config: Option<PathBuf>,
+    #[command(flatten)]
+    cfg: ConfigArgs,
     /// Control mode (1, 2 or 3); default: the configuration's.
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
     mode: Option<u8>,
@@ -198,49 +258,52 @@ struct ModesArgs {
         default_value = "wandering,voc-1in,voc-2in,voc-3in,voc-4in,vss-noisy,false-crack,sharp-turn,gap,turn60,rough"
     )]
     scenarios: String,
+    /// The seed of every run.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    #[arg(long)]
-    config: Option<PathBuf>,
+    #[command(flatten)]
+    cfg: ConfigArgs,
 }
 
 #[derive(clap::Args)]
 struct RigArgs {
+    /// The serial port the rig's LSS answers on (the controller's `--lss-port` at the other
+    /// end of the cable).
     #[arg(long)]
     lss_port: String,
+    /// The serial port the rig's robot takes motion commands on.
     #[arg(long)]
     motion_port: String,
-    #[arg(long, conflicts_with = "scenario")]
-    crack: Option<PathBuf>,
-    #[arg(long)]
-    scenario: Option<String>,
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    #[arg(long)]
-    config: Option<PathBuf>,
-    #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
-    preset: String,
-    #[arg(long, default_value_t = 4800)]
-    baud: u32,
+    #[command(flatten)]
+    crack: CrackArgs,
+    #[command(flatten)]
+    cfg: ConfigArgs,
+    #[command(flatten)]
+    line: LineArgs,
     /// Stop after this many seconds.
     #[arg(long, default_value_t = 60.0)]
     max_s: f64,
+    /// Write the rig's summary (true offsets, moves, refusals, holds) as JSON.
     #[arg(long)]
     summary_json: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
 struct FollowArgs {
+    /// The serial port of the LSS PC (readings, §3.3.1).
     #[arg(long)]
     lss_port: String,
+    /// The serial port of the robot's motion link.
     #[arg(long)]
     motion_port: String,
+    /// The serial port of the ICU (path downloads in, status frames out, App. G).
     #[arg(long)]
     icu_port: String,
+    /// The controller's configuration (TOML; `acsm config --rps` prints the defaults).
     #[arg(long)]
     config: Option<PathBuf>,
-    #[arg(long, default_value_t = 4800)]
-    baud: u32,
+    #[command(flatten)]
+    line: LineArgs,
     /// No LSS byte within this long is a timeout (ms); default: the configuration's
     /// `link.lss_timeout_ms` (100).
     #[arg(long)]
@@ -253,6 +316,7 @@ struct FollowArgs {
     /// configuration's `link.path_timeout_s` (30).
     #[arg(long)]
     path_timeout_s: Option<f64>,
+    /// Write what the controller did (moves, readings, timeouts, signals, end) as JSON.
     #[arg(long)]
     report_json: Option<PathBuf>,
     /// Control mode (1, 2 or 3, §4.8); default: the configuration's `supervisor.mode`.
@@ -262,16 +326,14 @@ struct FollowArgs {
 
 #[derive(clap::Args)]
 struct IcuArgs {
+    /// The serial port of the ICU's line to the RPS.
     #[arg(long)]
     port: String,
-    #[arg(long, conflicts_with = "scenario")]
-    crack: Option<PathBuf>,
-    #[arg(long)]
-    scenario: Option<String>,
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    #[arg(long, default_value_t = 4800)]
-    baud: u32,
+    #[command(flatten)]
+    crack: CrackArgs,
+    #[command(flatten)]
+    line: LineArgs,
+    /// Give up when the RPS has not ended the crack within this many seconds.
     #[arg(long, default_value_t = 60)]
     timeout_s: u64,
     /// Write each status frame as a JSON line.
@@ -282,33 +344,33 @@ struct IcuArgs {
     /// crack's own vertices once.
     #[arg(long, value_parser = ["vss", "exact"], default_value = "vss")]
     plan: String,
-    /// TOML overrides (the `vss` and `planner` sections matter here).
-    #[arg(long)]
-    config: Option<PathBuf>,
+    /// The configuration (the `[vss]` and `[planner]` sections matter here).
+    #[command(flatten)]
+    cfg: ConfigArgs,
 }
 
 #[derive(clap::Args)]
 struct LssServeArgs {
+    /// The serial port the LSS PC answers on.
     #[arg(long)]
     port: String,
     /// Replay the /lss/offset channel of this MCAP log.
     #[arg(long, conflicts_with_all = ["scenario", "crack"])]
     replay: Option<PathBuf>,
-    #[arg(long, conflicts_with = "scenario")]
-    crack: Option<PathBuf>,
-    #[arg(long)]
-    scenario: Option<String>,
+    #[command(flatten)]
+    crack: CrackArgs,
     /// Live: the tool held this far to the left of the crack's start (mm).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     offset_mm: f64,
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    #[arg(long, default_value_t = 4800)]
-    baud: u32,
+    #[command(flatten)]
+    line: LineArgs,
+    /// New profiles per second (the MVS-30's 33 Hz, §3.2).
     #[arg(long, default_value_t = 33.0)]
     rate_hz: f64,
+    /// The byte format: `gmf` (signed, App. D) or `adept` (offset binary, App. C).
     #[arg(long, value_parser = ["gmf", "adept"], default_value = "gmf")]
     dialect: String,
+    /// Stop after this many seconds.
     #[arg(long, default_value_t = 3600.0)]
     max_s: f64,
 }
@@ -336,15 +398,23 @@ fn lss_serve(a: LssServeArgs) -> Result<(), CliError> {
             Source::Replay { offsets_mm }
         }
         None => {
-            crack = crack_arg(&a.crack, &a.scenario, a.seed)?;
+            crack = a.crack.load()?;
             Source::Live {
                 crack: &crack,
                 offset_mm: a.offset_mm,
-                seed: a.seed,
+                seed: a.crack.seed,
             }
         }
     };
-    let r = run(&a.port, a.baud, dialect, &cfg, source, a.rate_hz, a.max_s)?;
+    let r = run(
+        &a.port,
+        a.line.baud,
+        dialect,
+        &cfg,
+        source,
+        a.rate_hz,
+        a.max_s,
+    )?;
     println!(
         "acsm lss-serve — {}: {} values, {} sent, {} noise bytes",
         r.end, r.values, r.sent, r.noise_bytes
@@ -365,16 +435,16 @@ fn crack_arg(
 }
 
 fn rig(a: RigArgs) -> Result<(), CliError> {
-    let cfg = load_config(&a.preset, a.config.as_ref())?;
+    let cfg = a.cfg.load()?;
     cfg.check()?;
-    let crack = crack_arg(&a.crack, &a.scenario, a.seed)?;
+    let crack = a.crack.load()?;
     let o = acsm_sim::rig::RigOptions {
         lss_port: &a.lss_port,
         motion_port: &a.motion_port,
         crack: &crack,
         cfg: &cfg,
-        seed: a.seed,
-        baud: a.baud,
+        seed: a.crack.seed,
+        baud: a.line.baud,
         dialect: acsm_karel::lss::Dialect::Gmf,
         max_s: a.max_s,
     };
@@ -433,7 +503,7 @@ fn follow(a: FollowArgs) -> Result<(), CliError> {
         motion_port: &a.motion_port,
         icu_port: &a.icu_port,
         cfg: &cfg,
-        baud: a.baud,
+        baud: a.line.baud,
         dialect: acsm_karel::lss::Dialect::Gmf,
     };
     let r = acsm_rps::follow::run(&o, &mut |line| eprintln!("acsm follow: {line}"))?;
@@ -456,10 +526,10 @@ fn follow(a: FollowArgs) -> Result<(), CliError> {
 
 fn icu(a: IcuArgs) -> Result<(), CliError> {
     use std::io::Write;
-    let crack = crack_arg(&a.crack, &a.scenario, a.seed)?;
-    let mut cfg = load_config("default", a.config.as_ref())?;
-    if let Some(name) = &a.scenario {
-        scenario::configure(name, a.seed, &mut cfg);
+    let crack = a.crack.load()?;
+    let mut cfg = a.cfg.load()?;
+    if let Some(name) = &a.crack.scenario {
+        scenario::configure(name, a.crack.seed, &mut cfg);
     }
     cfg.check()?;
     let mut log = match &a.log {
@@ -483,7 +553,7 @@ fn icu(a: IcuArgs) -> Result<(), CliError> {
     let timeout = std::time::Duration::from_secs(a.timeout_s);
     let end = if a.plan == "exact" {
         let path = acsm_sim::icu_link::path_for(&crack);
-        let end = acsm_icu::serial::run(&a.port, a.baud, &path, timeout, &mut on_frame)?;
+        let end = acsm_icu::serial::run(&a.port, a.line.baud, &path, timeout, &mut on_frame)?;
         println!(
             "acsm icu — sent {} points; {} status frames; last: {:?}",
             path.len(),
@@ -492,14 +562,14 @@ fn icu(a: IcuArgs) -> Result<(), CliError> {
         );
         end
     } else {
-        let tiles = acsm_sim::vss::observe(&crack, &cfg.vss, a.seed);
+        let tiles = acsm_sim::vss::observe(&crack, &cfg.vss, a.crack.seed);
         let plan = acsm_icu::planner::plan(&tiles, &cfg.planner)?;
         let stats = plan.stats.clone();
         let mut icu = acsm_icu::end::Icu::new(plan, &cfg.planner);
         let mut report = acsm_icu::serial::IcuReport::default();
         let end = acsm_icu::serial::serve(
             &a.port,
-            a.baud,
+            a.line.baud,
             &mut icu,
             timeout,
             &mut report,
@@ -518,7 +588,7 @@ fn icu(a: IcuArgs) -> Result<(), CliError> {
 }
 
 fn modes(a: ModesArgs) -> Result<(), CliError> {
-    let cfg = load_config("default", a.config.as_ref())?;
+    let cfg = a.cfg.load()?;
     println!(
         "| scenario | mode | completed | RMS mm | max mm | searches | centrings | paths | time s | mm/s | end |"
     );
@@ -586,12 +656,7 @@ fn modes(a: ModesArgs) -> Result<(), CliError> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command.unwrap_or(Command::Sim(SimArgs {
-        mode: None,
-        preset: "default".into(),
-        seed: 1,
-        ..Default::default()
-    })) {
+    let result = match cli.command.unwrap_or(Command::Sim(SimArgs::default())) {
         Command::Sim(a) => sim(a),
         Command::Sweep(a) => sweep(a),
         Command::Compare { plots } => compare(plots),
@@ -688,7 +753,7 @@ fn compare(plots: Option<PathBuf>) -> Result<(), CliError> {
 fn sweep(a: SweepArgs) -> Result<(), CliError> {
     use std::io::Write;
     use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-    let cfg = load_config(&a.preset, a.config.as_ref())?;
+    let cfg = a.cfg.load()?;
     cfg.check()?;
     scenario::build(&a.scenario, a.first_seed)?;
     let mut out = match &a.jsonl {
@@ -733,7 +798,7 @@ fn sweep(a: SweepArgs) -> Result<(), CliError> {
     let simulated: f64 = runs.iter().map(|s| s.duration_s).sum();
     println!(
         "acsm sweep — {} × {} seeds from {}, preset {}",
-        a.scenario, a.seeds, a.first_seed, a.preset
+        a.scenario, a.seeds, a.first_seed, a.cfg.preset
     );
     println!("  completed        {done} of {}", runs.len());
     println!(
@@ -751,8 +816,9 @@ fn sweep(a: SweepArgs) -> Result<(), CliError> {
 }
 
 fn sim(a: SimArgs) -> Result<(), CliError> {
-    let base = load_config(&a.preset, a.config.as_ref())?;
-    let (crack, name, cfg) = match (&a.crack, &a.scenario) {
+    let base = a.cfg.load()?;
+    let seed = a.crack.seed;
+    let (crack, name, cfg) = match (&a.crack.crack, &a.crack.scenario) {
         (Some(path), _) => {
             let mut cfg = base;
             if let Some(m) = a.mode {
@@ -764,7 +830,7 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
             let name = s.clone().unwrap_or_else(|| "wandering".into());
             let spec = RunSpec {
                 scenario: &name,
-                seed: a.seed,
+                seed: seed,
                 mode: a.mode,
                 base: &base,
             };
@@ -786,14 +852,14 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
                 path: p.clone(),
                 source,
             })?;
-            let out = run(&crack, &cfg, a.seed, &mut rec as &mut dyn Recorder)?;
+            let out = run(&crack, &cfg, seed, &mut rec as &mut dyn Recorder)?;
             rec.finish().map_err(|source| CliError::Mcap {
                 path: p.clone(),
                 source,
             })?;
             out
         }
-        None => run(&crack, &cfg, a.seed, &mut NoRecorder)?,
+        None => run(&crack, &cfg, seed, &mut NoRecorder)?,
     };
     let wall = started.elapsed().as_secs_f64();
     let s = &out.summary;
@@ -807,7 +873,7 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
     };
     println!(
         "acsm sim — {name} (seed {}), Mode {}, {law}",
-        a.seed, cfg.supervisor.mode
+        seed, cfg.supervisor.mode
     );
     println!(
         "  crack            {:.0} mm ({} segments)",
