@@ -302,31 +302,20 @@ pub fn run(
     let slide = cfg.slide_limits();
     let mut plant =
         KarelPlant::new(cfg.plant, SlideSolver::new(arm, slide), start).map_err(SimError::Start)?;
-    let mut lss = LssEmulator::new(cfg.scan, seed);
-    let mut pipeline = LssPipeline::new(cfg.pipeline())?;
-    let byte_s = cfg.timing.byte_time_s();
+    let mut lss = LssPc::new(cfg, seed)?;
     let mut program = Program::new(crack, cfg, seed, &start, recorder)?;
 
     let length = crack.length_mm();
     // Modes 1 and 3 wait for paths on a 4800 baud line: allow for a few.
     let icu_allowance = if mode == Mode::Lss { 0.0 } else { 20.0 };
     let timeout_s = cfg.run.timeout_factor * length / cfg.plant.speed_mm_s + 5.0 + icu_allowance;
-    let profile_period = 1.0 / cfg.scan.rate_hz;
 
     let mut readings = Vec::new();
-    let mut profile = vec![0f32; cfg.scan.points];
 
     let mut t = 0.0f64;
     let mut steps = 0u64;
-    let mut next_profile_s = 0.0;
-    // A profile being processed: (ready at, heights taken at pose).
-    let mut processing: Option<(f64, Pose)> = None;
-    let mut request_at_lss_s: Option<f64> = None;
-    let mut reply: Option<(f64, LssReading, Pose)> = None;
-    let mut latest_for_stream: Option<(LssReading, Pose)> = None;
     let mut next_stream_s = 0.0;
     let mut phase = Phase::Request;
-    let mut profiles = 0u64;
     let mut truth = Truth::new(mode != Mode::Lss);
     let mut end_reason = EndReason::Timeout;
     let mut completed = false;
@@ -371,25 +360,7 @@ pub fn run(
         }
 
         // The LSS PC: scan at its own rate, analyse, answer a pending request.
-        if t + 1e-12 >= next_profile_s && processing.is_none() {
-            lss.scan(crack, &pose, &mut profile);
-            processing = Some((t + cfg.timing.lss_processing_s, pose));
-            next_profile_s += profile_period;
-        }
-        if let Some((ready, at)) = processing {
-            if t + 1e-12 >= ready {
-                processing = None;
-                let spacing = cfg.scan.spacing_mm();
-                let r = pipeline.process(&profile, spacing)?;
-                profiles += 1;
-                recorder.profile(t, &at, &profile, &r);
-                latest_for_stream = Some((r, at));
-                if streaming || request_at_lss_s.is_some_and(|q| q <= t) {
-                    request_at_lss_s = None;
-                    reply = Some((t + byte_s, r, at));
-                }
-            }
-        }
+        lss.step(t, crack, &pose, streaming, recorder)?;
 
         // The controller program.
         let mut ctx = Ctx {
@@ -401,7 +372,7 @@ pub fn run(
         if streaming {
             if t + 1e-12 >= next_stream_s {
                 next_stream_s += cfg.plant.stream_period_s;
-                if let Some((r, at)) = latest_for_stream {
+                if let Some((r, at)) = lss.latest {
                     match decide(&mut program, &mut ctx, &plant, &r, &at) {
                         Decision::Move(target, state) => {
                             let mut issued = plant.issue(target).map(|()| target);
@@ -439,13 +410,13 @@ pub fn run(
         }
         match phase {
             Phase::Request => {
-                request_at_lss_s = Some(t + byte_s);
+                lss.request(t);
                 phase = Phase::Await;
             }
             Phase::Await => {
-                if let Some((arrive, r, at)) = reply {
+                if let Some((arrive, r, at)) = lss.reply {
                     if t + 1e-12 >= arrive {
-                        reply = None;
+                        lss.reply = None;
                         readings.push(ReadingSample {
                             t_s: t,
                             filtered_mm: r.offset_mm,
@@ -534,7 +505,7 @@ pub fn run(
         cycles: issues.cycles,
         end: end_reason,
         law: program.law_name(cfg).into(),
-        profiles,
+        profiles: lss.profiles,
         plant_steps: steps,
         followed_mm: followed,
         mode: mode.number(),
@@ -548,6 +519,86 @@ pub fn run(
         readings,
         commands: issues.commands,
     })
+}
+
+/// The LSS PC in simulated time (§3.3.1, §4.7.2): it scans every 1/`scan.rate_hz` at the
+/// tool's pose then, its result is ready `lss_processing_s` later and becomes the latest
+/// filtered value, and it answers the controller's request (ASCII 26, one byte time on the
+/// line each way) with the first new value after the request arrived.
+struct LssPc {
+    sensor: LssEmulator,
+    pipeline: LssPipeline,
+    profile: Vec<f32>,
+    period_s: f64,
+    processing_s: f64,
+    byte_s: f64,
+    spacing_mm: f64,
+    next_profile_s: f64,
+    /// A profile being processed: (ready at, heights taken at pose).
+    processing: Option<(f64, Pose)>,
+    /// When the pending request reached the LSS PC.
+    request_at_s: Option<f64>,
+    /// The reply on its way: (arrives at, reading, pose of its profile).
+    reply: Option<(f64, LssReading, Pose)>,
+    /// The newest reading (a streaming interface takes it every period).
+    latest: Option<(LssReading, Pose)>,
+    profiles: u64,
+}
+
+impl LssPc {
+    fn new(cfg: &SimConfig, seed: u64) -> Result<Self, SimError> {
+        Ok(Self {
+            sensor: LssEmulator::new(cfg.scan, seed),
+            pipeline: LssPipeline::new(cfg.pipeline())?,
+            profile: vec![0f32; cfg.scan.points],
+            period_s: 1.0 / cfg.scan.rate_hz,
+            processing_s: cfg.timing.lss_processing_s,
+            byte_s: cfg.timing.byte_time_s(),
+            spacing_mm: cfg.scan.spacing_mm(),
+            next_profile_s: 0.0,
+            processing: None,
+            request_at_s: None,
+            reply: None,
+            latest: None,
+            profiles: 0,
+        })
+    }
+
+    /// The controller sends a request at `t`; it arrives a byte time later.
+    fn request(&mut self, t: f64) {
+        self.request_at_s = Some(t + self.byte_s);
+    }
+
+    /// One plant step at `t` with the tool at `pose`: scan, finish processing, answer.
+    /// `streaming`: every new value goes out (no handshake).
+    fn step(
+        &mut self,
+        t: f64,
+        crack: &Crack,
+        pose: &Pose,
+        streaming: bool,
+        recorder: &mut dyn Recorder,
+    ) -> Result<(), SimError> {
+        if t + 1e-12 >= self.next_profile_s && self.processing.is_none() {
+            self.sensor.scan(crack, pose, &mut self.profile);
+            self.processing = Some((t + self.processing_s, *pose));
+            self.next_profile_s += self.period_s;
+        }
+        if let Some((ready, at)) = self.processing {
+            if t + 1e-12 >= ready {
+                self.processing = None;
+                let r = self.pipeline.process(&self.profile, self.spacing_mm)?;
+                self.profiles += 1;
+                recorder.profile(t, &at, &self.profile, &r);
+                self.latest = Some((r, at));
+                if streaming || self.request_at_s.is_some_and(|q| q <= t) {
+                    self.request_at_s = None;
+                    self.reply = Some((t + self.byte_s, r, at));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The true error, sampled at every plant step (SPEC §2.2): the distance to the centreline
