@@ -3,17 +3,25 @@
 # the passes (issue #11: the suite must pass 50 runs in a row on a 2-core machine).
 #
 #   scripts/serial_loop.sh [N]        # default 50; stops at the first failure with its log
+#   KEEP_GOING=1 scripts/serial_loop.sh N   # runs all N and counts the failures (a rate)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 n="${1:-50}"
 cargo test --release --test serial_rig --no-run --quiet
 log="$(mktemp)"
+failed=0
 for i in $(seq 1 "$n"); do
   if ! cargo test --release --test serial_rig --quiet > "$log" 2>&1; then
-    tail -60 "$log"
-    echo "serial suite: $((i - 1)) of $n runs passed; run $i failed"
-    exit 1
+    failed=$((failed + 1))
+    if [[ -z "${KEEP_GOING:-}" ]]; then
+      tail -60 "$log"
+      echo "serial suite: $((i - 1)) of $n runs passed; run $i failed"
+      exit 1
+    fi
+    echo "run $i: FAILED: $(grep -E -- '--- FAILED' "$log" | tr '\n' ' ')"
+    continue
   fi
   echo "run $i: $(grep -E '^test result' "$log")"
 done
-echo "serial suite: $n of $n runs passed"
+echo "serial suite: $((n - failed)) of $n runs passed"
+[[ "$failed" == 0 ]]
