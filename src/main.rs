@@ -508,12 +508,12 @@ fn follow(a: FollowArgs) -> Result<(), CliError> {
     };
     let r = acsm_rps::follow::run(&o, &mut |line| eprintln!("acsm follow: {line}"))?;
     println!(
-        "acsm follow — {}: {} moves, {} readings, {} LSS timeouts, {} garbage bytes, {} path errors, {} paths, signals [{}]",
+        "acsm follow — {}: {} moves, {} readings, {} LSS timeouts, {} LSS bytes dropped, {} path errors, {} paths, signals [{}]",
         r.end,
         r.moves,
         r.readings,
         r.lss_timeouts,
-        r.lss_garbage,
+        r.lss_dropped,
         r.path_errors,
         r.paths,
         r.signals.join(" ")

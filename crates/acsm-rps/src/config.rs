@@ -68,10 +68,31 @@ impl Default for MotionLimits {
 pub struct LinkConfig {
     /// No LSS byte within this long after a request is a timeout (ms).
     pub lss_timeout_ms: u64,
-    /// This many timeouts in a row hold the robot (ICU code 1001).
+    /// No usable reading for this many timeouts' time holds the robot (ICU code 1001, or
+    /// 1004 if bytes came but none could be used).
     pub max_lss_timeouts: u32,
+    /// After a timeout or a byte out of turn, the LSS line must be quiet this long before
+    /// the next request (ms; `docs/protocols.md`, "Which byte answers which request").
+    pub lss_quiet_ms: u64,
+    /// A reply followed by another byte within this is line noise, not a reading (ms).
+    pub lss_guard_ms: u64,
     /// With no valid path from the ICU within this long, stop (s).
     pub path_timeout_s: f64,
+}
+
+impl LinkConfig {
+    /// The LSS handshake's timing rules.
+    pub fn lss_timing(&self) -> acsm_karel::lss::LinkTiming {
+        let ms = std::time::Duration::from_millis;
+        acsm_karel::lss::LinkTiming {
+            timeout: ms(self.lss_timeout_ms),
+            quiet: ms(self.lss_quiet_ms),
+            guard: ms(self.lss_guard_ms),
+            silence: ms(self
+                .lss_timeout_ms
+                .saturating_mul(self.max_lss_timeouts as u64)),
+        }
+    }
 }
 
 impl Default for LinkConfig {
@@ -79,6 +100,8 @@ impl Default for LinkConfig {
         Self {
             lss_timeout_ms: 100,
             max_lss_timeouts: 3,
+            lss_quiet_ms: 100,
+            lss_guard_ms: 3,
             path_timeout_s: 30.0,
         }
     }
@@ -150,8 +173,26 @@ impl RpsConfig {
         ConfigError::check(
             "link.max_lss_timeouts",
             l.max_lss_timeouts as f64,
-            "at least 1",
-            |v| v >= 1.0,
+            "1 to 1000",
+            |v| (1.0..=1000.0).contains(&v),
+        )?;
+        ConfigError::check(
+            "link.lss_timeout_ms",
+            l.lss_timeout_ms as f64,
+            "1 to 10000 ms",
+            |v| (1.0..=10_000.0).contains(&v),
+        )?;
+        ConfigError::check(
+            "link.lss_quiet_ms",
+            l.lss_quiet_ms as f64,
+            "0 to 10000 ms",
+            |v| v <= 10_000.0,
+        )?;
+        ConfigError::check(
+            "link.lss_guard_ms",
+            l.lss_guard_ms as f64,
+            "0 to 100 ms",
+            |v| v <= 100.0,
         )?;
         Ok(())
     }

@@ -9,8 +9,11 @@
 //!
 //! Faults (issue #4), each a typed error, a logged line and a safe state — motion held, the
 //! ICU signalled — never a restart by itself:
-//! * a silent LSS: no byte within the timeout, `link.max_lss_timeouts` times in a row → [`FollowError::LssSilent`], ICU code [`LSS_SILENT`];
-//! * garbage from the LSS (bytes no request asked for) is logged and dropped;
+//! * a silent LSS: no usable reading for `link.max_lss_timeouts` timeouts' time →
+//!   [`FollowError::LssSilent`], ICU code [`LSS_SILENT`] ([`LSS_NOISY`] if bytes came but
+//!   none could be matched to its request);
+//! * a byte that cannot be told to answer its request — late, unrequested, part of a burst,
+//!   the first after a resync — is logged and dropped, never used (`ControllerLink`);
 //! * a closed port → [`FollowError::Port`]; the robot is held if its link still works (the
 //!   ICU closing its line while the RPS waits at rest for a path ends the job cleanly);
 //! * a truncated or malformed path is logged; the controller waits for a valid one;
@@ -18,12 +21,12 @@
 //!   [`FollowError::Refused`], ICU code [`OUT_OF_RANGE`].
 
 use crate::config::RpsConfig;
-use crate::signals::{LSS_SILENT, OUT_OF_RANGE, PORT_CLOSED, status_kind};
+use crate::signals::{LSS_NOISY, LSS_SILENT, OUT_OF_RANGE, PORT_CLOSED, status_kind};
 use acsm_core::geometry::Pose;
 use acsm_core::path::Waypoint;
 use acsm_core::supervisor::{Command as Next, Cycle, End, PathUse, State, Supervisor, Transition};
 use acsm_karel::icu::{PATH_ACK, PathDecoder, PathEvent, PathPoint, StatusFrame, StatusKind};
-use acsm_karel::lss::{ControllerLink, Dialect, LinkError, LssReading};
+use acsm_karel::lss::{ControllerLink, Dialect, LinkEvent, LssReading};
 use acsm_karel::motion::{Command, LineDecoder, Reply};
 use acsm_karel::transport::{TransportError, open_polled, read_some as poll, write_all};
 use serialport::SerialPort;
@@ -44,8 +47,14 @@ pub enum FollowError {
     Port(#[from] TransportError),
     #[error("no valid path from the ICU within {0:?}")]
     NoPath(Duration),
-    #[error("the LSS was silent {0} times in a row; motion held")]
-    LssSilent(u32),
+    #[error(
+        "the LSS was silent or unreadable: no usable reading for {ms} ms ({timeouts} timeouts, {dropped} bytes dropped)"
+    )]
+    LssSilent {
+        ms: u64,
+        timeouts: u32,
+        dropped: u32,
+    },
     #[error("the robot refused a target: {0}; motion held")]
     Refused(String),
     #[error("the robot link: {0}")]
@@ -60,7 +69,8 @@ pub struct FollowReport {
     pub moves: u64,
     pub readings: u64,
     pub lss_timeouts: u64,
-    pub lss_garbage: u64,
+    /// LSS bytes not used: late, unrequested, bursts, probation replies.
+    pub lss_dropped: u64,
     pub path_errors: u64,
     /// Paths received (the first and every correction).
     pub paths: u64,
@@ -201,7 +211,8 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
         let held = robot.hold().is_ok();
         let at = robot.pose().map(|p| p.0).unwrap_or(start);
         let code = match e {
-            FollowError::LssSilent(_) => LSS_SILENT,
+            FollowError::LssSilent { dropped: 0, .. } => LSS_SILENT,
+            FollowError::LssSilent { .. } => LSS_NOISY,
             FollowError::Refused(_) => OUT_OF_RANGE,
             _ => PORT_CLOSED,
         };
@@ -309,14 +320,13 @@ fn follow(
     report: &mut FollowReport,
     log: &mut dyn FnMut(&str),
 ) -> Result<(), FollowError> {
-    let lss_timeout = Duration::from_millis(o.cfg.link.lss_timeout_ms);
-    let max_lss_timeouts = o.cfg.link.max_lss_timeouts;
+    let timing = o.cfg.link.lss_timing();
     let path_timeout = Duration::from_secs_f64(o.cfg.link.path_timeout_s);
-    let mut link = ControllerLink::new(o.dialect, lss_timeout);
+    let mut link = ControllerLink::new(o.dialect, timing);
     let (mut last_target, _) = robot.pose()?;
-    let mut silent = 0u32;
     let mut buf = [0u8; 64];
     let t0 = Instant::now();
+    link.start(t0.elapsed());
     // Modes 1 and 3 after no_crack: the ICU decides; if it sends nothing, the job is over.
     let mut waiting_since: Option<Instant> = None;
     loop {
@@ -344,42 +354,40 @@ fn follow(
         } else {
             waiting_since = None;
         }
-        // A reading (the handshake).
-        write_all(&mut **lss, &[link.request(t0.elapsed())])?;
+        // A reading (the handshake): asked for when the link's rules allow, used only if it
+        // answers that request. Anything else goes back round the loop (the ICU line too).
         let reading = loop {
+            if let Some(b) = link.request(t0.elapsed()) {
+                write_all(&mut **lss, &[b])?;
+            }
             let n = poll(&mut **lss, &mut buf)?;
-            let mut got = None;
+            let mut fault = false;
             for &b in &buf[..n] {
-                match link.on_byte(b) {
-                    Ok(r) => got = Some(r),
-                    Err(e) => {
-                        report.lss_garbage += 1;
-                        log(&format!("LSS: {e}"));
-                    }
+                if let Some(e) = link.on_byte(b, t0.elapsed()) {
+                    fault |= note_link(&e, report, log);
                 }
             }
-            if let Some(r) = got {
-                break Some(r);
+            match link.poll(t0.elapsed()) {
+                Some(LinkEvent::Reading { reading, .. }) => break Some(reading),
+                Some(LinkEvent::Silent {
+                    timeouts, dropped, ..
+                }) => {
+                    return Err(FollowError::LssSilent {
+                        ms: timing.silence.as_millis() as u64,
+                        timeouts,
+                        dropped,
+                    });
+                }
+                Some(e) => fault |= note_link(&e, report, log),
+                None => {}
             }
-            if let Err(LinkError::Timeout { .. }) = link.poll(t0.elapsed()) {
+            if fault {
                 break None;
             }
             std::thread::sleep(Duration::from_micros(500));
         };
-        let Some(reading) = reading else {
-            silent += 1;
-            report.lss_timeouts += 1;
-            log(&format!(
-                "LSS: no reply within {:?} ({silent} in a row)",
-                lss_timeout
-            ));
-            if silent >= max_lss_timeouts {
-                return Err(FollowError::LssSilent(silent));
-            }
-            // Motion is held while the LSS is silent: nothing new is issued.
-            continue;
-        };
-        silent = 0;
+        // Motion is held while the LSS gives nothing usable: nothing new is issued.
+        let Some(reading) = reading else { continue };
         report.readings += 1;
         // The pose it goes with: asked for as soon as the byte is in, a processing time and a
         // byte time after the profile was taken (≈ 7 ms, §4.7.2) — the closest the controller
@@ -448,4 +456,17 @@ fn follow(
             break;
         }
     }
+}
+
+/// Counts and logs a link event that is not a reading; true if it was one.
+fn note_link(e: &LinkEvent, report: &mut FollowReport, log: &mut dyn FnMut(&str)) -> bool {
+    match e {
+        LinkEvent::Timeout { .. } => report.lss_timeouts += 1,
+        LinkEvent::Dropped { count, .. } => report.lss_dropped += *count as u64,
+        _ => return false,
+    }
+    if let Some(err) = e.error() {
+        log(&format!("LSS: {err}"));
+    }
+    true
 }

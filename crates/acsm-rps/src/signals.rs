@@ -11,6 +11,9 @@ pub const LSS_SILENT: u16 = 1001;
 pub const OUT_OF_RANGE: u16 = 1002;
 /// ICU error code: a port closed under the controller.
 pub const PORT_CLOSED: u16 = 1003;
+/// ICU error code: bytes came from the LSS, but none that could be matched to its request
+/// within the silence budget (noise, or late replies).
+pub const LSS_NOISY: u16 = 1004;
 
 /// The status frame's data type for a supervisor signal.
 pub fn status_kind(k: SignalKind) -> StatusKind {
