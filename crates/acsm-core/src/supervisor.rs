@@ -214,6 +214,8 @@ pub enum Detail {
     Searching,
     /// An App. G centring move.
     Centring,
+    /// A reading the plausibility gate turned away: on as if in a gap.
+    Implausible,
 }
 
 impl Detail {
@@ -227,6 +229,7 @@ impl Detail {
             Detail::PastThePath => "past the path",
             Detail::Searching => "searching",
             Detail::Centring => "centring",
+            Detail::Implausible => "implausible reading",
         }
     }
 }
@@ -293,6 +296,15 @@ pub struct SupervisorConfig {
     /// The farthest the tool may go back along its way to reach that point (mm): less than
     /// the slide's monotonic tolerance (App. F).
     pub max_backtrack_mm: f64,
+    /// The plausibility gate while following (issue #11; `follow.rs`, `plausible`): a
+    /// reading is a target if its crack point lies within `plausible_jump_mm +
+    /// plausible_slope × travel` of the line the crack was last seen running along (travel:
+    /// how far the scan line moved since the last reading taken). Farther is where the
+    /// crack cannot be — line noise, a stain, a second crack — and waits for the next
+    /// reading to confirm it; three in a row are no crack. The slope is tan of the sharpest
+    /// turn let through (2.0: 63°); `inf` turns the gate off.
+    pub plausible_jump_mm: f64,
+    pub plausible_slope: f64,
 }
 
 impl Default for SupervisorConfig {
@@ -312,6 +324,8 @@ impl Default for SupervisorConfig {
             follow_past_path_end: true,
             corner_sweep: true,
             max_backtrack_mm: 25.0,
+            plausible_jump_mm: 6.0,
+            plausible_slope: 2.0,
         }
     }
 }
@@ -405,6 +419,15 @@ impl Phase {
     };
 }
 
+/// See [`SupervisorConfig::plausible_jump_mm`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct GateRef {
+    crack: Point,
+    scan: Point,
+    /// Unit vector.
+    along: Point,
+}
+
 #[derive(Clone, Debug)]
 pub struct Supervisor {
     cfg: SupervisorConfig,
@@ -425,6 +448,15 @@ pub struct Supervisor {
     last_offset_mm: f64,
     /// Modes 1 and 3: the newest crack point the LSS saw.
     last_crack: Option<Point>,
+    /// The plausibility gate's reference: the last crack point taken, where the scan line
+    /// was, and the direction the crack ran there.
+    gate: Option<GateRef>,
+    /// A reading off that line by a turn's worth, waiting for the next to confirm it.
+    gate_candidate: Option<GateRef>,
+    /// Readings in a row the gate turned away.
+    gate_refused: u8,
+    /// Readings the gate turned away.
+    pub implausible: u32,
     pub searches: u32,
     pub lost_events: u32,
     pub centrings: u32,
@@ -442,6 +474,10 @@ impl Supervisor {
             furthest: None,
             hint_tool: 0,
             hint_crack: 0,
+            gate: None,
+            gate_candidate: None,
+            gate_refused: 0,
+            implausible: 0,
             memory: [Deviation {
                 arc_mm: 0.0,
                 lateral_mm: 0.0,
@@ -490,6 +526,14 @@ impl Supervisor {
             to: to.state(),
             reason,
         };
+        if t.from != t.to {
+            // The plausibility gate judges readings against the crack being followed: each
+            // spell of following starts it afresh (after a search, the crack is where the
+            // search found it).
+            self.gate = None;
+            self.gate_candidate = None;
+            self.gate_refused = 0;
+        }
         self.phase = to;
         t
     }

@@ -130,6 +130,8 @@ impl RpsConfig {
             end_tolerance_mm: self.limits.end_tolerance_mm,
             follow_past_path_end: s.follow_past_path_end,
             corner_sweep: s.corner_sweep,
+            plausible_jump_mm: s.plausible_jump_mm,
+            plausible_slope: s.plausible_slope,
             max_backtrack_mm: (self.limits.monotonic_tolerance_mm - 5.0).max(0.0),
         })
     }
@@ -322,6 +324,11 @@ pub struct SupervisorSection {
     /// On a loss, sweep the scan line around the last crack point before the lateral
     /// search (a sharp turn leaves the field of view from the corner).
     pub corner_sweep: bool,
+    /// The plausibility gate: a reading's crack point may lie this far (mm) off the line
+    /// the crack ran along, plus `plausible_slope` × the scan line's travel since the last
+    /// reading taken; farther is no crack (issue #11; `docs/design.md`).
+    pub plausible_jump_mm: f64,
+    pub plausible_slope: f64,
 }
 
 impl Default for SupervisorSection {
@@ -337,6 +344,8 @@ impl Default for SupervisorSection {
             arrive_tolerance_mm: d.arrive_tolerance_mm,
             follow_past_path_end: d.follow_past_path_end,
             corner_sweep: d.corner_sweep,
+            plausible_jump_mm: d.plausible_jump_mm,
+            plausible_slope: d.plausible_slope,
         }
     }
 }

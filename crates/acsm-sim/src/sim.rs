@@ -37,6 +37,9 @@ pub struct Summary {
     pub max_offset_mm: f64,
     pub lost_events: u32,
     pub searches: u32,
+    /// Readings the supervisor's plausibility gate turned away (issue #11).
+    #[serde(default)]
+    pub implausible_readings: u32,
     /// Time spent searching and getting back onto the crack (not counted in the offsets).
     pub searching_s: f64,
     pub duration_s: f64,
@@ -486,11 +489,15 @@ pub fn run(
     }
 
     let followed = truth.offsets.followed_mm(length);
-    let (searches, centrings, paths_received, lost_events) = match &program {
-        Program::Supervised { sup, .. } => {
-            (sup.searches, sup.centrings, sup.paths, sup.lost_events)
-        }
-        Program::Report(_) => (0, 0, 0, 0),
+    let (searches, centrings, paths_received, lost_events, implausible_readings) = match &program {
+        Program::Supervised { sup, .. } => (
+            sup.searches,
+            sup.centrings,
+            sup.paths,
+            sup.lost_events,
+            sup.implausible,
+        ),
+        Program::Report(_) => (0, 0, 0, 0, 0),
     };
     let summary = Summary {
         completed,
@@ -498,6 +505,7 @@ pub fn run(
         max_offset_mm: truth.offsets.max_mm(),
         lost_events,
         searches,
+        implausible_readings,
         searching_s: truth.searching_s,
         duration_s: t,
         mean_speed_mm_s: followed / t.max(1e-9),

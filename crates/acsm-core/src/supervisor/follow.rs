@@ -3,6 +3,16 @@
 
 use super::*;
 
+/// What the plausibility gate makes of a reading.
+enum Gate {
+    /// Use it (a crack point, or no crack).
+    Take(Option<f64>),
+    /// Not yet: issue nothing this cycle.
+    Wait,
+    /// Turned away too often in a row: no crack.
+    Lost,
+}
+
 impl Supervisor {
     pub(super) fn start_following(&mut self, at: &Pose) {
         self.tracker.reset(at);
@@ -10,16 +20,106 @@ impl Supervisor {
         self.last_crack = None;
         self.memory_len = 0;
         self.coast_mm = 0.0;
+        self.gate = None;
+        self.gate_candidate = None;
+        self.gate_refused = 0;
     }
 
     pub(super) fn follow(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
-        if self.past_end() {
-            return self.follow_lss(c, offset);
+        let (offset, turned_away) = match self.plausible(c, offset) {
+            Gate::Take(o) => (o, false),
+            Gate::Lost => (None, true),
+            Gate::Wait => {
+                return Step {
+                    detail: Detail::Implausible,
+                    ..Step::of(Command::Wait)
+                };
+            }
+        };
+        let mut s = if self.past_end() {
+            self.follow_lss(c, offset)
+        } else {
+            match self.cfg.mode {
+                Mode::Lss => self.follow_lss(c, offset),
+                Mode::PathVerified | Mode::LssWithVssDirection => self.follow_path(c, offset),
+            }
+        };
+        if turned_away && s.transition.is_none() {
+            s.detail = Detail::Implausible;
         }
-        match self.cfg.mode {
-            Mode::Lss => self.follow_lss(c, offset),
-            Mode::PathVerified | Mode::LssWithVssDirection => self.follow_path(c, offset),
+        s
+    }
+
+    /// The plausibility gate ([`SupervisorConfig::plausible_jump_mm`]).
+    ///
+    /// A crack point is taken if it lies within `plausible_jump_mm + plausible_slope ×
+    /// travel` of the line the crack ran along (travel: how far the scan line moved since
+    /// the last reading taken) — as far as the sharpest turn let through can move it. One
+    /// farther is where the crack cannot be: the supervisor waits (the moves already issued
+    /// go on) and takes it only if the next reading confirms it (lies within the same bound
+    /// of it); three in a row turned away are no crack, and the tracker's gap and search
+    /// logic takes over. A turn within the bound costs nothing: a reading's latency at a
+    /// sharp turn lets the crack leave the field of view (tried: a median max offset of 28
+    /// mm instead of 5 on `rough`, seeds 1–100).
+    fn plausible(&mut self, c: &Cycle, offset: Option<f64>) -> Gate {
+        let Some(o) = offset else {
+            self.gate_refused = 0;
+            return Gate::Take(None);
+        };
+        let ahead = self.cfg.tracker.lookahead_mm;
+        let here = GateRef {
+            crack: c.sensed_at.at(ahead, o),
+            scan: c.sensed_at.at(ahead, 0.0),
+            // Until the crack has run a millimetre, it runs the way the tool heads.
+            along: c.sensed_at.tangent(),
+        };
+        let Some(g) = self.gate else {
+            self.gate = Some(here);
+            return Gate::Take(Some(o));
+        };
+        let (floor, slope) = (self.cfg.plausible_jump_mm, self.cfg.plausible_slope);
+        // How far (signed: + left) `p` lies off the line the crack ran along through `g`.
+        let off = |p: &GateRef| {
+            let v = p.crack - g.crack;
+            g.along.x * v.y - g.along.y * v.x
+        };
+        let taken = |r: &GateRef, p: &GateRef| {
+            let v = p.crack - r.crack;
+            GateRef {
+                along: if v.norm() > 1.0 {
+                    v / v.norm()
+                } else {
+                    r.along
+                },
+                ..*p
+            }
+        };
+        let d = off(&here);
+        let turn = floor + slope * (here.scan - g.scan).norm();
+        let candidate = self.gate_candidate.take();
+        if d.abs() <= turn {
+            self.gate = Some(taken(&g, &here));
+            self.gate_refused = 0;
+            return Gate::Take(Some(o));
         }
+        // Confirmed: the reading before was as far off the same way, within the jump of
+        // this one (a crack where no turn could put it, but there twice: a branch taken,
+        // a crack offset across a joint).
+        if let Some(k) = candidate.filter(|k| {
+            (k.crack - here.crack).norm() <= floor + slope * (here.scan - k.scan).norm()
+        }) {
+            self.gate = Some(taken(&k, &here));
+            self.gate_refused = 0;
+            return Gate::Take(Some(o));
+        }
+        self.gate_candidate = Some(here);
+        self.implausible += 1;
+        self.gate_refused += 1;
+        if self.gate_refused >= 3 {
+            self.gate_refused = 0;
+            return Gate::Lost;
+        }
+        Gate::Wait
     }
 
     /// The end of a known path: the last point commanded, or the crack running out under the

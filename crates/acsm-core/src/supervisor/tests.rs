@@ -81,18 +81,30 @@ impl Log {
 fn run(
     sup: &mut Supervisor,
     world: &World,
+    pose: Pose,
+    cycles: usize,
+    icu: impl FnMut(&Signal, &Supervisor) -> Option<Vec<Waypoint>>,
+) -> Log {
+    run_reading(sup, world, pose, cycles, icu, |_, r| r)
+}
+
+/// As [`run`], with each reading passed through `line(cycle, reading)` (a faulty link).
+fn run_reading(
+    sup: &mut Supervisor,
+    world: &World,
     mut pose: Pose,
     cycles: usize,
     mut icu: impl FnMut(&Signal, &Supervisor) -> Option<Vec<Waypoint>>,
+    mut line: impl FnMut(usize, Option<f64>) -> Option<f64>,
 ) -> Log {
     let mut log = Log::default();
     let mut from = pose;
     let lookahead = sup.config().tracker.lookahead_mm;
-    for _ in 0..cycles {
+    for k in 0..cycles {
         let before = sup.state();
         let c = Cycle {
             sensed_at: pose,
-            offset_mm: world.read(&pose, lookahead),
+            offset_mm: line(k, world.read(&pose, lookahead)),
             from,
             pose,
             moves_pending: 0,
@@ -496,4 +508,123 @@ fn a_sharp_turn_is_found_again_by_the_corner_sweep() {
         })
         .count();
     assert_eq!(lateral, 0);
+}
+
+/// The plausibility gate (issue #11): one reading in ten is a noise byte that got past the
+/// link, 30 mm off the crack — farther than a 63° turn could move the crack in one 7 mm
+/// step (6 + 2 × 7 = 20 mm). Each is turned away (the supervisor waits a cycle) and the
+/// tool stays on the crack; without the gate the same readings pull it off.
+#[test]
+fn readings_where_the_crack_cannot_be_are_turned_away() {
+    let world = World {
+        crack: std::vec![Point::new(-100.0, 0.0), Point::new(2000.0, 0.0)],
+    };
+    let noisy = |k: usize, r: Option<f64>| if k % 10 == 5 { Some(30.0) } else { r };
+    let follow = |gate: f64| {
+        let mut c = cfg(Mode::Lss);
+        c.tracker.step_mm = 7.0;
+        let mut sup = Supervisor::new(SupervisorConfig {
+            plausible_jump_mm: gate,
+            ..c
+        });
+        sup.teach(&Pose::new(0.0, 0.0, 0.0));
+        let log = run_reading(
+            &mut sup,
+            &world,
+            Pose::new(0.0, 0.0, 0.0),
+            200,
+            |_, _| None,
+            noisy,
+        );
+        let worst = log.following_error.iter().copied().fold(0.0, f64::max);
+        (sup.implausible, worst, log)
+    };
+    let (turned_away, worst, log) = follow(6.0);
+    assert_eq!(turned_away, 20);
+    assert!(worst < 0.5, "{worst}");
+    assert!(
+        log.steps
+            .iter()
+            .any(|(_, s)| s.detail == Detail::Implausible)
+    );
+    let (_, worst_ungated, _) = follow(f64::INFINITY);
+    assert!(worst_ungated > 2.0, "{worst_ungated}");
+}
+
+/// The gate lets real turns through: cracks that turn 45° and 60° at a corner are followed
+/// around it, the turn costing at most a reading or two (each a candidate the next one
+/// confirms), and the tool back on the crack after it.
+#[test]
+fn the_gate_lets_sharp_turns_through() {
+    for turn_deg in [45.0f64, 60.0] {
+        let t = turn_deg.to_radians();
+        let corner = Point::new(300.0, 0.0);
+        let world = World {
+            crack: std::vec![
+                Point::new(-100.0, 0.0),
+                corner,
+                corner + Point::new(libm::cos(t), libm::sin(t)) * 600.0,
+            ],
+        };
+        let mut sup = Supervisor::new(cfg(Mode::Lss));
+        sup.teach(&Pose::new(0.0, 0.0, 0.0));
+        let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 150, |_, _| None);
+        assert!(sup.implausible <= 2, "{turn_deg}°: {}", sup.implausible);
+        assert!(
+            log.targets.iter().any(|p| p.y_mm > 200.0),
+            "{turn_deg}°: round the corner"
+        );
+        let after: Vec<f64> = log
+            .targets
+            .iter()
+            .filter(|p| p.y_mm > 100.0 && p.y_mm < 300.0)
+            .map(|p| world.distance(p.position()))
+            .collect();
+        assert!(
+            after.len() > 5 && after.iter().all(|&e| e < 0.5),
+            "{turn_deg}°: {after:?}"
+        );
+    }
+}
+
+/// Three readings in a row where the crack cannot be, none confirming the one before, are
+/// no crack: the tracker's gap logic takes over, rather than the supervisor waiting for
+/// ever. (Two alike in a row confirm each other: a crack that jumped, taken.)
+#[test]
+fn three_implausible_readings_in_a_row_are_a_gap() {
+    let world = World::line(0.0);
+    let mut c = cfg(Mode::Lss);
+    c.tracker.step_mm = 7.0;
+    let mut sup = Supervisor::new(c);
+    sup.teach(&Pose::new(0.0, 0.0, 0.0));
+    let jump = |k: usize, r: Option<f64>| match k {
+        20 | 22 => Some(-30.0),
+        21 => Some(30.0),
+        _ => r,
+    };
+    let log = run_reading(
+        &mut sup,
+        &world,
+        Pose::new(0.0, 0.0, 0.0),
+        40,
+        |_, _| None,
+        jump,
+    );
+    let details: Vec<Detail> = log.steps[19..24].iter().map(|(_, s)| s.detail).collect();
+    assert_eq!(
+        details,
+        [
+            Detail::Following,
+            Detail::Implausible,
+            Detail::Implausible,
+            Detail::Implausible,
+            Detail::Following
+        ],
+        "{details:?}"
+    );
+    assert!(
+        matches!(log.steps[22].1.command, Command::Move(_)),
+        "the third: a gap step"
+    );
+    assert!(log.following_error.iter().all(|&e| e < 0.5));
 }
