@@ -308,10 +308,15 @@ struct FollowArgs {
     /// `link.lss_timeout_ms` (100).
     #[arg(long)]
     lss_timeout_ms: Option<u64>,
-    /// This many timeouts in a row: hold motion, signal the ICU, stop; default: the
-    /// configuration's `link.max_lss_timeouts` (3).
+    /// No usable LSS reading for this many timeouts' time: hold motion, signal the ICU
+    /// (1001, or 1004 if bytes came but none usable), stop; default: the configuration's
+    /// `link.max_lss_timeouts` (3).
     #[arg(long)]
     max_lss_timeouts: Option<u32>,
+    /// Fault injection for tests and soak runs: panic inside the control loop after this
+    /// many moves (the robot must still be held and the ICU told 1005).
+    #[arg(long, hide = true)]
+    inject_panic_after_moves: Option<u64>,
     /// With no valid path from the ICU within this long (s), stop; default: the
     /// configuration's `link.path_timeout_s` (30).
     #[arg(long)]
@@ -505,6 +510,7 @@ fn follow(a: FollowArgs) -> Result<(), CliError> {
         cfg: &cfg,
         baud: a.line.baud,
         dialect: acsm_karel::lss::Dialect::Gmf,
+        panic_after_moves: a.inject_panic_after_moves,
     };
     let r = acsm_rps::follow::run(&o, &mut |line| eprintln!("acsm follow: {line}"))?;
     println!(

@@ -472,3 +472,72 @@ fn mode_3_crosses_the_gaps_over_serial_links() {
     assert_eq!(r.rig["completed"], true, "{}", r.rig);
     assert!(r.rig["max_offset_mm"].as_f64().unwrap() < 25.4, "{}", r.rig);
 }
+
+/// Issue #11: a panic inside the control loop (injected after 5 moves) still holds the
+/// robot and tells the ICU (code 1005), and the controller exits with an error; the robot
+/// moves no more after the hold.
+#[test]
+fn a_panic_in_the_control_loop_holds_the_robot_and_signals_the_icu() {
+    let _one = one_at_a_time();
+    let mut c = Chain::new("panic");
+    let (lss_rig, lss_ctl) = c.cable();
+    let (mot_rig, mot_ctl) = c.cable();
+    let (icu_ctl, mut icu) = c.end();
+    let rig_json = c.tmp.join("rig.json");
+    let rig = spawn_rig(
+        &lss_rig,
+        &mot_rig,
+        "straight",
+        &[
+            "--max-s",
+            "30",
+            "--summary-json",
+            rig_json.to_str().unwrap(),
+        ],
+    );
+    let follow = spawn_follow(
+        &lss_ctl,
+        &mot_ctl,
+        &icu_ctl,
+        &["--inject-panic-after-moves", "5"],
+    );
+    let relays = c.connect(&[&rig, &follow]);
+    let (crack, _) = acsm_sim::scenario::build("straight", 1).unwrap();
+    icu.write_all(&acsm_karel::icu::encode_path(&acsm_sim::icu_link::path_for(&crack)).unwrap())
+        .unwrap();
+    let mut dec = acsm_karel::icu::StatusDecoder::default();
+    let mut frames = Vec::new();
+    let mut buf = [0u8; 256];
+    let t0 = Instant::now();
+    while t0.elapsed() < Duration::from_secs(15) {
+        let n = read_through_hangup(&mut icu, &mut buf);
+        frames.extend(status_frames(&mut dec, &buf[..n]));
+        if frames
+            .last()
+            .is_some_and(|f| matches!(f.kind, acsm_karel::icu::StatusKind::KarelError(_)))
+        {
+            break;
+        }
+    }
+    let (follow_ok, _, follow_err) = wait(follow, Duration::from_secs(10));
+    drop(icu);
+    let (_, rig_out, _) = wait(rig, Duration::from_secs(30));
+    c.stop.store(true, Ordering::Relaxed);
+    relays.into_iter().for_each(|r| r.join().unwrap());
+    assert!(!follow_ok, "{follow_err}");
+    assert!(
+        follow_err.contains("internal fault") && follow_err.contains("injected"),
+        "{follow_err}"
+    );
+    assert_eq!(
+        frames.last().map(|f| f.kind),
+        Some(acsm_karel::icu::StatusKind::KarelError(
+            acsm_rps::signals::INTERNAL_FAULT
+        )),
+        "{frames:?}"
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rig_json).unwrap()).unwrap();
+    assert_eq!(r["holds"], 1, "{rig_out}");
+    assert_eq!(r["moves"], 5, "{r}");
+}

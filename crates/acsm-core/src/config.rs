@@ -26,7 +26,19 @@ impl fmt::Display for ConfigError {
 
 impl core::error::Error for ConfigError {}
 
+/// One setting and the closed range it must lie in: `(key, value, lo, hi, expected)`. NaN
+/// lies in no range, so every check also refuses it; `inf` only where `hi` is.
+pub type Ranged = (&'static str, f64, f64, f64, &'static str);
+
 impl ConfigError {
+    /// The first of `items` outside its range, as an error.
+    pub fn ranges(items: &[Ranged]) -> Result<(), Self> {
+        for &(key, value, lo, hi, expected) in items {
+            Self::check(key, value, expected, |v| v >= lo && v <= hi)?;
+        }
+        Ok(())
+    }
+
     /// `Ok` when `ok` holds for `value`, else the error for `key`.
     pub fn check(
         key: &'static str,
@@ -43,5 +55,22 @@ impl ConfigError {
                 expected,
             })
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_refuse_nan_and_name_the_first_key_outside() {
+        let items: [Ranged; 2] = [
+            ("a.x", 1.0, 0.0, 2.0, "0 to 2"),
+            ("a.y", f64::NAN, 0.0, f64::INFINITY, "at least 0"),
+        ];
+        let e = ConfigError::ranges(&items).unwrap_err();
+        assert_eq!((e.key, e.expected), ("a.y", "at least 0"));
+        assert!(ConfigError::ranges(&[("a.z", f64::INFINITY, 0.0, f64::INFINITY, "")]).is_ok());
+        assert!(ConfigError::ranges(&[("a.z", f64::INFINITY, 0.0, 1e6, "")]).is_err());
     }
 }

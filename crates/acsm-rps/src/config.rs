@@ -145,58 +145,209 @@ impl RpsConfig {
         })
     }
 
-    /// Every setting the controller depends on, checked once.
+    /// Every setting the controller depends on, checked once, before any port opens or
+    /// anything moves: each key against its range (NaN is in none; `inf` only where said).
+    /// The ranges are wide — they keep out what cannot work (a negative step, a turn
+    /// limit of NaN, a 64 GB queue), not what is merely unusual.
     pub fn check(&self) -> Result<(), ConfigError> {
         self.mode()?;
-        let positive = |v: f64| v.is_finite() && v > 0.0;
-        let s = &self.supervisor;
-        for (key, value) in [
-            ("law.step_mm", self.law.step_mm),
-            ("supervisor.max_offset_mm", s.max_offset_mm),
-            ("supervisor.centre_gain", s.centre_gain),
-            ("supervisor.centre_tolerance_mm", s.centre_tolerance_mm),
-            ("supervisor.arrive_tolerance_mm", s.arrive_tolerance_mm),
-        ] {
-            ConfigError::check(key, value, "a positive number", positive)?;
-        }
-        let l = &self.link;
-        ConfigError::check(
-            "link.path_timeout_s",
-            l.path_timeout_s,
-            "a number of seconds in (0, 1e6]",
-            |v| v > 0.0 && v <= 1e6,
-        )?;
-        ConfigError::check(
-            "link.lss_timeout_ms",
-            l.lss_timeout_ms as f64,
-            "at least 1 ms",
-            |v| v >= 1.0,
-        )?;
-        ConfigError::check(
-            "link.max_lss_timeouts",
-            l.max_lss_timeouts as f64,
-            "1 to 1000",
-            |v| (1.0..=1000.0).contains(&v),
-        )?;
-        ConfigError::check(
-            "link.lss_timeout_ms",
-            l.lss_timeout_ms as f64,
-            "1 to 10000 ms",
-            |v| (1.0..=10_000.0).contains(&v),
-        )?;
-        ConfigError::check(
-            "link.lss_quiet_ms",
-            l.lss_quiet_ms as f64,
-            "0 to 10000 ms",
-            |v| v <= 10_000.0,
-        )?;
-        ConfigError::check(
-            "link.lss_guard_ms",
-            l.lss_guard_ms as f64,
-            "0 to 100 ms",
-            |v| v <= 100.0,
-        )?;
-        Ok(())
+        let (w, s, m, lim, l) = (
+            &self.law,
+            &self.supervisor,
+            &self.mount,
+            &self.limits,
+            &self.link,
+        );
+        let inf = f64::INFINITY;
+        ConfigError::ranges(&[
+            ("law.step_mm", w.step_mm, 0.1, 100.0, "0.1 to 100 mm"),
+            ("law.fit_span_mm", w.fit_span_mm, 1.0, 500.0, "1 to 500 mm"),
+            (
+                "law.max_coast_mm",
+                w.max_coast_mm,
+                0.0,
+                1000.0,
+                "0 to 1000 mm",
+            ),
+            (
+                "law.max_turn_per_step_deg",
+                w.max_turn_per_step_deg,
+                0.1,
+                90.0,
+                "0.1 to 90 degrees",
+            ),
+            ("law.kink_deg", w.kink_deg, 0.0, 180.0, "0 to 180 degrees"),
+            ("law.turn_slowdown", w.turn_slowdown, 0.0, 1.0, "0 to 1"),
+            (
+                "law.recover_offset_mm",
+                w.recover_offset_mm,
+                0.0,
+                100.0,
+                "0 to 100 mm",
+            ),
+            (
+                "law.recover_turn_deg",
+                w.recover_turn_deg,
+                0.0,
+                90.0,
+                "0 to 90 degrees",
+            ),
+            (
+                "law.recover_max_deg",
+                w.recover_max_deg,
+                0.0,
+                360.0,
+                "0 to 360 degrees",
+            ),
+            (
+                "law.search_step_mm",
+                w.search_step_mm,
+                0.1,
+                100.0,
+                "0.1 to 100 mm",
+            ),
+            (
+                "law.search_max_steps",
+                w.search_max_steps as f64,
+                1.0,
+                1000.0,
+                "1 to 1000",
+            ),
+            (
+                "law.max_searches",
+                w.max_searches as f64,
+                0.0,
+                1000.0,
+                "0 to 1000",
+            ),
+            (
+                "law.report_step_mm",
+                w.report_step_mm,
+                0.0,
+                100.0,
+                "0 (the preset's) to 100 mm",
+            ),
+            (
+                "law.report_fit_points",
+                w.report_fit_points as f64,
+                0.0,
+                99.0,
+                "0 to 99 points",
+            ),
+            (
+                "supervisor.max_offset_mm",
+                s.max_offset_mm,
+                0.1,
+                100.0,
+                "0.1 to 100 mm",
+            ),
+            (
+                "supervisor.centre_gain",
+                s.centre_gain,
+                0.01,
+                2.0,
+                "0.01 to 2 (above 2 a centring step overshoots more than it corrects)",
+            ),
+            (
+                "supervisor.centre_tolerance_mm",
+                s.centre_tolerance_mm,
+                0.1,
+                50.0,
+                "0.1 to 50 mm",
+            ),
+            (
+                "supervisor.centre_max_steps",
+                s.centre_max_steps as f64,
+                1.0,
+                10_000.0,
+                "1 to 10000",
+            ),
+            (
+                "supervisor.verify_readings",
+                s.verify_readings as f64,
+                1.0,
+                1000.0,
+                "1 to 1000",
+            ),
+            (
+                "supervisor.arrive_tolerance_mm",
+                s.arrive_tolerance_mm,
+                0.01,
+                50.0,
+                "0.01 to 50 mm",
+            ),
+            (
+                "supervisor.plausible_jump_mm",
+                s.plausible_jump_mm,
+                0.5,
+                inf,
+                "at least 0.5 mm (inf: no gate)",
+            ),
+            (
+                "supervisor.plausible_slope",
+                s.plausible_slope,
+                0.0,
+                inf,
+                "at least 0",
+            ),
+            (
+                "mount.lookahead_mm",
+                m.lookahead_mm,
+                0.0,
+                500.0,
+                "0 to 500 mm",
+            ),
+            ("mount.fov_mm", m.fov_mm, 4.0, 500.0, "4 to 500 mm"),
+            (
+                "limits.monotonic_tolerance_mm",
+                lim.monotonic_tolerance_mm,
+                0.0,
+                1000.0,
+                "0 to 1000 mm",
+            ),
+            (
+                "limits.end_tolerance_mm",
+                lim.end_tolerance_mm,
+                0.1,
+                1000.0,
+                "0.1 to 1000 mm",
+            ),
+            (
+                "link.path_timeout_s",
+                l.path_timeout_s,
+                0.001,
+                1e6,
+                "0.001 to 1e6 s",
+            ),
+            (
+                "link.lss_timeout_ms",
+                l.lss_timeout_ms as f64,
+                1.0,
+                10_000.0,
+                "1 to 10000 ms",
+            ),
+            (
+                "link.max_lss_timeouts",
+                l.max_lss_timeouts as f64,
+                1.0,
+                1000.0,
+                "1 to 1000",
+            ),
+            (
+                "link.lss_quiet_ms",
+                l.lss_quiet_ms as f64,
+                0.0,
+                10_000.0,
+                "0 to 10000 ms",
+            ),
+            (
+                "link.lss_guard_ms",
+                l.lss_guard_ms as f64,
+                0.0,
+                100.0,
+                "0 to 100 ms",
+            ),
+        ])
     }
 }
 
@@ -377,6 +528,43 @@ mod tests {
         assert!(toml::from_str::<RpsConfig>("[link]\nlss_timout_ms = 5\n").is_err());
         let c: RpsConfig = toml::from_str("[mount]\nlookahead_mm = 0\n").unwrap();
         assert_eq!(c.supervisor_config().unwrap().tracker.lookahead_mm, 0.0);
+    }
+
+    /// Issue #11: `[law] max_turn_per_step_deg = nan` in `acsm follow --config` panicked
+    /// after one move. Every numeric key × {NaN, inf, −1, 1e308} is refused — by its type
+    /// or by the check, naming that key — except where the range says `inf` (the gate off).
+    #[test]
+    fn every_numeric_key_refuses_what_cannot_work_by_name() {
+        let base = toml::Value::try_from(RpsConfig::default()).unwrap();
+        let mut tried = 0;
+        for (section, table) in base.as_table().unwrap() {
+            for (key, value) in table.as_table().unwrap() {
+                if !(value.is_integer() || value.is_float()) {
+                    continue;
+                }
+                for bad in [f64::NAN, f64::INFINITY, -1.0, 1e308] {
+                    let mut v = base.clone();
+                    v[section.as_str()][key.as_str()] = if value.is_integer() && bad == -1.0 {
+                        toml::Value::Integer(-1)
+                    } else {
+                        toml::Value::Float(bad)
+                    };
+                    tried += 1;
+                    let Ok(c) = v.try_into::<RpsConfig>() else {
+                        continue;
+                    };
+                    let name = format!("{section}.{key}");
+                    match c.check() {
+                        Err(e) => assert_eq!(e.key, name, "{name} = {bad}"),
+                        Ok(()) => assert!(
+                            name.starts_with("supervisor.plausible") && bad > 0.0,
+                            "{name} = {bad} accepted"
+                        ),
+                    }
+                }
+            }
+        }
+        assert!(tried > 100, "{tried}");
     }
 
     fn toml_text(c: &RpsConfig) -> String {

@@ -21,7 +21,9 @@
 //!   [`FollowError::Refused`], ICU code [`OUT_OF_RANGE`].
 
 use crate::config::RpsConfig;
-use crate::signals::{LSS_NOISY, LSS_SILENT, OUT_OF_RANGE, PORT_CLOSED, status_kind};
+use crate::signals::{
+    INTERNAL_FAULT, LSS_NOISY, LSS_SILENT, OUT_OF_RANGE, PORT_CLOSED, status_kind,
+};
 use acsm_core::geometry::Pose;
 use acsm_core::path::Waypoint;
 use acsm_core::supervisor::{Command as Next, Cycle, End, PathUse, State, Supervisor, Transition};
@@ -39,6 +41,8 @@ pub struct FollowOptions<'a> {
     pub cfg: &'a RpsConfig,
     pub baud: u32,
     pub dialect: Dialect,
+    /// Fault injection for tests: panic after this many moves (the safe state must follow).
+    pub panic_after_moves: Option<u64>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -61,6 +65,8 @@ pub enum FollowError {
     Robot(String),
     #[error("configuration: {0}")]
     Config(#[from] acsm_core::config::ConfigError),
+    #[error("an internal fault (a panic: {0}); motion held")]
+    Panic(String),
 }
 
 #[derive(Debug, Clone, Default, serde::Serialize)]
@@ -169,6 +175,8 @@ fn status(icu: &mut dyn SerialPort, kind: StatusKind, p: &Pose) -> Result<(), Tr
 
 pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport, FollowError> {
     let mut report = FollowReport::default();
+    // Every setting checked before a port opens (and so before anything can move).
+    let sup_cfg = o.cfg.supervisor_config()?;
     let mut icu = open_polled(o.icu_port, o.baud)?;
     let mut lss = open_polled(o.lss_port, o.baud)?;
     let mut robot = SerialRobot {
@@ -176,7 +184,6 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
         lines: LineDecoder::default(),
         buf: [0; 256],
     };
-    let sup_cfg = o.cfg.supervisor_config()?;
     let path_timeout = Duration::from_secs_f64(o.cfg.link.path_timeout_s);
     let mut sup = Supervisor::new(sup_cfg);
     let mut paths = PathInbox::default();
@@ -195,17 +202,29 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
     }
     let start = sup.path().start();
 
-    // 2–5. The supervisor's loop.
-    let result = follow(
-        o,
-        &mut robot,
-        &mut lss,
-        &mut *icu,
-        &mut sup,
-        &mut paths,
-        &mut report,
-        log,
-    );
+    // 2–5. The supervisor's loop, inside an unwinding boundary: a panic anywhere in it
+    // (a bug) still reaches the safe state below — hold, and tell the ICU — instead of
+    // leaving the robot on its last moves with no word to anyone (issue #11).
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        follow(
+            o,
+            &mut robot,
+            &mut lss,
+            &mut *icu,
+            &mut sup,
+            &mut paths,
+            &mut report,
+            log,
+        )
+    }))
+    .unwrap_or_else(|p| {
+        let why = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic".into());
+        Err(FollowError::Panic(why))
+    });
     if let Err(e) = &result {
         // The safe state: hold, and tell the ICU what happened.
         let held = robot.hold().is_ok();
@@ -214,6 +233,7 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
             FollowError::LssSilent { dropped: 0, .. } => LSS_SILENT,
             FollowError::LssSilent { .. } => LSS_NOISY,
             FollowError::Refused(_) => OUT_OF_RANGE,
+            FollowError::Panic(_) => INTERNAL_FAULT,
             _ => PORT_CLOSED,
         };
         let _ = status(&mut *icu, StatusKind::KarelError(code), &at);
@@ -418,6 +438,12 @@ fn follow(
                         report.moves += 1;
                         last_target = target;
                         status(icu, StatusKind::Update, &target)?;
+                        if o.panic_after_moves == Some(report.moves) {
+                            panic!(
+                                "injected after {} moves (--inject-panic-after-moves)",
+                                report.moves
+                            );
+                        }
                     }
                     Err(FollowError::Refused(why)) => {
                         // A search point out of reach ends that side of the search (App. G);

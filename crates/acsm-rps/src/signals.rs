@@ -14,6 +14,9 @@ pub const PORT_CLOSED: u16 = 1003;
 /// ICU error code: bytes came from the LSS, but none that could be matched to its request
 /// within the silence budget (noise, or late replies).
 pub const LSS_NOISY: u16 = 1004;
+/// ICU error code: the controller itself failed (a panic caught at the cycle's boundary);
+/// the robot was held.
+pub const INTERNAL_FAULT: u16 = 1005;
 
 /// The status frame's data type for a supervisor signal.
 pub fn status_kind(k: SignalKind) -> StatusKind {

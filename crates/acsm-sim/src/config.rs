@@ -132,53 +132,337 @@ impl SimConfig {
     /// Every setting a run depends on, checked once before anything is created or moves;
     /// the error names the key and the range.
     pub fn check(&self) -> Result<(), ConfigError> {
-        let positive = |v: f64| v.is_finite() && v > 0.0;
-        let non_negative = |v: f64| v.is_finite() && v >= 0.0;
-        let probability = |v: f64| (0.0..=1.0).contains(&v);
-        ConfigError::check(
-            "plant.dt_s",
-            self.plant.dt_s,
-            "a time in (0, 0.01] s",
-            |v| v > 0.0 && v <= 0.01,
-        )?;
-        let (p, v) = (&self.plant, &self.vss);
-        for (key, value) in [
-            ("plant.speed_mm_s", p.speed_mm_s),
-            ("plant.accel_mm_s2", p.accel_mm_s2),
-            ("scan.rate_hz", self.scan.rate_hz),
-            ("vss.tile_mm", v.tile_mm),
-            ("vss.direction_step_deg", v.direction_step_deg),
-            ("planner.spacing_mm", self.planner.spacing_mm),
-            ("icu.baud", self.icu.baud),
-        ] {
-            ConfigError::check(key, value, "a positive number", positive)?;
-        }
-        ConfigError::check(
-            "plant.max_pending_moves",
-            p.max_pending_moves as f64,
-            "at least 1",
-            |v| v >= 1.0,
-        )?;
-        ConfigError::check(
-            "scan.points",
-            self.scan.points as f64,
-            "16..=1024 points",
-            |v| {
-                (acsm_core::detector::MIN_POINTS as f64..=acsm_core::detector::MAX_POINTS as f64)
-                    .contains(&v)
-            },
-        )?;
-        for (key, value) in [
-            ("vss.miss_probability", v.miss_probability),
-            ("vss.speckle_probability", v.speckle_probability),
-        ] {
-            ConfigError::check(key, value, "a probability in 0..=1", probability)?;
-        }
-        for (key, value) in [
-            ("planner.grow_tiles", self.planner.grow_tiles),
-            ("icu.compute_s", self.icu.compute_s),
-        ] {
-            ConfigError::check(key, value, "a number at least 0", non_negative)?;
+        let (sc, d, f, p, t, sl, r, v, pl, icu) = (
+            &self.scan,
+            &self.detector,
+            &self.filter,
+            &self.plant,
+            &self.timing,
+            &self.slide,
+            &self.run,
+            &self.vss,
+            &self.planner,
+            &self.icu,
+        );
+        let (min_points, max_points) = (
+            acsm_core::detector::MIN_POINTS as f64,
+            acsm_core::detector::MAX_POINTS as f64,
+        );
+        ConfigError::ranges(&[
+            ("scan.fov_mm", sc.fov_mm, 4.0, 500.0, "4 to 500 mm"),
+            (
+                "scan.points",
+                sc.points as f64,
+                min_points,
+                max_points,
+                "16 to 1024 points",
+            ),
+            ("scan.rate_hz", sc.rate_hz, 0.1, 1000.0, "0.1 to 1000 Hz"),
+            (
+                "scan.lookahead_mm",
+                sc.lookahead_mm,
+                0.0,
+                500.0,
+                "0 to 500 mm",
+            ),
+            (
+                "scan.roughness_mm",
+                sc.roughness_mm,
+                0.0,
+                10.0,
+                "0 to 10 mm",
+            ),
+            (
+                "scan.correlation_mm",
+                sc.correlation_mm,
+                0.01,
+                100.0,
+                "0.01 to 100 mm",
+            ),
+            ("scan.noise_mm", sc.noise_mm, 0.0, 10.0, "0 to 10 mm"),
+            (
+                "scan.dropout",
+                sc.dropout,
+                0.0,
+                1.0,
+                "a probability, 0 to 1",
+            ),
+            ("scan.wall_mm", sc.wall_mm, 0.0, 50.0, "0 to 50 mm"),
+            (
+                "detector.edge_factor",
+                d.edge_factor,
+                0.1,
+                100.0,
+                "0.1 to 100",
+            ),
+            (
+                "detector.min_depth_sigma",
+                d.min_depth_sigma,
+                0.0,
+                100.0,
+                "0 to 100",
+            ),
+            (
+                "detector.min_depth_mm",
+                d.min_depth_mm,
+                0.0,
+                100.0,
+                "0 to 100 mm",
+            ),
+            (
+                "detector.min_width_mm",
+                d.min_width_mm,
+                0.0,
+                500.0,
+                "0 to 500 mm",
+            ),
+            (
+                "detector.max_width_mm",
+                d.max_width_mm,
+                d.min_width_mm,
+                500.0,
+                "at least detector.min_width_mm, at most 500 mm",
+            ),
+            ("filter.order", f.order as f64, 1.0, 8.0, "1 to 8"),
+            (
+                "filter.cutoff_hz",
+                f.cutoff_hz,
+                0.01,
+                sc.rate_hz / 2.0 * 0.999,
+                "above 0, below half of scan.rate_hz (Nyquist)",
+            ),
+            ("filter.ripple_db", f.ripple_db, 0.01, 10.0, "0.01 to 10 dB"),
+            (
+                "plant.speed_mm_s",
+                p.speed_mm_s,
+                1.0,
+                5000.0,
+                "1 to 5000 mm/s",
+            ),
+            (
+                "plant.accel_mm_s2",
+                p.accel_mm_s2,
+                1.0,
+                100_000.0,
+                "1 to 100000 mm/s²",
+            ),
+            (
+                "plant.rotation_deg_s",
+                p.rotation_deg_s,
+                1.0,
+                10_000.0,
+                "1 to 10000 °/s",
+            ),
+            (
+                "plant.natural_frequency_rad_s",
+                p.natural_frequency_rad_s,
+                1.0,
+                10_000.0,
+                "1 to 10000 rad/s",
+            ),
+            ("plant.damping", p.damping, 0.01, 10.0, "0.01 to 10"),
+            (
+                "plant.max_pending_moves",
+                p.max_pending_moves as f64,
+                1.0,
+                64.0,
+                "1 to 64 moves",
+            ),
+            (
+                "plant.stream_period_s",
+                p.stream_period_s,
+                0.0005,
+                0.1,
+                "0.0005 to 0.1 s",
+            ),
+            ("plant.dt_s", p.dt_s, 1e-5, 0.01, "1e-5 to 0.01 s"),
+            ("timing.baud", t.baud, 50.0, 10_000_000.0, "50 to 1e7 baud"),
+            (
+                "timing.bits_per_byte",
+                t.bits_per_byte,
+                7.0,
+                13.0,
+                "7 to 13 bits",
+            ),
+            (
+                "timing.lss_processing_s",
+                t.lss_processing_s,
+                0.0,
+                1.0,
+                "0 to 1 s",
+            ),
+            (
+                "timing.controller_compute_s",
+                t.controller_compute_s,
+                0.0,
+                1.0,
+                "0 to 1 s",
+            ),
+            (
+                "slide.min_mm",
+                sl.min_mm,
+                -100_000.0,
+                100_000.0,
+                "-1e5 to 1e5 mm",
+            ),
+            (
+                "slide.max_mm",
+                sl.max_mm,
+                sl.min_mm + 1.0,
+                100_000.0,
+                "more than slide.min_mm + 1 mm, at most 1e5 mm",
+            ),
+            (
+                "slide.arc_radius_mm",
+                sl.arc_radius_mm,
+                1.0,
+                100_000.0,
+                "1 to 1e5 mm",
+            ),
+            (
+                "slide.monotonic_tolerance_mm",
+                sl.monotonic_tolerance_mm,
+                0.0,
+                1000.0,
+                "0 to 1000 mm",
+            ),
+            (
+                "run.start_offset_mm",
+                r.start_offset_mm,
+                -1000.0,
+                1000.0,
+                "-1000 to 1000 mm",
+            ),
+            (
+                "run.timeout_factor",
+                r.timeout_factor,
+                0.1,
+                1000.0,
+                "0.1 to 1000",
+            ),
+            (
+                "run.end_tolerance_mm",
+                r.end_tolerance_mm,
+                0.1,
+                1000.0,
+                "0.1 to 1000 mm",
+            ),
+            ("vss.tile_mm", v.tile_mm, 1.0, 1000.0, "1 to 1000 mm"),
+            (
+                "vss.grid_origin_mm[0]",
+                v.grid_origin_mm[0],
+                -1e5,
+                1e5,
+                "-1e5 to 1e5 mm",
+            ),
+            (
+                "vss.grid_origin_mm[1]",
+                v.grid_origin_mm[1],
+                -1e5,
+                1e5,
+                "-1e5 to 1e5 mm",
+            ),
+            (
+                "vss.direction_step_deg",
+                v.direction_step_deg,
+                0.1,
+                90.0,
+                "0.1 to 90 degrees",
+            ),
+            (
+                "vss.voc_offset_mm[0]",
+                v.voc_offset_mm[0],
+                -1000.0,
+                1000.0,
+                "-1000 to 1000 mm",
+            ),
+            (
+                "vss.voc_offset_mm[1]",
+                v.voc_offset_mm[1],
+                -1000.0,
+                1000.0,
+                "-1000 to 1000 mm",
+            ),
+            (
+                "vss.voc_drift_mm_per_m",
+                v.voc_drift_mm_per_m,
+                -1000.0,
+                1000.0,
+                "-1000 to 1000 mm/m",
+            ),
+            (
+                "vss.miss_probability",
+                v.miss_probability,
+                0.0,
+                1.0,
+                "a probability, 0 to 1",
+            ),
+            (
+                "vss.speckle_probability",
+                v.speckle_probability,
+                0.0,
+                1.0,
+                "a probability, 0 to 1",
+            ),
+            (
+                "planner.grow_tiles",
+                pl.grow_tiles,
+                0.0,
+                100.0,
+                "0 to 100 tiles",
+            ),
+            (
+                "planner.spacing_mm",
+                pl.spacing_mm,
+                1.0,
+                1000.0,
+                "1 to 1000 mm",
+            ),
+            (
+                "planner.workspace_x_mm[0]",
+                pl.workspace_x_mm[0],
+                -1e5,
+                1e5,
+                "-1e5 to 1e5 mm",
+            ),
+            (
+                "planner.workspace_x_mm[1]",
+                pl.workspace_x_mm[1],
+                pl.workspace_x_mm[0] + 1.0,
+                1e5,
+                "more than planner.workspace_x_mm[0] + 1 mm",
+            ),
+            (
+                "planner.workspace_y_mm",
+                pl.workspace_y_mm,
+                1.0,
+                1e5,
+                "1 to 1e5 mm",
+            ),
+            (
+                "planner.skip_mm",
+                pl.skip_mm,
+                0.0,
+                10_000.0,
+                "0 to 10000 mm",
+            ),
+            (
+                "planner.max_skips",
+                pl.max_skips as f64,
+                0.0,
+                1000.0,
+                "0 to 1000",
+            ),
+            ("icu.baud", icu.baud, 50.0, 10_000_000.0, "50 to 1e7 baud"),
+            ("icu.compute_s", icu.compute_s, 0.0, 100.0, "0 to 100 s"),
+        ])?;
+        for c in &v.false_cracks {
+            for p in c {
+                ConfigError::ranges(&[
+                    ("vss.false_cracks (x)", p[0], -1e5, 1e5, "-1e5 to 1e5 mm"),
+                    ("vss.false_cracks (y)", p[1], -1e5, 1e5, "-1e5 to 1e5 mm"),
+                ])?;
+            }
         }
         self.rps().check()
     }
