@@ -541,3 +541,118 @@ fn a_panic_in_the_control_loop_holds_the_robot_and_signals_the_icu() {
     assert_eq!(r["holds"], 1, "{rig_out}");
     assert_eq!(r["moves"], 5, "{r}");
 }
+
+/// Issue #11: a download with a point the robot cannot reach (X = −9999, and X = 99999) is
+/// refused by the controller itself — not acknowledged, status code 1006 at that point, no
+/// move — and the valid download after it is acknowledged and followed.
+#[test]
+fn a_download_outside_the_workspace_is_refused_before_it_is_acknowledged() {
+    let _one = one_at_a_time();
+    let mut c = Chain::new("reach");
+    let (lss_rig, lss_ctl) = c.cable();
+    let (mot_rig, mot_ctl) = c.cable();
+    let (icu_ctl, mut icu) = c.end();
+    let rig_json = c.tmp.join("rig.json");
+    let rig = spawn_rig(
+        &lss_rig,
+        &mot_rig,
+        "straight",
+        &[
+            "--max-s",
+            "30",
+            "--summary-json",
+            rig_json.to_str().unwrap(),
+        ],
+    );
+    let follow = spawn_follow(&lss_ctl, &mot_ctl, &icu_ctl, &[]);
+    let relays = c.connect(&[&rig, &follow]);
+    let (crack, _) = acsm_sim::scenario::build("straight", 1).unwrap();
+    let good = acsm_sim::icu_link::path_for(&crack);
+    let mut dec = acsm_karel::icu::StatusDecoder::default();
+    let mut buf = [0u8; 256];
+    let mut refusals = Vec::new();
+    for x in [-9999, 99999] {
+        let mut bad = good.clone();
+        bad[1].x_mm = x;
+        icu.write_all(&acsm_karel::icu::encode_path(&bad).unwrap())
+            .unwrap();
+        let t0 = Instant::now();
+        let mut got = Vec::new();
+        let mut acked = false;
+        while got.is_empty() && t0.elapsed() < Duration::from_secs(5) {
+            let n = read_through_hangup(&mut icu, &mut buf);
+            acked |= buf[..n].contains(&acsm_karel::icu::PATH_ACK);
+            got.extend(status_frames(&mut dec, &buf[..n]));
+        }
+        assert!(!acked, "X = {x}: acknowledged");
+        refusals.push(got[0]);
+    }
+    for (f, x) in refusals.iter().zip([-9999, 99999]) {
+        assert_eq!(
+            f.kind,
+            acsm_karel::icu::StatusKind::KarelError(acsm_rps::signals::PATH_OUT_OF_REACH)
+        );
+        assert_eq!(f.x_mm as i32, x.clamp(-32768, 32767), "{f:?}");
+    }
+    // The valid path: acknowledged, and the robot moves along it.
+    icu.write_all(&acsm_karel::icu::encode_path(&good).unwrap())
+        .unwrap();
+    let t0 = Instant::now();
+    let mut updates = 0;
+    let mut acked = false;
+    while updates < 5 && t0.elapsed() < Duration::from_secs(10) {
+        let n = read_through_hangup(&mut icu, &mut buf);
+        acked |= buf[..n].contains(&acsm_karel::icu::PATH_ACK);
+        updates += status_frames(&mut dec, &buf[..n])
+            .iter()
+            .filter(|f| f.kind == acsm_karel::icu::StatusKind::Update)
+            .count();
+    }
+    drop(icu);
+    let (_, _, follow_err) = wait(follow, Duration::from_secs(20));
+    let _ = wait(rig, Duration::from_secs(30));
+    c.stop.store(true, Ordering::Relaxed);
+    relays.into_iter().for_each(|r| r.join().unwrap());
+    assert!(acked && updates >= 5, "{follow_err}");
+    assert!(
+        follow_err.contains("refused, not acknowledged"),
+        "{follow_err}"
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rig_json).unwrap()).unwrap();
+    assert_eq!(r["refused"], 0, "{r}");
+}
+
+/// Issue #11: `acsm icu` ends at once when the controller's line hangs up (it waited out
+/// its whole `--timeout-s`): measured here, under a second.
+#[test]
+fn the_icu_end_stops_when_the_controller_hangs_up() {
+    let _one = one_at_a_time();
+    let mut c = Chain::new("icuhup");
+    let (icu_end, mut ctl) = c.end();
+    let icu = spawn(&[
+        "icu",
+        "--port",
+        &icu_end,
+        "--scenario",
+        "straight",
+        "--timeout-s",
+        "60",
+    ]);
+    let relays = c.connect(&[&icu]);
+    // The download arrives; then the controller's end goes.
+    let mut buf = [0u8; 1024];
+    let t0 = Instant::now();
+    let mut got = 0;
+    while got == 0 && t0.elapsed() < Duration::from_secs(10) {
+        got += read_through_hangup(&mut ctl, &mut buf);
+    }
+    assert!(got > 0 && buf[0] == b'D');
+    let hung_up = Instant::now();
+    drop(ctl);
+    let (ok, _, err) = wait(icu, Duration::from_secs(10));
+    let took = hung_up.elapsed();
+    relays.into_iter().for_each(|r| r.join().unwrap());
+    assert!(!ok && err.contains("closed"), "{err}");
+    assert!(took < Duration::from_secs(1), "{took:?}");
+}

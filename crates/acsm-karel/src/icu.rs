@@ -28,6 +28,11 @@ pub const PATH_ACK: u8 = b'D';
 pub const MAX_POINTS: usize = 99;
 /// First word of a status frame.
 pub const STATUS_START: u16 = 32767;
+/// The largest data type read as a KAREL error code (App. G `handl_err` sends 4-digit codes;
+/// this project's own are 1001–1006). Larger words are not codes: a start word needs more
+/// than its two bytes of evidence (issue #11).
+pub const MAX_ERROR_CODE: u16 = 9999;
+const MAX_ERROR_CODE_PLUS_1: u16 = MAX_ERROR_CODE + 1;
 
 /// One point of a planned path (App. G `build_path`: z = 100, w = 180, p = 0 are implied).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -193,14 +198,22 @@ impl Default for PathDecoder {
     }
 }
 
+/// A field's value, strictly as `docs/protocols.md` writes it: NUMPOINTS is two digits
+/// (`01`..`99`); X, Y and PHI are right-aligned — spaces, then an optional `-`, then digits
+/// to the end of the field. Anything else (`' 5'`, `' +300'`, `'3 00'`, `'  -  '`) is not a
+/// field, whatever a lenient integer parser would make of it.
 fn parse_field(buf: &[u8], field: Field) -> Option<i32> {
-    let text = core::str::from_utf8(buf).ok()?;
-    let t = text.trim_start_matches(' ');
-    // Count may be zero-padded; no spaces inside a number; at least one digit.
-    if t.is_empty() || t.contains(' ') {
+    let digits = match field {
+        Field::Count => buf,
+        _ => {
+            let t = &buf[buf.iter().take_while(|&&b| b == b' ').count()..];
+            t.strip_prefix(b"-").unwrap_or(t)
+        }
+    };
+    if digits.is_empty() || !digits.iter().all(u8::is_ascii_digit) {
         return None;
     }
-    let v: i32 = t.parse().ok()?;
+    let v: i32 = core::str::from_utf8(buf).ok()?.trim_start().parse().ok()?;
     let (min, max) = field.range();
     (min..=max).contains(&v).then_some(v)
 }
@@ -382,10 +395,12 @@ impl StatusKind {
         }
     }
 
-    /// `None` for 0 and for words with the top bit set (negative as KAREL integers).
+    /// `None` for what is not a code: 0, words with the top bit set (negative as KAREL
+    /// integers), and anything above [`MAX_ERROR_CODE`] — 32767 among them, so a stray
+    /// start word (`7F FF`) just before a frame is never read as its data type.
     pub fn from_code(c: u16) -> Option<Self> {
         Some(match c {
-            0 | 0x8000.. => return None,
+            0 | MAX_ERROR_CODE_PLUS_1.. => return None,
             1 => StatusKind::Update,
             2 => StatusKind::BeginSearch,
             4 => StatusKind::BeginCenter,

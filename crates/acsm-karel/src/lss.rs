@@ -491,8 +491,6 @@ mod tests {
         }
     }
 
-    const MS: Duration = Duration::from_millis(1);
-
     fn ms(t: u64) -> Duration {
         Duration::from_millis(t)
     }

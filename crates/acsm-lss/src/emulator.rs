@@ -63,6 +63,8 @@ pub struct LssEmulator {
     /// Standard normals drawn once; each profile reads them from a random start with a
     /// random odd stride, so that noise costs no transcendental per point.
     noise: Vec<f64>,
+    /// The segments the last scan line crossed, kept for the next (see [`Self::scan`]).
+    near: Vec<(usize, (f64, f64))>,
 }
 
 const NOISE_TABLE: usize = 1 << 14;
@@ -81,6 +83,7 @@ impl LssEmulator {
             texture,
             rng,
             noise,
+            near: Vec::new(),
         }
     }
 
@@ -96,31 +99,29 @@ impl LssEmulator {
         let centre = self.scan_centre(tool);
         let normal = tool.normal();
         let half = self.cfg.fov_mm / 2.0;
-        // Only segments that come near the scan line matter.
-        let mut near: [usize; 16] = [0; 16];
-        let mut count = 0;
-        for (k, s) in crack.segments.iter().enumerate() {
-            if s.visible()
-                && s.closest(centre).1 < half + s.width_mm + 2.0 * self.cfg.wall_mm
-                && count < near.len()
-            {
-                near[count] = k;
-                count += 1;
-            }
-        }
+        // Only segments whose band (half-width plus wall) the scan line crosses within the
+        // field of view matter, each over the stretch [lo, hi] of the line where it can cut.
+        // All of them: a digitised crack with vertices 0.5 mm apart puts a hundred segments
+        // near the line (a fixed list of the first 16 near the centre lost the crack after
+        // 55 mm, issue #11). The list is kept between scans, so a scan allocates nothing
+        // once it has grown.
         let spacing = self.cfg.spacing_mm();
-        // Where along the scan line each near segment's cross-section can reach: the line
-        // crosses the segment's band (half-width plus wall) only over [u_lo, u_hi].
-        let mut reach = [(0.0f64, 0.0f64); 16];
-        for (slot, &k) in reach.iter_mut().zip(&near[..count]) {
-            let s = &crack.segments[k];
-            *slot = band_interval(
+        let mut near = core::mem::take(&mut self.near);
+        near.clear();
+        for (k, s) in crack.segments.iter().enumerate() {
+            if !s.visible() || s.closest(centre).1 > half + s.width_mm + 2.0 * self.cfg.wall_mm {
+                continue;
+            }
+            let (lo, hi) = band_interval(
                 s.a,
                 s.b,
                 s.width_mm / 2.0 + self.cfg.wall_mm,
                 centre,
                 normal,
             );
+            if lo <= hi && hi >= -half && lo <= half {
+                near.push((k, (lo, hi)));
+            }
         }
         let mut cache = TextureCache::default();
         let mut k_noise = (self.rng.next_u64() as usize) % NOISE_TABLE;
@@ -133,7 +134,7 @@ impl LssEmulator {
             let p = centre + normal * u;
             let mut z = self.texture.height_cached(p.x, p.y, &mut cache);
             let mut cut: f64 = 0.0;
-            for (&k, &(lo, hi)) in near[..count].iter().zip(&reach) {
+            for &(k, (lo, hi)) in &near {
                 if u < lo || u > hi {
                     continue;
                 }
@@ -159,6 +160,7 @@ impl LssEmulator {
             bits >>= 16;
             *h = if drop { f32::NAN } else { z as f32 };
         }
+        self.near = near;
     }
 }
 

@@ -51,14 +51,68 @@ pub struct MotionLimits {
     pub monotonic_tolerance_mm: f64,
     /// The end of the path counts as reached this close (mm).
     pub end_tolerance_mm: f64,
+    /// The slide's travel and the arm's arc (App. F; the A-510 on its ±615 mm slide): the
+    /// controller's own model of the workspace, which every path download and every target
+    /// is checked against before it is acknowledged or commanded.
+    pub slide_min_mm: f64,
+    pub slide_max_mm: f64,
+    pub arc_radius_mm: f64,
 }
 
 impl Default for MotionLimits {
     fn default() -> Self {
+        let s = acsm_core::kinematics::SlideLimits::default();
         Self {
             monotonic_tolerance_mm: 30.0,
             end_tolerance_mm: 15.0,
+            slide_min_mm: s.min_mm,
+            slide_max_mm: s.max_mm,
+            arc_radius_mm: s.arc_radius_mm,
         }
+    }
+}
+
+impl MotionLimits {
+    /// The controller's model of the robot: the GMF A-510 arm on the slide.
+    pub fn workspace(&self) -> Workspace {
+        Workspace {
+            solver: acsm_core::kinematics::SlideSolver::new(
+                acsm_core::kinematics::Scara::default(),
+                acsm_core::kinematics::SlideLimits {
+                    min_mm: self.slide_min_mm,
+                    max_mm: self.slide_max_mm,
+                    arc_radius_mm: self.arc_radius_mm,
+                    monotonic_tolerance_mm: self.monotonic_tolerance_mm,
+                },
+            ),
+        }
+    }
+}
+
+/// Where the robot can put the tool: a point is in the workspace if the arm reaches it
+/// with the slide at its best position (App. F `startslide`), heading included.
+#[derive(Clone, Copy, Debug)]
+pub struct Workspace {
+    solver: acsm_core::kinematics::SlideSolver,
+}
+
+impl Workspace {
+    /// `Ok` if the tool can be put at `(x, y)` heading `heading_rad`; else why not.
+    pub fn reaches(
+        &self,
+        x_mm: f64,
+        y_mm: f64,
+        heading_rad: f64,
+    ) -> Result<(), acsm_core::kinematics::SlideError> {
+        if !(x_mm.is_finite() && y_mm.is_finite() && heading_rad.is_finite()) {
+            return Err(acsm_core::kinematics::SlideError::Unreachable {
+                x_mm,
+                y_mm,
+                why: acsm_core::kinematics::KinematicsError::NotFinite,
+            });
+        }
+        let mut s = self.solver;
+        s.start(x_mm, y_mm, heading_rad).map(|_| ())
     }
 }
 

@@ -18,11 +18,16 @@
 //!   ICU closing its line while the RPS waits at rest for a path ends the job cleanly);
 //! * a truncated or malformed path is logged; the controller waits for a valid one;
 //! * a target the robot refuses → the search's other side if searching, else
-//!   [`FollowError::Refused`], ICU code [`OUT_OF_RANGE`].
+//!   [`FollowError::Refused`], ICU code [`OUT_OF_RANGE`]; a target outside the
+//!   controller's own workspace model is treated the same way without being commanded;
+//! * a download with a point outside the workspace (or going back along the slide) is
+//!   refused: not acknowledged, ICU code [`PATH_OUT_OF_REACH`];
+//! * a panic in the loop → hold, ICU code [`INTERNAL_FAULT`].
 
 use crate::config::RpsConfig;
 use crate::signals::{
-    INTERNAL_FAULT, LSS_NOISY, LSS_SILENT, OUT_OF_RANGE, PORT_CLOSED, status_kind,
+    INTERNAL_FAULT, LSS_NOISY, LSS_SILENT, OUT_OF_RANGE, PATH_OUT_OF_REACH, PORT_CLOSED,
+    status_kind,
 };
 use acsm_core::geometry::Pose;
 use acsm_core::path::Waypoint;
@@ -78,6 +83,8 @@ pub struct FollowReport {
     /// LSS bytes not used: late, unrequested, bursts, probation replies.
     pub lss_dropped: u64,
     pub path_errors: u64,
+    /// Downloads refused because a point lies outside the workspace (code 1006).
+    pub paths_refused: u64,
     /// Paths received (the first and every correction).
     pub paths: u64,
     /// Status messages sent besides updates, in order.
@@ -192,8 +199,9 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
     let t0 = Instant::now();
     loop {
         if let Some(p) = paths.poll(&mut *icu, &mut report, log)? {
-            accept(&mut sup, &p, &mut report, log);
-            break;
+            if take(&mut *icu, o.cfg, &mut sup, &p, &mut report, log)? {
+                break;
+            }
         }
         if t0.elapsed() > path_timeout {
             return Err(FollowError::NoPath(path_timeout));
@@ -245,8 +253,9 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
     result.map(|()| report)
 }
 
-/// Path downloads as they arrive on the ICU line, each acknowledged (App. G: one byte when
-/// all points are in); malformed ones are logged and the decoder resyncs.
+/// Path downloads as they arrive on the ICU line; malformed ones are logged and the decoder
+/// resyncs. A whole one is acknowledged (App. G: one byte when all points are in) only once
+/// [`take`] has checked it against the workspace.
 struct PathInbox {
     dec: PathDecoder,
     buf: [u8; 256],
@@ -277,9 +286,6 @@ impl PathInbox {
                 log(&format!("ICU: {e}"));
             }
         });
-        if got.is_some() {
-            write_all(icu, &[PATH_ACK])?;
-        }
         Ok(got)
     }
 }
@@ -290,7 +296,69 @@ fn waypoints(path: &[PathPoint]) -> Vec<Waypoint> {
         .collect()
 }
 
-/// Gives a download to the supervisor and logs what it did with it.
+/// Checks a download against the controller's own workspace (every point reachable, the
+/// path monotonic in x within the slide's tolerance, App. F), then acknowledges it and gives
+/// it to the supervisor — or refuses it: no acknowledgement, status code
+/// [`PATH_OUT_OF_REACH`] at the first point that fails, and the supervisor keeps what it had.
+fn take(
+    icu: &mut dyn SerialPort,
+    cfg: &RpsConfig,
+    sup: &mut Supervisor,
+    p: &[PathPoint],
+    report: &mut FollowReport,
+    log: &mut dyn FnMut(&str),
+) -> Result<bool, FollowError> {
+    if let Err((k, why)) = path_in_workspace(cfg, p) {
+        report.path_errors += 1;
+        report.paths_refused += 1;
+        log(&format!(
+            "ICU path of {} points refused, not acknowledged: point {k}: {why}",
+            p.len()
+        ));
+        let at = Pose::new(
+            p[k].x_mm as f64,
+            p[k].y_mm as f64,
+            (p[k].phi_deg as f64).to_radians(),
+        );
+        status(icu, StatusKind::KarelError(PATH_OUT_OF_REACH), &at)?;
+        return Ok(false);
+    }
+    write_all(icu, &[PATH_ACK])?;
+    accept(sup, p, report, log);
+    Ok(true)
+}
+
+/// The first point of `p` outside the workspace, or going back along x by more than the
+/// slide's tolerance, with why.
+fn path_in_workspace(cfg: &RpsConfig, p: &[PathPoint]) -> Result<(), (usize, String)> {
+    let ws = cfg.limits.workspace();
+    let tol = cfg.limits.monotonic_tolerance_mm;
+    let way = match (p.first(), p.last()) {
+        (Some(a), Some(b)) if b.x_mm != a.x_mm => (b.x_mm - a.x_mm).signum() as f64,
+        _ => 0.0,
+    };
+    let mut furthest = f64::NEG_INFINITY;
+    for (k, q) in p.iter().enumerate() {
+        let w = Waypoint::from_wire(q.x_mm, q.y_mm, q.phi_deg);
+        ws.reaches(w.x_mm, w.y_mm, w.heading_rad)
+            .map_err(|e| (k, e.to_string()))?;
+        let along = w.x_mm * way;
+        if along < furthest - tol {
+            return Err((
+                k,
+                format!(
+                    "x = {} mm goes back {:.0} mm along the slide (tolerance {tol} mm, App. F)",
+                    q.x_mm,
+                    furthest - along
+                ),
+            ));
+        }
+        furthest = furthest.max(along);
+    }
+    Ok(())
+}
+
+/// Gives a checked download to the supervisor and logs what it did with it.
 fn accept(
     sup: &mut Supervisor,
     p: &[PathPoint],
@@ -343,6 +411,7 @@ fn follow(
     let timing = o.cfg.link.lss_timing();
     let path_timeout = Duration::from_secs_f64(o.cfg.link.path_timeout_s);
     let mut link = ControllerLink::new(o.dialect, timing);
+    let workspace = o.cfg.limits.workspace();
     let (mut last_target, _) = robot.pose()?;
     let mut buf = [0u8; 64];
     let t0 = Instant::now();
@@ -351,7 +420,9 @@ fn follow(
     let mut waiting_since: Option<Instant> = None;
     loop {
         match paths.poll(icu, report, log) {
-            Ok(Some(p)) => accept(sup, &p, report, log),
+            Ok(Some(p)) => {
+                take(icu, o.cfg, sup, &p, report, log)?;
+            }
             Ok(None) => {}
             // The ICU ended the job while the RPS, at rest, waited for its answer.
             Err(FollowError::Port(TransportError::Closed))
@@ -433,7 +504,15 @@ fn follow(
                 report.signals.push(format!("{:?}", sig.kind));
             }
             match step.command {
-                Next::Move(target) => match robot.move_to(&target) {
+                Next::Move(target) => match workspace
+                    .reaches(target.x_mm, target.y_mm, target.heading_rad)
+                    .map_err(|e| {
+                        FollowError::Refused(format!(
+                            "outside the controller's workspace, not commanded: {e}"
+                        ))
+                    })
+                    .and_then(|()| robot.move_to(&target))
+                {
                     Ok(()) => {
                         report.moves += 1;
                         last_target = target;

@@ -17,6 +17,9 @@ pub const LSS_NOISY: u16 = 1004;
 /// ICU error code: the controller itself failed (a panic caught at the cycle's boundary);
 /// the robot was held.
 pub const INTERNAL_FAULT: u16 = 1005;
+/// ICU status code: a path download refused, not acknowledged — its point at (x, y) is
+/// outside the controller's workspace, or goes back along the slide (App. F).
+pub const PATH_OUT_OF_REACH: u16 = 1006;
 
 /// The status frame's data type for a supervisor signal.
 pub fn status_kind(k: SignalKind) -> StatusKind {

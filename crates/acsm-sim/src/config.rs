@@ -119,6 +119,9 @@ impl SimConfig {
             limits: MotionLimits {
                 monotonic_tolerance_mm: self.slide.monotonic_tolerance_mm,
                 end_tolerance_mm: self.run.end_tolerance_mm,
+                slide_min_mm: self.slide.min_mm,
+                slide_max_mm: self.slide.max_mm,
+                arc_radius_mm: self.slide.arc_radius_mm,
             },
             ..RpsConfig::default()
         }

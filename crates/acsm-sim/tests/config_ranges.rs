@@ -76,6 +76,9 @@ fn every_numeric_key_is_refused_by_name_or_runs_within_its_limits() {
                         "scan.fov_mm" => "mount.fov_mm",
                         "slide.monotonic_tolerance_mm" => "limits.monotonic_tolerance_mm",
                         "run.end_tolerance_mm" => "limits.end_tolerance_mm",
+                        "slide.min_mm" => "limits.slide_min_mm",
+                        "slide.max_mm" => "limits.slide_max_mm",
+                        "slide.arc_radius_mm" => "limits.arc_radius_mm",
                         _ => "",
                     };
                     // A key bounded by another (max by min, cutoff by rate) may name either.

@@ -61,6 +61,8 @@ pub enum KinematicsError {
         angle_deg: f64,
         limit_deg: f64,
     },
+    /// A coordinate or the heading is NaN or infinite: no pose at all.
+    NotFinite,
 }
 
 impl fmt::Display for KinematicsError {
@@ -82,6 +84,7 @@ impl fmt::Display for KinematicsError {
                 f,
                 "{joint} would be at {angle_deg:.1}°, past its ±{limit_deg:.1}° limit"
             ),
+            Self::NotFinite => write!(f, "a coordinate or the heading is not a finite number"),
         }
     }
 }
@@ -153,6 +156,9 @@ impl Scara {
         config: ArmConfig,
         max_radius_mm: f64,
     ) -> Result<Joints, KinematicsError> {
+        if !(x_mm.is_finite() && y_mm.is_finite() && heading_rad.is_finite()) {
+            return Err(KinematicsError::NotFinite);
+        }
         let l = &self.limits;
         let r = libm::hypot(x_mm, y_mm);
         let max = max_radius_mm.min(l.link1_mm + l.link2_mm);

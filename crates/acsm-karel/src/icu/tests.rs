@@ -168,9 +168,73 @@ fn a_start_word_inside_data_does_not_lose_the_next_frame() {
         .collect();
     assert_eq!(frames, vec![a, b]);
     assert_eq!(
-        StatusKind::from_code(12345),
-        Some(StatusKind::KarelError(12345))
+        StatusKind::from_code(9999),
+        Some(StatusKind::KarelError(9999))
     );
+    assert_eq!(StatusKind::from_code(10000), None);
+    assert_eq!(StatusKind::from_code(STATUS_START), None);
+}
+
+/// Issue #11: a bare `7F FF` just before a frame was read as a frame of data type 32767
+/// (a KAREL error to the ICU, which stopped), swallowing the real frame's start word.
+#[test]
+fn a_stray_start_word_before_a_frame_is_not_a_frame() {
+    let f = StatusFrame {
+        kind: StatusKind::CrackPosition,
+        x_mm: 512,
+        y_mm: -75,
+        r_deg: 45,
+    };
+    for junk in [
+        &[0x7F, 0xFF][..],
+        &[0x7F, 0xFF, 0x7F, 0xFF],
+        &[0x00, 0x7F, 0xFF],
+    ] {
+        let mut bytes = junk.to_vec();
+        bytes.extend_from_slice(&f.encode());
+        let ev = StatusDecoder::default().feed(&bytes);
+        let frames: Vec<_> = ev
+            .iter()
+            .filter_map(|e| match e {
+                StatusEvent::Frame(f) => Some(*f),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(frames, vec![f], "{junk:02x?}: {ev:?}");
+    }
+}
+
+/// Issue #11: the fields are read as `docs/protocols.md` writes them, strictly: NUMPOINTS
+/// two digits, X/Y/PHI right-aligned with an optional `-` only.
+#[test]
+fn path_fields_are_strict() {
+    let ok = b"D01  300    0   0";
+    assert_eq!(
+        PathDecoder::default().feed(ok),
+        vec![PathEvent::Path(vec![PathPoint {
+            x_mm: 300,
+            y_mm: 0,
+            phi_deg: 0
+        }])]
+    );
+    for bad in [
+        &b"D 1  300    0   0"[..], // NUMPOINTS ' 1'
+        b"D01 +300    0   0",      // a '+'
+        b"D01  3 0    0   0",      // a space inside
+        b"D01    -    0   0",      // a sign alone
+        b"D01  300    0 -0-",      // a sign after digits
+        b"D01 0x12    0   0",      // not decimal
+    ] {
+        let ev = PathDecoder::default().feed(bad);
+        assert!(
+            ev.iter().all(|e| !matches!(e, PathEvent::Path(_)))
+                && ev
+                    .iter()
+                    .any(|e| matches!(e, PathEvent::Error(IcuError::BadField { .. }))),
+            "{:?}: {ev:?}",
+            core::str::from_utf8(bad).unwrap()
+        );
+    }
 }
 
 fn point() -> impl Strategy<Value = PathPoint> {
@@ -182,12 +246,18 @@ fn point() -> impl Strategy<Value = PathPoint> {
 }
 
 fn status() -> impl Strategy<Value = StatusFrame> {
-    (1u16..0x8000, any::<i16>(), any::<i16>(), any::<i16>()).prop_map(|(c, x, y, r)| StatusFrame {
-        kind: StatusKind::from_code(c).unwrap(),
-        x_mm: x,
-        y_mm: y,
-        r_deg: r,
-    })
+    (
+        1u16..=MAX_ERROR_CODE,
+        any::<i16>(),
+        any::<i16>(),
+        any::<i16>(),
+    )
+        .prop_map(|(c, x, y, r)| StatusFrame {
+            kind: StatusKind::from_code(c).unwrap(),
+            x_mm: x,
+            y_mm: y,
+            r_deg: r,
+        })
 }
 
 proptest! {

@@ -1,5 +1,6 @@
 use super::*;
 use crate::scenario;
+use acsm_core::geometry::Point;
 use acsm_core::kinematics::{Scara, ScaraLimits, SlideLimits, SlideSolver};
 
 fn go(name: &str, cfg: &SimConfig) -> Summary {
@@ -342,5 +343,45 @@ fn bad_mode_settings_are_refused_by_name() {
             .expect(key)
             .to_string();
         assert!(e.contains(key), "{key}: {e}");
+    }
+}
+
+/// Issue #11: a digitised crack with vertices closer than 2.5 mm was lost (1 mm spacing
+/// after 54.9 mm): the emulator kept only the first 16 segments near the scan line. The
+/// same straight crack and a wandering one, resampled at 0.5 and 1 mm, are followed to
+/// their end in Modes 1, 2 and 3 (within ½ in in Modes 2 and 3), and the dense and the
+/// sparse copies give the same RMS within 0.5 mm.
+#[test]
+fn cracks_with_dense_vertices_are_followed() {
+    let (wandering, _) = scenario::build("wandering", 1).unwrap();
+    let straight = Crack::from_vertices(&[Point::new(0.0, 0.0), Point::new(1000.0, 0.0)], 5.0, 5.0);
+    for (name, sparse) in [("straight", straight), ("wandering", wandering)] {
+        for spacing in [0.5, 1.0] {
+            let n = (sparse.length_mm() / spacing) as usize;
+            let dense_rows: Vec<(Point, f64, f64)> = (0..=n)
+                .map(|k| {
+                    let (p, _) = sparse.at(k as f64 * spacing);
+                    (p, sparse.segments[0].width_mm, sparse.segments[0].depth_mm)
+                })
+                .collect();
+            let dense = Crack::from_rows(&dense_rows);
+            assert!(dense.segments.len() >= 900, "{}", dense.segments.len());
+            for mode in [1, 2, 3] {
+                let mut cfg = SimConfig::default();
+                cfg.supervisor.mode = mode;
+                let d = run(&dense, &cfg, 1, &mut NoRecorder).unwrap().summary;
+                let s = run(&sparse, &cfg, 1, &mut NoRecorder).unwrap().summary;
+                let what = format!("{name} at {spacing} mm, Mode {mode}");
+                assert!(d.completed && d.lost_events == 0, "{what}: {d:?}");
+                // Mode 1 follows the VSS's path: its offsets are the VSS's (issue #12).
+                assert!(mode == 1 || d.max_offset_mm < 12.7, "{what}: {d:?}");
+                assert!(
+                    (d.rms_offset_mm - s.rms_offset_mm).abs() < 0.5,
+                    "{what}: {} vs {}",
+                    d.rms_offset_mm,
+                    s.rms_offset_mm
+                );
+            }
+        }
     }
 }
