@@ -8,6 +8,29 @@ use acsm_lss::{Crack, CrackLoadError};
 use acsm_rps::config::{LawKind, RpsConfig};
 use acsm_sim::config::{ConfigFileError, SimConfig};
 use acsm_sim::log::McapRecorder;
+
+/// Set by SIGINT or SIGTERM once [`on_interrupt_set`] has installed the handler.
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Makes SIGINT and SIGTERM set `flag` instead of killing the process, so that what is being
+/// written can be finished. The handler only stores to an atomic (async-signal-safe). The
+/// one `unsafe` in the binary: installing a signal handler has no safe form in std.
+#[allow(unsafe_code)]
+fn on_interrupt_set(flag: &'static std::sync::atomic::AtomicBool) {
+    #[cfg(unix)]
+    {
+        extern "C" fn handler(_: libc::c_int) {
+            INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        let _ = flag;
+        // SAFETY: `handler` is async-signal-safe (one atomic store) and lives for the
+        // whole program.
+        unsafe {
+            libc::signal(libc::SIGINT, handler as *const () as libc::sighandler_t);
+            libc::signal(libc::SIGTERM, handler as *const () as libc::sighandler_t);
+        }
+    }
+}
 use acsm_sim::plot;
 use acsm_sim::scenario::{self, UnknownScenario};
 use acsm_sim::sim::{NoRecorder, Recorder, SimError, SimOutput, run};
@@ -126,6 +149,11 @@ enum Command {
     LssServe(LssServeArgs),
     /// List the built-in scenarios.
     Scenarios,
+    /// Tools for `acsm sim --mcap` logs.
+    Log {
+        #[command(subcommand)]
+        action: LogAction,
+    },
     /// Print the default configuration as TOML (every gain, rate and limit).
     Config {
         #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
@@ -133,6 +161,18 @@ enum Command {
         /// Print the controller's configuration (`acsm follow --config`) instead.
         #[arg(long)]
         rps: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum LogAction {
+    /// Rewrite the whole messages of a log cut short (a killed run) as a complete MCAP file
+    /// that every reader opens; says how many messages were kept and where the input stops.
+    Recover {
+        /// The log cut short.
+        input: PathBuf,
+        /// The complete file to write.
+        output: PathBuf,
     },
 }
 
@@ -678,6 +718,24 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::Config { preset, rps } => print_config(&preset, rps),
+        Command::Log {
+            action: LogAction::Recover { input, output },
+        } => acsm_sim::log::recover(&input, &output)
+            .map_err(|source| CliError::Log {
+                path: input.clone(),
+                source,
+            })
+            .map(|r| {
+                println!(
+                    "acsm log recover — {}: {} messages written to {}{}",
+                    input.display(),
+                    r.messages,
+                    output.display(),
+                    r.cut
+                        .map(|c| format!("; the input stops there: {}", c.why))
+                        .unwrap_or_else(|| "; the input was whole".into())
+                )
+            }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -854,10 +912,15 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     let out: SimOutput = match &a.mcap {
         Some(p) => {
-            let mut rec = McapRecorder::create(p, &crack).map_err(|source| CliError::Mcap {
-                path: p.clone(),
-                source,
-            })?;
+            // SIGINT or SIGTERM ends the run early with the log finished (issue #11): a
+            // killed run's file is otherwise unreadable to seeking readers.
+            on_interrupt_set(&INTERRUPTED);
+            let mut rec = McapRecorder::create(p, &crack)
+                .map_err(|source| CliError::Mcap {
+                    path: p.clone(),
+                    source,
+                })?
+                .cancel_on(&INTERRUPTED);
             let out = run(&crack, &cfg, seed, &mut rec as &mut dyn Recorder)?;
             rec.finish().map_err(|source| CliError::Mcap {
                 path: p.clone(),

@@ -387,7 +387,7 @@ fn mode_run(tag: &str, scenario: &str, mode: &str, follow_extra: &[&str]) -> Mod
     let relays = c.connect(&[&rig, &follow, &icu]);
     let (icu_ok, icu_out, icu_err) = wait(icu, Duration::from_secs(60));
     let (follow_ok, follow_out, follow_err) = wait(follow, Duration::from_secs(40));
-    let _ = wait(rig, Duration::from_secs(45));
+    let (_, rig_out, rig_err) = wait(rig, Duration::from_secs(45));
     c.stop.store(true, Ordering::Relaxed);
     relays.into_iter().for_each(|r| r.join().unwrap());
     let codes = std::fs::read_to_string(&icu_log)
@@ -407,7 +407,7 @@ fn mode_run(tag: &str, scenario: &str, mode: &str, follow_extra: &[&str]) -> Mod
         icu_ok,
         icu_out: format!("{icu_out}\n{icu_err}"),
         follow_ok,
-        follow_out: format!("{follow_out}\n{follow_err}"),
+        follow_out: format!("{follow_out}\n{follow_err}\nrig: {rig_out}\n{rig_err}"),
         codes,
         rig,
     }

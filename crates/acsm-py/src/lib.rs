@@ -524,17 +524,31 @@ fn sweep<'py>(
 }
 
 /// An `acsm sim --mcap` log as numpy columns: `{topic: {field: array}}` (numbers only, nested
-/// fields joined with dots, `log_time_s` added; a field a message lacks is NaN).
+/// fields joined with dots, `log_time_s` added; a field a message lacks is NaN). A file cut
+/// short (a killed run) gives what is whole, with a `RuntimeWarning` saying where it stops.
 #[pyfunction]
 fn read_mcap<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let cols = py
-        .detach(|| acsm_sim::log::read_columns(&path))
+    let (cols, cut) = py
+        .detach(|| acsm_sim::log::read_columns_whole(&path))
         .map_err(|e| match e {
             acsm_sim::log::ReadError::Io(io) => {
                 PyOSError::new_err(format!("{}: {io}", path.display()))
             }
             other => value_error(format!("{}: {other}", path.display())),
         })?;
+    if let Some(cut) = cut {
+        let msg = std::ffi::CString::new(format!(
+            "{}: {cut}; `acsm log recover` rewrites it as a complete file",
+            path.display()
+        ))
+        .unwrap_or_default();
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyRuntimeWarning>(),
+            &msg,
+            1,
+        )?;
+    }
     let out = PyDict::new(py);
     for (topic, fields) in cols {
         let d = PyDict::new(py);

@@ -28,6 +28,8 @@ pub struct McapRecorder {
     last_flush_s: f64,
     last_pose_s: f64,
     error: Option<mcap::McapError>,
+    /// Set from outside (a signal handler) to end the run early with the log finished.
+    cancel: Option<&'static std::sync::atomic::AtomicBool>,
 }
 
 /// The supervisor's states in the order of `state_code`.
@@ -104,6 +106,7 @@ impl McapRecorder {
             last_flush_s: 0.0,
             last_pose_s: f64::NEG_INFINITY,
             error: None,
+            cancel: None,
         };
         let pts: Vec<[f64; 2]> = std::iter::once(crack.start())
             .chain(crack.segments.iter().map(|s| s.b))
@@ -142,6 +145,13 @@ impl McapRecorder {
         }
     }
 
+    /// Ends the run early (with the log finished by [`Self::finish`]) once `flag` is set,
+    /// e.g. by a SIGINT or SIGTERM handler.
+    pub fn cancel_on(mut self, flag: &'static std::sync::atomic::AtomicBool) -> Self {
+        self.cancel = Some(flag);
+        self
+    }
+
     /// Writes the summary section and closes the file; reports the first write error.
     pub fn finish(mut self) -> Result<(), mcap::McapError> {
         if let Some(e) = self.error.take() {
@@ -153,6 +163,11 @@ impl McapRecorder {
 }
 
 impl Recorder for McapRecorder {
+    fn cancelled(&self) -> bool {
+        self.cancel
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+    }
+
     fn profile(&mut self, t_s: f64, tool: &Pose, heights: &[f32], r: &LssReading) {
         let hs: Vec<Option<f32>> = heights
             .iter()
@@ -234,6 +249,8 @@ pub enum ReadError {
     Io(#[from] std::io::Error),
     #[error("not a readable MCAP file: {0}")]
     Mcap(#[from] mcap::McapError),
+    #[error("the file was {0}; `acsm log recover` rewrites what is whole")]
+    Truncated(Cut),
     #[error("message {index} on {topic} is not JSON: {why}")]
     Json {
         topic: String,
@@ -242,13 +259,54 @@ pub enum ReadError {
     },
 }
 
-/// Reads `path` into [`Columns`].
+/// Reads `path` into [`Columns`]; a file cut short (a killed run) is an error — see
+/// [`read_columns_whole`] for what of it is whole.
 pub fn read_columns(path: &Path) -> Result<Columns, ReadError> {
+    let (cols, cut) = read_columns_whole(path)?;
+    match cut {
+        None => Ok(cols),
+        Some(c) => Err(ReadError::Truncated(c)),
+    }
+}
+
+/// Where a file stopped being readable: the messages read before, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cut {
+    pub messages: usize,
+    pub why: String,
+}
+
+impl std::fmt::Display for Cut {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "cut short after {} whole messages ({})",
+            self.messages, self.why
+        )
+    }
+}
+
+/// Reads every whole message of `path` in file order, without the summary section (so a
+/// file cut short by a crash, SIGKILL or a full disk reads up to its last whole chunk),
+/// into [`Columns`]; says where and why it stopped if it did not reach the end.
+pub fn read_columns_whole(path: &Path) -> Result<(Columns, Option<Cut>), ReadError> {
     let buf = std::fs::read(path)?;
     let mut out: Columns = BTreeMap::new();
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    let mut cut = None;
+    let mut read = 0usize;
     for m in mcap::MessageStream::new(&buf)? {
-        let m = m?;
+        let m = match m {
+            Ok(m) => m,
+            Err(e) => {
+                cut = Some(Cut {
+                    messages: read,
+                    why: e.to_string(),
+                });
+                break;
+            }
+        };
+        read += 1;
         let topic = m.channel.topic.clone();
         let n = *counts.get(&topic).unwrap_or(&0);
         let v: serde_json::Value =
@@ -274,7 +332,43 @@ pub fn read_columns(path: &Path) -> Result<Columns, ReadError> {
             col.resize(n, f64::NAN);
         }
     }
-    Ok(out)
+    Ok((out, cut))
+}
+
+/// What [`recover`] did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recovered {
+    pub messages: usize,
+    pub cut: Option<Cut>,
+}
+
+/// Rewrites the whole messages of a file cut short (`input`) as a complete MCAP file
+/// (`output`) with its summary section, which every reader opens (`acsm log recover`).
+pub fn recover(input: &Path, output: &Path) -> Result<Recovered, ReadError> {
+    let buf = std::fs::read(input)?;
+    let mut w = mcap::WriteOptions::new()
+        .compression(None)
+        .profile("")
+        .create(BufWriter::new(File::create(output)?))?;
+    let mut messages = 0;
+    let mut cut = None;
+    for m in mcap::MessageStream::new(&buf)? {
+        match m {
+            Ok(m) => {
+                w.write(&m)?;
+                messages += 1;
+            }
+            Err(e) => {
+                cut = Some(Cut {
+                    messages,
+                    why: e.to_string(),
+                });
+                break;
+            }
+        }
+    }
+    w.finish()?;
+    Ok(Recovered { messages, cut })
 }
 
 fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, f64)>) {

@@ -26,6 +26,8 @@ pub enum EndReason {
     ControllerError(String),
     /// The robot controller was busy when a move had to go out.
     ControllerBusy,
+    /// Stopped from outside (SIGINT or SIGTERM): the log was finished, the run was not.
+    Interrupted,
 }
 
 impl EndReason {
@@ -41,6 +43,7 @@ impl EndReason {
             EndReason::Lost => "lost",
             EndReason::ControllerError(_) => "controller_error",
             EndReason::ControllerBusy => "controller_busy",
+            EndReason::Interrupted => "interrupted",
         }
     }
 
@@ -64,6 +67,7 @@ impl EndReason {
                     .to_string(),
             ),
             "controller_busy" => EndReason::ControllerBusy,
+            "interrupted" => EndReason::Interrupted,
             _ => return None,
         })
     }
@@ -83,6 +87,7 @@ impl fmt::Display for EndReason {
             EndReason::Lost => f.write_str("crack lost"),
             EndReason::ControllerError(e) => write!(f, "controller error: {e}"),
             EndReason::ControllerBusy => f.write_str("controller busy"),
+            EndReason::Interrupted => f.write_str("interrupted (SIGINT or SIGTERM)"),
         }
     }
 }

@@ -134,6 +134,11 @@ pub trait Recorder {
     fn state(&mut self, _t_s: f64, _mode: Mode, _transition: &Transition) {}
     /// A message on the ICU link.
     fn icu(&mut self, _t_s: f64, _message: IcuMessage) {}
+    /// True when the run should stop now (a signal): it ends with
+    /// [`EndReason::Interrupted`], and the recorder can still finish its log.
+    fn cancelled(&self) -> bool {
+        false
+    }
 }
 
 /// Records nothing.
@@ -345,6 +350,10 @@ pub fn run(
             break;
         }
         if t > timeout_s {
+            break;
+        }
+        if steps % 64 == 0 && recorder.cancelled() {
+            end_reason = EndReason::Interrupted;
             break;
         }
         if let Some(why) = &stopping {
