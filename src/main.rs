@@ -738,6 +738,11 @@ fn main() -> ExitCode {
             }),
     };
     match result {
+        // Interrupted (SIGINT/SIGTERM) with the log finished: the shell's 128 + SIGINT.
+        Ok(()) if INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed) => {
+            eprintln!("acsm: interrupted; the log was finished");
+            ExitCode::from(130)
+        }
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("acsm: {e}");

@@ -64,3 +64,72 @@ def test_a_mode_1_log_holds_every_transition_and_icu_message(tmp_path):
     assert len(paths) == s["paths_received"] and all(len(p["path"]) == p["points"] > 1 for p in paths)
     sent = [d["kind"] for d in icu if d["direction"] == "to_icu"]
     assert sent.count("crack_pos") >= 1 and "beg_srch" in sent and len(sent) == s["icu_messages"]
+
+
+# Issue #11: logs that survive. A long run (a slow robot, a fine plant step, 400 profiles a
+# second of 1024 points: about 1.7 s and 47 MB here) stopped from outside.
+SLOW = "[plant]\ndt_s = 0.00001\nspeed_mm_s = 100.0\n[scan]\nrate_hz = 400.0\npoints = 1024\n"
+
+
+def _long_run(tmp_path, sig, after_s=0.6):
+    import signal
+    import time
+    cfg = tmp_path / "slow.toml"
+    cfg.write_text(SLOW)
+    log, summ = tmp_path / "long.mcap", tmp_path / "s.json"
+    p = subprocess.Popen([str(BIN), "sim", "--scenario", "rough", "--config", str(cfg), "--mcap", str(log), "--summary-json", str(summ)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    time.sleep(after_s)
+    assert p.poll() is None, "the run ended before the signal"
+    p.send_signal(sig)
+    p.communicate(timeout=60)
+    return p.returncode, log, summ
+
+
+def _count(reader):
+    return sum(1 for _ in reader.iter_messages())
+
+
+def test_sigterm_and_sigint_finish_the_log(tmp_path):
+    import signal
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        rc, log, summ = _long_run(tmp_path, sig)
+        assert rc == 130, rc
+        with open(log, "rb") as f:
+            reader = make_reader(f)
+            n = _count(reader)
+            assert reader.get_summary() is not None
+        assert n > 1000, n
+        s = json.loads(summ.read_text())
+        assert s["end_code"] == "interrupted" and s["completed"] is False
+
+
+def test_after_sigkill_the_whole_chunks_are_read_and_recovered(tmp_path):
+    import signal
+    import warnings
+    from mcap.reader import NonSeekingReader
+    rc, log, _ = _long_run(tmp_path, signal.SIGKILL)
+    assert rc == -signal.SIGKILL
+    with open(log, "rb") as f:
+        streamed = 0
+        try:
+            for _ in NonSeekingReader(f).iter_messages(log_time_order=False):
+                streamed += 1
+        except Exception:
+            pass  # the last record is cut short
+    assert streamed > 1000, streamed
+    # The Python API reads what is whole, and says the file was cut short.
+    import acsm
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        cols = acsm.read_mcap(str(log))
+    assert any("cut short" in str(x.message) for x in w), [str(x.message) for x in w]
+    got = sum(len(next(iter(c.values()))) for c in cols.values())
+    assert got >= streamed - 1, (got, streamed)
+    # `acsm log recover` rewrites them as a file every reader opens, the seeking one too.
+    out = tmp_path / "recovered.mcap"
+    r = subprocess.run([str(BIN), "log", "recover", str(log), str(out)], check=True, capture_output=True, text=True)
+    assert "messages written" in r.stdout and "stops there" in r.stdout, r.stdout
+    with open(out, "rb") as f:
+        n = _count(make_reader(f))
+    assert n == got, (n, got)
