@@ -73,6 +73,10 @@ pub enum LineFault {
         every: Duration,
         byte: Option<u8>,
     },
+    /// Nothing gets through (a cable pulled half out).
+    Silence,
+    /// The line hangs up: the relay ends and both sides see the hang-up.
+    HangUp,
 }
 
 /// As [`relay`], with `fault` on the line from `a` to `b`.
@@ -87,6 +91,17 @@ pub fn relay_faulty(
         a.set_timeout(Duration::from_millis(1)).unwrap();
         b.set_timeout(Duration::from_millis(1)).unwrap();
     }
+    relay_switched(a, b, stop, Arc::new(std::sync::Mutex::new(fault)))
+}
+
+/// As [`relay_faulty`], with the fault read from `fault` as the relay goes, so a test can
+/// switch it (the soak test's fault schedule).
+pub fn relay_switched(
+    mut a: TTYPort,
+    mut b: TTYPort,
+    stop: Arc<AtomicBool>,
+    fault: Arc<std::sync::Mutex<LineFault>>,
+) -> thread::JoinHandle<()> {
     thread::spawn(move || {
         let mut buf = [0u8; 512];
         // serialport reports a hang-up before the bytes still waiting on that pty: on a
@@ -107,6 +122,10 @@ pub fn relay_faulty(
             if stop.load(Ordering::Relaxed) {
                 break;
             }
+            let fault = fault.lock().unwrap().clone();
+            if matches!(fault, LineFault::HangUp) {
+                break;
+            }
             let now = Instant::now();
             if let LineFault::Stream { every, byte } = &fault {
                 while next_tick <= now {
@@ -123,6 +142,7 @@ pub fn relay_faulty(
                     let chunk = buf[..n].to_vec();
                     match &fault {
                         LineFault::None | LineFault::Stream { .. } => due.push_back((now, chunk)),
+                        LineFault::Silence | LineFault::HangUp => {}
                         LineFault::Glued(j) => {
                             let mut c = chunk;
                             c.push(*j);
@@ -297,6 +317,22 @@ impl Chain {
         let stop = self.stop.clone();
         self.relays
             .push(Box::new(move || relay_faulty(ma, mb, stop, fault)));
+        names
+    }
+    /// A cable whose fault on the line from its first side to its second the test switches
+    /// as it runs.
+    pub fn switched_cable(&mut self, fault: Arc<std::sync::Mutex<LineFault>>) -> (String, String) {
+        let mut a = pty();
+        let mut b = pty();
+        let (mut ma, mut mb) = (a.master.take().unwrap(), b.master.take().unwrap());
+        ma.set_timeout(Duration::from_millis(1)).unwrap();
+        mb.set_timeout(Duration::from_millis(1)).unwrap();
+        let names = (a.name.clone(), b.name.clone());
+        self.ptys.push(a);
+        self.ptys.push(b);
+        let stop = self.stop.clone();
+        self.relays
+            .push(Box::new(move || relay_switched(ma, mb, stop, fault)));
         names
     }
     /// A pty whose master this test keeps (to play a peer itself).
