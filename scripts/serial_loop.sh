@@ -1,17 +1,19 @@
 #!/usr/bin/env bash
-# Runs the serial-rig suite (tests/serial_rig.rs, real pty pairs) N times in a row and counts
-# the passes (issue #11: the suite must pass 50 runs in a row on a 2-core machine).
+# Runs the serial suites (tests/serial_rig.rs and tests/lss_link.rs, real pty pairs) N times
+# in a row and counts the passes (issue #11: they must pass 50 runs in a row on a 2-core
+# machine).
 #
 #   scripts/serial_loop.sh [N]        # default 50; stops at the first failure with its log
 #   KEEP_GOING=1 scripts/serial_loop.sh N   # runs all N and counts the failures (a rate)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 n="${1:-50}"
-cargo test --release --test serial_rig --no-run --quiet
+suites=(--test serial_rig --test lss_link)
+cargo test --release "${suites[@]}" --no-run --quiet
 log="$(mktemp)"
 failed=0
 for i in $(seq 1 "$n"); do
-  if ! cargo test --release --test serial_rig --quiet > "$log" 2>&1; then
+  if ! cargo test --release "${suites[@]}" --quiet > "$log" 2>&1; then
     failed=$((failed + 1))
     if [[ -z "${KEEP_GOING:-}" ]]; then
       tail -60 "$log"
@@ -21,7 +23,7 @@ for i in $(seq 1 "$n"); do
     echo "run $i: FAILED: $(grep -E -- '--- FAILED' "$log" | tr '\n' ' ')"
     continue
   fi
-  echo "run $i: $(grep -E '^test result' "$log")"
+  echo "run $i: $(grep -E '^test result' "$log" | tr '\n' ' ')"
 done
 echo "serial suite: $((n - failed)) of $n runs passed"
 [[ "$failed" == 0 ]]
