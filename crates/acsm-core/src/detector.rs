@@ -420,6 +420,12 @@ fn walk(cfg: &DetectorConfig, d: &[f32], thr: f32, min_depth: f64, spacing_mm: f
             drop += s;
             i += 1;
         }
+        if i == start {
+            // A step that is neither flat nor steep — NaN, from heights near f32::MAX whose
+            // differences overflow (issue #16: 1e37 with ±inf looped for ever) — is skipped.
+            i += 1;
+            continue;
+        }
         let wall = Wall {
             first: start,
             last: i,

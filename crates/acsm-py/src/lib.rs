@@ -299,8 +299,32 @@ struct SlideSolver(CoreSlide);
 impl SlideSolver {
     #[new]
     #[pyo3(signature = (min_mm=-615.0, max_mm=615.0, arc_radius_mm=561.0, monotonic_tolerance_mm=2.0))]
-    fn new(min_mm: f64, max_mm: f64, arc_radius_mm: f64, monotonic_tolerance_mm: f64) -> Self {
-        Self(CoreSlide::new(
+    fn new(
+        min_mm: f64,
+        max_mm: f64,
+        arc_radius_mm: f64,
+        monotonic_tolerance_mm: f64,
+    ) -> PyResult<Self> {
+        acsm_core::config::ConfigError::ranges(&[
+            ("min_mm", min_mm, -1e5, 1e5, "-1e5 to 1e5 mm"),
+            (
+                "max_mm",
+                max_mm,
+                min_mm + 1.0,
+                1e5,
+                "more than min_mm + 1 mm, at most 1e5 mm",
+            ),
+            ("arc_radius_mm", arc_radius_mm, 1.0, 1e5, "1 to 1e5 mm"),
+            (
+                "monotonic_tolerance_mm",
+                monotonic_tolerance_mm,
+                0.0,
+                1000.0,
+                "0 to 1000 mm",
+            ),
+        ])
+        .map_err(value_error)?;
+        Ok(Self(CoreSlide::new(
             Scara::default(),
             SlideLimits {
                 min_mm,
@@ -308,7 +332,7 @@ impl SlideSolver {
                 arc_radius_mm,
                 monotonic_tolerance_mm,
             },
-        ))
+        )))
     }
     fn start<'py>(
         &mut self,

@@ -195,3 +195,24 @@ def test_a_false_crack_ends_in_no_crack_in_every_mode():
         assert not s["completed"] and s["end_code"] in ("icu_no_crack", "search_found_nothing"), (mode, s)
     runs = acsm.sweep([1, 2, 3], scenario="rough-voc", mode=3, threads=2)
     assert [r["mode"] for r in runs] == [3, 3, 3]
+
+
+def test_bad_values_raise_value_error_naming_them_never_panic():
+    """Issue #11: SlideSolver and config errors raised PanicException; NaN passed through
+    scara_inverse silently. Every bad value is a ValueError that names it."""
+    for kw, name in [(dict(min_mm=600.0, max_mm=-600.0), "max_mm"), (dict(arc_radius_mm=float("nan")), "arc_radius_mm")]:
+        with pytest.raises(ValueError, match=name):
+            acsm.SlideSolver(**kw)
+    for x, y, h in [(float("nan"), 0.0, 0.0), (400.0, float("inf"), 0.0), (400.0, 0.0, float("nan"))]:
+        with pytest.raises(ValueError, match="not a finite number"):
+            acsm.scara_inverse(x, y, h)
+    for toml, key in [
+        ("[law]\nmax_turn_per_step_deg = nan\n", "law.max_turn_per_step_deg"),
+        ("[plant]\nspeed_mm_s = nan\n", "plant.speed_mm_s"),
+        ("[plant]\ndamping = -1.0\n", "plant.damping"),
+        ("[plant]\nmax_pending_moves = 1000000000\n", "plant.max_pending_moves"),
+        ("[slide]\nmin_mm = 600.0\nmax_mm = -600.0\n", "slide.max_mm"),
+        ("[supervisor]\nplausible_slope = -1.0\n", "supervisor.plausible_slope"),
+    ]:
+        with pytest.raises(ValueError, match=key.replace(".", r"\.")):
+            acsm.simulate(scenario="straight", config=toml)

@@ -313,3 +313,29 @@ fn a_step_on_the_floor_does_not_cut_the_crack_short() {
         );
     }
 }
+
+/// Issue #16 (found by an independent peer): heights around 1e37 together with ±inf never
+/// returned — a NaN step was neither flat nor a wall, and the walk did not move on. Every
+/// such profile now returns, and whatever it returns is finite.
+#[test]
+fn huge_and_infinite_heights_return() {
+    let n = 512;
+    for pattern in 0..6u32 {
+        let h: Vec<f32> = (0..n)
+            .map(|i| match (i as u32 + pattern) % 7 {
+                0 => f32::INFINITY,
+                1 => f32::NEG_INFINITY,
+                2 => 1e37,
+                3 => -1e37,
+                4 => 3e38,
+                _ => (i as f32 * 0.37).sin() * 1e37,
+            })
+            .collect();
+        match detect(&DetectorConfig::default(), &h, 75.0 / 511.0) {
+            Ok(Detection::Crack(c)) => {
+                assert!(c.offset_mm.is_finite() && c.confidence.is_finite(), "{c:?}")
+            }
+            Ok(Detection::NoCrack(_)) | Err(_) => {}
+        }
+    }
+}

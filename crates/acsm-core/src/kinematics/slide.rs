@@ -126,7 +126,9 @@ impl SlideSolver {
     /// How far in front of the base the arc is at base y (|y| clamped to the radius).
     fn arc_x(&self, y_mm: f64) -> f64 {
         let r = self.limits.arc_radius_mm;
-        let y = y_mm.clamp(-r, r);
+        // max/min, not clamp: a negative radius (a bad config the caller should have
+        // refused) must not panic in the control cycle.
+        let y = y_mm.max(-r).min(r);
         libm::sqrt(r * r - y * y)
     }
 
@@ -169,7 +171,8 @@ impl SlideSolver {
         self.start_x = x_mm;
         let slide = self
             .arc_slide(x_mm, y_mm)
-            .clamp(self.limits.min_mm, self.limits.max_mm);
+            .max(self.limits.min_mm)
+            .min(self.limits.max_mm);
         self.finish(x_mm, y_mm, heading_rad, slide, None)
     }
 
@@ -223,7 +226,8 @@ impl SlideSolver {
                 why,
             })?;
         let slide = (prev.slide_mm + dx + self.arc_x(y1) - self.arc_x(y_mm))
-            .clamp(self.limits.min_mm, self.limits.max_mm);
+            .max(self.limits.min_mm)
+            .min(self.limits.max_mm);
         self.finish(x_mm, y_mm, heading_rad, slide, Some(prev.config))
     }
 }
