@@ -5,7 +5,8 @@
 # (`cargo fuzz cmin`) so that CI's short replay covers what the long run found. Appends one
 # line per target to crates/acsm-karel/fuzz/RUNS.md: date, target, executions, seconds,
 # corpus files after minimising.
-#   scripts/fuzz_long.sh [RUNS] [TARGET...]
+#   scripts/fuzz_long.sh [RUNS] [TARGET...]     (MAX_LEN=N: inputs of at most N bytes,
+#                                                 default 256: a few frames and their noise)
 set -euo pipefail
 RUNS="${1:-100000000}"
 shift || true
@@ -18,7 +19,7 @@ targets=("$@")
 for t in "${targets[@]}"; do
   log="$(mktemp)"
   start=$(date +%s)
-  if ! cargo fuzz run -s none "$t" -- -runs="$RUNS" -print_final_stats=1 > "$log" 2>&1; then
+  if ! cargo fuzz run -s none "$t" -- -runs="$RUNS" -max_len="${MAX_LEN:-256}" -print_final_stats=1 > "$log" 2>&1; then
     tail -40 "$log"
     echo "fuzz target $t failed (see the artifact above)"
     exit 1
@@ -27,6 +28,6 @@ for t in "${targets[@]}"; do
   done_runs=$(grep -oE 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -oE '[0-9]+$' || echo "?")
   cargo fuzz cmin -s none "$t" > "$log" 2>&1 || { tail -20 "$log"; exit 1; }
   files=$(ls "corpus/$t" | wc -l)
-  printf '| %s | %s | %s | %s | %s |\n' "$(date -u +%F)" "$t" "$done_runs" "$secs" "$files" | tee -a RUNS.md
+  printf '| %s | %s | %s | %s | %s |\n' "$(date -u +%F)" "$t" "$done_runs" "$secs" "$files (max_len ${MAX_LEN:-256})" | tee -a RUNS.md
   rm -f "$log"
 done

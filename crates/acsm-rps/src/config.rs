@@ -367,6 +367,27 @@ impl RpsConfig {
                 "0.1 to 1000 mm",
             ),
             (
+                "limits.slide_min_mm",
+                lim.slide_min_mm,
+                -100_000.0,
+                100_000.0,
+                "-1e5 to 1e5 mm",
+            ),
+            (
+                "limits.slide_max_mm",
+                lim.slide_max_mm,
+                lim.slide_min_mm + 1.0,
+                100_000.0,
+                "more than limits.slide_min_mm + 1 mm, at most 1e5 mm",
+            ),
+            (
+                "limits.arc_radius_mm",
+                lim.arc_radius_mm,
+                1.0,
+                100_000.0,
+                "1 to 1e5 mm",
+            ),
+            (
                 "link.path_timeout_s",
                 l.path_timeout_s,
                 0.001,
@@ -586,7 +607,8 @@ mod tests {
 
     /// Issue #11: `[law] max_turn_per_step_deg = nan` in `acsm follow --config` panicked
     /// after one move. Every numeric key × {NaN, inf, −1, 1e308} is refused — by its type
-    /// or by the check, naming that key — except where the range says `inf` (the gate off).
+    /// or by the check, naming that key — except where the range allows it (`inf`: the gate
+    /// off; −1 mm: a slide end).
     #[test]
     fn every_numeric_key_refuses_what_cannot_work_by_name() {
         let base = toml::Value::try_from(RpsConfig::default()).unwrap();
@@ -610,8 +632,10 @@ mod tests {
                     let name = format!("{section}.{key}");
                     match c.check() {
                         Err(e) => assert_eq!(e.key, name, "{name} = {bad}"),
+                        // The gate's `inf` turns it off; a slide may lie at negative x.
                         Ok(()) => assert!(
-                            name.starts_with("supervisor.plausible") && bad > 0.0,
+                            (name.starts_with("supervisor.plausible") && bad > 0.0)
+                                || (name.starts_with("limits.slide_") && bad == -1.0),
                             "{name} = {bad} accepted"
                         ),
                     }

@@ -291,6 +291,10 @@ impl std::fmt::Display for Cut {
 /// into [`Columns`]; says where and why it stopped if it did not reach the end.
 pub fn read_columns_whole(path: &Path) -> Result<(Columns, Option<Cut>), ReadError> {
     let buf = std::fs::read(path)?;
+    // Cut short is one thing; not an MCAP file at all is another.
+    if !buf.starts_with(mcap::MAGIC) {
+        return Err(ReadError::Mcap(mcap::McapError::BadMagic));
+    }
     let mut out: Columns = BTreeMap::new();
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     let mut cut = None;
@@ -346,6 +350,9 @@ pub struct Recovered {
 /// (`output`) with its summary section, which every reader opens (`acsm log recover`).
 pub fn recover(input: &Path, output: &Path) -> Result<Recovered, ReadError> {
     let buf = std::fs::read(input)?;
+    if !buf.starts_with(mcap::MAGIC) {
+        return Err(ReadError::Mcap(mcap::McapError::BadMagic));
+    }
     let mut w = mcap::WriteOptions::new()
         .compression(None)
         .profile("")
