@@ -208,10 +208,14 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
         r["followed_mm"].as_f64().unwrap() > sim.crack_length_mm - 40.0,
         "{r}"
     );
+    // Within ½ in (the mission's tolerance) and the in-process RMS + 2 mm: the link adds a
+    // byte time, the guard (3 ms) and the pose asked after the byte (≈ 7 ms at 300 mm/s is
+    // 2–3 mm at a turn); on a machine busy with other real-time programs the rig's max
+    // was 6.7 mm against 1.1 in process, so a bound of in-process + 5 mm was flaky.
     assert!(
-        rig_max < 25.4 && rig_max < sim.max_offset_mm + 5.0,
-        "rig max {rig_max} vs sim {}: {r}",
-        sim.max_offset_mm
+        rig_max < 12.7 && rig_rms < sim.rms_offset_mm + 2.0,
+        "rig max {rig_max}, RMS {rig_rms} vs sim RMS {}: {r}",
+        sim.rms_offset_mm
     );
     assert!(
         rig_rms < sim.rms_offset_mm + 2.0,
