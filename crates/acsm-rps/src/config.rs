@@ -114,6 +114,27 @@ impl Workspace {
         let mut s = self.solver;
         s.start(x_mm, y_mm, heading_rad).map(|_| ())
     }
+
+    /// Starts the model of the robot's own solver where the robot is (App. F `startslide`).
+    pub fn begin(&mut self, x_mm: f64, y_mm: f64, heading_rad: f64) {
+        let _ = self.solver.start(x_mm, y_mm, heading_rad);
+    }
+
+    /// Whether the robot will take `(x, y, heading)` as its next target: solved from the
+    /// slide position of the last target admitted, monotonic along the slide (App. F) — the
+    /// robot's own check, made before the move is commanded. Admitted, it becomes the last.
+    pub fn admit(
+        &mut self,
+        x_mm: f64,
+        y_mm: f64,
+        heading_rad: f64,
+    ) -> Result<(), acsm_core::kinematics::SlideError> {
+        self.reaches(x_mm, y_mm, heading_rad)?;
+        let mut trial = self.solver;
+        trial.step(x_mm, y_mm, heading_rad)?;
+        self.solver = trial;
+        Ok(())
+    }
 }
 
 /// The LSS and ICU links' timing (§3.3.1, App. G).

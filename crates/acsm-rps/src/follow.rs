@@ -411,8 +411,11 @@ fn follow(
     let timing = o.cfg.link.lss_timing();
     let path_timeout = Duration::from_secs_f64(o.cfg.link.path_timeout_s);
     let mut link = ControllerLink::new(o.dialect, timing);
-    let workspace = o.cfg.limits.workspace();
+    let mut workspace = o.cfg.limits.workspace();
     let (mut last_target, _) = robot.pose()?;
+    // The controller's model of the robot's solver, from where the robot is: every target
+    // is admitted by it before it is commanded, so the robot never has to refuse one.
+    workspace.begin(last_target.x_mm, last_target.y_mm, last_target.heading_rad);
     let mut buf = [0u8; 64];
     let t0 = Instant::now();
     link.start(t0.elapsed());
@@ -504,15 +507,22 @@ fn follow(
                 report.signals.push(format!("{:?}", sig.kind));
             }
             match step.command {
-                Next::Move(target) => match workspace
-                    .reaches(target.x_mm, target.y_mm, target.heading_rad)
-                    .map_err(|e| {
-                        FollowError::Refused(format!(
-                            "outside the controller's workspace, not commanded: {e}"
-                        ))
-                    })
-                    .and_then(|()| robot.move_to(&target))
-                {
+                Next::Move(target) => match {
+                    let before = workspace;
+                    let r = workspace
+                        .admit(target.x_mm, target.y_mm, target.heading_rad)
+                        .map_err(|e| {
+                            FollowError::Refused(format!(
+                                "outside the controller's workspace, not commanded: {e}"
+                            ))
+                        })
+                        .and_then(|()| robot.move_to(&target));
+                    if r.is_err() {
+                        // Not taken: the model stays where the robot is.
+                        workspace = before;
+                    }
+                    r
+                } {
                     Ok(()) => {
                         report.moves += 1;
                         last_target = target;
