@@ -178,9 +178,15 @@ fn a_crack_followed_through_the_rig_over_serial_lines() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     assert!(frames.len() > 20, "{} frames", frames.len());
+    // Updates before the end; in real time the tracker may lose the crack at the 45° turn
+    // and find it again (beg_srch 2, crack_pos 16: seen about 1 run in 10 in a 50-run
+    // loop), but never a fault code.
     assert!(
-        frames[..frames.len() - 1].iter().all(|f| f["code"] == 1),
-        "all updates before the end"
+        frames[..frames.len() - 1]
+            .iter()
+            .all(|f| [1, 2, 16].contains(&f["code"].as_u64().unwrap())),
+        "only updates, or a search that found the crack, before the end: {:?}",
+        frames.iter().map(|f| f["code"].clone()).collect::<Vec<_>>()
     );
     assert_eq!(frames.last().unwrap()["code"], 32, "end_crack last");
 
