@@ -2,7 +2,7 @@
 //! detect → filter → tracker law → slide/IK; `profile_floor`: one pass that only reads the
 //! same profile (the memory floor).
 
-use acsm_core::detector::{DetectorConfig, detect};
+use acsm_core::detector::{DetectorConfig, Method, detect};
 use acsm_core::filter::{LowpassSpec, SosState, design};
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{Scara, SlideLimits, SlideSolver};
@@ -61,6 +61,14 @@ fn benches(c: &mut Criterion) {
     let white = white_profile();
     g.bench_function("detect_white_noise", |b| {
         b.iter(|| detect(&det, black_box(&white), spacing))
+    });
+    // The detector it replaced (issue #16), in the same run.
+    let gradient = DetectorConfig {
+        method: Method::Gradient,
+        ..det
+    };
+    g.bench_function("detect_gradient", |b| {
+        b.iter(|| detect(&gradient, black_box(&prof), spacing))
     });
     let mut st = SosState::new();
     g.bench_function("filter", |b| {
@@ -152,25 +160,28 @@ fn benches(c: &mut Criterion) {
             .expect("a reachable walk");
     }
     slide.start(0.0, 0.0, 0.0).unwrap();
-    let mut k = 0u32;
-    g.bench_function("full", |b| {
-        b.iter(|| {
-            let d = detect(&det, black_box(&prof), spacing).unwrap();
-            let raw = d.crack().map(|c| c.offset_mm);
-            let f = raw.map(|o| sos.process(&mut st, o));
-            let from = Pose::new(0.0, 0.0, 0.0);
-            let s = tr.step(&from, f, &from);
-            // One slide/IK step per cycle, as the controller takes them: each target 14 mm
-            // on from the last along the path, which starts afresh every 40 cycles (560 mm;
-            // the restart, `startslide`, is not part of a cycle and is amortised here).
-            k = (k + 1) % 40;
-            if k == 0 {
-                slide.start(0.0, 0.0, 0.0).unwrap();
-            }
-            let x = 14.0 * k as f64 + s.target.x_mm;
-            black_box(slide.step(x, s.target.y_mm, s.target.heading_rad))
-        })
-    });
+    // `full` with the groove detector, `full_gradient` with the one it replaced (issue #16).
+    for (name, det) in [("full", det), ("full_gradient", gradient)] {
+        let mut k = 0u32;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let d = detect(&det, black_box(&prof), spacing).unwrap();
+                let raw = d.crack().map(|c| c.offset_mm);
+                let f = raw.map(|o| sos.process(&mut st, o));
+                let from = Pose::new(0.0, 0.0, 0.0);
+                let s = tr.step(&from, f, &from);
+                // One slide/IK step per cycle, as the controller takes them: each target 14 mm
+                // on from the last along the path, which starts afresh every 40 cycles (560 mm;
+                // the restart, `startslide`, is not part of a cycle and is amortised here).
+                k = (k + 1) % 40;
+                if k == 0 {
+                    slide.start(0.0, 0.0, 0.0).unwrap();
+                }
+                let x = 14.0 * k as f64 + s.target.x_mm;
+                black_box(slide.step(x, s.target.y_mm, s.target.heading_rad))
+            })
+        });
+    }
     g.finish();
 }
 

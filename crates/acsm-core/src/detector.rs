@@ -1,28 +1,51 @@
-//! The LSS crack-profile gradient detector (§3.2, Fig 3.2, Fig 3.4).
+//! The LSS crack-profile detector (§3.2, Fig 3.2, Fig 3.4): where, across the scan line, is
+//! the crack?
 //!
-//! §3.2: "If the height difference between two consecutive points is determined to be
-//! greater than the average surface roughness along the profile, the sensor program
-//! determines that the edge of a crack has been found. Once both edges of a crack have been
-//! found, the location of the center of the crack is determined." That is the core here,
-//! made robust for a road:
+//! §3.2 finds a crack's edges where "the height difference between two consecutive points is
+//! … greater than the average surface roughness". That works for the steep walls of a fresh
+//! crack, but a per-point step cannot see a V groove's sloped walls (issue #16: a V 17 mm wide
+//! and 8.8 mm deep was never found, and denser sampling made it worse). The default detector
+//! here ([`Method::Groove`]) therefore looks at *shape over a scale*, with mathematical
+//! morphology:
 //!
-//! 1. dropped points (NaN) are bridged by linear interpolation; a profile with fewer than
-//!    half its points valid is "no crack" ([`NoCrack::TooFewValidPoints`]);
-//! 2. single-point spikes are removed by a 3-point median (a crack ≥ 3 points wide survives);
-//! 3. a tilted or slightly curved road is removed by a least-squares quadratic baseline,
-//!    refitted without the points that lie below it (the crack itself);
-//! 4. the *average roughness* is the mean |difference| of consecutive residual heights; an
-//!    edge is a run of consecutive steps steeper than `edge_factor` times it;
-//! 5. a candidate is a falling edge followed by a rising edge, `min_width_mm..max_width_mm`
-//!    apart, whose floor lies at least `min_depth_sigma` RMS roughnesses (and
-//!    `min_depth_mm`) below the surface, and whose walls each drop at least 60% of that depth
-//!    (a texture valley has gentle sides: this is what keeps flat profiles "no crack");
-//! 6. of several candidates the deepest wins: depth is what sets a crack apart from texture
-//!    (a wide shallow valley can out-area a narrow real crack), and the main crack is deeper
-//!    than a hairline side branch.
+//! 1. dropped points (NaN, ±inf, or heights beyond ±[`MAX_HEIGHT_MM`]) are bridged by linear
+//!    interpolation; a profile with fewer than half its points valid is "no crack";
+//! 2. spikes — runs of up to `spike_points` points, up or down — are removed by an opening
+//!    and a closing with a flat element just wider than the run (two adjacent outliers are no
+//!    longer a confident crack);
+//! 3. the **black top-hat** `T = closing(h) − h`, with a flat element wider than
+//!    `max_width_mm`, is the depth of every valley narrower than that element below the rim
+//!    that bounds it. It does not care how steep the walls are (V, U, trapezoid, spalled),
+//!    and a tilted road, a sensor roll, a range offset or a pothole step give no valley at
+//!    all (a closing leaves a straight line or a step as it is);
+//! 4. the deepest valleys of `T` are the candidates; the rest of `T` is the background, whose
+//!    mean and spread are what a valley of texture looks like on this profile;
+//! 5. a candidate is a crack when its depth above the background mean is at least
+//!    `min_depth_sigma` background spreads and `min_depth_mm`, and its width at half depth is
+//!    within `min_width_mm..max_width_mm`; the deepest wins (depth is what sets the main crack
+//!    apart from a hairline branch beside it, §3.2);
+//! 6. its centre is the midpoint of the two half-depth crossings, interpolated between points:
+//!    exact for any symmetric cross-section, and on a vertical wall as sharp as the sampling.
 //!
-//! Positions: point `i` of `n` lies at `(i − (n−1)/2)·spacing` along the scan line, i.e.
-//! the profile runs along n̂ (see [`crate::geometry`]): offset > 0 = crack on the left.
+//! Every loop runs over the points a fixed number of times: the work never depends on the
+//! values (issue #16: a value-driven walk once hung on 1e37 and ±inf). Nothing allocates;
+//! scratch lives on the stack (five profiles of [`MAX_POINTS`] `f32`, 20 KB).
+//!
+//! The conventions, for every caller (the `.pyi` repeats them):
+//! - heights in mm, **up positive** (a crack is lower than the road), NaN = dropped point;
+//! - point `i` of `n` lies at `(i − (n−1)/2)·spacing` along the scan line from the sensor
+//!   centre, i.e. the profile runs along n̂ (see [`crate::geometry`]): **offset > 0 = crack on
+//!   the left** of the heading;
+//! - `width_mm` is the width at half depth (for a V groove half its rim-to-rim width, for a
+//!   vertical-walled crack the whole width); `depth_mm` is the floor's depth below the mean
+//!   surface level; `roughness_mm` is the spread (standard deviation) of the top-hat outside
+//!   the candidates, i.e. of the texture's own valleys; `confidence` is the calibrated
+//!   probability that the reading is the crack (see [`confidence`]);
+//! - `MIN_POINTS..=MAX_POINTS` points, `f32` heights (the sensor's own resolution is far
+//!   coarser than `f32`'s), spacing positive and finite.
+//!
+//! [`Method::Gradient`] (today's detector until issue #16) and [`Method::Report`] (§3.2's
+//! rule as written) are kept for comparison: `docs/results.md` measures all three.
 
 use core::fmt;
 
@@ -31,31 +54,101 @@ pub const MAX_POINTS: usize = 1024;
 /// Shortest profile worth analysing.
 pub const MIN_POINTS: usize = 16;
 
+/// Which detector runs (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum Method {
+    /// Morphological top-hat: shape over a scale (issue #16).
+    #[default]
+    Groove,
+    /// Edges from per-point steps against the mean |Δh|, robust baseline (before issue #16).
+    Gradient,
+    /// §3.2 as written: the first fall and the next rise steeper than the mean |Δh|.
+    Report,
+}
+
 /// Tuning of the detector; defaults suit the MVS-30 (75 mm, < 0.4 mm resolution, §3.2).
 /// With the `serde` feature it is the `[detector]` section of a config file as it is.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct DetectorConfig {
-    /// An edge step exceeds this many average roughnesses (mean |Δh|).
+    pub method: Method,
+    /// Gradient and report methods: an edge step exceeds this many average roughnesses
+    /// (mean |Δh|).
     pub edge_factor: f64,
-    /// The crack floor lies at least this many RMS roughnesses below the surface.
+    /// A crack's depth below the road's mean is at least this many spreads of the texture's
+    /// own depth below its tops (groove), or RMS roughnesses (gradient).
     pub min_depth_sigma: f64,
+    /// Groove method: a crack's notch stands this many spreads of this profile's valleys of
+    /// its width above the next such valley (the reading's `score`).
+    pub min_score: f64,
     /// ... and at least this deep in millimetres (the sensor's resolution).
     pub min_depth_mm: f64,
+    /// Width at half depth, least and most (the most also sets the top-hat's element).
     pub min_width_mm: f64,
     pub max_width_mm: f64,
+    /// Groove method: runs of up to this many points standing out of the profile (up or
+    /// down) are spikes, not road (0..=8; 2 = a pair of outliers, issue #16). A crack must be
+    /// wider than this to be seen: 2 points are 0.3 mm at 512 points over 75 mm.
+    pub spike_points: u32,
 }
 
 impl Default for DetectorConfig {
     fn default() -> Self {
         Self {
+            method: Method::Groove,
             edge_factor: 4.0,
-            min_depth_sigma: 3.0,
+            min_depth_sigma: 2.0,
+            min_score: 2.5,
             min_depth_mm: 0.3,
             min_width_mm: 0.25,
             max_width_mm: 40.0,
+            spike_points: 4,
         }
+    }
+}
+
+impl DetectorConfig {
+    /// Every parameter in its range (NaN in none): a bad value is the caller's error, named.
+    pub fn check(&self) -> Result<(), ProfileError> {
+        let ranged = |key: &'static str, value: f64, lo: f64, hi: f64, expected: &'static str| {
+            if value >= lo && value <= hi {
+                Ok(())
+            } else {
+                Err(ProfileError::Config {
+                    key,
+                    value,
+                    expected,
+                })
+            }
+        };
+        ranged("edge_factor", self.edge_factor, 0.1, 100.0, "0.1 to 100")?;
+        ranged(
+            "min_depth_sigma",
+            self.min_depth_sigma,
+            0.0,
+            100.0,
+            "0 to 100",
+        )?;
+        ranged("min_score", self.min_score, 0.0, 1000.0, "0 to 1000")?;
+        ranged("min_depth_mm", self.min_depth_mm, 0.0, 100.0, "0 to 100 mm")?;
+        ranged(
+            "min_width_mm",
+            self.min_width_mm,
+            0.0,
+            1000.0,
+            "0 to 1000 mm",
+        )?;
+        ranged(
+            "max_width_mm",
+            self.max_width_mm,
+            self.min_width_mm.max(0.01),
+            1000.0,
+            "above min_width_mm, at most 1000 mm",
+        )?;
+        ranged("spike_points", self.spike_points as f64, 0.0, 8.0, "0 to 8")
     }
 }
 
@@ -67,9 +160,14 @@ pub struct CrackReading {
     pub width_mm: f64,
     /// Floor depth below the fitted surface (mm).
     pub depth_mm: f64,
-    /// 0..1: how far the depth stands above the detection threshold, relative to roughness.
+    /// 0..1: the calibrated probability that this is the crack ([`confidence`]; the
+    /// gradient and report methods keep their old ramp of depth over roughness).
     pub confidence: f64,
-    /// The surface's RMS roughness (mm) the decision was made against.
+    /// The detection statistic: how many spreads of this profile's own valleys of its width
+    /// the crack stands out (groove; gradient: depth over RMS roughness). `confidence` is
+    /// its calibrated probability.
+    pub score: f64,
+    /// The spread (mm) of the surface's own valleys the decision was made against.
     pub roughness_mm: f64,
 }
 
@@ -103,8 +201,18 @@ impl Detection {
 /// A profile the detector cannot take at all (a caller's bug, not a road condition).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ProfileError {
-    Length { len: usize, min: usize, max: usize },
+    Length {
+        len: usize,
+        min: usize,
+        max: usize,
+    },
     Spacing(f64),
+    /// A [`DetectorConfig`] value out of its range.
+    Config {
+        key: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
 }
 
 impl fmt::Display for ProfileError {
@@ -115,14 +223,24 @@ impl fmt::Display for ProfileError {
                 "profile has {len} points; the detector takes {min}..={max}"
             ),
             Self::Spacing(s) => write!(f, "point spacing {s} mm must be positive and finite"),
+            Self::Config {
+                key,
+                value,
+                expected,
+            } => write!(f, "detector.{key} = {value}: expected {expected}"),
         }
     }
 }
 
 impl core::error::Error for ProfileError {}
 
-/// Analyses one height profile (`heights_mm[i]`, NaN = dropped point) sampled every
-/// `spacing_mm` along the scan line.
+/// Heights beyond ±this (mm) are not road but a broken reading, treated as dropped: a
+/// triangulation sensor's range is tens of millimetres, and the bound keeps every difference
+/// of two heights finite in `f32` (issue #16: 1e37 beside ±inf hung the old edge walk).
+pub const MAX_HEIGHT_MM: f32 = 1.0e4;
+
+/// Analyses one height profile (`heights_mm[i]` in mm, up positive, NaN = dropped point)
+/// sampled every `spacing_mm` along the scan line, with the method `cfg.method`.
 pub fn detect(
     cfg: &DetectorConfig,
     heights_mm: &[f32],
@@ -139,10 +257,35 @@ pub fn detect(
     if !(spacing_mm.is_finite() && spacing_mm > 0.0) {
         return Err(ProfileError::Spacing(spacing_mm));
     }
-
-    // 1. Bridge dropped points.
+    cfg.check()?;
     let mut h = [0f32; MAX_POINTS];
     let h = &mut h[..n];
+    let valid = bridge(heights_mm, h);
+    let needed = n.div_ceil(2);
+    if valid < needed {
+        return Ok(Detection::NoCrack(NoCrack::TooFewValidPoints {
+            valid,
+            needed,
+        }));
+    }
+    Ok(match cfg.method {
+        Method::Groove => groove(cfg, h, spacing_mm),
+        Method::Gradient => gradient::detect(cfg, h, spacing_mm),
+        Method::Report => report::detect(cfg, h, spacing_mm),
+    })
+}
+
+#[inline]
+fn usable(v: f32) -> bool {
+    // NaN fails the comparison too.
+    v.abs() <= MAX_HEIGHT_MM
+}
+
+/// Copies `heights` into `h`, bridging every dropped or unusable point linearly between its
+/// usable neighbours (and holding the end values beyond the first and last); returns how
+/// many points were usable.
+fn bridge(heights: &[f32], h: &mut [f32]) -> usize {
+    let n = heights.len();
     let mut valid = 0usize;
     let mut last_valid: Option<usize> = None;
     let mut i = 0;
@@ -150,8 +293,8 @@ pub fn detect(
         // Most points are valid: eight at a time while they all are and nothing waits to
         // be bridged (a check of the bits vectorises; the general case below does not).
         if i + LANES <= n && last_valid.is_some_and(|j| j + 1 == i) {
-            let chunk = &heights_mm[i..i + LANES];
-            if chunk.iter().fold(true, |ok, v| ok & v.is_finite()) {
+            let chunk = &heights[i..i + LANES];
+            if chunk.iter().fold(true, |ok, &v| ok & usable(v)) {
                 h[i..i + LANES].copy_from_slice(chunk);
                 valid += LANES;
                 last_valid = Some(i + LANES - 1);
@@ -159,8 +302,8 @@ pub fn detect(
                 continue;
             }
         }
-        let v = heights_mm[i];
-        if v.is_finite() {
+        let v = heights[i];
+        if usable(v) {
             match last_valid {
                 Some(j) if j + 1 < i => {
                     let (a, b) = (h[j], v);
@@ -178,162 +321,536 @@ pub fn detect(
         }
         i += 1;
     }
-    let needed = n.div_ceil(2);
-    if valid < needed {
-        return Ok(Detection::NoCrack(NoCrack::TooFewValidPoints {
-            valid,
-            needed,
-        }));
-    }
-    if let Some(j) = last_valid {
-        let v = h[j];
-        h[j + 1..].fill(v);
-    }
-
-    // 2. Remove single-point spikes: 3-point median.
-    let mut r = [0f32; MAX_POINTS];
-    let r = &mut r[..n];
-    r[0] = h[0];
-    r[n - 1] = h[n - 1];
-    for i in 1..n - 1 {
-        r[i] = median3(h[i - 1], h[i], h[i + 1]);
-    }
-
-    // The bridged heights are no longer needed: their buffer takes the residual.
-    let d = h;
-
-    // 3. Quadratic baseline on every FIT_STRIDE-th point: it is smooth, so an eighth of the
-    // points fixes it to well under the roughness (64 of 512: its error is about 0.2σ, and
-    // the roughness itself is measured on every point in step 6). Against every 4th point it
-    // costs 0.4% more misses of 4σ cracks (524 against 488 of 10 000) and no false cracks
-    // (2 against 3), for a quarter of the cycle. A wide crack bends the first fit into a
-    // bowl around itself, so the refits drop what lies a little below, then what lies clearly
-    // below. The refits start coarse (every 16th point) and end on every 8th. The strided
-    // points are gathered once; each fit works on the residual of the one before (small
-    // numbers, so f32 lanes lose nothing) and corrects its coefficients.
-    let mut grid = FitGrid::EMPTY;
-    grid.gather(r, n);
-    let mut fit = grid.fit(
-        Quadratic::level(&grid),
-        Level::Coarse,
-        f32::NEG_INFINITY,
-        f32::INFINITY,
-    );
-    for (below, level) in [
-        (1.0, Level::Coarse),
-        (1.5, Level::Coarse),
-        (2.0, Level::Fine),
-    ] {
-        let rms = fit.rms as f32;
-        fit = grid.fit(fit, level, -below * rms, 3.0 * rms);
-    }
-    // Residual in f32 (heights are f32): the loop vectorises.
-    let inv_half = (2.0 / (n - 1) as f64) as f32;
-    let (c0, c1, c2) = (fit.c[0] as f32, fit.c[1] as f32, fit.c[2] as f32);
-    for (i, (di, &ri)) in d.iter_mut().zip(r.iter()).enumerate() {
-        let t = i as i32 as f32 * inv_half - 1.0;
-        *di = ri - (c0 + t * (c1 + t * c2));
-    }
-
-    // 4. Edge threshold from the report's "average surface roughness": mean |Δh|, summed in
-    // eight lanes (one running sum is bound by the adder's latency).
-    let mut abs = [0f32; LANES];
-    for (a, b) in d[..n - 1]
-        .chunks_exact(LANES)
-        .zip(d[1..].chunks_exact(LANES))
-    {
-        for j in 0..LANES {
-            abs[j] += (b[j] - a[j]).abs();
+    match last_valid {
+        Some(j) => {
+            let v = h[j];
+            h[j + 1..].fill(v);
         }
+        None => h.fill(0.0),
     }
-    let mut sum_abs: f64 = abs.iter().map(|&v| v as f64).sum();
-    for i in (n - 1) / LANES * LANES..n - 1 {
-        sum_abs += (d[i + 1] - d[i]).abs() as f64;
-    }
-    let thr = (cfg.edge_factor * sum_abs / (n - 1) as f64).max(1e-6) as f32;
+    valid
+}
 
-    // 5. Walk the edges for candidates. The trimmed fit's RMS is a lower bound of the
-    // roughness, so it sets a relaxed depth here; the real test comes after step 6.
-    let relaxed = 0.5 * (cfg.min_depth_sigma * fit.rms).max(cfg.min_depth_mm);
-    let found = walk(cfg, d, thr, relaxed, spacing_mm);
-    if found.len == 0 {
-        return Ok(Detection::NoCrack(NoCrack::NoEdgePair));
+/// Lanes of the bridging check.
+const LANES: usize = 8;
+
+/// Calibration of [`confidence`]: (score, share of readings at that score that were the
+/// crack), measured by `cargo run --release -p acsm-lss --example detector_families -- 400 1
+/// --calibrate` over every family of `acsm_lss::families` (seeds 1–400; 8 265 readings),
+/// pooled to be monotone; checked on seeds 1001–1200 in `docs/results.md`.
+pub const CALIBRATION: [(f64, f64); 9] = [
+    (2.5, 0.475),
+    (3.0, 0.726),
+    (3.5, 0.795),
+    (4.0, 0.851),
+    (5.0, 0.903),
+    (6.0, 0.938),
+    (8.0, 0.981),
+    (12.0, 0.986),
+    (20.0, 0.994),
+];
+
+/// The probability that a reading of this `score` is the crack: [`CALIBRATION`]
+/// interpolated linearly (from 0 at score 0 to its first knot; its last beyond the last).
+pub fn confidence(score: f64) -> f64 {
+    if !(score > 0.0) {
+        return 0.0;
+    }
+    let mut prev = (0.0, 0.0);
+    for &(s, p) in &CALIBRATION {
+        if score < s {
+            return prev.1 + (p - prev.1) * (score - prev.0) / (s - prev.0);
+        }
+        prev = (s, p);
+    }
+    prev.1
+}
+
+/// Levels of the pyramid: blocks of 1, 2, 4, … points (a notch of 3·2⁹ points exceeds any
+/// profile's widest crack).
+const LEVELS: usize = 10;
+/// The notch at every level, in blocks: a centre of [`NOTCH`] blocks between two flanks of
+/// [`FLANK`].
+const NOTCH: usize = 3;
+const FLANK: usize = 2;
+/// A region of the top-hat this many background spreads above its mean is kept out of
+/// every level's spread (a valley of texture rarely is; a crack on a smooth road always).
+const STANDS_OUT: f32 = 5.0;
+
+/// Notches a level needs, away from its best, to measure its own spread.
+const RELIABLE: usize = 16;
+
+/// The strongest notch of one level.
+#[derive(Clone, Copy, Default)]
+struct Notch {
+    /// Block size (points) and the first point of the notch's centre window.
+    block: usize,
+    centre: usize,
+    /// Its response over the level's spread of responses.
+    z: f32,
+}
+
+/// The groove detector, steps 2–6 of the module docs, on a bridged profile `h`.
+fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
+    let n = h.len();
+    // The depression q = −h (a crack is positive). No baseline is taken out: the top-hat
+    // below ignores a tilt, a roll, a range offset and a step as they are, where a fitted
+    // polynomial cannot follow a step and bends the road beside it into valleys.
+    for v in h.iter_mut() {
+        *v = -*v;
+    }
+    let q = h;
+    // The depression before despiking: the walls are placed on it (the despiking's element
+    // rounds a wall's corner where the texture beside it has a bump).
+    let mut orig = [0f32; MAX_POINTS];
+    let orig = &mut orig[..n];
+    orig.copy_from_slice(q);
+
+    // Spikes: an opening removes runs narrower than its element standing up, a closing those
+    // standing down. The element is 2r+1 points, so runs of up to 2r points go.
+    let mut a = [0f32; MAX_POINTS];
+    let a = &mut a[..n];
+    let rs = cfg.spike_points.div_ceil(2) as usize;
+    if rs > 0 {
+        extreme::<false>(q, rs, a);
+        extreme::<true>(a, rs, q);
+        extreme::<true>(q, rs, a);
+        extreme::<false>(a, rs, q);
     }
 
-    // 6. Roughness: the spread of the residual over every point but the candidates (and
-    // two points around them): sum over the gaps between the merged candidate spans.
-    let mut spans = [(0usize, 0usize); Candidates::CAP];
-    for (slot, c) in spans.iter_mut().zip(&found.list[..found.len]) {
-        *slot = (c.first.saturating_sub(2), (c.last + 2).min(n - 1));
+    // 3. The top-hat: q less its opening with an element wider than the widest crack — the
+    // depression below the rims that bound it, so the road's level follows the texture's
+    // tops and a tilt or a step is no valley. (T ≥ 0 exactly: see [`opening`].)
+    // The opening stays: q + opening is the depression itself, for the crack's depth below
+    // the road beside it.
+    let mut o = [0f32; MAX_POINTS];
+    let o = &mut o[..n];
+    let r = libm::ceil(cfg.max_width_mm / (2.0 * spacing_mm)).min(n as f64) as usize + 1;
+    // A flat element is not tilt-blind: on a road tilted by more than a crack's depth across
+    // its width the fill stops at the lower rim and misses the uphill floor. So a tilt goes
+    // first — the least-squares slope of the opening itself (the road with its cracks
+    // filled: no crack bends it) — and the opening is taken again; but not across a step (a
+    // pothole's edge, a paint stripe): a line through a step bends the road beside it into
+    // valleys. A step is a jump of the opening between blocks of 16 points of more than 1 mm
+    // and 6 times the mean jump.
+    opening(q, r, o);
+    if let Some(slope) = tilt_without_step(o) {
+        let mid = (n - 1) as f32 * 0.5;
+        for (i, (v, w)) in q.iter_mut().zip(orig.iter_mut()).enumerate() {
+            let t = slope * (i as f32 - mid);
+            *v -= t;
+            *w -= t;
+        }
+        opening(q, r, o);
     }
-    let spans = &mut spans[..found.len];
-    // At most eight, nearly in order (the walk goes left to right): insertion sort.
-    for k in 1..spans.len() {
+    opening(q, r, o);
+    for (v, &ov) in q.iter_mut().zip(o.iter()) {
+        *v -= ov;
+    }
+    let q = &*q;
+    let o = &*o;
+    let orig = &*orig;
+
+    // 4. The notch at every scale, on a pyramid of block means (level k: blocks of 2^k
+    // points, built from level k−1 by pairs), so that all scales together cost two passes
+    // over the profile. The notch answers the mean depression of its centre less that of
+    // its *deeper* flank: the centre must lie below the road on both sides. Beside a wall one
+    // flank is on the crack's floor, and at a pothole step or a paint edge one flank is low:
+    // neither is a notch (a symmetric notch answers half the depth there). Each level's
+    // best response is measured in that level's own spread of responses, away from the best:
+    // z says how unusual a valley is among this profile's valleys of that width. Texture is
+    // deep only over its correlation length, a crack over its whole width: the averaging is
+    // what sets the two apart (a test of the deepest point cannot).
+    // What stands out of the top-hat: the one or two regions around its highest points,
+    // out to where it falls to the background's mean plus one spread (the background's mean
+    // and spread from the points below the mean — a wide crack may be a third of the profile
+    // — then clipped at 3σ three times). No level measures its spread on
+    // them: a crack answers strongly wherever a notch or a flank lies on it, and on a smooth
+    // road those answers would swamp the texture's.
+    let (mean, _) = clipped(q, f32::INFINITY);
+    let (mut mu, mut sd) = clipped(q, mean);
+    for _ in 0..3 {
+        (mu, sd) = clipped(q, mu + 3.0 * sd);
+    }
+    let mut standing = [(usize::MAX, 0usize); 2];
+    for k in 0..standing.len() {
+        let (top, at) = if k == 0 {
+            arg_max(q)
+        } else {
+            let (lo, hi) = standing[0];
+            let (l, li) = arg_max(&q[..lo]);
+            let (r, ri) = arg_max(&q[hi + 1..]);
+            if r > l { (r, hi + 1 + ri) } else { (l, li) }
+        };
+        if top < mu + STANDS_OUT * sd {
+            break;
+        }
+        let edge = mu + sd;
+        let (mut lo, mut hi) = (at, at);
+        while lo > 0 && q[lo - 1] > edge {
+            lo -= 1;
+        }
+        while hi + 1 < n && q[hi + 1] > edge {
+            hi += 1;
+        }
+        standing[k] = (lo, hi);
+    }
+
+    // Prefix sums of q (f32: q is small, a crack's area at most 10⁴ mm·points, so a window's
+    // mean is good to 10⁻³ mm), in `a`, one longer than the profile.
+    let mut cum = [0f32; MAX_POINTS + 1];
+    let cum = &mut cum[..n + 1];
+    // Over pairs first (half the chain of dependent additions), then the odd entries.
+    let mut acc = 0f32;
+    for k in 0..n / 2 {
+        cum[2 * k] = acc;
+        acc += q[2 * k] + q[2 * k + 1];
+    }
+    cum[n & !1] = acc;
+    for k in 0..n / 2 {
+        cum[2 * k + 1] = cum[2 * k] + q[2 * k];
+    }
+    if n % 2 == 1 {
+        cum[n] = cum[n - 1] + q[n - 1];
+    }
+    let max_pts = (cfg.max_width_mm / spacing_mm).min(n as f64) as usize;
+    let mut notches = [Notch::default(); LEVELS];
+    let mut count = 0;
+    let mut spread_before = 0f32;
+    let mut mean_before = 0f32;
+    let mut block = 1usize;
+    // Each level's responses, notch k starting at point k·stride, in the despiking's scratch
+    // (a plain array, so that the passes over it run in lanes).
+    let resp = a;
+    for _ in 0..LEVELS {
+        let (w, f) = (NOTCH * block, FLANK * block);
+        if w + 2 * f + 8 > n || w > max_pts.max(NOTCH) {
+            break;
+        }
+        let (inv_w, inv_f) = (1.0 / w as f32, 1.0 / f as f32);
+        // Notch starts every half block (the crack is never more than a quarter block off
+        // the grid), first flank point s.
+        let stride = (block / 2).max(1);
+        let span = w + 2 * f;
+        let last = n - span;
+        let len = last / stride + 1;
+        let rs = &mut resp[..len];
+        let (c0, c1) = (&cum[..], &cum[f..]);
+        let (c2, c3) = (&cum[f + w..], &cum[span..]);
+        let notch = |a: f32, b: f32, c: f32, d: f32| {
+            (c - b) * inv_w - pick::<true>((b - a) * inv_f, (d - c) * inv_f)
+        };
+        if stride == 1 {
+            // Contiguous: in lanes.
+            for (r, (((&a, &b), &c), &d)) in rs.iter_mut().zip(c0.iter().zip(c1).zip(c2).zip(c3)) {
+                *r = notch(a, b, c, d);
+            }
+        } else {
+            for (k, r) in rs.iter_mut().enumerate() {
+                let s = k * stride;
+                *r = notch(c0[s], c1[s], c2[s], c3[s]);
+            }
+        }
+        let rs = &*rs;
+        let (mut s1, mut s2) = lane_sums(rs);
+        let mut m = len;
+        // Take out the notches that overlap what stands out (the union of their index
+        // ranges: the two regions may share notches).
+        let mut ranges = [(0usize, 0usize); 2];
+        let mut nr = 0;
+        for &(lo, hi) in &standing {
+            if lo == usize::MAX {
+                continue;
+            }
+            // s + span > lo and s ≤ hi.
+            let k0 = (lo + 1).saturating_sub(span).div_ceil(stride);
+            let k1 = (hi / stride + 1).min(len);
+            if k0 < k1 {
+                ranges[nr] = (k0, k1);
+                nr += 1;
+            }
+        }
+        if nr == 2 && ranges[1].0 < ranges[0].1 && ranges[0].0 < ranges[1].1 {
+            ranges[0] = (ranges[0].0.min(ranges[1].0), ranges[0].1.max(ranges[1].1));
+            nr = 1;
+        }
+        for &(k0, k1) in &ranges[..nr] {
+            let (a1, a2) = lane_sums(&rs[k0..k1]);
+            s1 -= a1;
+            s2 -= a2;
+            m -= k1 - k0;
+        }
+        let (best, at_k) = arg_max(rs);
+        let at = at_k * stride + f;
+
+        // A level with fewer than RELIABLE notches clear of what stands out — the widest,
+        // where a 75 mm profile holds only a few — takes the spread of the one below it,
+        // shrunk as averaging twice the points shrinks independent texture (by √2): the
+        // least a wider notch can vary.
+        // (Never below 10⁻⁴ mm, a tenth of any sensor's resolution: a quantised flat profile
+        // has no spread at all.)
+        let shrunk = (spread_before * core::f32::consts::FRAC_1_SQRT_2).max(1e-4);
+        let (mean, spread) = if m >= RELIABLE || count == 0 {
+            let k = m.max(1) as f32;
+            let mean = (s1 / k as f64) as f32;
+            (
+                mean,
+                libm::sqrtf(((s2 / k as f64) as f32 - mean * mean).max(0.0)).max(shrunk),
+            )
+        } else {
+            (mean_before, shrunk)
+        };
+        mean_before = mean;
+        // The next valley of this width, clear of the best: a crack stands out of the
+        // texture's valleys, the deepest void of a coarse texture only a little out of the
+        // next one (the spread alone cannot tell: a void-riddled surface has a long tail).
+        // Only where it can matter: the next valley only lowers the score.
+        let mut z = (best - mean) / spread;
+        if z as f64 >= cfg.min_score {
+            // Notch starts s (= centre − f) whose span overlaps the best's.
+            let first = at.saturating_sub(f);
+            let k0 = (first + 1).saturating_sub(span).div_ceil(stride).min(len);
+            let k1 = ((first + span - 1) / stride + 1).min(len);
+            let next = rs[..k0]
+                .iter()
+                .chain(&rs[k1..])
+                .fold(mean, |a, &v| pick::<true>(a, v));
+            z = (best - next) / spread;
+        }
+        notches[count] = Notch {
+            block,
+            centre: at,
+            z,
+        };
+        count += 1;
+        spread_before = spread;
+        block *= 2;
+    }
+    let notches = &mut notches[..count];
+    // Strongest first (at most ten: insertion sort).
+    for k in 1..notches.len() {
         let mut j = k;
-        while j > 0 && spans[j - 1].0 > spans[j].0 {
-            spans.swap(j - 1, j);
+        while j > 0 && notches[j - 1].z < notches[j].z {
+            notches.swap(j - 1, j);
             j -= 1;
         }
     }
-    let (mut sum, mut sum_sq, mut count) = (0.0f64, 0.0f64, 0usize);
-    let mut from = 0usize;
-    for &(a, b) in spans.iter().chain(core::iter::once(&(n, n))) {
-        if a > from {
-            let (s1, s2) = sums(&d[from..a]);
-            sum += s1;
-            sum_sq += s2;
-            count += a - from;
-        }
-        from = from.max(b + 1);
-    }
-    // The trimmed baseline sits a little above the surface: take the spread about the mean.
-    let count = count.max(1) as f64;
-    let mean = sum / count;
-    let sigma = libm::sqrt((sum_sq / count - mean * mean).max(0.0)).max(1e-6);
 
-    // 7. Walk again with the real depth test: a shallow step on a crack floor no longer
-    // pairs with the crack's near wall, so the far wall does. The deepest candidate wins.
-    let min_depth = (cfg.min_depth_sigma * sigma).max(cfg.min_depth_mm);
-    // When every candidate of the relaxed walk passes the real test, no shallow pairing took
-    // a wall from a deep one, and the strict walk would find the same pairs: skip it.
-    let strict = if found.list[..found.len]
-        .iter()
-        .all(|c| c.depth_mm >= min_depth)
-    {
-        found
-    } else {
-        walk(cfg, d, thr, min_depth, spacing_mm)
-    };
-    let best = strict.list[..strict.len]
-        .iter()
-        .max_by(|a, b| a.depth_mm.total_cmp(&b.depth_mm));
-    Ok(match best {
-        Some(c) => {
-            let snr = c.depth_mm / sigma;
-            let confidence =
-                ((snr - cfg.min_depth_sigma) / (4.0 * cfg.min_depth_sigma)).clamp(0.0, 1.0);
-            Detection::Crack(CrackReading {
-                offset_mm: c.offset_mm,
-                width_mm: c.width_mm,
-                depth_mm: c.depth_mm,
-                confidence,
-                roughness_mm: sigma,
-            })
+    // 5–6. The strongest notch that is a crack: the road's level from its deeper flank, the
+    // floor's from its centre, and the crack's walls where the depression crosses halfway
+    // between them, found at full resolution outward from the deepest point of the centre.
+    for nt in notches.iter() {
+        if !(nt.z as f64 >= cfg.min_score) {
+            break;
         }
-        None => Detection::NoCrack(NoCrack::NoEdgePair),
-    })
+        let b = nt.block;
+        let (c_lo, c_hi) = (nt.centre, nt.centre + NOTCH * b);
+        let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
+        let road = mean(&q[c_lo.saturating_sub(FLANK * b)..c_lo])
+            .max(mean(&q[c_hi..(c_hi + FLANK * b).min(n)]));
+        let floor = mean(&q[c_lo..c_hi]);
+        let level = (road + 0.5 * (floor - road)) as f32;
+        let (mut start, mut peak) = (c_lo, f32::NEG_INFINITY);
+        for i in c_lo.max(1)..c_hi.min(n - 1) {
+            let v = (q[i - 1] + q[i] + q[i + 1]) * (1.0 / 3.0);
+            if v > peak {
+                (start, peak) = (i, v);
+            }
+        }
+        if q[start] <= level {
+            continue;
+        }
+        let (lo, hi) = crossings(q, start, level, 2);
+        // A wall outside the field of view: the crack's centre is not known.
+        if lo == 0 || hi == n - 1 {
+            continue;
+        }
+        // Each wall where the undespiked top-hat crosses the level nearest the despiked
+        // one's crossing (within 3 points), interpolated between points.
+        let t = |i: usize| orig[i] - o[i];
+        let rise = |i: usize| t(i - 1) <= level && t(i) > level;
+        let fall = |i: usize| t(i) > level && t(i + 1) <= level;
+        let near = |at: usize, ok: &dyn Fn(usize) -> bool, lo_i: usize, hi_i: usize| {
+            (0..=3usize)
+                .flat_map(|d| [at.checked_sub(d), at.checked_add(d)])
+                .flatten()
+                .find(|&i| i >= lo_i && i <= hi_i && ok(i))
+        };
+        let left = match near(lo, &rise, 1, n - 1) {
+            Some(i) => (i - 1) as f64 + ((level - t(i - 1)) / (t(i) - t(i - 1))) as f64,
+            None => (lo - 1) as f64 + ((level - q[lo - 1]) / (q[lo] - q[lo - 1])) as f64,
+        };
+        let right = match near(hi, &fall, 0, n - 2) {
+            Some(i) => i as f64 + ((t(i) - level) / (t(i) - t(i + 1))) as f64,
+            None => hi as f64 + ((q[hi] - level) / (q[hi] - q[hi + 1])) as f64,
+        };
+        // The centre is the midpoint of those crossings (halfway down the notch's mean, where
+        // the floor's texture cannot cut the floor short); the width is measured at half the
+        // deepest point's depth, what "width at half depth" says (a V is as wide there as
+        // half its rims' distance, whatever its notch).
+        let half = (road + 0.5 * (peak as f64 - road)) as f32;
+        let width_mm = if half > level && q[start] > half {
+            let (a, z) = crossings(q, start, half, 2);
+            let l = if a > 0 {
+                (a - 1) as f64 + ((half - q[a - 1]) / (q[a] - q[a - 1])) as f64
+            } else {
+                a as f64
+            };
+            let r = if z + 1 < n {
+                z as f64 + ((q[z] - half) / (q[z] - q[z + 1])) as f64
+            } else {
+                z as f64
+            };
+            (r - l) * spacing_mm
+        } else {
+            (right - left) * spacing_mm
+        };
+        if width_mm < cfg.min_width_mm || width_mm > cfg.max_width_mm {
+            continue;
+        }
+        // Depth below the road beside it, in heights (the top-hat measures from the tops of
+        // the texture): the floor's mean between the half-depth crossings against the mean
+        // of the deeper flank, at least `min_depth_sigma` RMS heights of the road and
+        // `min_depth_mm`. A sealed crack's smooth band lies level with the road's mean, and
+        // a hollow between stones only a little below it: both are notches, neither deep.
+        let raw = |r: core::ops::Range<usize>| {
+            let len = r.len().max(1) as f64;
+            r.map(|i| (q[i] + o[i]) as f64).sum::<f64>() / len
+        };
+        // The road beside it begins at the rims: where the top-hat falls to a tenth of the
+        // depth (a V's walls reach out past the crossings), at most the crack's width out.
+        let rim_level = (road + 0.1 * (peak as f64 - road)) as f32;
+        let (rl, rh) = if rim_level < level {
+            let (a, z) = crossings(q, start, rim_level, 2);
+            (
+                a.max(lo.saturating_sub(hi - lo)),
+                z.min(hi + (hi - lo)).min(n - 2),
+            )
+        } else {
+            (lo, hi)
+        };
+        let fl = (FLANK * b).min(rl).min(n - 1 - rh).max(1);
+        // The road under the crack: between the flanks' means, interpolated to the floor's
+        // middle (a tilted road is deeper on one side).
+        let (left_road, right_road) = (raw(rl - fl..rl), raw(rh + 1..rh + 1 + fl));
+        let (xl, xr, xc) = (
+            rl as f64 - 0.5 * (fl + 1) as f64,
+            rh as f64 + 0.5 * (fl + 1) as f64,
+            0.5 * (lo + hi) as f64,
+        );
+        let road = left_road + (right_road - left_road) * (xc - xl) / (xr - xl);
+        let floor = raw(lo..hi + 1);
+        // The deepest point on the undespiked depression (the despiking's element cuts a V's
+        // tip), of three neighbours' median (a spike on the floor is not its depth).
+        let deepest = (lo.max(1)..=hi.min(n - 2))
+            .map(|i| median3(orig[i - 1], orig[i], orig[i + 1]))
+            .fold(f32::NEG_INFINITY, f32::max);
+        // The road's RMS height beside the crack, as far again as the notch on each side,
+        // about a straight line on each side (a tilt, a roll or a step is not roughness).
+        let rms = {
+            let reach = NOTCH * b;
+            let (r_lo, r_hi) = (rl.saturating_sub(reach), (rh + reach).min(n - 1));
+            let (sl, kl) = line_sse(q, o, r_lo.min(rl)..rl);
+            let (sr, kr) = line_sse(q, o, rh + 1..r_hi.max(rh + 1) + 1);
+            libm::sqrt((sl + sr) / (kl + kr).saturating_sub(4).max(1) as f64)
+        };
+        if !(floor - road >= cfg.min_depth_mm && floor - road >= cfg.min_depth_sigma * rms) {
+            continue;
+        }
+
+        let depth = deepest as f64 - road;
+        let centre = 0.5 * (left + right);
+        return Detection::Crack(CrackReading {
+            offset_mm: (centre - (n - 1) as f64 * 0.5) * spacing_mm,
+            width_mm,
+            depth_mm: depth,
+            confidence: confidence(nt.z as f64),
+            score: nt.z as f64,
+            roughness_mm: rms,
+        });
+    }
+    Detection::NoCrack(NoCrack::NoEdgePair)
 }
 
-/// Lanes of the vectorised reductions.
-const LANES: usize = 8;
+/// The greatest value of `v` and its first index, in eight lanes.
+fn arg_max(v: &[f32]) -> (f32, usize) {
+    const L: usize = 8;
+    let (mut mv, mut mi) = ([f32::NEG_INFINITY; L], [0u32; L]);
+    let chunks = v.chunks_exact(L);
+    let rest = chunks.remainder();
+    for (c, chunk) in chunks.enumerate() {
+        for j in 0..L {
+            let better = chunk[j] > mv[j];
+            mv[j] = if better { chunk[j] } else { mv[j] };
+            mi[j] = if better { c as u32 } else { mi[j] };
+        }
+    }
+    let (mut best, mut at) = (f32::NEG_INFINITY, 0usize);
+    for j in 0..L {
+        let i = mi[j] as usize * L + j;
+        if mv[j] > best || (mv[j] == best && i < at) {
+            (best, at) = (mv[j], i);
+        }
+    }
+    let base = v.len() - rest.len();
+    for (k, &x) in rest.iter().enumerate() {
+        if x > best {
+            (best, at) = (x, base + k);
+        }
+    }
+    (best, at)
+}
 
-/// Σv and Σv² of surface residuals (small values: f32 lanes lose nothing that matters).
-fn sums(v: &[f32]) -> (f64, f64) {
-    let (mut s1, mut s2) = ([0f32; LANES], [0f32; LANES]);
-    let chunks = v.chunks_exact(LANES);
+/// The least-squares slope (per point) of `v` when it tilts by more than 0.2 mm over the
+/// profile and has no step (see `groove`), else None.
+fn tilt_without_step(v: &[f32]) -> Option<f32> {
+    const B: usize = 16;
+    let n = v.len();
+    let nb = n / B;
+    if nb < 3 {
+        return None;
+    }
+    let mut means = [0f32; MAX_POINTS / B];
+    for (m, c) in means.iter_mut().zip(v.chunks_exact(B)) {
+        *m = c.iter().sum::<f32>() * (1.0 / B as f32);
+    }
+    let (mut sum, mut top) = (0f32, 0f32);
+    for k in 0..nb - 1 {
+        let jump = (means[k + 1] - means[k]).abs();
+        sum += jump;
+        top = top.max(jump);
+    }
+    if top > 1.0 && top > 6.0 * sum / (nb - 1) as f32 {
+        return None;
+    }
+    let mid = (n - 1) as f32 * 0.5;
+    let sxy: f64 = v
+        .iter()
+        .enumerate()
+        .map(|(i, &y)| (i as f32 - mid) as f64 * y as f64)
+        .sum();
+    // Σx² of x = i − (n−1)/2 over i < n: n(n²−1)/12.
+    let sxx = n as f64 * ((n * n) as f64 - 1.0) / 12.0;
+    let slope = (sxy / sxx) as f32;
+    (slope.abs() * n as f32 > 0.2).then_some(slope)
+}
+
+#[inline]
+fn median3(a: f32, b: f32, c: f32) -> f32 {
+    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+    let c = if c < hi { c } else { hi };
+    if lo > c { lo } else { c }
+}
+
+/// Σv and Σv² in eight f32 lanes (a single running sum is bound by the adder's latency),
+/// returned in f64.
+fn lane_sums(v: &[f32]) -> (f64, f64) {
+    const L: usize = 8;
+    let (mut s1, mut s2) = ([0f32; L], [0f32; L]);
+    let chunks = v.chunks_exact(L);
     let rest = chunks.remainder();
     for c in chunks {
-        for j in 0..LANES {
+        for j in 0..L {
             s1[j] += c[j];
             s2[j] += c[j] * c[j];
         }
@@ -347,332 +864,215 @@ fn sums(v: &[f32]) -> (f64, f64) {
     (a, b)
 }
 
-/// A candidate of the edge walk.
-#[derive(Clone, Copy, Default)]
-struct Candidate {
-    offset_mm: f64,
-    width_mm: f64,
-    depth_mm: f64,
-    /// First and last index of its walls.
-    first: usize,
-    last: usize,
+/// Residual sum of squares of the least-squares line through the depression q + o over
+/// `range`, and the number of points.
+fn line_sse(q: &[f32], o: &[f32], range: core::ops::Range<usize>) -> (f64, usize) {
+    let k = range.len();
+    if k < 3 {
+        return (0.0, 0);
+    }
+    let x0 = range.start as f64;
+    let (mut sx, mut sxx, mut sy, mut sxy, mut syy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in range {
+        let (x, y) = (i as f64 - x0, (q[i] + o[i]) as f64);
+        sx += x;
+        sxx += x * x;
+        sy += y;
+        sxy += x * y;
+        syy += y * y;
+    }
+    let kf = k as f64;
+    let (vx, vy, cxy) = (sxx - sx * sx / kf, syy - sy * sy / kf, sxy - sx * sy / kf);
+    let sse = if vx > 0.0 { vy - cxy * cxy / vx } else { vy };
+    (sse.max(0.0), k)
 }
 
-/// The deepest candidates of a profile (at most [`Candidates::CAP`]).
-#[derive(Clone, Copy)]
-struct Candidates {
-    list: [Candidate; Candidates::CAP],
-    len: usize,
-}
-
-impl Candidates {
-    const CAP: usize = 8;
-
-    fn offer(&mut self, c: Candidate) {
-        if self.len < Self::CAP {
-            self.list[self.len] = c;
-            self.len += 1;
-        } else if let Some(k) =
-            (0..Self::CAP).min_by(|&a, &b| self.list[a].depth_mm.total_cmp(&self.list[b].depth_mm))
-        {
-            if c.depth_mm > self.list[k].depth_mm {
-                self.list[k] = c;
-            }
+/// Mean and standard deviation of the values of `v` below `below`, in eight lanes.
+fn clipped(v: &[f32], below: f32) -> (f32, f32) {
+    const L: usize = 8;
+    let (mut s1, mut s2, mut k) = ([0f32; L], [0f32; L], [0f32; L]);
+    let chunks = v.chunks_exact(L);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for j in 0..L {
+            let x = if c[j] < below { c[j] } else { 0.0 };
+            let one = if c[j] < below { 1.0 } else { 0.0 };
+            s1[j] += x;
+            s2[j] += x * x;
+            k[j] += one;
         }
     }
+    let (mut a, mut b, mut m) = (0f64, 0f64, 0f64);
+    for j in 0..L {
+        a += s1[j] as f64;
+        b += s2[j] as f64;
+        m += k[j] as f64;
+    }
+    for &x in rest {
+        if x < below {
+            a += x as f64;
+            b += (x as f64) * (x as f64);
+            m += 1.0;
+        }
+    }
+    let m = m.max(1.0);
+    let mean = a / m;
+    (
+        mean as f32,
+        libm::sqrt((b / m - mean * mean).max(0.0)) as f32,
+    )
 }
 
-/// Step 5: falling walls followed by rising walls, in one pass over the residual `d`.
-fn walk(cfg: &DetectorConfig, d: &[f32], thr: f32, min_depth: f64, spacing_mm: f64) -> Candidates {
-    let n = d.len();
-    let mut found = Candidates {
-        list: [Candidate::default(); Candidates::CAP],
-        len: 0,
-    };
-    let mut falling: Option<Wall> = None;
-    let mut i = 0;
-    while i + 1 < n {
-        // Most of a profile is surface: skip eight flat steps at a time.
-        if i + LANES < n {
-            let mut steep = false;
-            for j in 0..LANES {
-                steep |= (d[i + j + 1] - d[i + j]).abs() > thr;
-            }
-            if !steep {
-                i += LANES;
-                continue;
-            }
-        }
-        let step = d[i + 1] - d[i];
-        if step.abs() <= thr {
-            i += 1;
-            continue;
-        }
-        // Merge consecutive steep steps of the same sign into one wall.
-        let sign = step.signum();
-        let start = i;
-        let mut drop = 0.0f32;
-        while i + 1 < n {
-            let s = d[i + 1] - d[i];
-            if s.signum() != sign || s.abs() <= thr {
+/// The points `lo..=hi` around `at` where the depression `q` stands above `level`: the walk
+/// outward crosses dips below the level of up to `tolerance` points (a crack's floor carries
+/// texture too, and a bump on it must not end the crack), and stops at the first longer one.
+fn crossings(q: &[f32], at: usize, level: f32, tolerance: usize) -> (usize, usize) {
+    let n = q.len();
+    let (mut lo, mut hi) = (at, at);
+    let (mut i, mut gap) = (at, 0usize);
+    while i > 0 {
+        i -= 1;
+        if q[i] > level {
+            lo = i;
+            gap = 0;
+        } else {
+            gap += 1;
+            if gap > tolerance {
                 break;
             }
-            drop += s;
-            i += 1;
         }
-        if i == start {
-            // A step that is neither flat nor steep — NaN, from heights near f32::MAX whose
-            // differences overflow (issue #16: 1e37 with ±inf looped for ever) — is skipped.
-            i += 1;
-            continue;
+    }
+    let (mut i, mut gap) = (at, 0usize);
+    while i + 1 < n {
+        i += 1;
+        if q[i] > level {
+            hi = i;
+            gap = 0;
+        } else {
+            gap += 1;
+            if gap > tolerance {
+                break;
+            }
         }
-        let wall = Wall {
-            first: start,
-            last: i,
-            height: drop.abs() as f64,
+    }
+    (lo, hi)
+}
+
+#[inline(always)]
+fn pick<const MAX: bool>(a: f32, b: f32) -> f32 {
+    // Plain comparisons (the inputs are finite): they compile to minss/maxss.
+    if MAX {
+        if b > a { b } else { a }
+    } else if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+/// Min (`MAX` false) or max of `src` over the centred window `i−r..=i+r` (clipped to the
+/// profile), into `out`, directly: 2r comparisons a point, in lanes — for the small windows
+/// of the despiking (r ≤ 4).
+fn extreme<const MAX: bool>(src: &[f32], r: usize, out: &mut [f32]) {
+    let n = src.len();
+    // One pass per offset of the window, each over the whole profile in lanes.
+    out.copy_from_slice(src);
+    for d in 1..=r.min(n - 1) {
+        for (o, &v) in out[..n - d].iter_mut().zip(&src[d..]) {
+            *o = pick::<MAX>(*o, v);
+        }
+        for (o, &v) in out[d..].iter_mut().zip(&src[..n - d]) {
+            *o = pick::<MAX>(*o, v);
+        }
+    }
+}
+
+/// Points per block of the coarse grid the wide opening runs on.
+const BLOCK: usize = 4;
+
+/// The opening of `q` (erosion, then dilation, each over ±`r` points), into `out`, on a grid
+/// of blocks of [`BLOCK`] points: each block's minimum, the opening over ±⌈r/BLOCK⌉ blocks
+/// (van Herk / Gil–Werman: three passes whatever the width), and each point's value the
+/// lesser of its own and its blocks' — so `q − out ≥ 0` exactly. The element is wider than
+/// `r` by at most two blocks (1.2 mm against 40): what a valley is does not change, and a
+/// quarter of the points carry the sequential passes.
+fn opening(q: &[f32], r: usize, out: &mut [f32]) {
+    const COARSE: usize = MAX_POINTS.div_ceil(BLOCK);
+    let n = q.len();
+    let nb = n.div_ceil(BLOCK);
+    let mut m = [0f32; COARSE];
+    for (mk, c) in m.iter_mut().zip(q.chunks(BLOCK)) {
+        *mk = c.iter().fold(c[0], |a, &v| pick::<false>(a, v));
+    }
+    let (mut fwd, mut bwd, mut e) = ([0f32; COARSE], [0f32; COARSE], [0f32; COARSE]);
+    let rb = r.div_ceil(BLOCK);
+    window::<false>(&m[..nb], rb, &mut fwd[..nb], &mut bwd[..nb], &mut e[..nb]);
+    window::<true>(&e[..nb], rb, &mut fwd[..nb], &mut bwd[..nb], &mut m[..nb]);
+    // Each block takes the highest opening of itself and its neighbours: a step inside a
+    // block lies below its own block's value (the block's minimum came from the low side)
+    // and would read as a one-block valley; its neighbour on the high side holds it.
+    for (k, c) in out.chunks_mut(BLOCK).enumerate() {
+        let near = m[k.saturating_sub(1)..(k + 2).min(nb)]
+            .iter()
+            .fold(f32::NEG_INFINITY, |a, &v| pick::<true>(a, v));
+        for v in c.iter_mut() {
+            *v = near;
+        }
+    }
+    for (o, &v) in out.iter_mut().zip(q.iter()) {
+        *o = pick::<false>(*o, v);
+    }
+}
+
+/// Running max (`MAX`) or min of `src` over the centred window `i−r..=i+r` (clipped to the
+/// profile), into `out`. Van Herk / Gil–Werman: with blocks of l = 2r+1 points, a forward
+/// pass (`fwd`) and a backward pass (`bwd`) within blocks; a window of l points either is a
+/// block (both passes give its extreme) or spans two, whose halves the passes hold.
+fn window<const MAX: bool>(
+    src: &[f32],
+    r: usize,
+    fwd: &mut [f32],
+    bwd: &mut [f32],
+    out: &mut [f32],
+) {
+    let n = src.len();
+    let l = 2 * r + 1;
+    for (s, f) in src.chunks(l).zip(fwd.chunks_mut(l)) {
+        let mut m = s[0];
+        for (&x, y) in s.iter().zip(f.iter_mut()) {
+            m = pick::<MAX>(m, x);
+            *y = m;
+        }
+    }
+    for (s, b) in src.chunks(l).zip(bwd.chunks_mut(l)) {
+        let mut m = s[s.len() - 1];
+        for (&x, y) in s.iter().zip(b.iter_mut()).rev() {
+            m = pick::<MAX>(m, x);
+            *y = m;
+        }
+    }
+    // The first r windows start at 0 and end inside the first block.
+    for i in 0..r.min(n) {
+        out[i] = fwd[(i + r).min(n - 1)];
+    }
+    if n > 2 * r {
+        for i in r..n - r {
+            out[i] = pick::<MAX>(bwd[i - r], fwd[i + r]);
+        }
+    }
+    // The last r windows end at the profile's end.
+    for i in (n.saturating_sub(r)).max(r)..n {
+        let a = i - r;
+        out[i] = if a / l == (n - 1) / l {
+            bwd[a]
+        } else {
+            pick::<MAX>(bwd[a], fwd[n - 1])
         };
-        // A wall lower than half the least crack depth cannot bound a crack.
-        if wall.height < 0.5 * min_depth {
-            continue;
-        }
-        if sign < 0.0 {
-            // Of two falls with no rise between, the higher is the crack's wall; the other
-            // is texture on the crack floor or the surface.
-            if falling.as_ref().is_none_or(|f| wall.height >= f.height) {
-                falling = Some(wall);
-            }
-        } else if let Some(f) = &falling {
-            if let Some(c) = candidate(cfg, d, f, &wall, spacing_mm, min_depth) {
-                found.offer(c);
-                falling = None;
-            }
-        }
-    }
-    found
-}
-
-/// Each wall must drop at least this share of the crack's depth: a crack has steep walls,
-/// a texture valley reaches its depth over gentle slopes.
-const WALL_SHARE: f64 = 0.6;
-
-/// The baseline is fitted to every this-many-th point.
-const FIT_STRIDE: usize = 8;
-
-/// Points on each side of a candidate that set the surface level.
-const SURFACE_POINTS: usize = 6;
-
-struct Wall {
-    /// Index of the surface point before the wall's first steep step.
-    first: usize,
-    /// Index of the point after the wall's last steep step.
-    last: usize,
-    height: f64,
-}
-
-/// A fall and a rise as a crack: width within limits, floor at least `min_depth` below the
-/// surface on either side, and each wall at least [`WALL_SHARE`] of that depth.
-fn candidate(
-    cfg: &DetectorConfig,
-    r: &[f32],
-    fall: &Wall,
-    rise: &Wall,
-    spacing_mm: f64,
-    min_depth: f64,
-) -> Option<Candidate> {
-    let n = r.len();
-    // Edge positions: the middle of each wall.
-    let left = (fall.first + fall.last) as f64 * 0.5;
-    let right = (rise.first + rise.last) as f64 * 0.5;
-    let width_mm = (right - left) * spacing_mm;
-    if width_mm < cfg.min_width_mm || width_mm > cfg.max_width_mm {
-        return None;
-    }
-    // Floor: the mean between the walls.
-    let (a, b) = (fall.last, rise.first);
-    if b < a {
-        return None;
-    }
-    let floor = r[a..=b].iter().map(|&v| v as f64).sum::<f64>() / (b - a + 1) as f64;
-    // Surface: a few points outside each wall, so one bump of texture does not set it.
-    let k = SURFACE_POINTS;
-    let lo = fall.first.saturating_sub(k - 1);
-    let hi = (rise.last + k).min(n);
-    let side = |s: &[f32]| s.iter().map(|&v| v as f64).sum::<f64>() / s.len() as f64;
-    let surface = 0.5 * (side(&r[lo..=fall.first]) + side(&r[rise.last..hi]));
-    let depth_mm = surface - floor;
-    if depth_mm < min_depth
-        || fall.height < WALL_SHARE * depth_mm
-        || rise.height < WALL_SHARE * depth_mm
-    {
-        return None;
-    }
-    let centre = 0.5 * (left + right);
-    let offset_mm = (centre - (n - 1) as f64 * 0.5) * spacing_mm;
-    Some(Candidate {
-        offset_mm,
-        width_mm,
-        depth_mm,
-        first: fall.first,
-        last: rise.last,
-    })
-}
-
-#[inline]
-fn median3(a: f32, b: f32, c: f32) -> f32 {
-    // Plain comparisons (the inputs are finite): they compile to minss/maxss, where
-    // f32::min/max must also order NaNs.
-    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-    let c = if c < hi { c } else { hi };
-    if lo > c { lo } else { c }
-}
-
-/// Least-squares quadratic `c0 + c1·t + c2·t²` in `t ∈ [−1, 1]`, and its RMS residual.
-#[derive(Clone, Copy)]
-struct Quadratic {
-    c: [f64; 3],
-    rms: f64,
-}
-
-/// The baseline's points, gathered once: every [`FIT_STRIDE`]-th height and its `t` (fine),
-/// and every second of those (coarse), each contiguous so the fits run in f32 lanes.
-struct FitGrid {
-    fine: Points,
-    coarse: Points,
-}
-
-struct Points {
-    t: [f32; MAX_POINTS / FIT_STRIDE],
-    y: [f32; MAX_POINTS / FIT_STRIDE],
-    len: usize,
-}
-
-impl Points {
-    const EMPTY: Self = Self {
-        t: [0.0; MAX_POINTS / FIT_STRIDE],
-        y: [0.0; MAX_POINTS / FIT_STRIDE],
-        len: 0,
-    };
-
-    /// Every `stride`-th point of `r`, in place (the arrays are large: no moves).
-    fn gather(&mut self, r: &[f32], n: usize, stride: usize) {
-        let inv_half = 2.0 / (n - 1) as f32;
-        self.len = n.div_ceil(stride);
-        for (k, &v) in r.iter().step_by(stride).enumerate() {
-            self.t[k] = (k * stride) as f32 * inv_half - 1.0;
-            self.y[k] = v;
-        }
-        let full = self.len.div_ceil(FIT_LANES) * FIT_LANES;
-        self.y[self.len..full].fill(f32::NAN);
     }
 }
 
-/// Lanes of the fit's moments: nine accumulators of four lanes fill SSE2's registers
-/// without spilling (eight lanes would not).
-const FIT_LANES: usize = 4;
-
-/// Which of the grid's point sets a fit uses.
-#[derive(Clone, Copy)]
-enum Level {
-    Coarse,
-    Fine,
-}
-
-impl FitGrid {
-    const EMPTY: Self = Self {
-        fine: Points::EMPTY,
-        coarse: Points::EMPTY,
-    };
-
-    fn gather(&mut self, r: &[f32], n: usize) {
-        self.fine.gather(r, n, FIT_STRIDE);
-        self.coarse.gather(r, n, 2 * FIT_STRIDE);
-    }
-
-    /// Refits on the `level`'s points whose residual from `prev` lies in (lo, hi): the
-    /// least-squares correction of `prev`, from weighted moments summed in f32 lanes.
-    fn fit(&self, prev: Quadratic, level: Level, lo: f32, hi: f32) -> Quadratic {
-        let pts = match level {
-            Level::Coarse => &self.coarse,
-            Level::Fine => &self.fine,
-        };
-        let [p0, p1, p2] = prev.c.map(|v| v as f32);
-        // Moments Σw, Σwt, Σwt², Σwt³, Σwt⁴, Σwe, Σwet, Σwet², Σwe², per lane. The padding
-        // after the last point is NaN, which no band holds: it weighs 0 (selected, never
-        // multiplied, so the NaN goes nowhere).
-        let mut m = [[0f32; FIT_LANES]; 9];
-        let full = pts.len.div_ceil(FIT_LANES) * FIT_LANES;
-        for c in (0..full).step_by(FIT_LANES) {
-            for j in 0..FIT_LANES {
-                let (tk, yk) = (pts.t[c + j], pts.y[c + j]);
-                let e = yk - (p0 + tk * (p1 + tk * p2));
-                let inside = e > lo && e < hi;
-                let w = if inside { 1.0f32 } else { 0.0 };
-                let we = if inside { e } else { 0.0 };
-                let t2 = tk * tk;
-                m[0][j] += w;
-                m[1][j] += w * tk;
-                m[2][j] += w * t2;
-                m[3][j] += w * t2 * tk;
-                m[4][j] += w * t2 * t2;
-                m[5][j] += we;
-                m[6][j] += we * tk;
-                m[7][j] += we * t2;
-                m[8][j] += we * we;
-            }
-        }
-        let [s0, s1, s2, s3, s4, y0, y1, y2, yy] =
-            m.map(|l| l.iter().map(|&v| v as f64).sum::<f64>());
-        // Normal equations, symmetric 3×3, by Cramer's rule.
-        let mat = [[s0, s1, s2], [s1, s2, s3], [s2, s3, s4]];
-        let det = det3(mat);
-        if s0 < 3.0 || det.abs() < 1e-12 {
-            let mean = if s0 > 0.0 { y0 / s0 } else { 0.0 };
-            let var = if s0 > 0.0 {
-                (yy / s0 - mean * mean).max(0.0)
-            } else {
-                0.0
-            };
-            return Quadratic {
-                c: [prev.c[0] + mean, prev.c[1], prev.c[2]],
-                rms: libm::sqrt(var),
-            };
-        }
-        let rhs = [y0, y1, y2];
-        let mut dc = [0.0; 3];
-        for (col, d) in dc.iter_mut().enumerate() {
-            let mut mk = mat;
-            for row in 0..3 {
-                mk[row][col] = rhs[row];
-            }
-            *d = det3(mk) / det;
-        }
-        // Residual sum of squares from the moments: Σ(e − ê)² = Σe² − Δcᵀ·rhs at the optimum.
-        let sse = (yy - (dc[0] * y0 + dc[1] * y1 + dc[2] * y2)).max(0.0);
-        Quadratic {
-            c: [prev.c[0] + dc[0], prev.c[1] + dc[1], prev.c[2] + dc[2]],
-            rms: libm::sqrt(sse / s0),
-        }
-    }
-}
-
-impl Quadratic {
-    /// The level of the grid's mean height: where the first fit starts from, so that it
-    /// too works on small residuals.
-    fn level(g: &FitGrid) -> Self {
-        let p = &g.coarse;
-        let mean = p.y[..p.len].iter().map(|&v| v as f64).sum::<f64>() / p.len as f64;
-        Self {
-            c: [mean, 0.0, 0.0],
-            rms: 0.0,
-        }
-    }
-}
-
-fn det3(m: [[f64; 3]; 3]) -> f64 {
-    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-}
+mod gradient;
+mod report;
 
 #[cfg(test)]
 mod tests;

@@ -30,8 +30,103 @@ pub struct ScanConfig {
     pub noise_mm: f64,
     /// Probability that a point is dropped (NaN).
     pub dropout: f64,
-    /// Crack walls slope over this width (mm) on each side; 0 = vertical.
+    /// Crack walls slope over this width (mm) on each side; 0 = vertical (`section = "box"`).
     pub wall_mm: f64,
+    /// The road surface model (`"value"`, `"dense"`, `"open-graded"`, `"chip-seal"`).
+    pub texture: crate::texture::TextureKind,
+    /// The crack's cross-section (`"box"`, `"v"`, `"u"`, `"trapezoid"`, `"spalled"`).
+    pub section: Section,
+    /// The crack is sealed: a smooth band flush with the road, no depth (a look-alike).
+    pub sealed: bool,
+    /// A second, parallel crack at this signed distance (mm, + = left of the crack's
+    /// direction) from the crack's centreline; 0 = none. Its width and depth are the crack's
+    /// times `second_crack_scale`.
+    pub second_crack_mm: f64,
+    pub second_crack_scale: f64,
+    /// A paint stripe 100 mm wide whose near edge lies at this signed distance from the
+    /// crack (0 = none), `paint_height_mm` proud of the road, its top smooth.
+    pub paint_mm: f64,
+    pub paint_height_mm: f64,
+    /// Beyond this signed distance from the crack the road is `step_mm` lower (the edge of a
+    /// pothole or a milled patch; 0 = none).
+    pub step_at_mm: f64,
+    pub step_mm: f64,
+    /// The road's cross slope: height gained per mm along the world y axis.
+    pub cross_slope: f64,
+    /// The sensor rolled about its heading: a tilt of the whole profile (degrees).
+    pub roll_deg: f64,
+    /// A constant error of the sensor's range (mm).
+    pub range_offset_mm: f64,
+    /// The laser spot's blur: a Gaussian of this σ (mm) along the scan line; 0 = sharp.
+    pub blur_mm: f64,
+    /// Triangulation occlusion: the camera views the laser line from this angle off the
+    /// vertical, from the left end of the line (negative: from the right); points it cannot
+    /// see behind a wall are dropped. 0 = no occlusion.
+    pub occlusion_deg: f64,
+    /// The height resolution: heights are rounded to multiples of this (mm); 0 = none.
+    pub quantum_mm: f64,
+    /// Dropped points come in runs of this mean length (points; 1 = single points).
+    pub dropout_run: f64,
+    /// Multi-point spikes (specular multipath): mean runs per profile, the longest run in
+    /// points, and their height (mm, either sign).
+    pub spikes: f64,
+    pub spike_points: u32,
+    pub spike_mm: f64,
+}
+
+/// A crack's cross-section across its centreline (issue #16: the emulator's own cracks had
+/// only steep walls, so a detector blind to sloped walls was never caught).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Section {
+    /// Vertical walls, sloped over `wall_mm` (a fresh crack).
+    #[default]
+    Box,
+    /// Straight walls meeting at the centre (a weathered crack).
+    V,
+    /// A rounded floor, walls vertical at the rim.
+    U,
+    /// A flat floor half the width, straight walls over the outer quarters.
+    Trapezoid,
+    /// A deep core half the width with shallow chipped shoulders (30 % of the depth).
+    Spalled,
+}
+
+impl Section {
+    /// Depth below the road at distance `d` from the centreline of a crack `hw` half-wide
+    /// and `depth` deep.
+    pub fn depth_at(self, d: f64, hw: f64, depth: f64, wall_mm: f64) -> f64 {
+        if d >= hw {
+            return 0.0;
+        }
+        match self {
+            Self::Box => {
+                if d <= hw - wall_mm {
+                    depth
+                } else if wall_mm > 0.0 {
+                    depth * (hw - d) / wall_mm
+                } else {
+                    0.0
+                }
+            }
+            Self::V => depth * (1.0 - d / hw),
+            Self::U => depth * (1.0 - (d / hw) * (d / hw)).sqrt(),
+            Self::Trapezoid => {
+                if d <= 0.5 * hw {
+                    depth
+                } else {
+                    depth * (hw - d) / (0.5 * hw)
+                }
+            }
+            Self::Spalled => {
+                if d <= 0.5 * hw {
+                    depth
+                } else {
+                    0.3 * depth * (hw - d) / (0.5 * hw)
+                }
+            }
+        }
+    }
 }
 
 impl Default for ScanConfig {
@@ -46,6 +141,25 @@ impl Default for ScanConfig {
             noise_mm: 0.05,
             dropout: 0.02,
             wall_mm: 0.3,
+            texture: crate::texture::TextureKind::Value,
+            section: Section::Box,
+            sealed: false,
+            second_crack_mm: 0.0,
+            second_crack_scale: 0.5,
+            paint_mm: 0.0,
+            paint_height_mm: 2.5,
+            step_at_mm: 0.0,
+            step_mm: 0.0,
+            cross_slope: 0.0,
+            roll_deg: 0.0,
+            range_offset_mm: 0.0,
+            blur_mm: 0.0,
+            occlusion_deg: 0.0,
+            quantum_mm: 0.0,
+            dropout_run: 1.0,
+            spikes: 0.0,
+            spike_points: 2,
+            spike_mm: 5.0,
         }
     }
 }
@@ -53,6 +167,22 @@ impl Default for ScanConfig {
 impl ScanConfig {
     pub fn spacing_mm(&self) -> f64 {
         self.fov_mm / (self.points - 1) as f64
+    }
+
+    /// Whether any look-alike beside the crack is on (they need the signed distance).
+    fn distractors(&self) -> bool {
+        self.second_crack_mm != 0.0 || self.paint_mm != 0.0 || self.step_at_mm != 0.0
+    }
+
+    /// Whether any sensor effect after sampling is on.
+    fn sensor_effects(&self) -> bool {
+        self.blur_mm > 0.0
+            || self.occlusion_deg != 0.0
+            || self.quantum_mm > 0.0
+            || self.spikes > 0.0
+            || self.dropout_run > 1.0
+            || self.roll_deg != 0.0
+            || self.range_offset_mm != 0.0
     }
 }
 
@@ -65,6 +195,9 @@ pub struct LssEmulator {
     noise: Vec<f64>,
     /// The segments the last scan line crossed, kept for the next (see [`Self::scan`]).
     near: Vec<(usize, (f64, f64))>,
+    /// Scratch of the sensor effects: the ideal heights and a blurred copy.
+    ideal: Vec<f64>,
+    blurred: Vec<f64>,
 }
 
 const NOISE_TABLE: usize = 1 << 14;
@@ -75,6 +208,7 @@ impl LssEmulator {
             seed,
             roughness_mm: cfg.roughness_mm,
             correlation_mm: cfg.correlation_mm,
+            kind: cfg.texture,
         };
         let mut rng = Rng::new(seed.wrapping_add(1));
         let noise = (0..NOISE_TABLE).map(|_| rng.gauss()).collect();
@@ -84,6 +218,8 @@ impl LssEmulator {
             rng,
             noise,
             near: Vec::new(),
+            ideal: Vec::new(),
+            blurred: Vec::new(),
         }
     }
 
@@ -123,6 +259,22 @@ impl LssEmulator {
                 near.push((k, (lo, hi)));
             }
         }
+        // Look-alikes beside the crack are placed by the signed distance from its centreline:
+        // every segment within 250 mm of the scan line may be the nearest.
+        let beside = self.cfg.distractors();
+        let mut beside_segments: Vec<usize> = Vec::new();
+        if beside {
+            beside_segments.extend(
+                (0..crack.segments.len())
+                    .filter(|&k| crack.segments[k].closest(centre).1 < half + 250.0),
+            );
+        }
+        let sensor = self.cfg.sensor_effects();
+        let mut ideal = core::mem::take(&mut self.ideal);
+        if sensor {
+            ideal.clear();
+            ideal.resize(n, 0.0);
+        }
         let mut cache = TextureCache::default();
         let mut k_noise = (self.rng.next_u64() as usize) % NOISE_TABLE;
         let stride = (self.rng.next_u64() as usize % (NOISE_TABLE / 2)) | 1;
@@ -132,8 +284,10 @@ impl LssEmulator {
         for (i, h) in out.iter_mut().enumerate() {
             let u = -half + i as f64 * spacing;
             let p = centre + normal * u;
-            let mut z = self.texture.height_cached(p.x, p.y, &mut cache);
+            let texture = self.texture.height_cached(p.x, p.y, &mut cache);
+            let mut z = texture;
             let mut cut: f64 = 0.0;
+            let mut sealed_here = false;
             for &(k, (lo, hi)) in &near {
                 if u < lo || u > hi {
                     continue;
@@ -141,16 +295,28 @@ impl LssEmulator {
                 let s = &crack.segments[k];
                 let (_, d) = s.closest(p);
                 let hw = s.width_mm / 2.0;
-                let depth = if d <= hw - self.cfg.wall_mm {
-                    s.depth_mm
-                } else if d < hw && self.cfg.wall_mm > 0.0 {
-                    s.depth_mm * (hw - d) / self.cfg.wall_mm
-                } else {
-                    0.0
-                };
-                cut = cut.max(depth);
+                if self.cfg.sealed {
+                    sealed_here |= d < hw;
+                    continue;
+                }
+                cut = cut.max(
+                    self.cfg
+                        .section
+                        .depth_at(d, hw, s.depth_mm, self.cfg.wall_mm),
+                );
+            }
+            if sealed_here {
+                // Sealant levelled flush with the road: the band is smooth.
+                z = 0.1 * texture;
+            }
+            if beside {
+                z += self.beside(crack, &beside_segments, p, texture, &mut cut);
             }
             z -= cut;
+            z += self.cfg.cross_slope * p.y;
+            if sensor {
+                ideal[i] = z;
+            }
             z += self.cfg.noise_mm * self.noise[k_noise];
             k_noise = (k_noise + stride) % NOISE_TABLE;
             if i % 4 == 0 {
@@ -161,6 +327,153 @@ impl LssEmulator {
             *h = if drop { f32::NAN } else { z as f32 };
         }
         self.near = near;
+        if sensor {
+            self.sensor_effects(&ideal, out);
+        }
+        self.ideal = ideal;
+    }
+
+    /// The height change (mm) of the look-alikes beside the crack at `p` (whose texture
+    /// height is `texture`), and the second crack's cut into `cut`.
+    fn beside(
+        &self,
+        crack: &Crack,
+        segments: &[usize],
+        p: Point,
+        texture: f64,
+        cut: &mut f64,
+    ) -> f64 {
+        // Signed distance from the nearest segment: + on the left of its direction.
+        let mut best: Option<(f64, f64, &crate::crack::Segment)> = None;
+        for &k in segments {
+            let s = &crack.segments[k];
+            let (_, d) = s.closest(p);
+            if best.is_none_or(|(bd, _, _)| d < bd) {
+                let ab = s.b - s.a;
+                let ap = p - s.a;
+                let side = if ab.x * ap.y - ab.y * ap.x >= 0.0 {
+                    1.0
+                } else {
+                    -1.0
+                };
+                best = Some((d, side * d, s));
+            }
+        }
+        let Some((_, sd, s)) = best else {
+            return 0.0;
+        };
+        let c = &self.cfg;
+        let mut dz = 0.0;
+        if c.second_crack_mm != 0.0 {
+            let k = c.second_crack_scale;
+            let d2 = (sd - c.second_crack_mm).abs();
+            *cut = cut.max(
+                c.section
+                    .depth_at(d2, 0.5 * k * s.width_mm, k * s.depth_mm, c.wall_mm),
+            );
+        }
+        let beyond = |at: f64| at != 0.0 && (sd - at) * at.signum() >= 0.0;
+        if beyond(c.paint_mm) && (sd - c.paint_mm).abs() <= 100.0 {
+            // Paint fills the texture and stands proud of the road's mean.
+            dz += c.paint_height_mm - 0.9 * texture;
+        }
+        if beyond(c.step_at_mm) {
+            dz -= c.step_mm;
+        }
+        dz
+    }
+
+    /// The sensor after sampling (issue #16): roll and range offset, the spot's blur, the
+    /// camera's occlusion, quantisation, runs of dropped points and multi-point spikes, on
+    /// the profile `out` whose noise-free heights are `ideal`. Random draws happen only here
+    /// and only when an effect is on, so a run without them is what it always was.
+    fn sensor_effects(&mut self, ideal: &[f64], out: &mut [f32]) {
+        let n = out.len();
+        let c = self.cfg;
+        let spacing = c.spacing_mm();
+        let half = c.fov_mm / 2.0;
+        // The noise each point got, kept apart from the surface it measured.
+        let mut blurred = core::mem::take(&mut self.blurred);
+        blurred.clear();
+        blurred.extend_from_slice(ideal);
+        let tilt = c.roll_deg.to_radians().tan();
+        if c.blur_mm > 0.0 {
+            let sigma = c.blur_mm / spacing;
+            let reach = (3.0 * sigma).ceil() as isize;
+            let weights: Vec<f64> = (-reach..=reach)
+                .map(|k| (-0.5 * (k as f64 / sigma).powi(2)).exp())
+                .collect();
+            for (i, b) in blurred.iter_mut().enumerate() {
+                let (mut s, mut w) = (0.0, 0.0);
+                for (kk, &wk) in weights.iter().enumerate() {
+                    let j = i as isize + kk as isize - reach;
+                    if j >= 0 && (j as usize) < n {
+                        s += wk * ideal[j as usize];
+                        w += wk;
+                    }
+                }
+                *b = s / w;
+            }
+        }
+        for (i, h) in out.iter_mut().enumerate() {
+            if h.is_nan() {
+                continue;
+            }
+            let u = -half + i as f64 * spacing;
+            let noise = *h as f64 - ideal[i];
+            let mut z = blurred[i] + noise + u * tilt + c.range_offset_mm;
+            if c.quantum_mm > 0.0 {
+                z = (z / c.quantum_mm).round() * c.quantum_mm;
+            }
+            *h = z as f32;
+        }
+        if c.occlusion_deg != 0.0 {
+            // Visible if no point between it and the camera rises above its line of sight:
+            // key = z − u·cot θ must be at least that of every point nearer the camera.
+            let cot = 1.0 / c.occlusion_deg.abs().to_radians().tan();
+            let from_left = c.occlusion_deg > 0.0;
+            let mut horizon = f64::NEG_INFINITY;
+            for k in 0..n {
+                let i = if from_left { k } else { n - 1 - k };
+                let u = -half + i as f64 * spacing;
+                let key = ideal[i] + if from_left { u * cot } else { -u * cot };
+                if key < horizon - 1e-9 {
+                    out[i] = f32::NAN;
+                }
+                horizon = horizon.max(key);
+            }
+        }
+        if c.dropout_run > 1.0 {
+            let start = c.dropout.clamp(0.0, 1.0) / c.dropout_run;
+            let mut left = 0usize;
+            for h in out.iter_mut() {
+                if left == 0 && self.rng.uniform() < start {
+                    // Geometric run length with the configured mean.
+                    let g = -(1.0 - self.rng.uniform()).ln() * c.dropout_run;
+                    left = (g.ceil() as usize).max(1);
+                }
+                if left > 0 {
+                    *h = f32::NAN;
+                    left -= 1;
+                }
+            }
+        }
+        if c.spikes > 0.0 {
+            // Poisson count of runs (Knuth's method: the mean is small).
+            let limit = (-c.spikes).exp();
+            let mut prod = self.rng.uniform();
+            while prod > limit {
+                let len = 1 + (self.rng.next_u64() % c.spike_points.max(1) as u64) as usize;
+                let at = (self.rng.next_u64() % n as u64) as usize;
+                let sign = if self.rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+                let height = sign * c.spike_mm * (0.5 + self.rng.uniform());
+                for h in out[at..(at + len).min(n)].iter_mut() {
+                    *h = (*h as f64 + height) as f32;
+                }
+                prod *= self.rng.uniform();
+            }
+        }
+        self.blurred = blurred;
     }
 }
 

@@ -9,10 +9,12 @@
 
 pub mod crack;
 pub mod emulator;
+pub mod families;
 pub mod pipeline;
 pub mod rng;
 pub mod texture;
 
 pub use crack::{Crack, CrackFileError, CrackLoadError, Segment};
-pub use emulator::{LssEmulator, ScanConfig};
+pub use emulator::{LssEmulator, ScanConfig, Section};
 pub use pipeline::{LssPipeline, LssReading, PipelineConfig};
+pub use texture::TextureKind;

@@ -2,7 +2,7 @@
 //! to the Rust crates, numpy out; errors become `ValueError` (bad input) or `OSError` (files).
 //! The Python package is `acsm` (`python/acsm`), this extension `acsm._acsm`.
 
-use acsm_core::detector::{Detection, DetectorConfig, detect};
+use acsm_core::detector::{Detection, DetectorConfig, Method, detect};
 use acsm_core::filter::{Biquad, FilterKind, LowpassSpec, Sos, SosState, design};
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{
@@ -111,15 +111,24 @@ fn sosfilt<'py>(
 }
 
 /// The LSS crack detector on one profile (NaN = dropped point). Returns a dict with
-/// `offset_mm`, `width_mm`, `depth_mm`, `confidence`, `roughness_mm`, or None for no crack.
+/// `offset_mm`, `width_mm`, `depth_mm`, `confidence`, `score`, `roughness_mm`, or None for
+/// no crack. Conventions in `acsm_core::detector` (and the `.pyi`).
 #[pyfunction]
-#[pyo3(signature = (heights, spacing_mm, edge_factor=None, min_depth_sigma=None))]
+#[pyo3(signature = (heights, spacing_mm, method=None, edge_factor=None, min_depth_sigma=None,
+    min_score=None, min_depth_mm=None, min_width_mm=None, max_width_mm=None, spike_points=None))]
+#[allow(clippy::too_many_arguments)]
 fn detect_crack<'py>(
     py: Python<'py>,
     heights: PyReadonlyArray1<'py, f64>,
     spacing_mm: f64,
+    method: Option<&str>,
     edge_factor: Option<f64>,
     min_depth_sigma: Option<f64>,
+    min_score: Option<f64>,
+    min_depth_mm: Option<f64>,
+    min_width_mm: Option<f64>,
+    max_width_mm: Option<f64>,
+    spike_points: Option<u32>,
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
     let h: Vec<f32> = heights
         .as_slice()
@@ -128,11 +137,32 @@ fn detect_crack<'py>(
         .map(|&v| v as f32)
         .collect();
     let mut cfg = DetectorConfig::default();
-    if let Some(e) = edge_factor {
-        cfg.edge_factor = e;
+    if let Some(m) = method {
+        cfg.method = match m {
+            "groove" => Method::Groove,
+            "gradient" => Method::Gradient,
+            "report" => Method::Report,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "method {other:?}: expected 'groove', 'gradient' or 'report'"
+                )));
+            }
+        };
     }
-    if let Some(m) = min_depth_sigma {
-        cfg.min_depth_sigma = m;
+    for (slot, v) in [
+        (&mut cfg.edge_factor, edge_factor),
+        (&mut cfg.min_depth_sigma, min_depth_sigma),
+        (&mut cfg.min_score, min_score),
+        (&mut cfg.min_depth_mm, min_depth_mm),
+        (&mut cfg.min_width_mm, min_width_mm),
+        (&mut cfg.max_width_mm, max_width_mm),
+    ] {
+        if let Some(v) = v {
+            *slot = v;
+        }
+    }
+    if let Some(k) = spike_points {
+        cfg.spike_points = k;
     }
     match detect(&cfg, &h, spacing_mm).map_err(value_error)? {
         Detection::NoCrack(_) => Ok(None),
@@ -142,13 +172,13 @@ fn detect_crack<'py>(
             d.set_item("width_mm", c.width_mm)?;
             d.set_item("depth_mm", c.depth_mm)?;
             d.set_item("confidence", c.confidence)?;
+            d.set_item("score", c.score)?;
             d.set_item("roughness_mm", c.roughness_mm)?;
             Ok(Some(d))
         }
     }
 }
 
-/// The report's hybrid law (App. D `gen_point`): presets "gmf" (App. D) and "adept" (App. C).
 #[pyclass]
 struct ReportLaw(CoreReport);
 

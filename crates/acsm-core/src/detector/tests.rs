@@ -33,6 +33,19 @@ struct Surface {
 
 const SPACING: f64 = 75.0 / 512.0;
 
+/// The gradient detector (before issue #16): the tests of issue #2 were written for it, on
+/// AR(1) texture (rough at every scale) with steep-walled cracks, and it still meets them.
+const GRADIENT: DetectorConfig = DetectorConfig {
+    method: Method::Gradient,
+    edge_factor: 4.0,
+    min_depth_sigma: 3.0,
+    min_score: 2.5,
+    min_depth_mm: 0.3,
+    min_width_mm: 0.25,
+    max_width_mm: 40.0,
+    spike_points: 2,
+};
+
 fn surface(s: &Surface, rng: &mut Rng) -> Vec<f32> {
     // AR(1) texture with RMS σ and correlation length corr_mm, a tilt and a bow, sensor noise.
     let rho = (-s.spacing / s.corr_mm).exp();
@@ -98,7 +111,7 @@ proptest! {
         let room = half_fov - width / 2.0 - 2.0 * SPACING;
         let centre = -room + 2.0 * room * position;
         cut_crack(&mut h, SPACING, centre, width, depth_factor * sigma);
-        let d = detect(&DetectorConfig::default(), &h, SPACING).unwrap();
+        let d = detect(&GRADIENT, &h, SPACING).unwrap();
         let c = d.crack().copied();
         prop_assert!(c.is_some(), "missed crack at {centre:.2} mm, {width:.2} wide: {d:?}");
         let c = c.unwrap();
@@ -130,16 +143,13 @@ fn four_roughness_cracks_are_found() {
         let room = (s.n - 1) as f64 / 2.0 * SPACING - width / 2.0 - 2.0 * SPACING;
         let centre = room * (2.0 * rng.uniform() - 1.0);
         cut_crack(&mut h, SPACING, centre, width, 4.0 * sigma);
-        match detect(&DetectorConfig::default(), &h, SPACING)
-            .unwrap()
-            .crack()
-        {
+        match detect(&GRADIENT, &h, SPACING).unwrap().crack() {
             Some(c) if (c.offset_mm - centre).abs() <= SPACING => {}
             other => {
                 let loose = DetectorConfig {
                     min_depth_sigma: 0.0,
                     min_depth_mm: 0.0,
-                    ..DetectorConfig::default()
+                    ..GRADIENT
                 };
                 let l = detect(&loose, &h, SPACING).unwrap();
                 eprintln!(
@@ -175,10 +185,7 @@ fn flat_rough_surfaces_are_no_crack() {
             ..base(sigma)
         };
         let h = surface(&s, &mut rng);
-        if let Some(c) = detect(&DetectorConfig::default(), &h, SPACING)
-            .unwrap()
-            .crack()
-        {
+        if let Some(c) = detect(&GRADIENT, &h, SPACING).unwrap().crack() {
             eprintln!("false crack: sigma {sigma:.3} mm, correlation {corr_mm:.2} mm: {c:?}");
             false_cracks += 1;
         }
@@ -200,7 +207,7 @@ fn single_point_spikes_are_ignored() {
             let i = 20 + k * 97 + (rng.uniform() * 40.0) as usize;
             h[i] += if rng.uniform() < 0.5 { 8.0 } else { -8.0 };
         }
-        let c = detect(&DetectorConfig::default(), &h, SPACING).unwrap();
+        let c = detect(&GRADIENT, &h, SPACING).unwrap();
         let c = c.crack().unwrap_or_else(|| panic!("trial {trial}: {c:?}"));
         assert!(
             (c.offset_mm - 10.0).abs() <= SPACING,
@@ -301,9 +308,9 @@ fn a_step_on_the_floor_does_not_cut_the_crack_short() {
         let loose = DetectorConfig {
             min_depth_sigma: 0.0,
             min_depth_mm: 0.0,
-            ..DetectorConfig::default()
+            ..GRADIENT
         };
-        let d = detect(&DetectorConfig::default(), &h, SPACING).unwrap();
+        let d = detect(&GRADIENT, &h, SPACING).unwrap();
         let c = *d
             .crack()
             .unwrap_or_else(|| panic!("seed {seed}: {:?}", detect(&loose, &h, SPACING)));
@@ -338,4 +345,245 @@ fn huge_and_infinite_heights_return() {
             Ok(Detection::NoCrack(_)) | Err(_) => {}
         }
     }
+}
+
+/// The van Herk window, the direct window and the coarse opening against brute force.
+#[test]
+fn windows_match_brute_force() {
+    let mut rng = Rng(77);
+    for _ in 0..300 {
+        let n = 16 + (rng.uniform() * 600.0) as usize;
+        let src: Vec<f32> = (0..n).map(|_| (rng.gauss() * 3.0) as f32).collect();
+        let r = (rng.uniform() * n as f64 * 0.7) as usize;
+        let brute = |i: usize, max: bool| {
+            let (lo, hi) = (i.saturating_sub(r), (i + r).min(n - 1));
+            let it = src[lo..=hi].iter().copied();
+            if max {
+                it.fold(f32::MIN, f32::max)
+            } else {
+                it.fold(f32::MAX, f32::min)
+            }
+        };
+        let (mut f, mut b, mut out) = (vec![0f32; n], vec![0f32; n], vec![0f32; n]);
+        super::window::<true>(&src, r, &mut f, &mut b, &mut out);
+        for i in 0..n {
+            assert_eq!(out[i], brute(i, true), "max n {n} r {r} i {i}");
+        }
+        super::window::<false>(&src, r, &mut f, &mut b, &mut out);
+        for i in 0..n {
+            assert_eq!(out[i], brute(i, false), "min n {n} r {r} i {i}");
+        }
+        let rs = 1 + (rng.uniform() * 4.0) as usize;
+        let mut direct = vec![0f32; n];
+        super::extreme::<true>(&src, rs, &mut direct);
+        super::window::<true>(&src, rs, &mut f, &mut b, &mut out);
+        assert_eq!(direct, out, "direct max n {n} r {rs}");
+    }
+}
+
+/// A crack ≥ 3 spacings wide and 6–30 RMS roughnesses deep, with road beside it (the
+/// notch's flank: two thirds of its width and a millimetre), on random rough AR(1) texture,
+/// a cross slope up to 5 % and a bow a rut could give (±2·10⁻⁴ /mm²), with `spike_points =
+/// 2` (the default of 4 takes cracks under 5 points for spikes): found, and where.
+/// Measured over 4 000 cases (the rates are the assertions; the gradient detector, issue #2,
+/// had every one within a spacing on steep walls — the groove detector places a wall at
+/// half depth, where the floor's own texture moves it).
+#[test]
+fn six_roughness_cracks_are_found_and_placed() {
+    let mut rng = Rng(0xAC5E_1992);
+    let cfg = DetectorConfig {
+        spike_points: 2,
+        ..DetectorConfig::default()
+    };
+    let (mut found, mut within_spacing, mut within_tolerance) = (0, 0, 0);
+    let cases = 4000;
+    for _ in 0..cases {
+        let sigma = 0.1 + 0.4 * rng.uniform();
+        let s = Surface {
+            corr_mm: 1.0 + 4.0 * rng.uniform(),
+            tilt: 0.1 * (rng.uniform() - 0.5),
+            curve: 0.0004 * (rng.uniform() - 0.5),
+            ..base(sigma)
+        };
+        let mut h = surface(&s, &mut rng);
+        let width = SPACING * (3.0 + 97.0 * rng.uniform());
+        let half_fov = (s.n - 1) as f64 / 2.0 * SPACING;
+        let room = half_fov - width / 2.0 - (2.0 * width / 3.0 + 1.0);
+        let centre = room * (2.0 * rng.uniform() - 1.0);
+        cut_crack(
+            &mut h,
+            SPACING,
+            centre,
+            width,
+            (6.0 + 24.0 * rng.uniform()) * sigma,
+        );
+        if let Some(c) = detect(&cfg, &h, SPACING).unwrap().crack() {
+            found += 1;
+            let err = (c.offset_mm - centre).abs();
+            within_spacing += (err <= SPACING) as usize;
+            within_tolerance += (err <= (0.5 * width).max(1.5)) as usize;
+        }
+    }
+    eprintln!(
+        "found {found}, within a spacing {within_spacing}, within max(w/2, 1.5 mm) {within_tolerance} of {cases}"
+    );
+    // Measured: 3 998, 3 989 and 3 997 of 4 000.
+    assert!(found >= 3990, "found {found} of {cases}");
+    assert!(
+        within_tolerance >= 3985,
+        "{within_tolerance} of {cases} placed"
+    );
+    assert!(
+        within_spacing >= 3960,
+        "{within_spacing} of {cases} within a spacing"
+    );
+}
+
+/// Any heights at all — NaN, ±inf, 1e37, subnormals, huge spans — with every method: the
+/// detector returns (its work does not depend on the values), and what it returns is finite.
+#[test]
+fn any_input_returns_finite_readings() {
+    let specials = [
+        f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        1e37,
+        -1e37,
+        3e38,
+        -3e38,
+        1e-40,
+        0.0,
+        -0.0,
+        9999.0,
+        -9999.0,
+        1e4,
+        -1e4,
+    ];
+    proptest!(ProptestConfig { cases: 3000, rng_seed: proptest::test_runner::RngSeed::Fixed(0x16), ..ProptestConfig::default() },
+        |(len in MIN_POINTS..=MAX_POINTS,
+          picks in proptest::collection::vec((0usize..40, -50.0f32..50.0), MAX_POINTS),
+          method in 0u8..3,
+          spacing in 0.01f64..2.0)| {
+        let h: Vec<f32> = picks[..len]
+            .iter()
+            .map(|&(k, v)| if k < specials.len() { specials[k] } else { v })
+            .collect();
+        let cfg = DetectorConfig {
+            method: [Method::Groove, Method::Gradient, Method::Report][method as usize],
+            ..DetectorConfig::default()
+        };
+        match detect(&cfg, &h, spacing) {
+            Ok(Detection::Crack(c)) => prop_assert!(
+                c.offset_mm.is_finite() && c.width_mm.is_finite() && c.depth_mm.is_finite()
+                    && c.confidence.is_finite() && c.score.is_finite() && c.roughness_mm.is_finite()
+                    && (0.0..=1.0).contains(&c.confidence),
+                "{c:?}"
+            ),
+            Ok(Detection::NoCrack(_)) => {}
+            Err(e) => prop_assert!(false, "a valid call failed: {e}"),
+        }
+    });
+}
+
+/// Every parameter is checked: NaN, zero or negative where that makes no sense is an error
+/// that names the key (issue #16: `edge_factor` 0, −1 or NaN was accepted silently and
+/// `min_depth_sigma = NaN` gave confidence NaN).
+#[test]
+fn bad_parameters_are_named_errors() {
+    let h = vec![0f32; 512];
+    for (cfg, key) in [
+        (
+            DetectorConfig {
+                edge_factor: 0.0,
+                ..DetectorConfig::default()
+            },
+            "edge_factor",
+        ),
+        (
+            DetectorConfig {
+                edge_factor: -1.0,
+                ..DetectorConfig::default()
+            },
+            "edge_factor",
+        ),
+        (
+            DetectorConfig {
+                edge_factor: f64::NAN,
+                ..DetectorConfig::default()
+            },
+            "edge_factor",
+        ),
+        (
+            DetectorConfig {
+                min_depth_sigma: f64::NAN,
+                ..DetectorConfig::default()
+            },
+            "min_depth_sigma",
+        ),
+        (
+            DetectorConfig {
+                min_score: -1.0,
+                ..DetectorConfig::default()
+            },
+            "min_score",
+        ),
+        (
+            DetectorConfig {
+                max_width_mm: 0.1,
+                min_width_mm: 0.2,
+                ..DetectorConfig::default()
+            },
+            "max_width_mm",
+        ),
+        (
+            DetectorConfig {
+                spike_points: 9,
+                ..DetectorConfig::default()
+            },
+            "spike_points",
+        ),
+    ] {
+        match detect(&cfg, &h, SPACING) {
+            Err(ProfileError::Config { key: k, .. }) => assert_eq!(k, key),
+            other => panic!("{key}: {other:?}"),
+        }
+    }
+}
+
+/// Issue #16's outliers: two neighbouring points 4.5 and 5.5 mm down gave a crack 0.29 mm
+/// wide with confidence 0.96, and a −5 mm point beside a dropped one confidence 1.0. Both are
+/// spikes to the groove detector, on any texture the suite makes, at any place.
+#[test]
+fn adjacent_outliers_are_not_cracks() {
+    let mut rng = Rng(16);
+    let mut confident = 0;
+    for trial in 0..500 {
+        let mut h = surface(
+            &Surface {
+                corr_mm: 1.0 + 4.0 * rng.uniform(),
+                ..base(0.05 + 0.35 * rng.uniform())
+            },
+            &mut rng,
+        );
+        let i = 10 + (rng.uniform() * 490.0) as usize;
+        if trial % 2 == 0 {
+            h[i] -= 4.5;
+            h[i + 1] -= 5.5;
+        } else {
+            h[i] -= 5.0;
+            h[i + 1] = f32::NAN;
+        }
+        if let Some(c) = detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            confident += (c.confidence >= 0.5
+                && (c.offset_mm - (i as f64 - 255.5) * SPACING).abs() < 1.0)
+                as usize;
+        }
+    }
+    assert_eq!(
+        confident, 0,
+        "{confident} of 500 outlier pairs read as confident cracks"
+    );
 }

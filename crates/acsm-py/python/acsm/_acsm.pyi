@@ -9,11 +9,19 @@ import numpy.typing as npt
 __version__: str
 
 class Crack(TypedDict):
+    """A crack in one LSS profile (see `detect_crack` for the conventions)."""
     offset_mm: float
+    """Crack centre along the scan line from the sensor centre (mm); > 0 = left of the heading."""
     width_mm: float
+    """Width at half depth (mm): half the rim-to-rim width of a V, all of a vertical-walled crack."""
     depth_mm: float
+    """Deepest point below the road beside the crack (mm)."""
     confidence: float
+    """Calibrated probability (0..1) that this reading is the crack (acsm_core::detector::CALIBRATION)."""
+    score: float
+    """The detection statistic: spreads of this profile's valleys of the crack's width by which it stands out."""
     roughness_mm: float
+    """RMS height of the road beside the crack about a line on each side (mm)."""
 
 class Summary(TypedDict):
     completed: bool
@@ -63,9 +71,29 @@ def sosfilt(sos: npt.NDArray[np.float64], x: npt.NDArray[np.float64]) -> npt.NDA
     """Filter x with the sections (a0 = 1), as scipy.signal.sosfilt."""
 
 def detect_crack(
-    heights: npt.NDArray[np.float64], spacing_mm: float, edge_factor: Optional[float] = None, min_depth_sigma: Optional[float] = None
+    heights: npt.NDArray[np.float64],
+    spacing_mm: float,
+    method: Optional[Literal["groove", "gradient", "report"]] = None,
+    edge_factor: Optional[float] = None,
+    min_depth_sigma: Optional[float] = None,
+    min_score: Optional[float] = None,
+    min_depth_mm: Optional[float] = None,
+    min_width_mm: Optional[float] = None,
+    max_width_mm: Optional[float] = None,
+    spike_points: Optional[int] = None,
 ) -> Optional[Crack]:
-    """The LSS crack detector on one profile (NaN = dropped point); None for no crack."""
+    """The LSS crack detector on one profile; None for no crack.
+
+    Conventions: `heights` are float64 (stored as float32, the sensor's resolution is far
+    coarser), in mm, up positive (a crack is lower than the road); NaN, ±inf and |h| > 1e4 mm
+    are dropped points. 16 to 1024 points; point i of n lies at (i − (n−1)/2)·spacing_mm
+    along the scan line from the sensor centre, so offset_mm > 0 is a crack left of the
+    heading. Fewer than half the points valid: no crack. Methods: "groove" (default, a
+    morphological top-hat and a multi-scale notch, issue #16), "gradient" (per-point edges,
+    before issue #16) and "report" (§3.2's rule as written). Every parameter is checked:
+    ValueError names the one out of range. Runs of up to `spike_points` (default 4) points
+    are spikes: a crack must be wider (0.73 mm at 512 points over 75 mm).
+    """
 
 class ReportLaw:
     """The report's hybrid law (App. D gen_point); presets 'gmf' and 'adept'."""

@@ -1,0 +1,185 @@
+//! The detector on the emulator's profile families (issue #16): the table of
+//! `docs/results.md`, for the groove detector, the gradient detector it replaced and §3.2's
+//! rule as written.
+//!
+//!   cargo run --release -p acsm-lss --example detector_families -- [PROFILES] [FIRST_SEED] [--calibrate]
+//!
+//! `--calibrate` prints the share of the groove detector's readings that were the crack, per
+//! band of score, pooled to be monotone: the knots of `acsm_core::detector::CALIBRATION`;
+//! `--scores` the quantiles of the score of right and wrong readings per family.
+
+use acsm_core::detector::{DetectorConfig, Method};
+use acsm_lss::families::{FAMILIES, Figures, Kind, evaluate};
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let calibrate = args.iter().any(|a| a == "--calibrate");
+    let nums: Vec<u64> = args.iter().filter_map(|a| a.parse().ok()).collect();
+    let profiles = *nums.first().unwrap_or(&200) as usize;
+    let first = *nums.get(1).unwrap_or(&1);
+    let methods = [Method::Groove, Method::Gradient, Method::Report];
+    println!(
+        "| family | groove | gradient | §3.2 rule | groove error median / 95th / max (mm) | groove wrong pick |"
+    );
+    println!("|---|---|---|---|---|---|");
+    let mut all: Vec<(f64, f64, bool)> = Vec::new();
+    for fam in FAMILIES {
+        let figs: Vec<Figures> = methods
+            .iter()
+            .map(|&method| {
+                let cfg = DetectorConfig {
+                    method,
+                    ..DetectorConfig::default()
+                };
+                evaluate(fam, &cfg, first, profiles, |_| true)
+            })
+            .collect();
+        all.extend(&figs[0].readings);
+        let crack_free = matches!(
+            fam.kind,
+            Kind::NoCrack(_) | Kind::TwoOutliers | Kind::Sealed
+        );
+        let cell = |f: &Figures| {
+            if crack_free {
+                format!(
+                    "{:.1} % false ({} ≥ 0.5)",
+                    100.0 * f.false_rate(),
+                    f.confident_false
+                )
+            } else {
+                format!("{:.1} %", 100.0 * f.hit_rate())
+            }
+        };
+        let g = &figs[0];
+        let errors = if crack_free {
+            "–".to_string()
+        } else {
+            format!(
+                "{:.2} / {:.2} / {:.2}",
+                g.error_quantile(0.5),
+                g.error_quantile(0.95),
+                g.error_quantile(1.0)
+            )
+        };
+        let wrong = if crack_free {
+            "–".to_string()
+        } else if matches!(fam.kind, Kind::SecondCrack) {
+            format!(
+                "{:.1} % ({} on the second)",
+                100.0 * g.wrong as f64 / g.profiles as f64,
+                g.wrong_second
+            )
+        } else {
+            format!("{:.1} %", 100.0 * g.wrong as f64 / g.profiles as f64)
+        };
+        println!(
+            "| {} | {} | {} | {} | {} | {} |",
+            fam.name,
+            cell(&figs[0]),
+            cell(&figs[1]),
+            cell(&figs[2]),
+            errors,
+            wrong
+        );
+    }
+    if args.iter().any(|a| a == "--scores") {
+        // Score quantiles of the groove detector's readings: the crack's, and the others'.
+        let cfg = DetectorConfig {
+            min_score: 0.0,
+            ..DetectorConfig::default()
+        };
+        for fam in FAMILIES {
+            let f = evaluate(fam, &cfg, first, profiles, |_| true);
+            let mut right: Vec<f64> = f.readings.iter().filter(|r| r.2).map(|r| r.0).collect();
+            let mut other: Vec<f64> = f.readings.iter().filter(|r| !r.2).map(|r| r.0).collect();
+            right.sort_by(f64::total_cmp);
+            other.sort_by(f64::total_cmp);
+            let q = |v: &[f64], q: f64| {
+                if v.is_empty() {
+                    f64::NAN
+                } else {
+                    v[((v.len() - 1) as f64 * q) as usize]
+                }
+            };
+            println!(
+                "{:20} crack n {:4} q01 {:6.2} q05 {:6.2} q50 {:6.2} | other n {:4} q50 {:6.2} q95 {:6.2} q99 {:6.2} max {:6.2}",
+                fam.name,
+                right.len(),
+                q(&right, 0.01),
+                q(&right, 0.05),
+                q(&right, 0.5),
+                other.len(),
+                q(&other, 0.5),
+                q(&other, 0.95),
+                q(&other, 0.99),
+                q(&other, 1.0)
+            );
+        }
+    }
+    if calibrate {
+        // The share of readings that were the crack, per bin of score, made monotone by
+        // pooling adjacent violators: the knots of `acsm_core::detector::CALIBRATION`.
+        let knots = [2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 12.0, 20.0, f64::INFINITY];
+        let mut bins: Vec<(f64, f64, f64)> = Vec::new(); // (lower knot, hits, n)
+        for w in knots.windows(2) {
+            let inside: Vec<bool> = all
+                .iter()
+                .filter(|r| r.0 >= w[0] && r.0 < w[1])
+                .map(|r| r.2)
+                .collect();
+            let hits = inside.iter().filter(|&&y| y).count() as f64;
+            bins.push((w[0], hits, inside.len() as f64));
+        }
+        // Pool adjacent violators.
+        let mut pooled: Vec<(Vec<f64>, f64, f64)> = Vec::new();
+        for &(k, h, n) in &bins {
+            pooled.push((vec![k], h, n));
+            while pooled.len() > 1 {
+                let l = pooled.len();
+                let (a, b) = (&pooled[l - 2], &pooled[l - 1]);
+                if a.1 / a.2.max(1.0) > b.1 / b.2.max(1.0) {
+                    let mut ks = a.0.clone();
+                    ks.extend(&b.0);
+                    let merged = (ks, a.1 + b.1, a.2 + b.2);
+                    pooled.truncate(l - 2);
+                    pooled.push(merged);
+                } else {
+                    break;
+                }
+            }
+        }
+        println!("\ncalibration knots (score at bin start, share that were the crack, readings):");
+        for (ks, h, n) in &pooled {
+            for k in ks {
+                println!("    ({k:.1}, {:.3}), // {n} readings", h / n.max(1.0));
+            }
+        }
+    }
+    println!("\ncurrent confidence, reliability over every family:");
+    reliability(&all, |_| f64::NAN);
+}
+
+/// Observed share of readings that were the crack, per confidence bin.
+fn reliability(r: &[(f64, f64, bool)], conf: impl Fn(f64) -> f64) {
+    println!("| confidence | readings | were the crack |");
+    println!("|---|---|---|");
+    for k in 0..10 {
+        let (lo, hi) = (k as f64 / 10.0, (k + 1) as f64 / 10.0);
+        let inside: Vec<bool> = r
+            .iter()
+            .filter_map(|&(s, c, y)| {
+                let c = if conf(s).is_nan() { c } else { conf(s) };
+                (c >= lo && (c < hi || (k == 9 && c <= 1.0))).then_some(y)
+            })
+            .collect();
+        if inside.is_empty() {
+            continue;
+        }
+        let yes = inside.iter().filter(|&&y| y).count();
+        println!(
+            "| {lo:.1}–{hi:.1} | {} | {:.1} % |",
+            inside.len(),
+            100.0 * yes as f64 / inside.len() as f64
+        );
+    }
+}

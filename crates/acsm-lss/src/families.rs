@@ -1,0 +1,559 @@
+//! Named families of single profiles with known truth, for judging a crack detector
+//! (issue #16): cross-sections, textures, sensor effects and look-alikes, all made by the
+//! emulator's own `[scan]` options — so a closed-loop run can use any of them too — and
+//! scored the way the independent testers scored `acsm.detect_crack`: a hit is a reading
+//! within max(w/2, 1.5 mm) of the true centre, w the crack's width along the scan line.
+//!
+//! Every profile is a fresh emulator and a straight crack crossing the scan line at a random
+//! offset and angle (±25° off the heading); `seed` fixes all of it. The families are built
+//! from the physics of the road and the sensor, not from any detector's failures: ranges are
+//! those of road surveys (texture RMS, crack widths and depths) and of triangulation sensors
+//! (spot size, camera angle, resolution).
+
+use crate::crack::Crack;
+use crate::emulator::{LssEmulator, ScanConfig, Section};
+use crate::rng::Rng;
+use crate::texture::TextureKind;
+use acsm_core::detector::{Detection, DetectorConfig, detect};
+use acsm_core::geometry::{Point, Pose};
+
+/// What a family varies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kind {
+    /// A crack of `section` on a flat road (RMS 0.02 mm), 0.02 mm noise.
+    Flat(Option<Section>),
+    /// A crack on dense-graded asphalt (RMS 0.2–0.4 mm), depth ≥ 3× the RMS, wall slope
+    /// 2d/w ≥ 0.2, and one sensor effect (or none, or each with probability ½).
+    Dense(Option<Section>, Effect),
+    /// Two cracks: the main one and a narrower, shallower one beside it.
+    SecondCrack,
+    /// A crack beside a pothole step of 5–10 mm.
+    PotholeStep,
+    /// A crack beside the edge of a paint stripe.
+    PaintEdge,
+    /// A crack on a coarse texture (RMS 0.8–1.5 mm): open-graded or chip seal.
+    Coarse(TextureKind),
+    /// No crack in view, on a texture.
+    NoCrack(TextureKind),
+    /// No crack; two adjacent outliers 4–6 mm down (a dirt speck, a multipath pair).
+    TwoOutliers,
+    /// A sealed crack: a smooth band flush with the road.
+    Sealed,
+}
+
+/// The sensor effect of a [`Kind::Dense`] family.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Effect {
+    None,
+    Noise,
+    Quantum,
+    Occlusion,
+    Blur,
+    DropoutRuns,
+    Spikes,
+    RollAndSlope,
+    /// Each of the above with probability ½.
+    EachHalf,
+}
+
+/// A named family.
+#[derive(Clone, Copy, Debug)]
+pub struct Family {
+    pub name: &'static str,
+    pub kind: Kind,
+}
+
+/// Every family, in the order of `docs/results.md`'s table.
+pub const FAMILIES: &[Family] = &[
+    Family {
+        name: "v-flat",
+        kind: Kind::Flat(Some(Section::V)),
+    },
+    Family {
+        name: "u-flat",
+        kind: Kind::Flat(Some(Section::U)),
+    },
+    Family {
+        name: "box-flat",
+        kind: Kind::Flat(Some(Section::Box)),
+    },
+    Family {
+        name: "trapezoid-flat",
+        kind: Kind::Flat(Some(Section::Trapezoid)),
+    },
+    Family {
+        name: "spalled-flat",
+        kind: Kind::Flat(Some(Section::Spalled)),
+    },
+    Family {
+        name: "v-dense",
+        kind: Kind::Dense(Some(Section::V), Effect::None),
+    },
+    Family {
+        name: "u-dense",
+        kind: Kind::Dense(Some(Section::U), Effect::None),
+    },
+    Family {
+        name: "dense",
+        kind: Kind::Dense(None, Effect::None),
+    },
+    Family {
+        name: "dense+noise",
+        kind: Kind::Dense(None, Effect::Noise),
+    },
+    Family {
+        name: "dense+quantum",
+        kind: Kind::Dense(None, Effect::Quantum),
+    },
+    Family {
+        name: "dense+occlusion",
+        kind: Kind::Dense(None, Effect::Occlusion),
+    },
+    Family {
+        name: "dense+blur",
+        kind: Kind::Dense(None, Effect::Blur),
+    },
+    Family {
+        name: "dense+dropout-runs",
+        kind: Kind::Dense(None, Effect::DropoutRuns),
+    },
+    Family {
+        name: "dense+spikes",
+        kind: Kind::Dense(None, Effect::Spikes),
+    },
+    Family {
+        name: "dense+roll-slope",
+        kind: Kind::Dense(None, Effect::RollAndSlope),
+    },
+    Family {
+        name: "dense+each-half",
+        kind: Kind::Dense(None, Effect::EachHalf),
+    },
+    Family {
+        name: "second-crack",
+        kind: Kind::SecondCrack,
+    },
+    Family {
+        name: "pothole-step",
+        kind: Kind::PotholeStep,
+    },
+    Family {
+        name: "paint-edge",
+        kind: Kind::PaintEdge,
+    },
+    Family {
+        name: "open-graded",
+        kind: Kind::Coarse(TextureKind::OpenGraded),
+    },
+    Family {
+        name: "chip-seal",
+        kind: Kind::Coarse(TextureKind::ChipSeal),
+    },
+    Family {
+        name: "none-value",
+        kind: Kind::NoCrack(TextureKind::Value),
+    },
+    Family {
+        name: "none-dense",
+        kind: Kind::NoCrack(TextureKind::Dense),
+    },
+    Family {
+        name: "none-open-graded",
+        kind: Kind::NoCrack(TextureKind::OpenGraded),
+    },
+    Family {
+        name: "none-chip-seal",
+        kind: Kind::NoCrack(TextureKind::ChipSeal),
+    },
+    Family {
+        name: "two-outliers",
+        kind: Kind::TwoOutliers,
+    },
+    Family {
+        name: "sealed",
+        kind: Kind::Sealed,
+    },
+];
+
+/// The truth of a profile with a crack in view.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Truth {
+    /// Where the centreline crosses the scan line (mm along n̂ from the sensor centre).
+    pub offset_mm: f64,
+    /// Width along the scan line (mm) and depth.
+    pub width_mm: f64,
+    pub depth_mm: f64,
+    /// The texture's RMS (mm).
+    pub roughness_mm: f64,
+    /// The second crack's crossing, if there is one.
+    pub second_mm: Option<f64>,
+}
+
+impl Truth {
+    /// How far off a reading may be and still be this crack (the testers' rule).
+    pub fn tolerance_mm(&self) -> f64 {
+        (0.5 * self.width_mm).max(1.5)
+    }
+    /// Wall slope 2d/w across the crack.
+    pub fn slope(&self) -> f64 {
+        2.0 * self.depth_mm / self.width_mm
+    }
+}
+
+/// One profile of a family.
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub heights_mm: Vec<f32>,
+    pub spacing_mm: f64,
+    /// None: no crack in view (any reading is a false crack).
+    pub truth: Option<Truth>,
+    pub scan: ScanConfig,
+}
+
+fn between(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
+    lo + (hi - lo) * rng.uniform()
+}
+
+fn any_section(rng: &mut Rng) -> Section {
+    [
+        Section::Box,
+        Section::V,
+        Section::U,
+        Section::Trapezoid,
+        Section::Spalled,
+    ][(rng.next_u64() % 5) as usize]
+}
+
+impl Family {
+    pub fn by_name(name: &str) -> Option<&'static Family> {
+        FAMILIES.iter().find(|f| f.name == name)
+    }
+
+    /// The profile of this family for `seed`.
+    pub fn case(&self, seed: u64) -> Case {
+        let mut rng = Rng::new(seed ^ hash(self.name));
+        let mut scan = ScanConfig {
+            dropout: 0.0,
+            noise_mm: 0.02,
+            roughness_mm: 0.02,
+            correlation_mm: 3.0,
+            wall_mm: 0.3,
+            ..ScanConfig::default()
+        };
+        // The crack: width w (rim to rim) and depth d, defaults of a dense family.
+        let (w, d);
+        let mut in_view = true;
+        match self.kind {
+            Kind::Flat(section) => {
+                scan.section = section.unwrap_or(Section::Box);
+                w = between(&mut rng, 2.0, 25.0);
+                d = between(&mut rng, 1.0, 12.0);
+            }
+            Kind::Dense(section, effect) => {
+                dense(&mut scan, &mut rng);
+                scan.section = section.unwrap_or_else(|| any_section(&mut rng));
+                w = between(&mut rng, 3.0, 15.0);
+                // Depth at least 3 RMS and a wall slope 2d/w of at least 0.2.
+                d = between(&mut rng, (3.0 * scan.roughness_mm).max(0.1 * w), 10.0);
+                apply(effect, &mut scan, &mut rng);
+            }
+            Kind::SecondCrack => {
+                dense(&mut scan, &mut rng);
+                scan.section = any_section(&mut rng);
+                w = between(&mut rng, 4.0, 12.0);
+                d = between(
+                    &mut rng,
+                    (3.0 * scan.roughness_mm).max(0.1 * w).max(2.0),
+                    10.0,
+                );
+                scan.second_crack_scale = between(&mut rng, 0.3, 0.7);
+            }
+            Kind::PotholeStep | Kind::PaintEdge => {
+                dense(&mut scan, &mut rng);
+                scan.section = any_section(&mut rng);
+                w = between(&mut rng, 3.0, 12.0);
+                d = between(&mut rng, (3.0 * scan.roughness_mm).max(0.1 * w), 10.0);
+            }
+            Kind::Coarse(texture) => {
+                scan.texture = texture;
+                scan.roughness_mm = between(&mut rng, 0.8, 1.5);
+                scan.correlation_mm = if texture == TextureKind::ChipSeal {
+                    between(&mut rng, 6.0, 10.0)
+                } else {
+                    between(&mut rng, 8.0, 14.0)
+                };
+                scan.section = any_section(&mut rng);
+                w = between(&mut rng, 4.0, 20.0);
+                d = between(&mut rng, (3.0 * scan.roughness_mm).max(0.1 * w), 12.0);
+            }
+            Kind::NoCrack(texture) => {
+                scan.texture = texture;
+                match texture {
+                    TextureKind::OpenGraded | TextureKind::ChipSeal => {
+                        scan.roughness_mm = between(&mut rng, 0.8, 1.5);
+                        scan.correlation_mm = between(&mut rng, 6.0, 14.0);
+                    }
+                    _ => {
+                        scan.roughness_mm = between(&mut rng, 0.05, 0.4);
+                        scan.correlation_mm = between(&mut rng, 1.0, 5.0);
+                    }
+                }
+                scan.noise_mm = between(&mut rng, 0.02, 0.1);
+                w = 6.0;
+                d = 5.0;
+                in_view = false;
+            }
+            Kind::TwoOutliers => {
+                dense(&mut scan, &mut rng);
+                w = 6.0;
+                d = 5.0;
+                in_view = false;
+            }
+            Kind::Sealed => {
+                dense(&mut scan, &mut rng);
+                scan.sealed = true;
+                w = between(&mut rng, 5.0, 30.0);
+                d = 5.0;
+            }
+        }
+        let half = scan.fov_mm / 2.0;
+        let angle = between(&mut rng, -25f64, 25.0).to_radians();
+        let along = 1.0 / angle.cos();
+        let room = half - 0.5 * w * along - 3.0;
+        let mut offset = between(&mut rng, -room, room);
+        // Distractors beside the crack: on the side with more room.
+        let side = if offset < 0.0 { 1.0 } else { -1.0 };
+        let mut second = None;
+        match self.kind {
+            Kind::SecondCrack => {
+                let k = scan.second_crack_scale;
+                // Both within view: centre the pair.
+                let gap = between(
+                    &mut rng,
+                    0.5 * w * (1.0 + k) + 3.0,
+                    0.5 * w * (1.0 + k) + 15.0,
+                );
+                offset = -side * 0.5 * gap * along + between(&mut rng, -3.0, 3.0);
+                scan.second_crack_mm = side * gap;
+                second = Some(offset + side * gap * along);
+            }
+            Kind::PotholeStep => {
+                scan.step_at_mm = side * (0.5 * w + between(&mut rng, 2.0, 12.0));
+                scan.step_mm = between(&mut rng, 5.0, 10.0);
+            }
+            Kind::PaintEdge => {
+                scan.paint_mm = side * (0.5 * w + between(&mut rng, 2.0, 12.0));
+            }
+            _ => {}
+        }
+        if !in_view {
+            // The crack lies well outside the field of view.
+            offset = half + 200.0;
+        }
+        // The tool at the origin heading +x: the scan line runs along +y at x = lookahead,
+        // and the crack crosses it at `offset` at `angle` off the heading.
+        let tool = Pose::new(0.0, 0.0, 0.0);
+        let at = Point::new(scan.lookahead_mm, offset);
+        let dir = Point::new(angle.cos(), angle.sin());
+        let crack = Crack::from_vertices(&[at - dir * 400.0, at + dir * 400.0], w, d);
+        let mut lss = LssEmulator::new(scan, seed);
+        let mut heights_mm = vec![0f32; scan.points];
+        lss.scan(&crack, &tool, &mut heights_mm);
+        if self.kind == Kind::TwoOutliers {
+            let i = 40 + (rng.next_u64() % (scan.points as u64 - 80)) as usize;
+            heights_mm[i] -= between(&mut rng, 4.0, 6.0) as f32;
+            heights_mm[i + 1] -= between(&mut rng, 4.0, 6.0) as f32;
+        }
+        let truth = (in_view && !scan.sealed).then_some(Truth {
+            offset_mm: offset,
+            width_mm: w * along,
+            depth_mm: d,
+            roughness_mm: scan.roughness_mm,
+            second_mm: second,
+        });
+        Case {
+            heights_mm,
+            spacing_mm: scan.spacing_mm(),
+            truth,
+            scan,
+        }
+    }
+}
+
+/// Dense-graded asphalt: RMS 0.2–0.4 mm, correlation 1–5 mm, 0.02–0.05 mm noise.
+fn dense(scan: &mut ScanConfig, rng: &mut Rng) {
+    scan.texture = TextureKind::Dense;
+    scan.roughness_mm = between(rng, 0.2, 0.4);
+    scan.correlation_mm = between(rng, 2.0, 8.0);
+    scan.noise_mm = between(rng, 0.02, 0.05);
+}
+
+/// A sensor effect at a strength drawn from the range of real triangulation sensors.
+fn apply(effect: Effect, scan: &mut ScanConfig, rng: &mut Rng) {
+    let all = [
+        Effect::Noise,
+        Effect::Quantum,
+        Effect::Occlusion,
+        Effect::Blur,
+        Effect::DropoutRuns,
+        Effect::Spikes,
+        Effect::RollAndSlope,
+    ];
+    let one = |e: Effect, scan: &mut ScanConfig, rng: &mut Rng| match e {
+        Effect::Noise => scan.noise_mm = between(rng, 0.02, 0.2),
+        Effect::Quantum => scan.quantum_mm = between(rng, 0.1, 0.4),
+        Effect::Occlusion => {
+            let a = between(rng, 15.0, 35.0);
+            scan.occlusion_deg = if rng.uniform() < 0.5 { a } else { -a };
+        }
+        Effect::Blur => scan.blur_mm = between(rng, 0.2, 1.0),
+        Effect::DropoutRuns => {
+            scan.dropout = between(rng, 0.03, 0.15);
+            scan.dropout_run = between(rng, 2.0, 10.0);
+        }
+        Effect::Spikes => {
+            scan.spikes = between(rng, 1.0, 4.0);
+            scan.spike_points = 3;
+            scan.spike_mm = between(rng, 2.0, 8.0);
+        }
+        Effect::RollAndSlope => {
+            scan.roll_deg = between(rng, -5.0, 5.0);
+            scan.cross_slope = between(rng, -0.03, 0.03);
+            scan.range_offset_mm = between(rng, -5.0, 5.0);
+        }
+        Effect::None | Effect::EachHalf => {}
+    };
+    match effect {
+        Effect::EachHalf => {
+            for e in all {
+                if rng.uniform() < 0.5 {
+                    one(e, scan, rng);
+                }
+            }
+        }
+        e => one(e, scan, rng),
+    }
+}
+
+fn hash(name: &str) -> u64 {
+    name.bytes().fold(0xCBF2_9CE4_8422_2325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x100_0000_01B3)
+    })
+}
+
+/// How a detector did on one profile.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Outcome {
+    /// The crack, this far off (mm).
+    Hit(f64),
+    /// A reading, but not the crack (on the second crack if `second`).
+    Wrong { second: bool },
+    /// No reading of a crack that is there.
+    Missed,
+    /// A reading where there is no crack.
+    False,
+    /// No reading, no crack.
+    Clear,
+}
+
+/// Scores one detection against the truth.
+pub fn score(case: &Case, detection: &Detection) -> Outcome {
+    match (case.truth, detection.crack()) {
+        (Some(t), Some(c)) => {
+            let err = (c.offset_mm - t.offset_mm).abs();
+            if err <= t.tolerance_mm() {
+                Outcome::Hit(err)
+            } else {
+                let second = t
+                    .second_mm
+                    .is_some_and(|s| (c.offset_mm - s).abs() <= t.tolerance_mm());
+                Outcome::Wrong { second }
+            }
+        }
+        (Some(_), None) => Outcome::Missed,
+        (None, Some(_)) => Outcome::False,
+        (None, None) => Outcome::Clear,
+    }
+}
+
+/// A family's figures for one detector.
+#[derive(Clone, Debug, Default)]
+pub struct Figures {
+    pub profiles: usize,
+    pub hits: usize,
+    pub wrong: usize,
+    pub wrong_second: usize,
+    pub missed: usize,
+    pub false_cracks: usize,
+    /// False cracks with confidence ≥ 0.5.
+    pub confident_false: usize,
+    /// Offset errors of the hits (mm), sorted.
+    pub errors_mm: Vec<f64>,
+    /// (score, confidence, was the crack) of every reading.
+    pub readings: Vec<(f64, f64, bool)>,
+}
+
+impl Figures {
+    /// Share of the profiles with a crack that were hit (NaN without cracks).
+    pub fn hit_rate(&self) -> f64 {
+        let with = self.hits + self.wrong + self.missed;
+        self.hits as f64 / with as f64
+    }
+    /// Share of the profiles without a crack that gave a reading.
+    pub fn false_rate(&self) -> f64 {
+        self.false_cracks as f64 / self.profiles as f64
+    }
+    pub fn error_quantile(&self, q: f64) -> f64 {
+        if self.errors_mm.is_empty() {
+            return f64::NAN;
+        }
+        let k = ((self.errors_mm.len() - 1) as f64 * q).round() as usize;
+        self.errors_mm[k]
+    }
+}
+
+/// Runs `cfg`'s detector over `profiles` profiles of `family` from `first_seed`, keeping the
+/// profiles that pass `keep` (e.g. a slope and depth filter).
+pub fn evaluate(
+    family: &Family,
+    cfg: &DetectorConfig,
+    first_seed: u64,
+    profiles: usize,
+    keep: impl Fn(&Case) -> bool,
+) -> Figures {
+    let mut f = Figures::default();
+    for seed in first_seed..first_seed + profiles as u64 {
+        let case = family.case(seed);
+        if !keep(&case) {
+            continue;
+        }
+        let d =
+            detect(cfg, &case.heights_mm, case.spacing_mm).expect("families make valid profiles");
+        f.profiles += 1;
+        let outcome = score(&case, &d);
+        if let Some(c) = d.crack() {
+            f.readings
+                .push((c.score, c.confidence, matches!(outcome, Outcome::Hit(_))));
+        }
+        match outcome {
+            Outcome::Hit(e) => {
+                f.hits += 1;
+                f.errors_mm.push(e);
+            }
+            Outcome::Wrong { second } => {
+                f.wrong += 1;
+                f.wrong_second += second as usize;
+            }
+            Outcome::Missed => f.missed += 1,
+            Outcome::False => {
+                f.false_cracks += 1;
+                if d.crack().is_some_and(|c| c.confidence >= 0.5) {
+                    f.confident_false += 1;
+                }
+            }
+            Outcome::Clear => {}
+        }
+    }
+    f.errors_mm.sort_by(f64::total_cmp);
+    f
+}

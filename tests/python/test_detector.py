@@ -1,0 +1,70 @@
+"""The crack detector's Python face (issue #16): its conventions, its parameter checks, and
+that it finds a sloped-wall V groove the gradient detector missed."""
+
+import math
+
+import numpy as np
+import pytest
+
+import acsm
+
+SPACING = 75.0 / 511.0
+X = (np.arange(512) - 255.5) * SPACING
+
+
+def v_groove(centre_mm: float, width_mm: float, depth_mm: float) -> np.ndarray:
+    """A V groove on a flat road with 0.02 mm noise (issue #16's failing case: 17 mm wide,
+    8.8 mm deep, wall slope 1.04)."""
+    rng = np.random.default_rng(7)
+    h = rng.normal(0.0, 0.02, 512)
+    d = np.abs(X - centre_mm)
+    return h - np.where(d < width_mm / 2, depth_mm * (1 - d / (width_mm / 2)), 0.0)
+
+
+def test_a_v_groove_is_found_where_it_is_and_the_gradient_detector_misses_it():
+    h = v_groove(12.0, 17.0, 8.8)
+    c = acsm.detect_crack(h, SPACING)
+    assert c is not None
+    # Left of the heading is positive offset; the width is at half depth (half a V's).
+    assert abs(c["offset_mm"] - 12.0) < 0.15
+    assert abs(c["width_mm"] - 8.5) < 0.5
+    assert abs(c["depth_mm"] - 8.8) < 0.3
+    assert 0.9 <= c["confidence"] <= 1.0 and c["score"] > 10
+    assert acsm.detect_crack(h, SPACING, method="gradient") is None
+
+
+def test_the_sign_of_the_offset_follows_the_side():
+    for centre in (-20.0, 20.0):
+        c = acsm.detect_crack(v_groove(centre, 8.0, 4.0), SPACING)
+        assert c is not None and math.copysign(1.0, c["offset_mm"]) == math.copysign(1.0, centre)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"edge_factor": 0.0},
+        {"edge_factor": -1.0},
+        {"edge_factor": float("nan")},
+        {"min_depth_sigma": float("nan")},
+        {"min_score": -1.0},
+        {"spike_points": 9},
+        {"method": "hough"},
+    ],
+)
+def test_bad_parameters_are_value_errors(kwargs):
+    with pytest.raises(ValueError):
+        acsm.detect_crack(v_groove(0.0, 8.0, 4.0), SPACING, **kwargs)
+
+
+def test_profiles_outside_the_limits_are_value_errors():
+    with pytest.raises(ValueError, match="16..=1024"):
+        acsm.detect_crack(np.zeros(8), SPACING)
+    with pytest.raises(ValueError, match="spacing"):
+        acsm.detect_crack(np.zeros(512), 0.0)
+
+
+def test_two_adjacent_outliers_are_not_a_crack():
+    h = v_groove(-20.0, 8.0, 4.0)
+    h[300], h[301] = -4.5, -5.5
+    c = acsm.detect_crack(h, SPACING)
+    assert c is not None and abs(c["offset_mm"] + 20.0) < 0.2
