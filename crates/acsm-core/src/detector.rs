@@ -13,23 +13,31 @@
 //! 2. spikes — runs of up to `spike_points` points, up or down — are removed by an opening
 //!    and a closing with a flat element just wider than the run (two adjacent outliers are no
 //!    longer a confident crack);
-//! 3. the **black top-hat** `T = closing(h) − h`, with a flat element wider than
-//!    `max_width_mm`, is the depth of every valley narrower than that element below the rim
-//!    that bounds it. It does not care how steep the walls are (V, U, trapezoid, spalled),
-//!    and a tilted road, a sensor roll, a range offset or a pothole step give no valley at
-//!    all (a closing leaves a straight line or a step as it is);
-//! 4. the deepest valleys of `T` are the candidates; the rest of `T` is the background, whose
-//!    mean and spread are what a valley of texture looks like on this profile;
-//! 5. a candidate is a crack when its depth above the background mean is at least
-//!    `min_depth_sigma` background spreads and `min_depth_mm`, and its width at half depth is
-//!    within `min_width_mm..max_width_mm`; the deepest wins (depth is what sets the main crack
-//!    apart from a hairline branch beside it, §3.2);
-//! 6. its centre is the midpoint of the two half-depth crossings, interpolated between points:
-//!    exact for any symmetric cross-section, and on a vertical wall as sharp as the sampling.
+//! 3. the **top-hat** T: the depression below the rims that bound it, from an opening of the
+//!    depression with a flat element wider than `max_width_mm` (on a grid of 4-point blocks).
+//!    It does not care how steep the walls are (V, U, trapezoid, spalled), and a range
+//!    offset or a pothole step give no valley at all; a tilt is taken out first unless the
+//!    road has a step;
+//! 4. a **notch** at every width from 3 points doubling up to `max_width_mm` (every half
+//!    block, from prefix sums): the mean of T over the notch less the mean over its *deeper*
+//!    flank — the centre must lie below the road on both sides, so a notch beside a wall or
+//!    a step answers nothing. Each width's best notch is scored against that width's own
+//!    notches on this profile (their spread, away from what stands out, and the next best
+//!    valley): texture is deep only over its correlation length, a crack over its whole
+//!    width, so the averaging sets the two apart where a test of the deepest point cannot;
+//! 5. the strongest notch scoring at least `min_score` is examined: its walls are where T
+//!    crosses halfway down the notch's mean (walking out across floor bumps of 2 points),
+//!    placed on the undespiked profile; its floor must lie `min_depth_rms` RMS heights of the
+//!    road beside it (about a line on each side) and `min_depth_mm` below that road (a sealed
+//!    crack's smooth band is level with the road; a hollow between stones is shallow), and
+//!    its width at half depth within `min_width_mm..max_width_mm`;
+//! 6. its centre is the midpoint of the two crossings, interpolated between points: exact for
+//!    any symmetric cross-section, and on a vertical wall as sharp as the sampling.
 //!
 //! Every loop runs over the points a fixed number of times: the work never depends on the
-//! values (issue #16: a value-driven walk once hung on 1e37 and ±inf). Nothing allocates;
-//! scratch lives on the stack (five profiles of [`MAX_POINTS`] `f32`, 20 KB).
+//! values (issue #16: a value-driven walk once hung on 1e37 and ±inf; the walks here are
+//! bounded by the profile). Nothing allocates; scratch lives on the stack (six profiles of
+//! [`MAX_POINTS`] `f32` and the coarse grid's four, 28 KB).
 //!
 //! The conventions, for every caller (the `.pyi` repeats them):
 //! - heights in mm, **up positive** (a crack is lower than the road), NaN = dropped point;
@@ -78,9 +86,12 @@ pub struct DetectorConfig {
     /// Gradient and report methods: an edge step exceeds this many average roughnesses
     /// (mean |Δh|).
     pub edge_factor: f64,
-    /// A crack's depth below the road's mean is at least this many spreads of the texture's
-    /// own depth below its tops (groove), or RMS roughnesses (gradient).
+    /// Gradient method: the crack floor lies at least this many RMS roughnesses below the
+    /// surface.
     pub min_depth_sigma: f64,
+    /// Groove method: the crack's floor (its mean between the walls) lies at least this many
+    /// RMS heights of the road beside it below that road.
+    pub min_depth_rms: f64,
     /// Groove method: a crack's notch stands this many spreads of this profile's valleys of
     /// its width above the next such valley (the reading's `score`).
     pub min_score: f64,
@@ -100,7 +111,8 @@ impl Default for DetectorConfig {
         Self {
             method: Method::Groove,
             edge_factor: 4.0,
-            min_depth_sigma: 2.0,
+            min_depth_sigma: 3.0,
+            min_depth_rms: 2.0,
             min_score: 2.5,
             min_depth_mm: 0.3,
             min_width_mm: 0.25,
@@ -132,6 +144,7 @@ impl DetectorConfig {
             100.0,
             "0 to 100",
         )?;
+        ranged("min_depth_rms", self.min_depth_rms, 0.0, 100.0, "0 to 100")?;
         ranged("min_score", self.min_score, 0.0, 1000.0, "0 to 1000")?;
         ranged("min_depth_mm", self.min_depth_mm, 0.0, 100.0, "0 to 100 mm")?;
         ranged(
@@ -710,7 +723,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         }
         // Depth below the road beside it, in heights (the top-hat measures from the tops of
         // the texture): the floor's mean between the half-depth crossings against the mean
-        // of the deeper flank, at least `min_depth_sigma` RMS heights of the road and
+        // of the deeper flank, at least `min_depth_rms` RMS heights of the road and
         // `min_depth_mm`. A sealed crack's smooth band lies level with the road's mean, and
         // a hollow between stones only a little below it: both are notches, neither deep.
         let raw = |r: core::ops::Range<usize>| {
@@ -754,7 +767,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
             let (sr, kr) = line_sse(q, o, rh + 1..r_hi.max(rh + 1) + 1);
             libm::sqrt((sl + sr) / (kl + kr).saturating_sub(4).max(1) as f64)
         };
-        if !(floor - road >= cfg.min_depth_mm && floor - road >= cfg.min_depth_sigma * rms) {
+        if !(floor - road >= cfg.min_depth_mm && floor - road >= cfg.min_depth_rms * rms) {
             continue;
         }
 

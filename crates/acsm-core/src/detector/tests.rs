@@ -39,6 +39,7 @@ const GRADIENT: DetectorConfig = DetectorConfig {
     method: Method::Gradient,
     edge_factor: 4.0,
     min_depth_sigma: 3.0,
+    min_depth_rms: 2.0,
     min_score: 2.5,
     min_depth_mm: 0.3,
     min_width_mm: 0.25,
