@@ -814,8 +814,9 @@ fn arg_max(v: &[f32]) -> (f32, usize) {
     (best, at)
 }
 
-/// The least-squares slope (per point) of `v` when it tilts by more than 0.2 mm over the
-/// profile and has no step (see `groove`), else None.
+/// The least-squares slope (per point) of `v` when it tilts by more than 1 mm over the
+/// profile (below that no crack's fill is short by more than half a millimetre) and has no
+/// step (see `groove`), else None.
 fn tilt_without_step(v: &[f32]) -> Option<f32> {
     const B: usize = 16;
     let n = v.len();
@@ -845,7 +846,7 @@ fn tilt_without_step(v: &[f32]) -> Option<f32> {
     // Σx² of x = i − (n−1)/2 over i < n: n(n²−1)/12.
     let sxx = n as f64 * ((n * n) as f64 - 1.0) / 12.0;
     let slope = (sxy / sxx) as f32;
-    (slope.abs() * n as f32 > 0.2).then_some(slope)
+    (slope.abs() * n as f32 > 1.0).then_some(slope)
 }
 
 #[inline]
@@ -1014,8 +1015,13 @@ fn opening(q: &[f32], r: usize, out: &mut [f32]) {
     let n = q.len();
     let nb = n.div_ceil(BLOCK);
     let mut m = [0f32; COARSE];
-    for (mk, c) in m.iter_mut().zip(q.chunks(BLOCK)) {
-        *mk = c.iter().fold(c[0], |a, &v| pick::<false>(a, v));
+    let whole = n / BLOCK;
+    for (mk, c) in m[..whole].iter_mut().zip(q.chunks_exact(BLOCK)) {
+        *mk = pick::<false>(pick::<false>(c[0], c[1]), pick::<false>(c[2], c[3]));
+    }
+    if whole < nb {
+        let c = &q[whole * BLOCK..];
+        m[whole] = c.iter().fold(c[0], |a, &v| pick::<false>(a, v));
     }
     let (mut fwd, mut bwd, mut e) = ([0f32; COARSE], [0f32; COARSE], [0f32; COARSE]);
     let rb = r.div_ceil(BLOCK);
@@ -1024,16 +1030,23 @@ fn opening(q: &[f32], r: usize, out: &mut [f32]) {
     // Each block takes the highest opening of itself and its neighbours: a step inside a
     // block lies below its own block's value (the block's minimum came from the low side)
     // and would read as a one-block valley; its neighbour on the high side holds it.
-    for (k, c) in out.chunks_mut(BLOCK).enumerate() {
-        let near = m[k.saturating_sub(1)..(k + 2).min(nb)]
-            .iter()
-            .fold(f32::NEG_INFINITY, |a, &v| pick::<true>(a, v));
-        for v in c.iter_mut() {
-            *v = near;
+    let near = &mut e;
+    for k in 0..nb {
+        let lo = if k > 0 { m[k - 1] } else { m[k] };
+        let hi = if k + 1 < nb { m[k + 1] } else { m[k] };
+        near[k] = pick::<true>(pick::<true>(lo, m[k]), hi);
+    }
+    for ((o4, q4), &v) in out
+        .chunks_exact_mut(BLOCK)
+        .zip(q.chunks_exact(BLOCK))
+        .zip(near.iter())
+    {
+        for j in 0..BLOCK {
+            o4[j] = pick::<false>(v, q4[j]);
         }
     }
-    for (o, &v) in out.iter_mut().zip(q.iter()) {
-        *o = pick::<false>(*o, v);
+    for i in whole * BLOCK..n {
+        out[i] = pick::<false>(near[nb - 1], q[i]);
     }
 }
 

@@ -1,0 +1,107 @@
+//! The groove detector on the emulator's profile families (issue #16), on seeds used neither
+//! while developing (1–400) nor for the table in `docs/results.md` (1001–1200): the rates it
+//! must keep. Each bound is the rate measured on these seeds less a margin of a few
+//! profiles; where the issue's goal is not met, the bound is what it does and the gap is
+//! said (and in `docs/results.md`).
+
+use acsm_core::detector::DetectorConfig;
+use acsm_lss::families::{Family, Figures, evaluate};
+
+const FIRST: u64 = 5001;
+const PROFILES: usize = 200;
+
+fn run(name: &str, keep: impl Fn(&acsm_lss::families::Case) -> bool) -> Figures {
+    let fam = Family::by_name(name).expect("a family");
+    let f = evaluate(fam, &DetectorConfig::default(), FIRST, PROFILES, keep);
+    eprintln!(
+        "{name}: {} profiles, hit {:.1} %, wrong {}, false {:.1} % ({} ≥ 0.5), error median {:.2} / 95th {:.2} mm",
+        f.profiles,
+        100.0 * f.hit_rate(),
+        f.wrong,
+        100.0 * f.false_rate(),
+        f.confident_false,
+        f.error_quantile(0.5),
+        f.error_quantile(0.95)
+    );
+    f
+}
+
+/// V and U grooves with wall slope ≥ 0.2 and depth ≥ 3× the texture RMS.
+#[test]
+fn sloped_and_rounded_grooves_are_found() {
+    let steep_enough = |c: &acsm_lss::families::Case| {
+        c.truth
+            .is_some_and(|t| t.slope() >= 0.2 && t.depth_mm >= 3.0 * t.roughness_mm)
+    };
+    for (name, least) in [
+        ("v-flat", 0.99),
+        ("u-flat", 0.99),
+        ("v-dense", 0.90),
+        ("u-dense", 0.94),
+    ] {
+        let f = run(name, steep_enough);
+        assert!(f.hit_rate() >= least, "{name}: {:.3}", f.hit_rate());
+        // When it hits it is precise.
+        assert!(
+            f.error_quantile(0.5) <= 0.15,
+            "{name}: median error {}",
+            f.error_quantile(0.5)
+        );
+    }
+}
+
+/// Each sensor effect alone, and each with probability ½.
+#[test]
+fn sensor_effects_are_survived() {
+    for (name, least) in [
+        ("dense+noise", 0.95),
+        ("dense+quantum", 0.93),
+        ("dense+occlusion", 0.92),
+        ("dense+blur", 0.95),
+        ("dense+dropout-runs", 0.93),
+        ("dense+spikes", 0.92),
+        ("dense+roll-slope", 0.92),
+        ("dense+each-half", 0.90),
+    ] {
+        let f = run(name, |_| true);
+        assert!(f.hit_rate() >= least, "{name}: {:.3}", f.hit_rate());
+    }
+}
+
+/// Look-alikes beside the crack: the larger of two cracks, a pothole step, a paint edge.
+#[test]
+fn look_alikes_beside_the_crack_are_not_taken_for_it() {
+    for (name, least) in [
+        ("second-crack", 0.92),
+        ("pothole-step", 0.88),
+        ("paint-edge", 0.95),
+    ] {
+        let f = run(name, |_| true);
+        assert!(f.hit_rate() >= least, "{name}: {:.3}", f.hit_rate());
+        if name == "second-crack" {
+            assert!(
+                f.wrong_second <= 12,
+                "second crack picked {} times",
+                f.wrong_second
+            );
+        }
+    }
+}
+
+/// No crack in view: on dense-graded and value-noise texture at most 1 %; on the coarse
+/// textures (open-graded, chip seal, RMS 0.8–1.5 mm) and over a sealed crack the goal of
+/// 1 % is not met (issue #16 stays open on it): these bounds hold what it does.
+#[test]
+fn crack_free_profiles_are_mostly_no_crack() {
+    for (name, most) in [
+        ("none-value", 0.01),
+        ("none-dense", 0.01),
+        ("two-outliers", 0.04),
+        ("none-open-graded", 0.10),
+        ("none-chip-seal", 0.20),
+        ("sealed", 0.15),
+    ] {
+        let f = run(name, |_| true);
+        assert!(f.false_rate() <= most, "{name}: {:.3}", f.false_rate());
+    }
+}
