@@ -588,3 +588,36 @@ fn adjacent_outliers_are_not_cracks() {
         "{confident} of 500 outlier pairs read as confident cracks"
     );
 }
+
+/// The two methods on issue #2's AR(1) surfaces (rough at every scale, steep-walled cracks
+/// 4 RMS deep; realistic tilt and bow): `cargo test --release -p acsm-core
+/// ar1_surfaces_both_methods -- --ignored --nocapture` prints the rates of `docs/results.md`.
+#[test]
+#[ignore]
+fn ar1_surfaces_both_methods() {
+    for (name, cfg) in [("groove", DetectorConfig { spike_points: 2, ..DetectorConfig::default() }), ("gradient", GRADIENT)] {
+        let mut rng = Rng(99);
+        let (mut missed, mut false_cracks) = (0, 0);
+        for _ in 0..10_000 {
+            let sigma = 0.1 + 0.4 * rng.uniform();
+            let s = Surface {
+                corr_mm: 1.0 + 4.0 * rng.uniform(),
+                tilt: 0.1 * (rng.uniform() - 0.5),
+                curve: 0.0004 * (rng.uniform() - 0.5),
+                ..base(sigma)
+            };
+            let flat = surface(&s, &mut rng);
+            false_cracks += detect(&cfg, &flat, SPACING).unwrap().crack().is_some() as usize;
+            let mut h = surface(&s, &mut rng);
+            let width = SPACING * (3.0 + 97.0 * rng.uniform());
+            let room = (s.n - 1) as f64 / 2.0 * SPACING - width / 2.0 - (2.0 * width / 3.0 + 1.0);
+            let centre = room * (2.0 * rng.uniform() - 1.0);
+            cut_crack(&mut h, SPACING, centre, width, 4.0 * sigma);
+            match detect(&cfg, &h, SPACING).unwrap().crack() {
+                Some(c) if (c.offset_mm - centre).abs() <= (0.5 * width).max(1.5) => {}
+                _ => missed += 1,
+            }
+        }
+        eprintln!("{name}: {missed} of 10 000 four-RMS cracks missed, {false_cracks} of 10 000 crack-free profiles false");
+    }
+}
