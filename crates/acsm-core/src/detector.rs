@@ -909,8 +909,9 @@ fn clipped(v: &[f32], below: f32) -> (f32, f32) {
     let rest = chunks.remainder();
     for c in chunks {
         for j in 0..L {
-            let x = if c[j] < below { c[j] } else { 0.0 };
-            let one = if c[j] < below { 1.0 } else { 0.0 };
+            // A 0/1 weight, not a branch: the eight lanes stay in one register each.
+            let one = ((c[j] < below) as u32) as f32;
+            let x = c[j] * one;
             s1[j] += x;
             s2[j] += x * x;
             k[j] += one;
