@@ -480,10 +480,18 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     // — then clipped at 3σ three times). No level measures its spread on
     // them: a crack answers strongly wherever a notch or a flank lies on it, and on a smooth
     // road those answers would swamp the texture's.
-    let (mean, _) = clipped(q, f32::INFINITY);
-    let (mut mu, mut sd) = clipped(q, mean);
+    // (On every 4th point: the background's mean and spread need no more, and the five
+    // passes cost a quarter.)
+    let mut every4 = [0f32; MAX_POINTS / 4];
+    let m4 = n / 4;
+    for (e, c) in every4.iter_mut().zip(q.chunks_exact(4)) {
+        *e = c[0];
+    }
+    let sample = &every4[..m4];
+    let (mean, _) = clipped(sample, f32::INFINITY);
+    let (mut mu, mut sd) = clipped(sample, mean);
     for _ in 0..3 {
-        (mu, sd) = clipped(q, mu + 3.0 * sd);
+        (mu, sd) = clipped(sample, mu + 3.0 * sd);
     }
     let mut standing = [(usize::MAX, 0usize); 2];
     for k in 0..standing.len() {
@@ -532,6 +540,8 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     let mut spread_before = 0f32;
     let mut mean_before = 0f32;
     let mut block = 1usize;
+    // Every stride-th prefix sum of a level (see below).
+    let mut dec = [0f32; MAX_POINTS + 1];
     // Each level's responses, notch k starting at point k·stride, in the despiking's scratch
     // (a plain array, so that the passes over it run in lanes).
     let resp = a;
@@ -559,9 +569,18 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
                 *r = notch(a, b, c, d);
             }
         } else {
-            for (k, r) in rs.iter_mut().enumerate() {
-                let s = k * stride;
-                *r = notch(c0[s], c1[s], c2[s], c3[s]);
+            // Every stride-th prefix sum, then the notch's four corners lie 0, 4, 10 and 14
+            // entries apart (f = 4, w = 6 half blocks): contiguous again, in lanes.
+            let m = n / stride + 1;
+            for (k, d) in dec[..m].iter_mut().enumerate() {
+                *d = cum[k * stride];
+            }
+            let d = &dec[..m];
+            for (r, (((&a, &b), &c), &e)) in rs
+                .iter_mut()
+                .zip(d.iter().zip(&d[4..]).zip(&d[10..]).zip(&d[14..]))
+            {
+                *r = notch(a, b, c, e);
             }
         }
         let rs = &*rs;
