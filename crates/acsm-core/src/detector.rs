@@ -282,7 +282,32 @@ pub fn detect(
         }));
     }
     Ok(match cfg.method {
-        Method::Groove => groove(cfg, h, spacing_mm),
+        Method::Groove => {
+            // The groove method needs road beside a crack (its notch's flank); a crack whose
+            // wall is within a few millimetres of the end of the field of view — as at a
+            // sharp turn, just before the tracker turns with it — and a steep-walled crack
+            // on a texture rough at every scale are what the gradient method's per-point
+            // edges still see. So when the groove method finds nothing, the gradient method
+            // looks at the same profile, despiked the same way (its own median takes only
+            // single points).
+            let mut copy = [0f32; MAX_POINTS];
+            let copy = &mut copy[..n];
+            copy.copy_from_slice(h);
+            match groove(cfg, h, spacing_mm) {
+                Detection::NoCrack(_) => {
+                    // Pairs of outliers out (its own median takes single points): an opening
+                    // and a closing of 3 points.
+                    let mut a = [0f32; MAX_POINTS];
+                    let a = &mut a[..n];
+                    extreme::<false>(copy, 1, a);
+                    extreme::<true>(a, 1, copy);
+                    extreme::<true>(copy, 1, a);
+                    extreme::<false>(a, 1, copy);
+                    gradient::detect(cfg, copy, spacing_mm)
+                }
+                found => found,
+            }
+        }
         Method::Gradient => gradient::detect(cfg, h, spacing_mm),
         Method::Report => report::detect(cfg, h, spacing_mm),
     })
@@ -569,17 +594,19 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
                 *r = notch(a, b, c, d);
             }
         } else {
-            // Every stride-th prefix sum, then the notch's four corners lie 0, 4, 10 and 14
-            // entries apart (f = 4, w = 6 half blocks): contiguous again, in lanes.
+            // Every stride-th prefix sum, then the notch's four corners lie 0, f, f + w and
+            // 2f + w entries apart (in half blocks): contiguous again, in lanes.
             let m = n / stride + 1;
             for (k, d) in dec[..m].iter_mut().enumerate() {
                 *d = cum[k * stride];
             }
             let d = &dec[..m];
-            for (r, (((&a, &b), &c), &e)) in rs
-                .iter_mut()
-                .zip(d.iter().zip(&d[4..]).zip(&d[10..]).zip(&d[14..]))
-            {
+            for (r, (((&a, &b), &c), &e)) in rs.iter_mut().zip(
+                d.iter()
+                    .zip(&d[f / stride..])
+                    .zip(&d[(f + w) / stride..])
+                    .zip(&d[span / stride..]),
+            ) {
                 *r = notch(a, b, c, e);
             }
         }

@@ -595,7 +595,16 @@ fn adjacent_outliers_are_not_cracks() {
 #[test]
 #[ignore]
 fn ar1_surfaces_both_methods() {
-    for (name, cfg) in [("groove", DetectorConfig { spike_points: 2, ..DetectorConfig::default() }), ("gradient", GRADIENT)] {
+    for (name, cfg) in [
+        (
+            "groove",
+            DetectorConfig {
+                spike_points: 2,
+                ..DetectorConfig::default()
+            },
+        ),
+        ("gradient", GRADIENT),
+    ] {
         let mut rng = Rng(99);
         let (mut missed, mut false_cracks) = (0, 0);
         for _ in 0..10_000 {
@@ -618,6 +627,8 @@ fn ar1_surfaces_both_methods() {
                 _ => missed += 1,
             }
         }
-        eprintln!("{name}: {missed} of 10 000 four-RMS cracks missed, {false_cracks} of 10 000 crack-free profiles false");
+        eprintln!(
+            "{name}: {missed} of 10 000 four-RMS cracks missed, {false_cracks} of 10 000 crack-free profiles false"
+        );
     }
 }
