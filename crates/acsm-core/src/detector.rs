@@ -247,6 +247,9 @@ impl fmt::Display for ProfileError {
 
 impl core::error::Error for ProfileError {}
 
+/// A groove reading scoring under this is checked against the gradient method's.
+const SECOND_OPINION: f64 = 4.0;
+
 /// Heights beyond ±this (mm) are not road but a broken reading, treated as dropped: a
 /// triangulation sensor's range is tens of millimetres, and the bound keeps every difference
 /// of two heights finite in `f32` (issue #16: 1e37 beside ±inf hung the old edge walk).
@@ -293,19 +296,42 @@ pub fn detect(
             let mut copy = [0f32; MAX_POINTS];
             let copy = &mut copy[..n];
             copy.copy_from_slice(h);
-            match groove(cfg, h, spacing_mm) {
-                Detection::NoCrack(_) => {
-                    // Pairs of outliers out (its own median takes single points): an opening
-                    // and a closing of 3 points.
-                    let mut a = [0f32; MAX_POINTS];
-                    let a = &mut a[..n];
-                    extreme::<false>(copy, 1, a);
-                    extreme::<true>(a, 1, copy);
-                    extreme::<true>(copy, 1, a);
-                    extreme::<false>(a, 1, copy);
-                    gradient::detect(cfg, copy, spacing_mm)
+            let found = groove(cfg, h, spacing_mm);
+            // A weak reading (a score under SECOND_OPINION, a confidence under 0.85) gets a
+            // second opinion too: a texture valley that just passes can stand beside a real
+            // crack too near the end for a notch (seen over the serial rig at a 45° turn: a
+            // reading at −5 mm, score 2.9, while the crack lay at +33 mm).
+            if found.crack().is_some_and(|c| c.score >= SECOND_OPINION) {
+                return Ok(found);
+            }
+            // Pairs of outliers out (its own median takes single points): an opening and a
+            // closing of 3 points.
+            let mut a = [0f32; MAX_POINTS];
+            let a = &mut a[..n];
+            extreme::<false>(copy, 1, a);
+            extreme::<true>(a, 1, copy);
+            extreme::<true>(copy, 1, a);
+            extreme::<false>(a, 1, copy);
+            let other = gradient::detect(cfg, copy, spacing_mm);
+            let half_fov = 0.5 * (n - 1) as f64 * spacing_mm;
+            let near_end = |e: &CrackReading| {
+                e.confidence >= 0.5 && e.offset_mm.abs() + 1.5 * e.width_mm + 2.0 >= half_fov
+            };
+            match (found.crack(), other.crack()) {
+                (None, Some(e)) if near_end(e) => other,
+                (None, _) => found,
+                // Its own, confident reading elsewhere, of a crack too near the end of the
+                // field of view for a notch (less than its width and 2 mm of road beside
+                // it): the gradient method's. Elsewhere the weak groove reading stands —
+                // on sloped walls the gradient method's confident readings are often texture.
+                (Some(g), Some(e))
+                    if near_end(e)
+                        && (e.offset_mm - g.offset_mm).abs()
+                            > g.width_mm.max(e.width_mm).max(1.5) =>
+                {
+                    other
                 }
-                found => found,
+                _ => found,
             }
         }
         Method::Gradient => gradient::detect(cfg, h, spacing_mm),
