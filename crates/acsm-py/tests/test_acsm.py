@@ -70,7 +70,9 @@ def test_detector_on_numpy_profiles():
     for seed, centre in enumerate(np.linspace(-30, 30, 25)):
         c = acsm.detect_crack(profile(centre, seed=seed), SPACING)
         assert c is not None and abs(c["offset_mm"] - centre) <= SPACING, (centre, c)
-        assert abs(c["width_mm"] - 6.0) <= 2 * SPACING and 2.5 < c["depth_mm"] < 3.5
+        # depth_mm is the deepest point below the road beside the crack (issue #16): the
+        # floor's own texture puts it up to about a millimetre below a 3 mm box's floor.
+        assert abs(c["width_mm"] - 6.0) <= 2 * SPACING and 2.5 < c["depth_mm"] < 4.5
     flat = [acsm.detect_crack(profile(None, seed=100 + k), SPACING) for k in range(200)]
     assert all(c is None for c in flat)
     h = profile(5.0, seed=3)
