@@ -74,7 +74,15 @@ def test_detector_on_numpy_profiles():
         # floor's own texture puts it up to about a millimetre below a 3 mm box's floor.
         assert abs(c["width_mm"] - 6.0) <= 2 * SPACING and 2.5 < c["depth_mm"] < 4.5
     flat = [acsm.detect_crack(profile(None, seed=100 + k), SPACING) for k in range(200)]
-    assert all(c is None for c in flat)
+    # On this AR(1) texture (rough at every scale) the groove method reads a crack in about
+    # 2 % of crack-free profiles (docs/results.md, issue #16: 216 of 10 000); the gradient
+    # method in none.
+    assert sum(c is not None for c in flat) <= 4
+    gradient = [
+        acsm.detect_crack(profile(None, seed=100 + k), SPACING, method="gradient")
+        for k in range(200)
+    ]
+    assert all(c is None for c in gradient)
     h = profile(5.0, seed=3)
     h[::7] = np.nan
     assert abs(acsm.detect_crack(h, SPACING)["offset_mm"] - 5.0) <= 2 * SPACING
