@@ -923,6 +923,8 @@ fn tilt_without_step(v: &[f32]) -> Option<f32> {
 
 #[inline]
 fn median3(a: f32, b: f32, c: f32) -> f32 {
+    // Plain comparisons (the inputs are finite): they compile to minss/maxss, where
+    // f32::min/max must also order NaNs.
     let (lo, hi) = if a < b { (a, b) } else { (b, a) };
     let c = if c < hi { c } else { hi };
     if lo > c { lo } else { c }

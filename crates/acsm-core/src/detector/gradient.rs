@@ -17,7 +17,7 @@
 //! tracks the mean |Δh|, so a V groove's sloped walls (slope 2d/w below about 1) are never an
 //! edge, and denser sampling makes that worse.
 
-use super::{CrackReading, Detection, DetectorConfig, MAX_POINTS, NoCrack};
+use super::{CrackReading, Detection, DetectorConfig, MAX_POINTS, NoCrack, lane_sums, median3};
 
 /// Analyses a bridged profile `h` (every value finite; the buffer is reused as scratch).
 pub(super) fn detect(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
@@ -95,7 +95,7 @@ pub(super) fn detect(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> De
     let mut from = 0usize;
     for &(a, b) in spans.iter().chain(core::iter::once(&(n, n))) {
         if a > from {
-            let (s1, s2) = sums(&d[from..a]);
+            let (s1, s2) = lane_sums(&d[from..a]);
             sum += s1;
             sum_sq += s2;
             count += a - from;
@@ -167,26 +167,6 @@ pub(super) fn baseline(r: &[f32]) -> ([f32; 3], f64) {
 
 /// Lanes of the vectorised reductions.
 const LANES: usize = 8;
-
-/// Σv and Σv² of surface residuals (small values: f32 lanes lose nothing that matters).
-fn sums(v: &[f32]) -> (f64, f64) {
-    let (mut s1, mut s2) = ([0f32; LANES], [0f32; LANES]);
-    let chunks = v.chunks_exact(LANES);
-    let rest = chunks.remainder();
-    for c in chunks {
-        for j in 0..LANES {
-            s1[j] += c[j];
-            s2[j] += c[j] * c[j];
-        }
-    }
-    let mut a: f64 = s1.iter().map(|&x| x as f64).sum();
-    let mut b: f64 = s2.iter().map(|&x| x as f64).sum();
-    for &x in rest {
-        a += x as f64;
-        b += (x * x) as f64;
-    }
-    (a, b)
-}
 
 /// A candidate of the edge walk.
 #[derive(Clone, Copy, Default)]
@@ -356,15 +336,6 @@ fn candidate(
         first: fall.first,
         last: rise.last,
     })
-}
-
-#[inline]
-fn median3(a: f32, b: f32, c: f32) -> f32 {
-    // Plain comparisons (the inputs are finite): they compile to minss/maxss, where
-    // f32::min/max must also order NaNs.
-    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-    let c = if c < hi { c } else { hi };
-    if lo > c { lo } else { c }
 }
 
 /// Least-squares quadratic `c0 + c1·t + c2·t²` in `t ∈ [−1, 1]`, and its RMS residual.
