@@ -36,8 +36,9 @@
 //!
 //! Every loop runs over the points a fixed number of times: the work never depends on the
 //! values (issue #16: a value-driven walk once hung on 1e37 and ±inf; the walks here are
-//! bounded by the profile). Nothing allocates; scratch lives on the stack (six profiles of
-//! [`MAX_POINTS`] `f32` and the coarse grid's four, 28 KB).
+//! bounded by the profile). Nothing allocates; scratch lives on the stack: up to ten
+//! profiles of [`MAX_POINTS`] `f32` with the second look and the coarse grid's arrays,
+//! about 45 KB at the worst (a budget issue #15 will weigh on the Cortex-M4F).
 //!
 //! The conventions, for every caller (the `.pyi` repeats them):
 //! - heights in mm, **up positive** (a crack is lower than the road), NaN = dropped point;
