@@ -67,19 +67,22 @@ def test_a_mode_1_log_holds_every_transition_and_icu_message(tmp_path):
 
 
 # Issue #11: logs that survive. A long run (a slow robot, a fine plant step, 400 profiles a
-# second of 1024 points: about 1.7 s and 47 MB here) stopped from outside.
+# second of 1024 points: 0.6–1.7 s and 47 MB here) stopped from outside.
 SLOW = "[plant]\ndt_s = 0.00001\nspeed_mm_s = 100.0\n[scan]\nrate_hz = 400.0\npoints = 1024\n"
 
 
-def _long_run(tmp_path, sig, after_s=0.6):
-    import signal
+def _long_run(tmp_path, sig, at_bytes=10_000_000):
     import time
     cfg = tmp_path / "slow.toml"
     cfg.write_text(SLOW)
     log, summ = tmp_path / "long.mcap", tmp_path / "s.json"
+    log.unlink(missing_ok=True)
     p = subprocess.Popen([str(BIN), "sim", "--scenario", "rough", "--config", str(cfg), "--mcap", str(log), "--summary-json", str(summ)],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    time.sleep(after_s)
+    # The signal when about a fifth of the log is written (not after a fixed time: on an
+    # idle machine the whole run once took under 0.6 s, and ended before a timed signal).
+    while p.poll() is None and not (log.exists() and log.stat().st_size >= at_bytes):
+        time.sleep(0.002)
     assert p.poll() is None, "the run ended before the signal"
     p.send_signal(sig)
     p.communicate(timeout=60)
