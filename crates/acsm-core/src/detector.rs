@@ -34,6 +34,11 @@
 //! 6. its centre is the midpoint of the two crossings, interpolated between points: exact for
 //!    any symmetric cross-section, and on a vertical wall as sharp as the sampling.
 //!
+//! A crack the end of the view cuts (at a sharp turn, one wall in view) is no inner notch:
+//! each width also scores a notch against each end with its one flank inside, which must
+//! stand out `BORDER_PENALTY` times as much and be twice as deep; it reads the middle of
+//! the part in view (see `cut_by_the_view`).
+//!
 //! Every loop runs over the points a fixed number of times: the work never depends on the
 //! values (issue #16: a value-driven walk once hung on 1e37 and ±inf; the walks here are
 //! bounded by the profile). Nothing allocates; scratch lives on the stack: up to ten
@@ -445,6 +450,18 @@ const STANDS_OUT: f32 = 5.0;
 /// Notches a level needs, away from its best, to measure its own spread.
 const RELIABLE: usize = 16;
 
+/// Where a notch lies: between two flanks, or against an end of the field of view with its
+/// one flank inside (a crack the view cuts: its far wall is out of sight).
+#[derive(Clone, Copy, Default, PartialEq, Eq, Debug)]
+enum Side {
+    #[default]
+    Inner,
+    /// The centre window starts at the first point.
+    First,
+    /// The centre window ends at the last point.
+    Last,
+}
+
 /// The strongest notch of one level.
 #[derive(Clone, Copy, Default)]
 struct Notch {
@@ -453,7 +470,15 @@ struct Notch {
     centre: usize,
     /// Its response over the level's spread of responses.
     z: f32,
+    side: Side,
 }
+
+/// A notch against an end of the view answers its centre less its one flank, where an inner
+/// notch answers less the deeper of two: on texture alone the one-flank answer runs higher,
+/// so it must stand out this much more: at 2, no crack-free family of dev seeds 1–200 reads
+/// more than one false crack more in 200 than without, and 90.5 % of `cut-by-view` are read
+/// (1.5: 93 %, but open-graded 6 → 7 % false; 3: 83 %).
+const BORDER_PENALTY: f32 = 2.0;
 
 /// The groove detector, steps 2–6 of the module docs, on a bridged profile `h`.
 fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
@@ -587,7 +612,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         cum[n] = cum[n - 1] + q[n - 1];
     }
     let max_pts = (cfg.max_width_mm / spacing_mm).min(n as f64) as usize;
-    let mut notches = [Notch::default(); LEVELS];
+    let mut notches = [Notch::default(); 3 * LEVELS];
     let mut count = 0;
     let mut spread_before = 0f32;
     let mut mean_before = 0f32;
@@ -707,8 +732,47 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
             block,
             centre: at,
             z,
+            side: Side::Inner,
         };
         count += 1;
+        // The notches against the ends: the centre window the last w points on that side,
+        // its flank the f inside it (a crack the view cuts at a sharp turn, whose far wall is
+        // out of sight, is no inner notch: one of its flanks lies on its own floor). Measured
+        // against the same spread, less the next valley clear of it, and a penalty.
+        let mean_of = |a: usize, b: usize| (cum[b] - cum[a]) / (b - a) as f32;
+        for side in [Side::First, Side::Last] {
+            let (centre, response, k0, k1) = match side {
+                Side::First => (
+                    0,
+                    mean_of(0, w) - mean_of(w, w + f),
+                    0,
+                    (w + f).div_ceil(stride).min(len),
+                ),
+                _ => (
+                    n - w,
+                    mean_of(n - w, n) - mean_of(n - w - f, n - w),
+                    (n - w - f + 1)
+                        .saturating_sub(span)
+                        .div_ceil(stride)
+                        .min(len),
+                    len,
+                ),
+            };
+            if !((response - mean) / spread >= BORDER_PENALTY * cfg.min_score as f32) {
+                continue;
+            }
+            let next = rs[..k0]
+                .iter()
+                .chain(&rs[k1..])
+                .fold(mean, |a, &v| pick::<true>(a, v));
+            notches[count] = Notch {
+                block,
+                centre,
+                z: (response - next) / spread / BORDER_PENALTY,
+                side,
+            };
+            count += 1;
+        }
         spread_before = spread;
         block *= 2;
     }
@@ -728,6 +792,12 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     for nt in notches.iter() {
         if !(nt.z as f64 >= cfg.min_score) {
             break;
+        }
+        if nt.side != Side::Inner {
+            match cut_by_the_view(cfg, q, o, orig, nt, spacing_mm) {
+                Some(c) => return Detection::Crack(c),
+                None => continue,
+            }
         }
         let b = nt.block;
         let (c_lo, c_hi) = (nt.centre, nt.centre + NOTCH * b);
@@ -856,6 +926,137 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         });
     }
     Detection::NoCrack(NoCrack::NoEdgePair)
+}
+
+/// A crack against an end of the field of view (a notch with [`Side::First`] or
+/// [`Side::Last`]): its inner wall where the depression crosses halfway between the flank
+/// and the floor, the same tests of width and depth as an inner crack's on what is in view,
+/// and its offset the middle of the part in view. That is at most half a width short of the
+/// crack's centre, and on the right side: at a sharp turn the tracker turns towards it
+/// instead of losing the crack (§4.7.4) or taking a texture valley elsewhere for it.
+fn cut_by_the_view(
+    cfg: &DetectorConfig,
+    q: &[f32],
+    o: &[f32],
+    orig: &[f32],
+    nt: &Notch,
+    spacing_mm: f64,
+) -> Option<CrackReading> {
+    let n = q.len();
+    let first = nt.side == Side::First;
+    let b = nt.block;
+    let (w, f) = (NOTCH * b, FLANK * b);
+    let (c_lo, c_hi) = (nt.centre, nt.centre + w);
+    let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
+    let road = if first {
+        mean(&q[c_hi..c_hi + f])
+    } else {
+        mean(&q[c_lo - f..c_lo])
+    };
+    let floor = mean(&q[c_lo..c_hi]);
+    let level = (road + 0.5 * (floor - road)) as f32;
+    let (mut start, mut peak) = (c_lo, f32::NEG_INFINITY);
+    for i in c_lo.max(1)..c_hi.min(n - 1) {
+        let v = (q[i - 1] + q[i] + q[i + 1]) * (1.0 / 3.0);
+        if v > peak {
+            (start, peak) = (i, v);
+        }
+    }
+    if q[start] <= level {
+        return None;
+    }
+    let (lo, hi) = crossings(q, start, level, 2);
+    // It runs out of the view on its own side and has its inner wall in view; a crack with
+    // both walls in view is an inner notch's.
+    let cut = if first {
+        lo == 0 && hi < n - 1
+    } else {
+        hi == n - 1 && lo > 0
+    };
+    if !cut {
+        return None;
+    }
+    // The inner wall on the undespiked top-hat, as for an inner crack.
+    let t = |i: usize| orig[i] - o[i];
+    let wall = if first {
+        (0..=3usize)
+            .flat_map(|d| [hi.checked_sub(d), hi.checked_add(d)])
+            .flatten()
+            .find(|&i| i + 1 < n && t(i) > level && t(i + 1) <= level)
+            .map_or_else(
+                || hi as f64 + ((q[hi] - level) / (q[hi] - q[hi + 1])) as f64,
+                |i| i as f64 + ((t(i) - level) / (t(i) - t(i + 1))) as f64,
+            )
+    } else {
+        (0..=3usize)
+            .flat_map(|d| [lo.checked_sub(d), lo.checked_add(d)])
+            .flatten()
+            .find(|&i| i >= 1 && i < n && t(i - 1) <= level && t(i) > level)
+            .map_or_else(
+                || (lo - 1) as f64 + ((level - q[lo - 1]) / (q[lo] - q[lo - 1])) as f64,
+                |i| (i - 1) as f64 + ((level - t(i - 1)) / (t(i) - t(i - 1))) as f64,
+            )
+    };
+    let (left, right) = if first {
+        (0.0, wall)
+    } else {
+        (wall, (n - 1) as f64)
+    };
+    // What is in view of its width: a wider crack reaches further out of view.
+    let width_mm = (right - left) * spacing_mm;
+    if width_mm < cfg.min_width_mm || width_mm > cfg.max_width_mm {
+        return None;
+    }
+    let raw = |r: core::ops::Range<usize>| {
+        let len = r.len().max(1) as f64;
+        r.map(|i| (q[i] + o[i]) as f64).sum::<f64>() / len
+    };
+    // The road beside its inner wall, from its rim (a tenth of the depth) out.
+    let rim_level = (road + 0.1 * (peak as f64 - road)) as f32;
+    let (rl, rh) = if rim_level < level {
+        let (a, z) = crossings(q, start, rim_level, 2);
+        (a.max(1), z.min(n - 2))
+    } else {
+        (lo.max(1), hi.min(n - 2))
+    };
+    // The roughness over at least 32 points (about 5 mm at the LSS's spacing): one short
+    // side alone reads a coarse texture smooth between two stones.
+    let reach = (3 * w).max(32);
+    let (side_road, rms) = if first {
+        let fl = f.min(n - 1 - rh).max(1);
+        let reach = reach.min(n - 1 - rh).max(fl);
+        let (sse, k) = line_sse(q, o, rh + 1..rh + 1 + reach);
+        (
+            raw(rh + 1..rh + 1 + fl),
+            libm::sqrt(sse / k.saturating_sub(2).max(1) as f64),
+        )
+    } else {
+        let fl = f.min(rl).max(1);
+        let reach = reach.min(rl).max(fl);
+        let (sse, k) = line_sse(q, o, rl - reach..rl);
+        (
+            raw(rl - fl..rl),
+            libm::sqrt(sse / k.saturating_sub(2).max(1) as f64),
+        )
+    };
+    // One side's road is half the evidence of two: twice the depth is asked.
+    let floor = raw(lo..hi + 1);
+    let depth = floor - side_road;
+    if !(depth >= 2.0 * cfg.min_depth_mm && depth >= 2.0 * cfg.min_depth_rms * rms) {
+        return None;
+    }
+    let deepest = (lo.max(1)..=hi.min(n - 2))
+        .map(|i| median3(orig[i - 1], orig[i], orig[i + 1]))
+        .fold(f32::NEG_INFINITY, f32::max);
+    let centre = 0.5 * (left + right);
+    Some(CrackReading {
+        offset_mm: (centre - (n - 1) as f64 * 0.5) * spacing_mm,
+        width_mm,
+        depth_mm: deepest as f64 - side_road,
+        confidence: confidence(nt.z as f64),
+        score: nt.z as f64,
+        roughness_mm: rms,
+    })
 }
 
 /// The greatest value of `v` and its first index, in eight lanes.

@@ -31,6 +31,9 @@ pub enum Kind {
     PotholeStep,
     /// A crack beside the edge of a paint stripe.
     PaintEdge,
+    /// A crack on dense asphalt that the end of the field of view cuts: 30–70 % of its width
+    /// in view, at either end (as at a sharp turn, before the tracker turns with it).
+    CutByView,
     /// A crack on a coarse texture (RMS 0.8–1.5 mm): open-graded or chip seal.
     Coarse(TextureKind),
     /// No crack in view, on a texture.
@@ -140,6 +143,10 @@ pub const FAMILIES: &[Family] = &[
     Family {
         name: "paint-edge",
         kind: Kind::PaintEdge,
+    },
+    Family {
+        name: "cut-by-view",
+        kind: Kind::CutByView,
     },
     Family {
         name: "open-graded",
@@ -268,7 +275,7 @@ impl Family {
                 );
                 scan.second_crack_scale = between(&mut rng, 0.3, 0.7);
             }
-            Kind::PotholeStep | Kind::PaintEdge => {
+            Kind::PotholeStep | Kind::PaintEdge | Kind::CutByView => {
                 dense(&mut scan, &mut rng);
                 scan.section = any_section(&mut rng);
                 w = between(&mut rng, 3.0, 12.0);
@@ -343,6 +350,11 @@ impl Family {
             }
             Kind::PaintEdge => {
                 scan.paint_mm = side * (0.5 * w + between(&mut rng, 2.0, 12.0));
+            }
+            Kind::CutByView => {
+                // The part in view, from the inner rim to the end: a fraction of the width.
+                let in_view = between(&mut rng, 0.3, 0.7);
+                offset = -side * (half + (0.5 - in_view) * w * along);
             }
             _ => {}
         }

@@ -68,13 +68,15 @@ fn sensor_effects_are_survived() {
     }
 }
 
-/// Look-alikes beside the crack: the larger of two cracks, a pothole step, a paint edge.
+/// Look-alikes beside the crack: the larger of two cracks, a pothole step, a paint edge;
+/// and a crack the end of the view cuts, read on its side (no texture valley elsewhere).
 #[test]
 fn look_alikes_beside_the_crack_are_not_taken_for_it() {
     for (name, least) in [
         ("second-crack", 0.92),
         ("pothole-step", 0.88),
         ("paint-edge", 0.95),
+        ("cut-by-view", 0.88),
     ] {
         let f = run(name, |_| true);
         assert!(f.hit_rate() >= least, "{name}: {:.3}", f.hit_rate());

@@ -632,3 +632,38 @@ fn ar1_surfaces_both_methods() {
         );
     }
 }
+
+/// A crack the end of the field of view cuts (30–70 % of its width in view, at either end,
+/// as at a sharp turn: seen over the serial rig at turn45's corner, where a texture valley
+/// at −4 mm was read while the crack lay at +34 mm) is read on its side, within half its
+/// width of its centre — and, where the view holds only road, nothing is read at the ends.
+#[test]
+fn a_crack_cut_by_the_view_is_read_at_its_end() {
+    let mut rng = Rng(31);
+    let (mut found, mut wrong, cases) = (0, 0, 400);
+    let half = 0.5 * 511.0 * SPACING;
+    for k in 0..cases {
+        let sigma = 0.05 + 0.25 * rng.uniform();
+        let width = 4.0 + 8.0 * rng.uniform();
+        let depth = 3.0 + 7.0 * rng.uniform();
+        let in_view = 0.3 + 0.4 * rng.uniform();
+        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let centre = side * (half + (0.5 - in_view) * width);
+        let mut h = surface(&base(sigma), &mut rng);
+        cut_crack(&mut h, SPACING, centre, width, depth);
+        match detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            Some(c) if (c.offset_mm - centre).abs() <= 0.5 * width => found += 1,
+            Some(c) => {
+                eprintln!("crack at {centre:.1} mm ({width:.1} wide): read {c:?}");
+                wrong += 1;
+            }
+            None => eprintln!("crack at {centre:.1} mm ({width:.1} wide, {depth:.1} deep): none"),
+        }
+    }
+    eprintln!("{found} of {cases} found, {wrong} read elsewhere");
+    assert!(found >= cases * 95 / 100, "{found} of {cases}");
+    assert!(wrong <= cases / 100, "{wrong} read elsewhere");
+}
