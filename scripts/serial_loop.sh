@@ -20,7 +20,8 @@ for i in $(seq 1 "$n"); do
       echo "serial suite: $((i - 1)) of $n runs passed; run $i failed"
       exit 1
     fi
-    echo "run $i: FAILED: $(grep -E -- '--- FAILED' "$log" | tr '\n' ' ')"
+    cp "$log" "${SERIAL_LOOP_LOGS:-/tmp}/serial_loop_failed_run_$i.log"
+    echo "run $i: FAILED: $(grep -E -- '--- FAILED' "$log" | tr '\n' ' ') (log: ${SERIAL_LOOP_LOGS:-/tmp}/serial_loop_failed_run_$i.log)"
     continue
   fi
   echo "run $i: $(grep -E '^test result' "$log" | tr '\n' ' ')"

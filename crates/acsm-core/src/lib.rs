@@ -12,6 +12,9 @@
 //! * [`kinematics`] — the GMF A-510 SCARA and the linear-slide redundancy solver (App. E, F);
 //! * [`supervisor`] — the integrated program of App. G: Modes 1–3, search, centring, the
 //!   max-offset rule and ICU signalling (§4.8), over the ICU's [`path`];
+//! * [`pipeline`] — the LSS PC's program: detector, saturation and filter (§3.3, Fig 3.4);
+//! * [`cycle`] — one whole control cycle, profile to joint angles, and the record format of
+//!   the fixtures a target board replays (issue #15);
 //! * [`bezier`] — the path planner's cubic Bézier segments and the tangent as a function of
 //!   x, exact and by the chord rule of eq 4-16 (§4.3.3);
 //! * [`angle`] and [`geometry`] — wrapping and the task frame;
@@ -24,10 +27,12 @@
 pub mod angle;
 pub mod bezier;
 pub mod config;
+pub mod cycle;
 pub mod detector;
 pub mod filter;
 pub mod geometry;
 pub mod kinematics;
 pub mod law;
 pub mod path;
+pub mod pipeline;
 pub mod supervisor;

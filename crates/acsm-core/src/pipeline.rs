@@ -6,8 +6,8 @@
 //! the filter like any other — a saturated analog sensor, which tells the controller more
 //! than "no crack found".
 
-use acsm_core::detector::{CrackReading, Detection, DetectorConfig, ProfileError, detect};
-use acsm_core::filter::{DesignError, LowpassSpec, Sos, SosState, design};
+use crate::detector::{CrackReading, Detection, DetectorConfig, ProfileError, detect};
+use crate::filter::{DesignError, LowpassSpec, Sos, SosState, design};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PipelineConfig {
