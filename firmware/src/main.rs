@@ -18,7 +18,7 @@
 
 use acsm_core::cycle::Stage;
 use acsm_core::cycle::fixture::{NAMES, OUTPUTS, Reader, Record, control_cycle, differ, flatten};
-use acsm_core::detector::{DetectorConfig, MAX_POINTS, detect};
+use acsm_core::detector::{DetectorConfig, MAX_POINTS, Method, detect};
 use acsm_core::path::{CAPACITY, Waypoint};
 use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
@@ -36,6 +36,12 @@ static FIXTURES: [(&str, &[u8]); 3] = [
 /// same IEEE-754 arithmetic as the host (hardware f32, software f64, the same `libm`), so
 /// the replay is expected to match to the last bit; this is the stated bound.
 const TOLERANCE: f64 = 1e-9;
+
+/// Cycles replayed per fixture: all of them, or a few for an instruction trace.
+#[cfg(not(feature = "profile"))]
+const REPLAYED: u32 = u32::MAX;
+#[cfg(feature = "profile")]
+const REPLAYED: u32 = 4;
 
 /// The most cycles a fixture holds.
 const MAX_CYCLES: usize = 256;
@@ -74,6 +80,8 @@ struct Costs {
     whole: [u32; MAX_CYCLES],
     detect: [u32; MAX_CYCLES],
     floor: [u32; MAX_CYCLES],
+    /// The gradient method (the detector before issue #16), on the same profile.
+    gradient: [u32; MAX_CYCLES],
 }
 
 #[entry]
@@ -103,6 +111,10 @@ fn main() -> ! {
         heading_rad: 0.0,
     }; CAPACITY];
     let det = DetectorConfig::default();
+    let gradient = DetectorConfig {
+        method: Method::Gradient,
+        ..det
+    };
     let mut failed = 0u32;
     let mut costs = Costs {
         n: 0,
@@ -112,6 +124,7 @@ fn main() -> ! {
         whole: [0; MAX_CYCLES],
         detect: [0; MAX_CYCLES],
         floor: [0; MAX_CYCLES],
+        gradient: [0; MAX_CYCLES],
     };
     for (name, bytes) in FIXTURES {
         let mut r = match Reader::new(bytes) {
@@ -126,6 +139,9 @@ fn main() -> ! {
         let (mut cycles, mut mismatched, mut moves) = (0u32, 0u32, 0u32);
         costs.n = 0;
         while let Some(rec) = r.next(&mut heights, &mut path) {
+            if cycles >= REPLAYED {
+                break;
+            }
             match rec {
                 Err(e) => {
                     hprintln!("m4f: {}: broken record: {:?}", name, e);
@@ -161,7 +177,9 @@ fn main() -> ! {
                     let d1 = now();
                     let sum = h.iter().fold(0f32, |a, &v| a + v);
                     let f1 = now();
-                    let _ = core::hint::black_box((d, sum));
+                    let g = detect(&gradient, h, r.spacing_mm);
+                    let g1 = now();
+                    let _ = core::hint::black_box((d, sum, g));
                     let k = costs.n;
                     if k < MAX_CYCLES {
                         let lss_end = marks[Stage::Lss as usize];
@@ -172,6 +190,7 @@ fn main() -> ! {
                         costs.whole[k] = instr(ticks(start, end));
                         costs.detect[k] = instr(ticks(d0, d1));
                         costs.floor[k] = instr(ticks(d1, f1));
+                        costs.gradient[k] = instr(ticks(f1, g1));
                         costs.n += 1;
                     }
                     let mask = differ(&out, &expected, TOLERANCE);
@@ -205,6 +224,7 @@ fn main() -> ! {
         let (whole, whole_max) = median_max(&mut costs.whole[..n]);
         let (dt, dt_max) = median_max(&mut costs.detect[..n]);
         let (fl, _) = median_max(&mut costs.floor[..n]);
+        let (gr, gr_max) = median_max(&mut costs.gradient[..n]);
         hprintln!(
             "m4f: {} (Mode {}): {} cycles, {} moves, {} outputs differ from the host's",
             name,
@@ -214,7 +234,7 @@ fn main() -> ! {
             mismatched
         );
         hprintln!(
-            "m4f: {} instructions median/max: cycle {}/{}, lss {}/{} (detector {}/{}), supervisor {}/{}, slide {}/{}; profile read once {}; cycle/read {:.1}",
+            "m4f: {} instructions median/max: cycle {}/{}, lss {}/{} (detector {}/{}; the gradient method {}/{}), supervisor {}/{}, slide {}/{}; profile read once {}; cycle/read {:.1}",
             name,
             whole,
             whole_max,
@@ -222,6 +242,8 @@ fn main() -> ! {
             lss_max,
             dt,
             dt_max,
+            gr,
+            gr_max,
             sup,
             sup_max,
             sl,

@@ -703,10 +703,10 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         let shrunk = (spread_before * core::f32::consts::FRAC_1_SQRT_2).max(1e-4);
         let (mean, spread) = if m >= RELIABLE || count == 0 {
             let k = m.max(1) as f32;
-            let mean = (s1 / k as f64) as f32;
+            let mean = s1 / k;
             (
                 mean,
-                libm::sqrtf(((s2 / k as f64) as f32 - mean * mean).max(0.0)).max(shrunk),
+                libm::sqrtf((s2 / k - mean * mean).max(0.0)).max(shrunk),
             )
         } else {
             (mean_before, shrunk)
@@ -801,7 +801,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         }
         let b = nt.block;
         let (c_lo, c_hi) = (nt.centre, nt.centre + NOTCH * b);
-        let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
+        let mean = |v: &[f32]| (v.iter().sum::<f32>() / v.len().max(1) as f32) as f64;
         let road = mean(&q[c_lo.saturating_sub(FLANK * b)..c_lo])
             .max(mean(&q[c_hi..(c_hi + FLANK * b).min(n)]));
         let floor = mean(&q[c_lo..c_hi]);
@@ -870,8 +870,8 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         // `min_depth_mm`. A sealed crack's smooth band lies level with the road's mean, and
         // a hollow between stones only a little below it: both are notches, neither deep.
         let raw = |r: core::ops::Range<usize>| {
-            let len = r.len().max(1) as f64;
-            r.map(|i| (q[i] + o[i]) as f64).sum::<f64>() / len
+            let len = r.len().max(1) as f32;
+            (r.map(|i| q[i] + o[i]).sum::<f32>() / len) as f64
         };
         // The road beside it begins at the rims: where the top-hat falls to a tenth of the
         // depth (a V's walls reach out past the crossings), at most the crack's width out.
@@ -947,7 +947,7 @@ fn cut_by_the_view(
     let b = nt.block;
     let (w, f) = (NOTCH * b, FLANK * b);
     let (c_lo, c_hi) = (nt.centre, nt.centre + w);
-    let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
+    let mean = |v: &[f32]| (v.iter().sum::<f32>() / v.len().max(1) as f32) as f64;
     let road = if first {
         mean(&q[c_hi..c_hi + f])
     } else {
@@ -1008,8 +1008,8 @@ fn cut_by_the_view(
         return None;
     }
     let raw = |r: core::ops::Range<usize>| {
-        let len = r.len().max(1) as f64;
-        r.map(|i| (q[i] + o[i]) as f64).sum::<f64>() / len
+        let len = r.len().max(1) as f32;
+        (r.map(|i| q[i] + o[i]).sum::<f32>() / len) as f64
     };
     // The road beside its inner wall, from its rim (a tenth of the depth) out.
     let rim_level = (road + 0.1 * (peak as f64 - road)) as f32;
@@ -1112,14 +1112,20 @@ fn tilt_without_step(v: &[f32]) -> Option<f32> {
         return None;
     }
     let mid = (n - 1) as f32 * 0.5;
-    let sxy: f64 = v
-        .iter()
-        .enumerate()
-        .map(|(i, &y)| (i as f32 - mid) as f64 * y as f64)
-        .sum();
+    // In f32 lanes (no f64 unit on the target, issue #15): Σ|xy| over 1 024 points of up to
+    // 10⁴ mm keeps the slope good to 10⁻⁸.
+    const L: usize = 8;
+    let mut lanes = [0f32; L];
+    for (c, chunk) in v.chunks(L).enumerate() {
+        for (j, &y) in chunk.iter().enumerate() {
+            lanes[j] += ((c * L + j) as f32 - mid) * y;
+        }
+    }
+    let sxy =
+        (lanes[0] + lanes[1] + lanes[2] + lanes[3]) + (lanes[4] + lanes[5] + lanes[6] + lanes[7]);
     // Σx² of x = i − (n−1)/2 over i < n: n(n²−1)/12.
-    let sxx = n as f64 * ((n * n) as f64 - 1.0) / 12.0;
-    let slope = (sxy / sxx) as f32;
+    let sxx = n as f32 * ((n * n) as f32 - 1.0) / 12.0;
+    let slope = sxy / sxx;
     (slope.abs() * n as f32 > 1.0).then_some(slope)
 }
 
@@ -1134,7 +1140,9 @@ fn median3(a: f32, b: f32, c: f32) -> f32 {
 
 /// Σv and Σv² in eight f32 lanes (a single running sum is bound by the adder's latency),
 /// returned in f64.
-fn lane_sums(v: &[f32]) -> (f64, f64) {
+fn lane_sums(v: &[f32]) -> (f32, f32) {
+    // In f32 to the end: the Cortex-M4F has no f64 unit (issue #15), and the sums of a few
+    // hundred notch responses need no more (their spread is taken from them to 10⁻⁴).
     const L: usize = 8;
     let (mut s1, mut s2) = ([0f32; L], [0f32; L]);
     let chunks = v.chunks_exact(L);
@@ -1145,11 +1153,11 @@ fn lane_sums(v: &[f32]) -> (f64, f64) {
             s2[j] += c[j] * c[j];
         }
     }
-    let mut a: f64 = s1.iter().map(|&x| x as f64).sum();
-    let mut b: f64 = s2.iter().map(|&x| x as f64).sum();
+    let mut a = (s1[0] + s1[1] + s1[2] + s1[3]) + (s1[4] + s1[5] + s1[6] + s1[7]);
+    let mut b = (s2[0] + s2[1] + s2[2] + s2[3]) + (s2[4] + s2[5] + s2[6] + s2[7]);
     for &x in rest {
-        a += x as f64;
-        b += (x * x) as f64;
+        a += x;
+        b += x * x;
     }
     (a, b)
 }
@@ -1161,20 +1169,24 @@ fn line_sse(q: &[f32], o: &[f32], range: core::ops::Range<usize>) -> (f64, usize
     if k < 3 {
         return (0.0, 0);
     }
-    let x0 = range.start as f64;
-    let (mut sx, mut sxx, mut sy, mut sxy, mut syy) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in range {
-        let (x, y) = (i as f64 - x0, (q[i] + o[i]) as f64);
-        sx += x;
+    // Two passes in f32 (no f64 unit on the target, issue #15): the means, then the sums of
+    // products about them, which have no cancellation to lose precision in.
+    let kf = k as f32;
+    let x_mean = 0.5 * (k - 1) as f32;
+    let y_mean = range.clone().map(|i| q[i] + o[i]).sum::<f32>() / kf;
+    let (mut sxx, mut sxy, mut syy) = (0f32, 0f32, 0f32);
+    for (j, i) in range.enumerate() {
+        let (x, y) = (j as f32 - x_mean, q[i] + o[i] - y_mean);
         sxx += x * x;
-        sy += y;
         sxy += x * y;
         syy += y * y;
     }
-    let kf = k as f64;
-    let (vx, vy, cxy) = (sxx - sx * sx / kf, syy - sy * sy / kf, sxy - sx * sy / kf);
-    let sse = if vx > 0.0 { vy - cxy * cxy / vx } else { vy };
-    (sse.max(0.0), k)
+    let sse = if sxx > 0.0 {
+        syy - sxy * sxy / sxx
+    } else {
+        syy
+    };
+    (sse.max(0.0) as f64, k)
 }
 
 /// Mean and standard deviation of the values of `v` below `below`, in eight lanes.
@@ -1193,25 +1205,22 @@ fn clipped(v: &[f32], below: f32) -> (f32, f32) {
             k[j] += one;
         }
     }
-    let (mut a, mut b, mut m) = (0f64, 0f64, 0f64);
+    let (mut a, mut b, mut m) = (0f32, 0f32, 0f32);
     for j in 0..L {
-        a += s1[j] as f64;
-        b += s2[j] as f64;
-        m += k[j] as f64;
+        a += s1[j];
+        b += s2[j];
+        m += k[j];
     }
     for &x in rest {
         if x < below {
-            a += x as f64;
-            b += (x as f64) * (x as f64);
+            a += x;
+            b += x * x;
             m += 1.0;
         }
     }
     let m = m.max(1.0);
     let mean = a / m;
-    (
-        mean as f32,
-        libm::sqrt((b / m - mean * mean).max(0.0)) as f32,
-    )
+    (mean, libm::sqrtf((b / m - mean * mean).max(0.0)))
 }
 
 /// The points `lo..=hi` around `at` where the depression `q` stands above `level`: the walk

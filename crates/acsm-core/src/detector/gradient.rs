@@ -96,8 +96,8 @@ pub(super) fn detect(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> De
     for &(a, b) in spans.iter().chain(core::iter::once(&(n, n))) {
         if a > from {
             let (s1, s2) = lane_sums(&d[from..a]);
-            sum += s1;
-            sum_sq += s2;
+            sum += s1 as f64;
+            sum_sq += s2 as f64;
             count += a - from;
         }
         from = from.max(b + 1);
