@@ -92,11 +92,24 @@ pub fn read_some(port: &mut dyn Read, buf: &mut [u8]) -> Result<usize, Transport
     }
 }
 
-/// Writes all of `bytes` and flushes.
+/// Writes all of `bytes` and flushes; [`TransportError::Closed`] when the other end is gone.
 pub fn write_all(port: &mut dyn Write, bytes: &[u8]) -> Result<(), TransportError> {
-    port.write_all(bytes)?;
-    port.flush()?;
+    port.write_all(bytes).map_err(hung_up_or_io)?;
+    port.flush().map_err(hung_up_or_io)?;
     Ok(())
+}
+
+/// A write to a line whose other end has gone fails with BrokenPipe or EIO; serialport's
+/// flush (tcdrain) drops the errno and says only "flush failed" — on a serial line that is
+/// the device gone too (issue #11: `acsm icu` once reported "serial I/O: flush failed"
+/// instead of the hang-up, when its next act after the controller left was a write).
+fn hung_up_or_io(e: std::io::Error) -> TransportError {
+    let flush_failed = e.kind() == std::io::ErrorKind::Other && e.to_string() == "flush failed";
+    if e.kind() == std::io::ErrorKind::BrokenPipe || e.raw_os_error() == Some(5) || flush_failed {
+        TransportError::Closed
+    } else {
+        TransportError::Io(e)
+    }
 }
 
 #[cfg(all(test, unix))]
@@ -119,6 +132,15 @@ mod tests {
         drop(master);
         let mut buf = [0u8; 8];
         let r = read_some(&mut other, &mut buf);
+        assert!(matches!(r, Err(TransportError::Closed)), "{r:?}");
+    }
+
+    /// A write to a line whose other end is gone is a hang-up too, not an I/O error.
+    #[test]
+    fn a_write_after_the_other_end_went_is_closed() {
+        let (master, mut slave) = TTYPort::pair().expect("a pty pair");
+        drop(master);
+        let r = write_all(&mut slave, b"D 1\r");
         assert!(matches!(r, Err(TransportError::Closed)), "{r:?}");
     }
 
