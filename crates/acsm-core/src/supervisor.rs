@@ -494,6 +494,11 @@ impl Supervisor {
         }
     }
 
+    /// Mode 2's path-memory tracker (its points for a log or a plot).
+    pub fn tracker(&self) -> &PathTracker {
+        &self.tracker
+    }
+
     pub fn state(&self) -> State {
         self.phase.state()
     }

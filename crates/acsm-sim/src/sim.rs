@@ -129,6 +129,16 @@ pub trait Recorder {
     fn profile(&mut self, _t_s: f64, _tool: &Pose, _heights: &[f32], _reading: &LssReading) {}
     fn plant(&mut self, _t_s: f64, _pose: &Pose, _true_offset_mm: f64) {}
     fn command(&mut self, _t_s: f64, _target: &Pose, _state: &str) {}
+    /// A supervisor step: what it was given and what it decided (for replaying a run's
+    /// decisions, e.g. into a target board's fixture, or looking at one).
+    fn cycle(
+        &mut self,
+        _t_s: f64,
+        _cycle: &Cycle,
+        _step: &acsm_core::supervisor::Step,
+        _supervisor: &Supervisor,
+    ) {
+    }
     fn event(&mut self, _t_s: f64, _text: &str) {}
     /// A supervisor transition (every one is logged, App. G).
     fn state(&mut self, _t_s: f64, _mode: Mode, _transition: &Transition) {}
@@ -803,6 +813,7 @@ fn decide(
         Program::Supervised { sup, icu } => {
             let c = cycle_of(ctx.cfg, plant, Some(r), at);
             let s = sup.step(&c);
+            ctx.recorder.cycle(ctx.t, &c, &s, sup);
             supervised(sup, icu, ctx, s)
         }
         Program::Report(law) => {

@@ -165,6 +165,11 @@ impl PathTracker {
         self.extension_rad
     }
 
+    /// The path memory, oldest first (for a log or a plot).
+    pub fn points(&self) -> impl Iterator<Item = Point> + '_ {
+        (0..self.len).map(|k| self.point(k))
+    }
+
     /// The newest sensed crack point, if any.
     pub fn newest(&self) -> Option<Point> {
         (self.len > 0).then(|| self.point(self.len - 1))
@@ -298,16 +303,30 @@ impl PathTracker {
             return (usize::MAX, p);
         }
         let mut best = (f64::INFINITY, 0usize, p);
-        // Before the first point: the path starts at `p` itself, heading for point 0.
-        let first_dir = if self.len > 1 {
-            self.point(1) - self.point(0)
-        } else {
-            self.extension()
-        };
-        if (p - self.point(0)).dot(&first_dir) < 0.0 {
-            return (usize::MAX - 1, p);
-        }
         let start = self.len.saturating_sub(16);
+        // Before the first point: the path starts at `p` itself, heading for point 0. Only
+        // while the memory still starts where following began (the window holds its first
+        // point): once it has wrapped, its oldest point is any point of the crack behind the
+        // tool, and the direction of its oldest segment says nothing about where the tool is
+        // (a rough crack's points step back now and then; a backward oldest segment sent the
+        // tool back toward it at a crack's end — `rough` seed 174). The first direction is
+        // taken over `fit_span_mm`, not one segment, for the same reason.
+        if start == 0 {
+            let p0 = self.point(0);
+            let first_dir = (1..self.len)
+                .map(|k| self.point(k) - p0)
+                .find(|d| d.norm() >= self.cfg.fit_span_mm)
+                .unwrap_or_else(|| {
+                    if self.len > 1 {
+                        self.point(self.len - 1) - p0
+                    } else {
+                        self.extension()
+                    }
+                });
+            if (p - p0).dot(&first_dir) < 0.0 {
+                return (usize::MAX - 1, p);
+            }
+        }
         for k in start..self.len {
             let a = self.point(k);
             let (q, on_ray) = if k + 1 < self.len {
@@ -406,6 +425,38 @@ mod tests {
             worst = worst.max(distance_to(crack, pose.position()));
         }
         (worst, pose)
+    }
+
+    /// A crack point that steps back (a rough crack's points do, now and then) does not
+    /// send the tool back to it: `rough` seed 174 Mode 2, where the memory's oldest segment
+    /// pointed backward and the tool turned round at the crack's end.
+    #[test]
+    fn a_point_that_steps_back_does_not_turn_the_tool_round() {
+        let crack = [Point::new(0.0, 0.0), Point::new(2000.0, 0.0)];
+        let mut t = PathTracker::new(TrackerConfig::default(), &Pose::new(0.0, 0.0, 0.0));
+        // The first reading puts a point at x = 100, the second one at x = 97.
+        let mut from = t
+            .step(
+                &Pose::new(50.0, 0.0, 0.0),
+                Some(0.0),
+                &Pose::new(50.0, 0.0, 0.0),
+            )
+            .target;
+        from = t.step(&Pose::new(47.0, 0.0, 0.0), Some(0.0), &from).target;
+        let mut furthest = from.x_mm;
+        for _ in 0..60 {
+            // The profile is taken where the tool is; the crack runs along y = 0.
+            let s = t.step(&from, sense(&crack, &from, 50.0), &from);
+            assert!(
+                s.target.x_mm >= from.x_mm - 1e-9,
+                "back from {from:?} to {:?} ({:?})",
+                s.target,
+                s.state
+            );
+            from = s.target;
+            furthest = furthest.max(from.x_mm);
+        }
+        assert!(furthest > 700.0, "{furthest}");
     }
 
     #[test]
