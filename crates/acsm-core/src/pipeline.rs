@@ -90,9 +90,11 @@ impl LssPipeline {
             }
         };
         if self.latest.is_none() {
-            // Start the filter settled on the first value instead of ringing up from zero.
-            self.sos
-                .settle(&mut self.state, value / self.sos.dc_gain().max(1e-12));
+            // Start the filter at the steady state of the first value, instead of ringing up
+            // from zero: its first output (over the DC gain below) is that value. (It was
+            // settled on value / DC gain while fed the value itself, so the first outputs
+            // read 5 % high for about three samples — issue #14.)
+            self.sos.settle(&mut self.state, value);
         }
         // Scale by 1/DC gain so that a steady offset reads true (an even-order Chebyshev I
         // sits at −ripple dB at DC).
@@ -127,6 +129,21 @@ mod tests {
                 }
             })
             .collect()
+    }
+
+    /// The first reading is the first offset itself, and so are the next ones while it
+    /// holds (no start-up transient), for the report's Chebyshev filter.
+    #[test]
+    fn the_filter_starts_at_the_first_offset() {
+        let mut p = LssPipeline::new(PipelineConfig::default()).unwrap();
+        let spacing = 75.0 / 511.0;
+        let first = p.process(&profile(Some(-25.4)), spacing).unwrap();
+        let c = first.raw.expect("the crack");
+        assert!((first.offset_mm - c.offset_mm).abs() < 1e-9, "{first:?}");
+        for _ in 0..5 {
+            let r = p.process(&profile(Some(-25.4)), spacing).unwrap();
+            assert!((r.offset_mm - c.offset_mm).abs() < 1e-9, "{r:?}");
+        }
     }
 
     #[test]
