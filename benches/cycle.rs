@@ -127,7 +127,12 @@ fn benches(c: &mut Criterion) {
                     Command::Hold => true,
                 };
                 if ended || from.x_mm > 900.0 {
-                    // Back to the start of a fresh path (the same one).
+                    // A new job on the same path, from its start (a fresh supervisor: within
+                    // one job the slide never goes back).
+                    sup = Supervisor::new(SupervisorConfig {
+                        mode,
+                        ..SupervisorConfig::default()
+                    });
                     from = Pose::new(0.0, 0.0, 0.0);
                     sup.path_received(&path).unwrap();
                 }

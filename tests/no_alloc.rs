@@ -90,6 +90,14 @@ fn control_cycle_allocates_nothing() {
                 *from = p;
             }
             if from.x_mm > 900.0 {
+                // A new job on the same path: a fresh supervisor (no allocation either; the
+                // tool cannot jump back within one job — the slide keeps its way).
+                let mode = sup.mode();
+                *sup = Supervisor::new(SupervisorConfig {
+                    mode,
+                    ..SupervisorConfig::default()
+                });
+                sup.path_received(&path).unwrap();
                 *from = Pose::new(0.0, 0.0, 0.0);
             }
         }

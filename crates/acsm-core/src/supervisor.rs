@@ -439,6 +439,9 @@ pub struct Supervisor {
     stalled: u32,
     /// The farthest following target along the job (see `not_behind`).
     furthest: Option<f64>,
+    /// The farthest target of any kind along the job since the slide's path began (see
+    /// `within_slide`).
+    slide_furthest: Option<f64>,
     /// The path segments the tool and the crack point were last found on (search hints).
     hint_tool: usize,
     hint_crack: usize,
@@ -472,6 +475,7 @@ impl Supervisor {
             tracker: PathTracker::new(cfg.tracker, &Pose::default()),
             stalled: 0,
             furthest: None,
+            slide_furthest: None,
             hint_tool: 0,
             hint_crack: 0,
             gate: None,
@@ -560,6 +564,7 @@ impl Supervisor {
         .unwrap_or_default();
         self.tracker.reset(start);
         self.furthest = None;
+        self.slide_furthest = None;
         self.go(Phase::FOLLOWING, Reason::Taught)
     }
 
@@ -583,13 +588,49 @@ impl Supervisor {
         {
             return Ok(PathUse::Stale);
         }
+        // A path for a new job (nothing under way) begins a new slide path; a correction
+        // within the job does not.
+        if matches!(self.phase, Phase::AwaitingPath | Phase::Ended(_)) {
+            self.slide_furthest = None;
+        }
         Ok(PathUse::Start(
             self.go(Phase::ToStart { start: None }, Reason::PathReceived),
         ))
     }
 
     /// One cycle: the newest LSS reading and the robot's state in, the next command out.
+    /// No target lies more than `max_backtrack_mm` behind the farthest one of the slide's
+    /// path along the job (App. F's monotonic rule, which the robot's slide solver enforces
+    /// with its own tolerance): a search or centring move that would is shifted forward.
     pub fn step(&mut self, c: &Cycle) -> Step {
+        let mut s = self.step_phase(c);
+        match s.command {
+            Command::Move(p) => s.command = Command::Move(self.within_slide(p)),
+            // A hold ends the slide's path; the next move starts one (`startslide`).
+            Command::Hold => self.slide_furthest = None,
+            Command::Wait => {}
+        }
+        s
+    }
+
+    /// `p`, or `p` moved forward along the job to `max_backtrack_mm` behind the farthest
+    /// target so far (at 2 MPH on the streaming plant a corner sweep's first move once went
+    /// 30.1 mm back in x and the robot refused it: `rough` seeds 18 and 24).
+    fn within_slide(&mut self, p: Pose) -> Pose {
+        let way = self.job_direction();
+        let along = p.position().dot(&way);
+        let floor = self
+            .slide_furthest
+            .map_or(along, |f| f - self.cfg.max_backtrack_mm);
+        self.slide_furthest = Some(self.slide_furthest.map_or(along, |f| f.max(along)));
+        if along >= floor {
+            return p;
+        }
+        let q = p.position() + way * (floor - along);
+        Pose::new(q.x, q.y, p.heading_rad)
+    }
+
+    fn step_phase(&mut self, c: &Cycle) -> Step {
         let offset = c
             .offset_mm
             .filter(|o| o.abs() < self.cfg.tracker.saturation_mm);
