@@ -459,35 +459,46 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     Ok(d)
 }
 
+/// `mode`, if given, is 1, 2 or 3; not given, the configuration's `[supervisor] mode` holds
+/// (issue #14: a default of 2 silently overrode it).
+fn check_mode(mode: Option<u8>) -> PyResult<()> {
+    match mode {
+        Some(m) if !(1..=3).contains(&m) => {
+            Err(value_error(format!("mode {m}: modes are 1, 2 and 3")))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Runs `acsm sim` in-process: returns `(summary, series)`, the summary with the fields of
 /// `--summary-json` and the series as numpy arrays (`t_s`, `x_mm`, `y_mm`, `heading_rad`,
 /// `true_offset_mm`, `heading_error_rad`). The GIL is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (crack=None, scenario=None, mode=2, seed=1, config=None, preset="default"))]
+#[pyo3(signature = (crack=None, scenario=None, mode=None, seed=1, config=None, preset="default"))]
 fn simulate<'py>(
     py: Python<'py>,
     crack: Option<&Bound<'py, PyAny>>,
     scenario: Option<&str>,
-    mode: u8,
+    mode: Option<u8>,
     seed: u64,
     config: Option<&str>,
     preset: &str,
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
-    if !(1..=3).contains(&mode) {
-        return Err(value_error(format!("mode {mode}: modes are 1, 2 and 3")));
-    }
+    check_mode(mode)?;
     let base = config_from(preset, config)?;
     let (crack, cfg) = match (crack, scenario) {
         (Some(_), Some(_)) => return Err(value_error("give crack or scenario, not both")),
         (Some(c), None) => {
             let mut cfg = base;
-            cfg.supervisor.mode = mode;
+            if let Some(m) = mode {
+                cfg.supervisor.mode = m;
+            }
             (crack_from(c)?, cfg)
         }
         (None, name) => RunSpec {
             scenario: name.unwrap_or("wandering"),
             seed,
-            mode: Some(mode),
+            mode,
             base: &base,
         }
         .prepare()
@@ -514,7 +525,7 @@ fn simulate<'py>(
 /// Runs a scenario for each seed in Rust threads with the GIL released; `progress(done,
 /// total)` is called from this thread as runs finish. Returns the summaries in seed order.
 #[pyfunction]
-#[pyo3(signature = (seeds, scenario="rough", config=None, preset="default", threads=None, progress=None, mode=2))]
+#[pyo3(signature = (seeds, scenario="rough", config=None, preset="default", threads=None, progress=None, mode=None))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
@@ -524,11 +535,9 @@ fn sweep<'py>(
     preset: &str,
     threads: Option<usize>,
     progress: Option<Bound<'py, PyAny>>,
-    mode: u8,
+    mode: Option<u8>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    if !(1..=3).contains(&mode) {
-        return Err(value_error(format!("mode {mode}: modes are 1, 2 and 3")));
-    }
+    check_mode(mode)?;
     let cfg = config_from(preset, config)?;
     cfg.check().map_err(value_error)?;
     acsm_sim::scenario::build(scenario, 0).map_err(value_error)?;
@@ -540,7 +549,7 @@ fn sweep<'py>(
     let cancel = AtomicBool::new(false);
     let summaries = std::thread::scope(|scope| -> PyResult<_> {
         let worker = scope.spawn(|| {
-            acsm_sim::sweep::sweep(&cfg, scenario, &seeds, Some(mode), threads, &done, &cancel)
+            acsm_sim::sweep::sweep(&cfg, scenario, &seeds, mode, threads, &done, &cancel)
         });
         // Wait without the GIL; report progress with it. An exception in the callback (or
         // Ctrl-C raised there) stops the workers before their next run.

@@ -207,6 +207,19 @@ def test_a_false_crack_ends_in_no_crack_in_every_mode():
     assert [r["mode"] for r in runs] == [3, 3, 3]
 
 
+def test_the_configuration_s_mode_holds_when_no_mode_is_given():
+    """Issue #14: a default mode=2 silently overrode `[supervisor] mode` of the config."""
+    cfg = "[supervisor]\nmode = 3\n"
+    s, _ = acsm.simulate(scenario="voc-1in", config=cfg)
+    assert s["mode"] == 3
+    assert [r["mode"] for r in acsm.sweep([1, 2], scenario="rough-voc", config=cfg, threads=2)] == [3, 3]
+    # Given, the argument wins; neither given, Mode 2 (the configuration's default).
+    assert acsm.simulate(scenario="voc-1in", config=cfg, mode=1)[0]["mode"] == 1
+    assert acsm.simulate(scenario="voc-1in")[0]["mode"] == 2
+    with pytest.raises(ValueError, match="modes are 1, 2 and 3"):
+        acsm.sweep([1], mode=0)
+
+
 def test_bad_values_raise_value_error_naming_them_never_panic():
     """Issue #11: SlideSolver and config errors raised PanicException; NaN passed through
     scara_inverse silently. Every bad value is a ValueError that names it."""

@@ -119,13 +119,14 @@ class SlideSolver:
 def simulate(
     crack: Union[str, PathLike[str], npt.NDArray[np.float64], None] = None,
     scenario: Optional[str] = None,
-    mode: int = 2,
+    mode: Optional[int] = None,
     seed: int = 1,
     config: Optional[str] = None,
     preset: Literal["default", "report-gmf"] = "default",
 ) -> Tuple[Summary, Series]:
     """Runs `acsm sim` in-process (GIL released). config is TOML text laid over the preset.
-    mode is §4.8's 1, 2 or 3; a scenario brings its VSS/VOC errors (as `acsm sim`)."""
+    mode is §4.8's 1, 2 or 3 (None: the configuration's `[supervisor] mode`, 2 by default);
+    a scenario brings its VSS/VOC errors (as `acsm sim`)."""
 
 def sweep(
     seeds: Sequence[int],
@@ -134,9 +135,10 @@ def sweep(
     preset: Literal["default", "report-gmf"] = "default",
     threads: Optional[int] = None,
     progress: Optional[Callable[[int, int], None]] = None,
-    mode: int = 2,
+    mode: Optional[int] = None,
 ) -> list[Summary]:
-    """Runs a scenario for each seed in Rust threads with the GIL released."""
+    """Runs a scenario for each seed in Rust threads with the GIL released. mode None: the
+    configuration's `[supervisor] mode`. Ctrl-C or an exception in progress stops it."""
 
 def read_mcap(path: Union[str, PathLike[str]]) -> dict[str, dict[str, npt.NDArray[np.float64]]]:
     """An acsm MCAP log as {topic: {field: array}}; OSError if unreadable, ValueError if not MCAP/JSON."""
