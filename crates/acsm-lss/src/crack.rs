@@ -134,87 +134,143 @@ impl Crack {
         Ok(Self::from_rows(&out))
     }
 
+    /// Parses a crack file (SPEC §2.1) with the `csv` crate, as a spreadsheet saves one
+    /// (issue #14): a UTF-8 byte-order mark, quoted fields and headers, columns in any order
+    /// by name, and a comma, semicolon or tab between fields (whichever the header uses).
+    /// With the columns in the SPEC's order, a row may also carry the optional ones the
+    /// header leaves out (`x_mm,y_mm` then `0,0,4`: a 4 mm wide segment).
     pub fn parse_csv(text: &str) -> Result<Self, CrackFileError> {
-        let mut rows: Vec<(Point, f64, f64)> = Vec::new();
-        let mut header_seen = false;
-        for (k, raw) in text.lines().enumerate() {
-            let line = k + 1;
-            let l = raw.trim();
-            if l.is_empty() || l.starts_with('#') {
+        const COLUMNS: [&str; 4] = ["x_mm", "y_mm", "width_mm", "depth_mm"];
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let Some((header_at, header_line)) = text
+            .lines()
+            .enumerate()
+            .find(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        else {
+            return Err(CrackFileError::NoHeader);
+        };
+        let header_line_no = header_at + 1;
+        let delimiter = [b',', b';', b'\t']
+            .into_iter()
+            .max_by_key(|&d| header_line.bytes().filter(|&b| b == d).count())
+            .filter(|&d| header_line.as_bytes().contains(&d))
+            .unwrap_or(b',');
+        let mut reader = csv::ReaderBuilder::new()
+            .delimiter(delimiter)
+            .comment(Some(b'#'))
+            .trim(csv::Trim::All)
+            .flexible(true)
+            .has_headers(false)
+            .from_reader(text.as_bytes());
+        let at_line = |r: &csv::StringRecord| r.position().map_or(0, |p| p.line() as usize);
+        let mut records = reader.records();
+        let mut header = None;
+        for r in records.by_ref() {
+            let r = r.map_err(|e| CrackFileError::Line {
+                line: e.position().map_or(header_line_no, |p| p.line() as usize),
+                problem: e.to_string(),
+            })?;
+            if r.iter().all(str::is_empty) {
                 continue;
             }
-            if !header_seen {
-                header_seen = true;
-                let cols: Vec<&str> = l.split(',').map(str::trim).collect();
-                if cols.len() < 2 || cols[0] != "x_mm" || cols[1] != "y_mm" {
-                    return Err(CrackFileError::Line {
-                        line,
-                        problem: format!("header must start with x_mm,y_mm (found {l:?})"),
-                    });
-                }
-                let known = ["x_mm", "y_mm", "width_mm", "depth_mm"];
-                for (c, want) in cols.iter().zip(known.iter()).skip(2) {
-                    if c != want {
-                        return Err(CrackFileError::Line {
-                            line,
-                            problem: format!("column {c:?} where {want:?} was expected"),
-                        });
-                    }
-                }
-                if cols.len() > 4 {
-                    return Err(CrackFileError::Line {
-                        line,
-                        problem: format!(
-                            "{} columns; at most 4 (x_mm,y_mm,width_mm,depth_mm)",
-                            cols.len()
-                        ),
-                    });
-                }
-                continue;
-            }
-            let fields: Vec<&str> = l.split(',').map(str::trim).collect();
-            if fields.len() < 2 || fields.len() > 4 {
+            header = Some(r);
+            break;
+        }
+        let Some(header) = header else {
+            return Err(CrackFileError::NoHeader);
+        };
+        let line = at_line(&header);
+        // Which of the four each column is.
+        let mut index = [None::<usize>; 4];
+        for (k, name) in header.iter().enumerate() {
+            let Some(c) = COLUMNS.iter().position(|&c| c == name) else {
                 return Err(CrackFileError::Line {
                     line,
-                    problem: format!("{} fields; expected 2 to 4", fields.len()),
+                    problem: if k < 2 && !header.iter().any(|h| h == "x_mm" || h == "y_mm") {
+                        format!(
+                            "header needs x_mm and y_mm columns (found {:?})",
+                            header_line.trim()
+                        )
+                    } else {
+                        format!("column {name:?} is none of x_mm, y_mm, width_mm, depth_mm")
+                    },
+                });
+            };
+            if index[c].is_some() {
+                return Err(CrackFileError::Line {
+                    line,
+                    problem: format!("column {name:?} appears twice"),
                 });
             }
-            let num = |i: usize, name: &str| -> Result<f64, CrackFileError> {
-                let v: f64 = fields[i].parse().map_err(|_| CrackFileError::Line {
+            index[c] = Some(k);
+        }
+        if index[0].is_none() || index[1].is_none() {
+            return Err(CrackFileError::Line {
+                line,
+                problem: format!(
+                    "header needs x_mm and y_mm columns (found {:?})",
+                    header_line.trim()
+                ),
+            });
+        }
+        // In the SPEC's order, the optional columns may follow in the rows alone.
+        let in_order = (0..header.len()).all(|k| index[k] == Some(k));
+        let most = if in_order { 4 } else { header.len() };
+        if in_order {
+            for (k, slot) in index.iter_mut().enumerate() {
+                slot.get_or_insert(k);
+            }
+        }
+        let mut rows: Vec<(Point, f64, f64)> = Vec::new();
+        for r in records {
+            let r = r.map_err(|e| CrackFileError::Line {
+                line: e.position().map_or(0, |p| p.line() as usize),
+                problem: e.to_string(),
+            })?;
+            if r.iter().all(str::is_empty) {
+                continue;
+            }
+            let line = at_line(&r);
+            if r.len() < 2 || r.len() > most {
+                return Err(CrackFileError::Line {
                     line,
-                    problem: format!("{name} {:?} is not a number", fields[i]),
+                    problem: format!(
+                        "{} fields; expected {}",
+                        r.len(),
+                        if most == 2 { "2".to_string() } else { format!("2 to {most}") }
+                    ),
+                });
+            }
+            let field = |c: usize| index[c].and_then(|k| r.get(k)).filter(|f| !f.is_empty());
+            let num = |c: usize| -> Result<Option<f64>, CrackFileError> {
+                let Some(f) = field(c) else { return Ok(None) };
+                let v: f64 = f.parse().map_err(|_| CrackFileError::Line {
+                    line,
+                    problem: format!("{} {f:?} is not a number", COLUMNS[c]),
                 })?;
                 if !v.is_finite() {
                     return Err(CrackFileError::Line {
                         line,
-                        problem: format!("{name} {v} is not finite"),
+                        problem: format!("{} {v} is not finite", COLUMNS[c]),
                     });
                 }
-                Ok(v)
+                Ok(Some(v))
             };
-            let x = num(0, "x_mm")?;
-            let y = num(1, "y_mm")?;
-            let w = if fields.len() > 2 && !fields[2].is_empty() {
-                num(2, "width_mm")?
-            } else {
-                DEFAULT_WIDTH_MM
+            let missing = |c: usize| CrackFileError::Line {
+                line,
+                problem: format!("{} is missing", COLUMNS[c]),
             };
-            let d = if fields.len() > 3 && !fields[3].is_empty() {
-                num(3, "depth_mm")?
-            } else {
-                DEFAULT_DEPTH_MM
-            };
-            if w < 0.0 {
-                return Err(CrackFileError::Line {
-                    line,
-                    problem: format!("width_mm {w} is negative"),
-                });
-            }
-            if d < 0.0 {
-                return Err(CrackFileError::Line {
-                    line,
-                    problem: format!("depth_mm {d} is negative"),
-                });
+            let x = num(0)?.ok_or_else(|| missing(0))?;
+            let y = num(1)?.ok_or_else(|| missing(1))?;
+            let w = num(2)?.unwrap_or(DEFAULT_WIDTH_MM);
+            let d = num(3)?.unwrap_or(DEFAULT_DEPTH_MM);
+            for (v, c) in [(w, 2), (d, 3)] {
+                if v < 0.0 {
+                    return Err(CrackFileError::Line {
+                        line,
+                        problem: format!("{} {v} is negative", COLUMNS[c]),
+                    });
+                }
             }
             let p = Point::new(x, y);
             if let Some((q, _, _)) = rows.last() {
@@ -226,9 +282,6 @@ impl Crack {
                 }
             }
             rows.push((p, w, d));
-        }
-        if !header_seen {
-            return Err(CrackFileError::NoHeader);
         }
         if rows.len() < 2 {
             return Err(CrackFileError::TooFewVertices {
@@ -391,6 +444,32 @@ mod tests {
         assert!(e.to_string().contains("line 3") && e.to_string().contains("repeats"));
         let e = Crack::parse_csv("x_mm,y_mm\n0,0,1,2,3\n").unwrap_err();
         assert!(e.to_string().starts_with("line 2: 5 fields"));
+    }
+
+    /// Issue #14: what a spreadsheet saves — a byte-order mark, quoted headers, columns by
+    /// name in another order, semicolons or tabs — reads as the plain file does.
+    #[test]
+    fn spreadsheet_exports_read_as_the_plain_file() {
+        let plain = Crack::parse_csv("x_mm,y_mm,width_mm,depth_mm\n0,0,5,8\n100,20,3,2\n250,0,4,4\n").unwrap();
+        for text in [
+            "\u{feff}x_mm,y_mm,width_mm,depth_mm\n0,0,5,8\n100,20,3,2\n250,0,4,4\n",
+            "\"x_mm\",\"y_mm\",\"width_mm\",\"depth_mm\"\r\n\"0\",\"0\",\"5\",\"8\"\r\n100,20,3,2\r\n250,0,4,4\r\n",
+            "depth_mm;width_mm;y_mm;x_mm\n8;5;0;0\n2;3;20;100\n4;4;0;250\n",
+            "\u{feff}\"y_mm\"\t\"x_mm\"\t\"depth_mm\"\t\"width_mm\"\n0\t0\t8\t5\n20\t100\t2\t3\n0\t250\t4\t4\n",
+            "# exported\n\nx_mm , y_mm , width_mm , depth_mm\n 0 , 0 , 5 , 8 \n100,20,3,2\n\n250,0,4,4\n",
+        ] {
+            let c = Crack::parse_csv(text).unwrap_or_else(|e| panic!("{text:?}: {e}"));
+            assert_eq!(c, plain, "{text:?}");
+        }
+        // By name, out of order, an unknown or a doubled column is named at its line.
+        let e = Crack::parse_csv("y_mm;x_mm;colour\n0;0;red\n").unwrap_err();
+        assert_eq!(e.to_string(), "line 1: column \"colour\" is none of x_mm, y_mm, width_mm, depth_mm");
+        let e = Crack::parse_csv("x_mm,y_mm,x_mm\n0,0,0\n").unwrap_err();
+        assert_eq!(e.to_string(), "line 1: column \"x_mm\" appears twice");
+        let e = Crack::parse_csv("y_mm;x_mm\n0;0\n1;2;3\n").unwrap_err();
+        assert_eq!(e.to_string(), "line 3: 3 fields; expected 2");
+        let e = Crack::parse_csv("\u{feff}y_mm;x_mm\n0;0\n1;zz\n").unwrap_err();
+        assert_eq!(e.to_string(), "line 3: x_mm \"zz\" is not a number");
     }
 
     #[test]
