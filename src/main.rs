@@ -101,8 +101,25 @@ fn io_at(path: &Path) -> impl FnOnce(std::io::Error) -> CliError + '_ {
     }
 }
 
-/// Writes `text` to `path`, creating its folder.
+/// `-` as a file to write: standard output (the human summary then goes to stderr).
+fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// Prints a line of the human summary: to stdout, or to stderr when stdout carries a file
+/// written as `-`.
+macro_rules! say {
+    ($to_stderr:expr, $($t:tt)*) => {
+        if $to_stderr { eprintln!($($t)*) } else { println!($($t)*) }
+    };
+}
+
+/// Writes `text` to `path`, creating its folder; `-` is standard output.
 fn write_file(path: &Path, text: &str) -> Result<(), CliError> {
+    if is_stdout(path) {
+        println!("{text}");
+        return Ok(());
+    }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io_at(dir))?;
     }
@@ -123,12 +140,15 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Follow a crack in simulation and report how well (the default command).
+    #[command(after_help = "Examples:\n  acsm sim --scenario rough --seed 7 --mode 3 --plot out/run.svg\n  acsm sim --crack my.csv --config my.toml --mcap out/run.mcap --summary-json -")]
     Sim(SimArgs),
     /// Run a scenario over many seeds (rough cracks differ per seed) and summarise, with a
     /// progress bar.
+    #[command(after_help = "Examples:\n  acsm sweep --scenario rough-voc --mode 3 --seeds 200 --first-seed 1001\n  acsm sweep --seeds 50 --config docs/configs/physical-scan.toml --jsonl out/runs.jsonl")]
     Sweep(SweepArgs),
     /// The report's comparison of force, absolute and relative proximity sensing on the
     /// App. A plant (§5.1, Fig 5.1–5.3).
+    #[command(after_help = "Example:\n  acsm compare --plots docs")]
     Compare {
         /// Write one SVG per path into this folder.
         #[arg(long)]
@@ -136,26 +156,35 @@ enum Command {
     },
     /// Every mode (1, 2, 3) on each scenario: a markdown table of completion, true offsets,
     /// searches, centrings, paths and time (docs/results.md).
+    #[command(after_help = "Example:\n  acsm modes > out/modes.md")]
     Modes(ModesArgs),
     /// The hardware-in-the-loop rig: arm, slide, crack world and LSS in real time, with the
     /// LSS link and a robot motion link on serial ports (docs/protocols.md).
+    #[command(after_help = "Example (with `acsm follow` on the other ends of the two lines):\n  acsm rig --lss-port /dev/ttyUSB0 --motion-port /dev/ttyUSB1 --scenario turn45 --summary-json out/rig.json")]
     Rig(RigArgs),
     /// The controller: the path from the ICU, readings from the LSS, moves to the robot.
+    #[command(after_help = "Example:\n  acsm follow --lss-port /dev/ttyS0 --motion-port /dev/ttyS1 --icu-port /dev/ttyS2 --mode 3 --report-json out/follow.json")]
     Follow(FollowArgs),
     /// The ICU end: sends a crack's path and prints the status stream.
+    #[command(after_help = "Examples:\n  acsm icu --port /dev/ttyS2 --scenario voc-2in\n  acsm icu --port /dev/ttyS2 --crack my.csv --plan exact --log out/icu.jsonl")]
     Icu(IcuArgs),
     /// The LSS PC end alone: live emulated profiles of a tool held over a crack, or a replay
     /// of an `acsm sim --mcap` log, served one byte per request.
+    #[command(after_help = "Examples:\n  acsm lss-serve --port /dev/ttyS0 --scenario straight\n  acsm lss-serve --port /dev/ttyS0 --replay out/run.mcap")]
     LssServe(LssServeArgs),
     /// List the built-in scenarios.
+    #[command(after_help = "Example:\n  acsm scenarios")]
     Scenarios,
     /// Tools for `acsm sim --mcap` logs.
+    #[command(after_help = "Example:\n  acsm log recover out/killed.mcap out/whole.mcap")]
     Log {
         #[command(subcommand)]
         action: LogAction,
     },
     /// Print the default configuration as TOML (every gain, rate and limit).
+    #[command(after_help = "Examples:\n  acsm config > my.toml          # edit, then: acsm sim --config my.toml\n  acsm config --rps > rps.toml   # the controller's: acsm follow --config rps.toml")]
     Config {
+        /// Start from our defaults or the report's GMF A-510 set-up (App. D `lssint`).
         #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
         preset: String,
         /// Print the controller's configuration (`acsm follow --config`) instead.
@@ -254,7 +283,8 @@ struct SimArgs {
     mode: Option<u8>,
     #[command(flatten)]
     cfg: ConfigArgs,
-    /// Write the run's summary as JSON (SPEC §2.2: completed, offsets, speed, ...).
+    /// Write the run's summary as JSON (SPEC §2.2: completed, offsets, speed, ...; `-`:
+    /// standard output, the human summary then on stderr).
     #[arg(long)]
     summary_json: Option<PathBuf>,
     /// Write a log of the run as MCAP (SPEC §2.3; Foxglove and the `mcap` Python package
@@ -285,9 +315,13 @@ struct SweepArgs {
     /// Control mode (1, 2 or 3); default: the configuration's.
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
     mode: Option<u8>,
-    /// Write every run's summary as JSON lines.
+    /// Write every run's summary as JSON lines (`-`: standard output).
     #[arg(long)]
     jsonl: Option<PathBuf>,
+    /// Write the sweep's aggregate (completed, mean RMS, max per run: median, 90th, worst,
+    /// speed, times) as JSON (`-`: standard output).
+    #[arg(long)]
+    summary_json: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -825,10 +859,14 @@ fn sweep(a: SweepArgs) -> Result<(), CliError> {
     let cfg = a.cfg.load()?;
     cfg.check()?;
     scenario::build(&a.scenario, a.first_seed)?;
-    let mut out = match &a.jsonl {
-        Some(p) => Some(std::io::BufWriter::new(
+    let quiet = [&a.jsonl, &a.summary_json]
+        .iter()
+        .any(|p| p.as_deref().is_some_and(is_stdout));
+    let mut out: Option<Box<dyn Write>> = match &a.jsonl {
+        Some(p) if is_stdout(p) => Some(Box::new(std::io::stdout().lock())),
+        Some(p) => Some(Box::new(std::io::BufWriter::new(
             std::fs::File::create(p).map_err(io_at(p))?,
-        )),
+        ))),
         None => None,
     };
     let bar = indicatif::ProgressBar::new(a.seeds);
@@ -857,6 +895,10 @@ fn sweep(a: SweepArgs) -> Result<(), CliError> {
                 .map_err(io_at(a.jsonl.as_deref().expect("open")))?;
         }
     }
+    if let Some(w) = out.as_mut() {
+        w.flush().map_err(io_at(a.jsonl.as_deref().expect("open")))?;
+    }
+    drop(out);
     bar.finish_and_clear();
     let n = runs.len() as f64;
     let done = runs.iter().filter(|s| s.completed).count();
@@ -865,22 +907,38 @@ fn sweep(a: SweepArgs) -> Result<(), CliError> {
     let rms = runs.iter().map(|s| s.rms_offset_mm).sum::<f64>() / n;
     let speed = runs.iter().map(|s| s.mean_speed_mm_s).sum::<f64>() / n;
     let simulated: f64 = runs.iter().map(|s| s.duration_s).sum();
-    println!(
+    say!(quiet, 
         "acsm sweep — {} × {} seeds from {}, preset {}",
         a.scenario, a.seeds, a.first_seed, a.cfg.preset
     );
-    println!("  completed        {done} of {}", runs.len());
-    println!(
+    say!(quiet, "  completed        {done} of {}", runs.len());
+    say!(quiet, 
         "  true offset      mean RMS {rms:.2} mm; max per run: median {:.2}, 90th {:.2}, worst {:.2} mm",
         maxes[maxes.len() / 2],
         maxes[(maxes.len() * 9 / 10).min(maxes.len() - 1)],
         maxes[maxes.len() - 1]
     );
-    println!("  speed            {speed:.0} mm/s mean");
-    println!(
-        "  simulated        {simulated:.1} s in {:.2} s",
-        started.elapsed().as_secs_f64()
-    );
+    say!(quiet, "  speed            {speed:.0} mm/s mean");
+    let wall = started.elapsed().as_secs_f64();
+    say!(quiet, "  simulated        {simulated:.1} s in {wall:.2} s");
+    if let Some(p) = &a.summary_json {
+        let q = |f: f64| maxes[((maxes.len() as f64 * f) as usize).min(maxes.len() - 1)];
+        let summary = serde_json::json!({
+            "scenario": a.scenario,
+            "first_seed": a.first_seed,
+            "seeds": a.seeds,
+            "mode": a.mode.unwrap_or(cfg.supervisor.mode),
+            "preset": a.cfg.preset,
+            "completed": done,
+            "mean_rms_offset_mm": rms,
+            "max_offset_mm": {"median": q(0.5), "p90": q(0.9), "worst": maxes[maxes.len() - 1]},
+            "mean_speed_mm_s": speed,
+            "simulated_s": simulated,
+            "wall_s": wall,
+            "jobs": jobs,
+        });
+        write_file(p, &serde_json::to_string_pretty(&summary).expect("serialises"))?;
+    }
     Ok(())
 }
 
@@ -945,39 +1003,43 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
         LawKind::ReportGmf => "report's lssint, GMF gains (App. D)".into(),
         LawKind::ReportAdept => "report's law, Adept gains (App. C)".into(),
     };
-    println!(
+    // A file written to stdout (`-`) keeps stdout for itself.
+    let quiet = [&a.summary_json, &a.plot]
+        .iter()
+        .any(|p| p.as_deref().is_some_and(is_stdout));
+    say!(quiet, 
         "acsm sim — {name} (seed {}), Mode {}, {law}",
         seed, cfg.supervisor.mode
     );
-    println!(
+    say!(quiet, 
         "  crack            {:.0} mm ({} segments)",
         s.crack_length_mm,
         crack.segments.len()
     );
-    println!(
+    say!(quiet, 
         "  completed        {}  ({})",
         if s.completed { "yes" } else { "NO" },
         s.end
     );
-    println!(
+    say!(quiet, 
         "  true offset      RMS {:.2} mm, max {:.2} mm  (report's tolerance 25.4 mm)",
         s.rms_offset_mm, s.max_offset_mm
     );
-    println!(
+    say!(quiet, 
         "  speed            {:.0} mm/s along the crack over {:.2} s",
         s.mean_speed_mm_s, s.duration_s
     );
-    println!(
+    say!(quiet, 
         "  cycles           {} moves, {} LSS profiles, lost {} times, {} searches, {} centrings ({:.2} s off the crack)",
         s.cycles, s.profiles, s.lost_events, s.searches, s.centrings, s.searching_s
     );
     if s.mode != 2 {
-        println!(
+        say!(quiet, 
             "  ICU              {} paths received, {} status messages sent",
             s.paths_received, s.icu_messages
         );
     }
-    println!(
+    say!(quiet, 
         "  simulated        {:.2} s in {:.1} ms ({:.0}× real time)",
         s.duration_s,
         wall * 1e3,
@@ -988,14 +1050,14 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
             p,
             &serde_json::to_string_pretty(s).expect("summary serialises"),
         )?;
-        println!("  summary          {}", p.display());
+        say!(quiet, "  summary          {}", p.display());
     }
     if let Some(p) = &a.mcap {
-        println!("  log              {}", p.display());
+        say!(quiet, "  log              {}", p.display());
     }
     if let Some(p) = &a.plot {
         write_file(p, &plot::svg(&crack, &out, &name))?;
-        println!("  plot             {}", p.display());
+        say!(quiet, "  plot             {}", p.display());
     }
     Ok(())
 }

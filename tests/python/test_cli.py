@@ -1,0 +1,49 @@
+"""The CLI's outside contracts (issue #14): `-` writes a JSON file to standard output (the
+human summary then goes to stderr), the sweep's aggregate JSON, and every subcommand's help
+has text for every flag and ends with an example."""
+import json
+import pathlib
+import re
+import subprocess
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BIN = ROOT / "target" / "release" / "acsm"
+
+
+def run(*args):
+    return subprocess.run([str(BIN), *args], check=True, capture_output=True, text=True)
+
+
+def test_sim_summary_json_to_stdout_is_json_alone():
+    r = run("sim", "--scenario", "straight", "--summary-json", "-")
+    s = json.loads(r.stdout)
+    assert s["completed"] is True and s["crack_length_mm"] > 0
+    assert "acsm sim" in r.stderr and "true offset" in r.stderr
+
+
+def test_sweep_writes_its_aggregate_and_jsonl_to_stdout():
+    r = run("sweep", "--scenario", "straight", "--seeds", "3", "--summary-json", "-")
+    s = json.loads(r.stdout)
+    assert s["completed"] == 3 and s["seeds"] == 3 and s["mode"] == 2
+    assert s["max_offset_mm"]["median"] <= s["max_offset_mm"]["worst"]
+    assert "acsm sweep" in r.stderr
+    r = run("sweep", "--scenario", "straight", "--seeds", "2", "--first-seed", "5", "--jsonl", "-")
+    lines = [json.loads(l) for l in r.stdout.splitlines()]
+    assert [l["seed"] for l in lines] == [5, 6] and all(l["summary"]["completed"] for l in lines)
+
+
+def test_every_flag_has_help_and_every_subcommand_an_example():
+    top = run("--help").stdout
+    subs = re.findall(r"^  ([a-z-]+)\s{2,}\S", top.split("Commands:")[1].split("Options:")[0], re.M)
+    subs = [c for c in subs if c != "help"]
+    assert {"sim", "sweep", "follow", "rig", "icu", "lss-serve", "config"} <= set(subs), subs
+    for c in subs:
+        h = run(c, "--help").stdout
+        assert re.search(r"^Examples?", h, re.M), f"{c}: no example"
+        options = h.split("Options:")[1] if "Options:" in h else ""
+        # Each option line, with its help on the same line or the next ones (clap wraps).
+        blocks = re.split(r"\n(?=\s+(?:-\w, )?--)", options.split("\nExample")[0])
+        for b in blocks:
+            m = re.match(r"\s+(?:-\w, )?(--[\w-]+)(?: <[^>]+>)?\s*(.*)", b, re.S)
+            if m:
+                assert m.group(2).strip(), f"{c} {m.group(1)}: no help text"
