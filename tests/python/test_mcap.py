@@ -36,6 +36,38 @@ def test_mcap_and_summary(tmp_path):
     assert (tmp_path / "p.svg").read_text().startswith("<svg")
 
 
+def test_every_message_validates_against_its_channel_s_schema(tmp_path):
+    """Issue #14: /lss/offset failed its own schema whenever raw_mm was null (5 of 99 in the
+    default run, 41 of 284 in voc-2in Mode 1, 34 of 34 in false-crack), and the schemas gave
+    only top-level types. Every message of every channel of these runs validates against a
+    schema that names every field (no others allowed)."""
+    import jsonschema
+    runs = [("wandering", "2"), ("voc-2in", "1"), ("false-crack", "2"), ("rough-voc", "3")]
+    seen_null_raw = 0
+    for scenario, mode in runs:
+        log = tmp_path / f"{scenario}-{mode}.mcap"
+        subprocess.run([str(BIN), "sim", "--scenario", scenario, "--mode", mode, "--mcap", str(log)], check=True, capture_output=True)
+        validators = {}
+        counts = {}
+        with open(log, "rb") as f:
+            for schema, channel, message in make_reader(f).iter_messages():
+                v = validators.get(schema.id)
+                if v is None:
+                    s = json.loads(schema.data)
+                    assert s.get("additionalProperties") is False and s.get("required"), (schema.name, s)
+                    cls = jsonschema.validators.validator_for(s)
+                    cls.check_schema(s)
+                    v = validators[schema.id] = cls(s)
+                d = json.loads(message.data)
+                errors = list(v.iter_errors(d))
+                assert not errors, (scenario, channel.topic, errors[0].message)
+                counts[channel.topic] = counts.get(channel.topic, 0) + 1
+                if channel.topic == "/lss/offset" and d["raw_mm"] is None:
+                    seen_null_raw += 1
+        assert len(counts) >= 7, counts
+    assert seen_null_raw > 30, seen_null_raw
+
+
 def test_bad_crack_file_names_the_line(tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("x_mm,y_mm\n0,0\n10,zz\n")

@@ -11,7 +11,6 @@ use acsm_core::geometry::Pose;
 use acsm_core::supervisor::{Mode, Transition};
 use acsm_lss::{Crack, LssReading};
 use mcap::records::MessageHeader;
-use serde_json::json;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
@@ -32,10 +31,148 @@ pub struct McapRecorder {
     cancel: Option<&'static std::sync::atomic::AtomicBool>,
 }
 
-/// The supervisor's states in the order of `state_code`.
+/// The messages of every channel, typed. Their JSON Schemas are generated from these types
+/// (`schemars`: the schema and the message come from one definition, so no message can
+/// disagree with its schema — issue #14 found `/lss/offset` failing its hand-written schema
+/// whenever `raw_mm` was null). `schemars` over the `foxglove` crate's writer: these are our
+/// own message types, written by the `mcap` writer we already use; the `foxglove` crate would
+/// bring its own writer and typed schemas for its well-known types only.
+pub mod messages {
+    use schemars::JsonSchema;
+    use serde::Serialize;
 
-fn schema(props: serde_json::Value) -> Vec<u8> {
-    serde_json::to_vec(&json!({"type": "object", "properties": props})).expect("static schema")
+    /// `/crack`: the ground-truth centreline (mm), once.
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct Crack {
+        pub points: Vec<[f64; 2]>,
+        pub length_mm: f64,
+    }
+
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct Time {
+        pub sec: u64,
+        pub nsec: u64,
+    }
+
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct Vector3 {
+        pub x: f64,
+        pub y: f64,
+        pub z: f64,
+    }
+
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct Quaternion {
+        pub x: f64,
+        pub y: f64,
+        pub z: f64,
+        pub w: f64,
+    }
+
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct PoseMsg {
+        pub position: Vector3,
+        pub orientation: Quaternion,
+    }
+
+    /// `/tool/pose`: Foxglove's `foxglove.PoseInFrame` (metres, the world frame).
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct PoseInFrame {
+        pub timestamp: Time,
+        pub frame_id: String,
+        pub pose: PoseMsg,
+    }
+
+    /// `/tool/true_offset`: the tool's distance to the crack's centreline, and where it is.
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct TrueOffset {
+        pub t_s: f64,
+        pub true_offset_mm: f64,
+        pub x_mm: f64,
+        pub y_mm: f64,
+        pub heading_deg: f64,
+    }
+
+    /// `/lss/profile`: the heights across the scan line (mm; null: a dropped point).
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct Profile {
+        pub t_s: f64,
+        pub heights_mm: Vec<Option<f32>>,
+        pub tool_x_mm: f64,
+        pub tool_y_mm: f64,
+    }
+
+    /// `/lss/offset`: the filtered offset (saturated while no crack is in view) and this
+    /// profile's detection (null: no crack found).
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct LssOffset {
+        pub t_s: f64,
+        pub filtered_mm: f64,
+        pub raw_mm: Option<f64>,
+        pub in_view: bool,
+    }
+
+    /// `/command`: a target issued, and what for.
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct Command {
+        pub t_s: f64,
+        pub x_mm: f64,
+        pub y_mm: f64,
+        pub heading_deg: f64,
+        pub state: String,
+    }
+
+    /// `/events`: a line of text.
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct Event {
+        pub t_s: f64,
+        pub text: String,
+    }
+
+    /// `/rps/state`: a supervisor transition (App. G), with a number per state for plots.
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct SupervisorTransition {
+        pub t_s: f64,
+        pub mode: u8,
+        pub from: String,
+        pub to: String,
+        pub reason: String,
+        pub state_code: f64,
+    }
+
+    /// `/icu`: a status frame to the ICU or a path download from it (App. G).
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct IcuMessage {
+        pub t_s: f64,
+        /// `to_icu` or `to_rps`.
+        pub direction: String,
+        /// App. G's name of the status, or `path`.
+        pub kind: String,
+        pub x_mm: f64,
+        pub y_mm: f64,
+        pub r_deg: f64,
+        pub points: usize,
+        /// The path's points: x (mm), y (mm), direction (deg).
+        pub path: Vec<[f64; 3]>,
+    }
+}
+
+/// The JSON Schema of a channel's message type.
+fn schema<T: schemars::JsonSchema>() -> Vec<u8> {
+    serde_json::to_vec(&schemars::schema_for!(T)).expect("a schema serialises")
 }
 
 impl McapRecorder {
@@ -45,57 +182,21 @@ impl McapRecorder {
             .compression(None)
             .profile("")
             .create(BufWriter::new(file))?;
-        let num = json!({"type": "number"});
-        let defs: [(&'static str, &str, serde_json::Value); 9] = [
-            (
-                "/crack",
-                "acsm.Crack",
-                json!({"points": {"type": "array"}, "length_mm": num}),
-            ),
-            (
-                "/tool/pose",
-                "foxglove.PoseInFrame",
-                json!({"timestamp": {"type": "object"}, "frame_id": {"type": "string"}, "pose": {"type": "object"}}),
-            ),
-            (
-                "/tool/true_offset",
-                "acsm.TrueOffset",
-                json!({"t_s": num, "true_offset_mm": num, "x_mm": num, "y_mm": num, "heading_deg": num}),
-            ),
-            (
-                "/lss/profile",
-                "acsm.Profile",
-                json!({"t_s": num, "heights_mm": {"type": "array"}, "tool_x_mm": num, "tool_y_mm": num}),
-            ),
-            (
-                "/lss/offset",
-                "acsm.LssOffset",
-                json!({"t_s": num, "filtered_mm": num, "raw_mm": num, "in_view": {"type": "boolean"}}),
-            ),
-            (
-                "/command",
-                "acsm.Command",
-                json!({"t_s": num, "x_mm": num, "y_mm": num, "heading_deg": num, "state": {"type": "string"}}),
-            ),
-            (
-                "/events",
-                "acsm.Event",
-                json!({"t_s": num, "text": {"type": "string"}}),
-            ),
-            (
-                "/rps/state",
-                "acsm.SupervisorTransition",
-                json!({"t_s": num, "mode": num, "from": {"type": "string"}, "to": {"type": "string"}, "reason": {"type": "string"}, "state_code": num}),
-            ),
-            (
-                "/icu",
-                "acsm.IcuMessage",
-                json!({"t_s": num, "direction": {"type": "string"}, "kind": {"type": "string"}, "x_mm": num, "y_mm": num, "r_deg": num, "points": num, "path": {"type": "array"}}),
-            ),
+        use messages as m;
+        let defs: [(&'static str, &str, Vec<u8>); 9] = [
+            ("/crack", "acsm.Crack", schema::<m::Crack>()),
+            ("/tool/pose", "foxglove.PoseInFrame", schema::<m::PoseInFrame>()),
+            ("/tool/true_offset", "acsm.TrueOffset", schema::<m::TrueOffset>()),
+            ("/lss/profile", "acsm.Profile", schema::<m::Profile>()),
+            ("/lss/offset", "acsm.LssOffset", schema::<m::LssOffset>()),
+            ("/command", "acsm.Command", schema::<m::Command>()),
+            ("/events", "acsm.Event", schema::<m::Event>()),
+            ("/rps/state", "acsm.SupervisorTransition", schema::<m::SupervisorTransition>()),
+            ("/icu", "acsm.IcuMessage", schema::<m::IcuMessage>()),
         ];
         let mut ch = BTreeMap::new();
-        for (topic, name, props) in defs {
-            let sid = w.add_schema(name, "jsonschema", &schema(props))?;
+        for (topic, name, schema) in defs {
+            let sid = w.add_schema(name, "jsonschema", &schema)?;
             let cid = w.add_channel(sid, topic, "json", &BTreeMap::new())?;
             ch.insert(topic, cid);
         }
@@ -115,12 +216,15 @@ impl McapRecorder {
         r.write(
             "/crack",
             0.0,
-            &json!({"points": pts, "length_mm": crack.length_mm()}),
+            &messages::Crack {
+                points: pts,
+                length_mm: crack.length_mm(),
+            },
         );
         Ok(r)
     }
 
-    fn write(&mut self, topic: &'static str, t_s: f64, v: &serde_json::Value) {
+    fn write(&mut self, topic: &'static str, t_s: f64, v: &impl serde::Serialize) {
         if self.error.is_some() {
             return;
         }
@@ -132,7 +236,7 @@ impl McapRecorder {
             log_time: ns,
             publish_time: ns,
         };
-        let data = serde_json::to_vec(v).expect("json values serialise");
+        let data = serde_json::to_vec(v).expect("messages serialise");
         if let Err(e) = self.w.write_to_known_channel(&header, &data) {
             self.error = Some(e);
             return;
@@ -176,12 +280,22 @@ impl Recorder for McapRecorder {
         self.write(
             "/lss/profile",
             t_s,
-            &json!({"t_s": t_s, "heights_mm": hs, "tool_x_mm": tool.x_mm, "tool_y_mm": tool.y_mm}),
+            &messages::Profile {
+                t_s,
+                heights_mm: hs,
+                tool_x_mm: tool.x_mm,
+                tool_y_mm: tool.y_mm,
+            },
         );
         self.write(
             "/lss/offset",
             t_s,
-            &json!({"t_s": t_s, "filtered_mm": r.offset_mm, "raw_mm": r.raw.map(|c| c.offset_mm), "in_view": r.crack_in_view()}),
+            &messages::LssOffset {
+                t_s,
+                filtered_mm: r.offset_mm,
+                raw_mm: r.raw.map(|c| c.offset_mm),
+                in_view: r.crack_in_view(),
+            },
         );
     }
     fn plant(&mut self, t_s: f64, p: &Pose, true_offset_mm: f64) {
@@ -194,34 +308,75 @@ impl Recorder for McapRecorder {
         self.write(
             "/tool/pose",
             t_s,
-            &json!({
-                "timestamp": {"sec": sec as u64, "nsec": ((t_s - sec) * 1e9) as u64},
-                "frame_id": "world",
-                "pose": {"position": {"x": p.x_mm / 1000.0, "y": p.y_mm / 1000.0, "z": 0.0}, "orientation": {"x": 0.0, "y": 0.0, "z": s, "w": c}}
-            }),
+            &messages::PoseInFrame {
+                timestamp: messages::Time {
+                    sec: sec as u64,
+                    nsec: ((t_s - sec) * 1e9) as u64,
+                },
+                frame_id: "world".into(),
+                pose: messages::PoseMsg {
+                    position: messages::Vector3 {
+                        x: p.x_mm / 1000.0,
+                        y: p.y_mm / 1000.0,
+                        z: 0.0,
+                    },
+                    orientation: messages::Quaternion {
+                        x: 0.0,
+                        y: 0.0,
+                        z: s,
+                        w: c,
+                    },
+                },
+            },
         );
         self.write(
             "/tool/true_offset",
             t_s,
-            &json!({"t_s": t_s, "true_offset_mm": true_offset_mm, "x_mm": p.x_mm, "y_mm": p.y_mm, "heading_deg": p.heading_rad.to_degrees()}),
+            &messages::TrueOffset {
+                t_s,
+                true_offset_mm,
+                x_mm: p.x_mm,
+                y_mm: p.y_mm,
+                heading_deg: p.heading_rad.to_degrees(),
+            },
         );
     }
     fn command(&mut self, t_s: f64, target: &Pose, state: &str) {
         self.write(
             "/command",
             t_s,
-            &json!({"t_s": t_s, "x_mm": target.x_mm, "y_mm": target.y_mm, "heading_deg": target.heading_rad.to_degrees(), "state": state}),
+            &messages::Command {
+                t_s,
+                x_mm: target.x_mm,
+                y_mm: target.y_mm,
+                heading_deg: target.heading_rad.to_degrees(),
+                state: state.into(),
+            },
         );
     }
     fn event(&mut self, t_s: f64, text: &str) {
-        self.write("/events", t_s, &json!({"t_s": t_s, "text": text}));
+        self.write(
+            "/events",
+            t_s,
+            &messages::Event {
+                t_s,
+                text: text.into(),
+            },
+        );
     }
     fn state(&mut self, t_s: f64, mode: Mode, tr: &Transition) {
         // A number per state too, so Foxglove's plot panel can draw the state over time.
         self.write(
             "/rps/state",
             t_s,
-            &json!({"t_s": t_s, "mode": mode.number(), "from": tr.from.name(), "to": tr.to.name(), "reason": tr.reason.text(), "state_code": tr.to.code() as f64}),
+            &messages::SupervisorTransition {
+                t_s,
+                mode: mode.number(),
+                from: tr.from.name().into(),
+                to: tr.to.name().into(),
+                reason: tr.reason.text().into(),
+                state_code: tr.to.code() as f64,
+            },
         );
     }
     fn icu(&mut self, t_s: f64, message: IcuMessage) {
@@ -233,7 +388,16 @@ impl Recorder for McapRecorder {
         self.write(
             "/icu",
             t_s,
-            &json!({"t_s": t_s, "direction": direction, "kind": kind, "x_mm": at.x_mm, "y_mm": at.y_mm, "r_deg": at.heading_rad.to_degrees(), "points": path.len(), "path": pts}),
+            &messages::IcuMessage {
+                t_s,
+                direction: direction.into(),
+                kind: kind.into(),
+                x_mm: at.x_mm,
+                y_mm: at.y_mm,
+                r_deg: at.heading_rad.to_degrees(),
+                points: path.len(),
+                path: pts,
+            },
         );
     }
 }
