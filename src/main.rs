@@ -140,11 +140,15 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Follow a crack in simulation and report how well (the default command).
-    #[command(after_help = "Examples:\n  acsm sim --scenario rough --seed 7 --mode 3 --plot out/run.svg\n  acsm sim --crack my.csv --config my.toml --mcap out/run.mcap --summary-json -")]
+    #[command(
+        after_help = "Examples:\n  acsm sim --scenario rough --seed 7 --mode 3 --plot out/run.svg\n  acsm sim --crack my.csv --config my.toml --mcap out/run.mcap --summary-json -"
+    )]
     Sim(SimArgs),
     /// Run a scenario over many seeds (rough cracks differ per seed) and summarise, with a
     /// progress bar.
-    #[command(after_help = "Examples:\n  acsm sweep --scenario rough-voc --mode 3 --seeds 200 --first-seed 1001\n  acsm sweep --seeds 50 --config docs/configs/physical-scan.toml --jsonl out/runs.jsonl")]
+    #[command(
+        after_help = "Examples:\n  acsm sweep --scenario rough-voc --mode 3 --seeds 200 --first-seed 1001\n  acsm sweep --seeds 50 --config docs/configs/physical-scan.toml --jsonl out/runs.jsonl"
+    )]
     Sweep(SweepArgs),
     /// The report's comparison of force, absolute and relative proximity sensing on the
     /// App. A plant (§5.1, Fig 5.1–5.3).
@@ -160,17 +164,25 @@ enum Command {
     Modes(ModesArgs),
     /// The hardware-in-the-loop rig: arm, slide, crack world and LSS in real time, with the
     /// LSS link and a robot motion link on serial ports (docs/protocols.md).
-    #[command(after_help = "Example (with `acsm follow` on the other ends of the two lines):\n  acsm rig --lss-port /dev/ttyUSB0 --motion-port /dev/ttyUSB1 --scenario turn45 --summary-json out/rig.json")]
+    #[command(
+        after_help = "Example (with `acsm follow` on the other ends of the two lines):\n  acsm rig --lss-port /dev/ttyUSB0 --motion-port /dev/ttyUSB1 --scenario turn45 --summary-json out/rig.json"
+    )]
     Rig(RigArgs),
     /// The controller: the path from the ICU, readings from the LSS, moves to the robot.
-    #[command(after_help = "Example:\n  acsm follow --lss-port /dev/ttyS0 --motion-port /dev/ttyS1 --icu-port /dev/ttyS2 --mode 3 --report-json out/follow.json")]
+    #[command(
+        after_help = "Example:\n  acsm follow --lss-port /dev/ttyS0 --motion-port /dev/ttyS1 --icu-port /dev/ttyS2 --mode 3 --report-json out/follow.json"
+    )]
     Follow(FollowArgs),
     /// The ICU end: sends a crack's path and prints the status stream.
-    #[command(after_help = "Examples:\n  acsm icu --port /dev/ttyS2 --scenario voc-2in\n  acsm icu --port /dev/ttyS2 --crack my.csv --plan exact --log out/icu.jsonl")]
+    #[command(
+        after_help = "Examples:\n  acsm icu --port /dev/ttyS2 --scenario voc-2in\n  acsm icu --port /dev/ttyS2 --crack my.csv --plan exact --log out/icu.jsonl"
+    )]
     Icu(IcuArgs),
     /// The LSS PC end alone: live emulated profiles of a tool held over a crack, or a replay
     /// of an `acsm sim --mcap` log, served one byte per request.
-    #[command(after_help = "Examples:\n  acsm lss-serve --port /dev/ttyS0 --scenario straight\n  acsm lss-serve --port /dev/ttyS0 --replay out/run.mcap")]
+    #[command(
+        after_help = "Examples:\n  acsm lss-serve --port /dev/ttyS0 --scenario straight\n  acsm lss-serve --port /dev/ttyS0 --replay out/run.mcap"
+    )]
     LssServe(LssServeArgs),
     /// List the built-in scenarios.
     #[command(after_help = "Example:\n  acsm scenarios")]
@@ -182,7 +194,9 @@ enum Command {
         action: LogAction,
     },
     /// Print the default configuration as TOML (every gain, rate and limit).
-    #[command(after_help = "Examples:\n  acsm config > my.toml          # edit, then: acsm sim --config my.toml\n  acsm config --rps > rps.toml   # the controller's: acsm follow --config rps.toml")]
+    #[command(
+        after_help = "Examples:\n  acsm config > my.toml          # edit, then: acsm sim --config my.toml\n  acsm config --rps > rps.toml   # the controller's: acsm follow --config rps.toml"
+    )]
     Config {
         /// Start from our defaults or the report's GMF A-510 set-up (App. D `lssint`).
         #[arg(long, value_parser = ["default", "report-gmf"], default_value = "default")]
@@ -896,7 +910,8 @@ fn sweep(a: SweepArgs) -> Result<(), CliError> {
         }
     }
     if let Some(w) = out.as_mut() {
-        w.flush().map_err(io_at(a.jsonl.as_deref().expect("open")))?;
+        w.flush()
+            .map_err(io_at(a.jsonl.as_deref().expect("open")))?;
     }
     drop(out);
     bar.finish_and_clear();
@@ -907,12 +922,17 @@ fn sweep(a: SweepArgs) -> Result<(), CliError> {
     let rms = runs.iter().map(|s| s.rms_offset_mm).sum::<f64>() / n;
     let speed = runs.iter().map(|s| s.mean_speed_mm_s).sum::<f64>() / n;
     let simulated: f64 = runs.iter().map(|s| s.duration_s).sum();
-    say!(quiet, 
+    say!(
+        quiet,
         "acsm sweep — {} × {} seeds from {}, preset {}",
-        a.scenario, a.seeds, a.first_seed, a.cfg.preset
+        a.scenario,
+        a.seeds,
+        a.first_seed,
+        a.cfg.preset
     );
     say!(quiet, "  completed        {done} of {}", runs.len());
-    say!(quiet, 
+    say!(
+        quiet,
         "  true offset      mean RMS {rms:.2} mm; max per run: median {:.2}, 90th {:.2}, worst {:.2} mm",
         maxes[maxes.len() / 2],
         maxes[(maxes.len() * 9 / 10).min(maxes.len() - 1)],
@@ -937,7 +957,10 @@ fn sweep(a: SweepArgs) -> Result<(), CliError> {
             "wall_s": wall,
             "jobs": jobs,
         });
-        write_file(p, &serde_json::to_string_pretty(&summary).expect("serialises"))?;
+        write_file(
+            p,
+            &serde_json::to_string_pretty(&summary).expect("serialises"),
+        )?;
     }
     Ok(())
 }
@@ -1007,39 +1030,56 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
     let quiet = [&a.summary_json, &a.plot]
         .iter()
         .any(|p| p.as_deref().is_some_and(is_stdout));
-    say!(quiet, 
+    say!(
+        quiet,
         "acsm sim — {name} (seed {}), Mode {}, {law}",
-        seed, cfg.supervisor.mode
+        seed,
+        cfg.supervisor.mode
     );
-    say!(quiet, 
+    say!(
+        quiet,
         "  crack            {:.0} mm ({} segments)",
         s.crack_length_mm,
         crack.segments.len()
     );
-    say!(quiet, 
+    say!(
+        quiet,
         "  completed        {}  ({})",
         if s.completed { "yes" } else { "NO" },
         s.end
     );
-    say!(quiet, 
+    say!(
+        quiet,
         "  true offset      RMS {:.2} mm, max {:.2} mm  (report's tolerance 25.4 mm)",
-        s.rms_offset_mm, s.max_offset_mm
+        s.rms_offset_mm,
+        s.max_offset_mm
     );
-    say!(quiet, 
+    say!(
+        quiet,
         "  speed            {:.0} mm/s along the crack over {:.2} s",
-        s.mean_speed_mm_s, s.duration_s
+        s.mean_speed_mm_s,
+        s.duration_s
     );
-    say!(quiet, 
+    say!(
+        quiet,
         "  cycles           {} moves, {} LSS profiles, lost {} times, {} searches, {} centrings ({:.2} s off the crack)",
-        s.cycles, s.profiles, s.lost_events, s.searches, s.centrings, s.searching_s
+        s.cycles,
+        s.profiles,
+        s.lost_events,
+        s.searches,
+        s.centrings,
+        s.searching_s
     );
     if s.mode != 2 {
-        say!(quiet, 
+        say!(
+            quiet,
             "  ICU              {} paths received, {} status messages sent",
-            s.paths_received, s.icu_messages
+            s.paths_received,
+            s.icu_messages
         );
     }
-    say!(quiet, 
+    say!(
+        quiet,
         "  simulated        {:.2} s in {:.1} ms ({:.0}× real time)",
         s.duration_s,
         wall * 1e3,

@@ -237,7 +237,11 @@ impl Crack {
                     problem: format!(
                         "{} fields; expected {}",
                         r.len(),
-                        if most == 2 { "2".to_string() } else { format!("2 to {most}") }
+                        if most == 2 {
+                            "2".to_string()
+                        } else {
+                            format!("2 to {most}")
+                        }
                     ),
                 });
             }
@@ -450,7 +454,9 @@ mod tests {
     /// name in another order, semicolons or tabs — reads as the plain file does.
     #[test]
     fn spreadsheet_exports_read_as_the_plain_file() {
-        let plain = Crack::parse_csv("x_mm,y_mm,width_mm,depth_mm\n0,0,5,8\n100,20,3,2\n250,0,4,4\n").unwrap();
+        let plain =
+            Crack::parse_csv("x_mm,y_mm,width_mm,depth_mm\n0,0,5,8\n100,20,3,2\n250,0,4,4\n")
+                .unwrap();
         for text in [
             "\u{feff}x_mm,y_mm,width_mm,depth_mm\n0,0,5,8\n100,20,3,2\n250,0,4,4\n",
             "\"x_mm\",\"y_mm\",\"width_mm\",\"depth_mm\"\r\n\"0\",\"0\",\"5\",\"8\"\r\n100,20,3,2\r\n250,0,4,4\r\n",
@@ -463,7 +469,10 @@ mod tests {
         }
         // By name, out of order, an unknown or a doubled column is named at its line.
         let e = Crack::parse_csv("y_mm;x_mm;colour\n0;0;red\n").unwrap_err();
-        assert_eq!(e.to_string(), "line 1: column \"colour\" is none of x_mm, y_mm, width_mm, depth_mm");
+        assert_eq!(
+            e.to_string(),
+            "line 1: column \"colour\" is none of x_mm, y_mm, width_mm, depth_mm"
+        );
         let e = Crack::parse_csv("x_mm,y_mm,x_mm\n0,0,0\n").unwrap_err();
         assert_eq!(e.to_string(), "line 1: column \"x_mm\" appears twice");
         let e = Crack::parse_csv("y_mm;x_mm\n0;0\n1;2;3\n").unwrap_err();

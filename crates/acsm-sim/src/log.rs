@@ -185,13 +185,25 @@ impl McapRecorder {
         use messages as m;
         let defs: [(&'static str, &str, Vec<u8>); 9] = [
             ("/crack", "acsm.Crack", schema::<m::Crack>()),
-            ("/tool/pose", "foxglove.PoseInFrame", schema::<m::PoseInFrame>()),
-            ("/tool/true_offset", "acsm.TrueOffset", schema::<m::TrueOffset>()),
+            (
+                "/tool/pose",
+                "foxglove.PoseInFrame",
+                schema::<m::PoseInFrame>(),
+            ),
+            (
+                "/tool/true_offset",
+                "acsm.TrueOffset",
+                schema::<m::TrueOffset>(),
+            ),
             ("/lss/profile", "acsm.Profile", schema::<m::Profile>()),
             ("/lss/offset", "acsm.LssOffset", schema::<m::LssOffset>()),
             ("/command", "acsm.Command", schema::<m::Command>()),
             ("/events", "acsm.Event", schema::<m::Event>()),
-            ("/rps/state", "acsm.SupervisorTransition", schema::<m::SupervisorTransition>()),
+            (
+                "/rps/state",
+                "acsm.SupervisorTransition",
+                schema::<m::SupervisorTransition>(),
+            ),
             ("/icu", "acsm.IcuMessage", schema::<m::IcuMessage>()),
         ];
         let mut ch = BTreeMap::new();

@@ -107,13 +107,21 @@ pub struct PathTracker {
     /// Index of the oldest point and the number stored.
     head: usize,
     len: usize,
-    /// Direction of the extension past the newest point (rad).
+    /// Direction of the extension past the newest point (rad), and its unit vector (kept
+    /// with it: a cycle walks the extension several times, and on a single-precision FPU
+    /// each cos/sin in f64 costs about a thousand instructions — issue #15).
     extension_rad: f64,
+    extension_dir: Point,
     coast_mm: f64,
     /// Offset of the last crack reading (for the side a lost crack went to).
     last_offset_mm: f64,
     /// While turning to find the crack: the signed turn so far (rad).
     turning: Option<f64>,
+}
+
+/// The unit vector at `rad`.
+fn unit(rad: f64) -> Point {
+    Point::new(libm::cos(rad), libm::sin(rad))
 }
 
 impl PathTracker {
@@ -125,6 +133,7 @@ impl PathTracker {
             head: 0,
             len: 0,
             extension_rad: start.heading_rad,
+            extension_dir: unit(start.heading_rad),
             coast_mm: 0.0,
             last_offset_mm: 0.0,
             turning: None,
@@ -292,6 +301,7 @@ impl PathTracker {
                     self.extension_rad = seg;
                 }
             }
+            self.extension_dir = unit(self.extension_rad);
         }
     }
 
@@ -348,7 +358,7 @@ impl PathTracker {
     }
 
     fn extension(&self) -> Point {
-        Point::new(libm::cos(self.extension_rad), libm::sin(self.extension_rad))
+        self.extension_dir
     }
 
     /// Moves `dist` along the path from `at` on segment `seg`.
