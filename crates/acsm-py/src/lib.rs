@@ -15,7 +15,7 @@ use acsm_lss::Crack;
 use acsm_sim::config::SimConfig;
 use acsm_sim::sim::{NoRecorder, Summary, run};
 use acsm_sim::sweep::RunSpec;
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -70,13 +70,8 @@ fn butter_sos<'py>(
     Ok(sos_array(py, &design(&spec).map_err(value_error)?))
 }
 
-/// Filters `x` with the sections `sos` ((n, 6), a0 = 1), like `scipy.signal.sosfilt`.
-#[pyfunction]
-fn sosfilt<'py>(
-    py: Python<'py>,
-    sos: PyReadonlyArray2<'py, f64>,
-    x: PyReadonlyArray1<'py, f64>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+/// The cascade of an (n, 6) SOS array (a0 = 1), checked.
+fn sos_from(sos: &PyReadonlyArray2<'_, f64>) -> PyResult<Sos> {
     let a = sos.as_array();
     if a.ncols() != 6 {
         return Err(value_error(format!(
@@ -86,6 +81,9 @@ fn sosfilt<'py>(
     }
     let mut sections = Vec::with_capacity(a.nrows());
     for (k, row) in a.rows().into_iter().enumerate() {
+        if !row.iter().all(|v| v.is_finite()) {
+            return Err(value_error(format!("section {k}: {row} is not finite")));
+        }
         if (row[3] - 1.0).abs() > 1e-12 {
             return Err(value_error(format!(
                 "section {k}: a0 is {}, must be 1",
@@ -97,17 +95,82 @@ fn sosfilt<'py>(
             a: [row[4], row[5]],
         });
     }
-    let s = Sos::from_sections(&sections).ok_or_else(|| {
+    Sos::from_sections(&sections).ok_or_else(|| {
         value_error(format!(
             "{} sections; at most {}",
             sections.len(),
             acsm_core::filter::MAX_SECTIONS
         ))
-    })?;
-    let x = x.as_slice().map_err(value_error)?;
+    })
+}
+
+/// The rows of `x` ((rows, n), each filtered alone from its own state `zi` (rows, sections,
+/// 2), zeros if none): `(y, zf)`. The array handling of `acsm.sosfilt` (casts, any stride,
+/// `axis`) is numpy's, in the Python wrapper.
+#[pyfunction]
+#[pyo3(signature = (sos, x, zi=None))]
+fn _sosfilt_rows<'py>(
+    py: Python<'py>,
+    sos: PyReadonlyArray2<'py, f64>,
+    x: PyReadonlyArray2<'py, f64>,
+    zi: Option<PyReadonlyArray3<'py, f64>>,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray3<f64>>)> {
+    let s = sos_from(&sos)?;
+    let n_sec = s.sections().len();
+    let x = x.as_array();
+    let (rows, n) = x.dim();
+    let zi = zi.map(|z| z.as_array().to_owned());
+    if let Some(z) = &zi {
+        if z.dim() != (rows, n_sec, 2) {
+            return Err(value_error(format!(
+                "zi has shape {:?}; these sections and x need {:?}",
+                z.dim(),
+                (rows, n_sec, 2)
+            )));
+        }
+    }
+    let mut y = numpy::ndarray::Array2::<f64>::zeros((rows, n));
+    let mut zf = numpy::ndarray::Array3::<f64>::zeros((rows, n_sec, 2));
+    for r in 0..rows {
+        let mut st = SosState::new();
+        if let Some(z) = &zi {
+            let mut init = [[0.0; 2]; acsm_core::filter::MAX_SECTIONS];
+            for k in 0..n_sec {
+                init[k] = [z[(r, k, 0)], z[(r, k, 1)]];
+            }
+            st = SosState::from_sections(&init[..n_sec]);
+        }
+        for (out, &v) in y.row_mut(r).iter_mut().zip(x.row(r).iter()) {
+            *out = s.process(&mut st, v);
+        }
+        for (k, d) in st.sections(n_sec).iter().enumerate() {
+            zf[(r, k, 0)] = d[0];
+            zf[(r, k, 1)] = d[1];
+        }
+    }
+    Ok((
+        PyArray2::from_owned_array(py, y),
+        PyArray3::from_owned_array(py, zf),
+    ))
+}
+
+/// The initial state for a step response at steady state, like `scipy.signal.sosfilt_zi`:
+/// (sections, 2); multiply by the first sample to start at rest on it.
+#[pyfunction]
+fn sosfilt_zi<'py>(
+    py: Python<'py>,
+    sos: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let s = sos_from(&sos)?;
+    let n_sec = s.sections().len();
     let mut st = SosState::new();
-    let y: Vec<f64> = x.iter().map(|&v| s.process(&mut st, v)).collect();
-    Ok(PyArray1::from_vec(py, y))
+    s.settle(&mut st, 1.0);
+    let mut z = numpy::ndarray::Array2::<f64>::zeros((n_sec, 2));
+    for (k, d) in st.sections(n_sec).iter().enumerate() {
+        z[(k, 0)] = d[0];
+        z[(k, 1)] = d[1];
+    }
+    Ok(PyArray2::from_owned_array(py, z))
 }
 
 /// The LSS crack detector on one profile (NaN = dropped point). Returns a dict with
@@ -680,8 +743,9 @@ fn scenarios() -> Vec<&'static str> {
 mod _acsm {
     #[pymodule_export]
     use super::{
-        PathTracker, ReportLaw, SlideSolver, butter_sos, cheby1_sos, compare_sensor, detect_crack,
-        read_mcap, scara_forward, scara_inverse, scenarios, simulate, sosfilt, sweep,
+        _sosfilt_rows, PathTracker, ReportLaw, SlideSolver, butter_sos, cheby1_sos, compare_sensor,
+        detect_crack, read_mcap, scara_forward, scara_inverse, scenarios, simulate, sosfilt_zi,
+        sweep,
     };
 
     #[pymodule_export]

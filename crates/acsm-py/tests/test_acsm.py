@@ -37,6 +37,52 @@ def test_butter_matches_scipy(case):
     np.testing.assert_allclose(acsm.butter_sos(order, cutoff, fs), signal.butter(order, cutoff, fs=fs, output="sos"), rtol=0, atol=1e-9)
 
 
+def test_sosfilt_takes_what_scipy_takes_with_axis_and_zi():
+    """Issue #14: sosfilt rejected float32, ints, lists, strided slices and 2-D input and had
+    no zi or axis. Against scipy.signal to 1e-12: every input kind, both axes of 2-D and the
+    middle one of 3-D, zi in and zf out (chained halves equal one whole run), and
+    sosfilt_zi."""
+    sos = acsm.cheby1_sos(4, 0.5, 4.0, 33.0)
+    rng = np.random.default_rng(7)
+    base = rng.standard_normal((3, 240))
+    inputs = [
+        base[0],                                   # 1-D float64
+        base[1].astype(np.float32),                # float32
+        (base[2] * 100).astype(np.int32),          # ints
+        list(base[0][:50]),                        # a list
+        base[:, ::3][1],                           # a strided view
+        base,                                      # 2-D
+        np.asfortranarray(base),                   # 2-D, column-major
+        base.T[::2],                               # 2-D, strided, transposed
+    ]
+    for x in inputs:
+        xa = np.asarray(x)
+        for axis in range(-xa.ndim, xa.ndim):
+            got = acsm.sosfilt(sos, x, axis=axis)
+            ref = signal.sosfilt(sos, xa, axis=axis)
+            assert got.shape == ref.shape and got.dtype == np.float64
+            np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(acsm.sosfilt_zi(sos), signal.sosfilt_zi(sos), rtol=0, atol=1e-12)
+    # zi and zf: a 3-D input along its middle axis, started at rest on its first samples.
+    x3 = rng.standard_normal((2, 150, 4))
+    # zi: (sections,) + x3's shape with the axis replaced by 2 = (sections, 2, 2, 4).
+    zi = signal.sosfilt_zi(sos)[:, None, :, None] * x3[None, :, :1, :]
+    y, zf = acsm.sosfilt(sos, x3, axis=1, zi=zi)
+    ry, rzf = signal.sosfilt(sos, x3, axis=1, zi=zi)
+    np.testing.assert_allclose(y, ry, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(zf, rzf, rtol=0, atol=1e-12)
+    # Two halves chained through zf are the whole.
+    y1, z1 = acsm.sosfilt(sos, x3[:, :70], axis=1, zi=zi)
+    y2, _ = acsm.sosfilt(sos, x3[:, 70:], axis=1, zi=z1)
+    np.testing.assert_allclose(np.concatenate([y1, y2], axis=1), y, rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="zi has shape"):
+        acsm.sosfilt(sos, x3, axis=1, zi=np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="axis 3"):
+        acsm.sosfilt(sos, x3, axis=3)
+    with pytest.raises(ValueError, match="numbers"):
+        acsm.sosfilt(sos, ["a", "b"])
+
+
 def test_bad_filter_parameters_raise_value_error():
     with pytest.raises(ValueError, match="order 9"):
         acsm.cheby1_sos(9, 0.5, 4.0, 33.0)

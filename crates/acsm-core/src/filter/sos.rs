@@ -42,6 +42,21 @@ impl SosState {
             s: [[0.0; 2]; MAX_SECTIONS],
         }
     }
+
+    /// A state from each section's two delays (scipy's `zi` rows); sections past
+    /// [`MAX_SECTIONS`] are ignored.
+    pub fn from_sections(delays: &[[f64; 2]]) -> Self {
+        let mut st = Self::new();
+        for (s, d) in st.s.iter_mut().zip(delays) {
+            *s = *d;
+        }
+        st
+    }
+
+    /// The delays of the first `n` sections (scipy's `zf` rows).
+    pub fn sections(&self, n: usize) -> &[[f64; 2]] {
+        &self.s[..n.min(MAX_SECTIONS)]
+    }
 }
 
 impl Sos {

@@ -67,8 +67,16 @@ def cheby1_sos(order: int, ripple_db: float, cutoff_hz: float, fs: float) -> npt
 def butter_sos(order: int, cutoff_hz: float, fs: float) -> npt.NDArray[np.float64]:
     """Butterworth low-pass, (n, 6) SOS as scipy.signal.butter(..., output='sos')."""
 
-def sosfilt(sos: npt.NDArray[np.float64], x: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    """Filter x with the sections (a0 = 1), as scipy.signal.sosfilt."""
+def _sosfilt_rows(
+    sos: npt.NDArray[np.float64],
+    x: npt.NDArray[np.float64],
+    zi: Optional[npt.NDArray[np.float64]] = None,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Each row of x (rows, n) filtered from its own state zi (rows, sections, 2): (y, zf).
+    `acsm.sosfilt` (in __init__.py) is the scipy-compatible wrapper around it."""
+
+def sosfilt_zi(sos: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """The steady-state delays for a unit step, (sections, 2), as scipy.signal.sosfilt_zi."""
 
 def detect_crack(
     heights: npt.NDArray[np.float64],
