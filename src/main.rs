@@ -1007,6 +1007,21 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
                     source,
                 })?
                 .cancel_on(&INTERRUPTED);
+            rec.metadata(
+                "acsm.run",
+                &[
+                    ("crack", name.clone()),
+                    ("seed", seed.to_string()),
+                    ("mode", cfg.supervisor.mode.to_string()),
+                    ("preset", a.cfg.preset.to_string()),
+                    ("version", env!("CARGO_PKG_VERSION").to_string()),
+                    ("config_toml", toml::to_string(&cfg)?),
+                ],
+            )
+            .map_err(|source| CliError::Mcap {
+                path: p.clone(),
+                source,
+            })?;
             let out = run(&crack, &cfg, seed, &mut rec as &mut dyn Recorder)?;
             rec.finish().map_err(|source| CliError::Mcap {
                 path: p.clone(),

@@ -68,6 +68,24 @@ def test_every_message_validates_against_its_channel_s_schema(tmp_path):
     assert seen_null_raw > 30, seen_null_raw
 
 
+def test_the_log_says_how_to_make_the_run_again(tmp_path):
+    """Issue #14: the run's seed, scenario, mode and full config as MCAP metadata; the config
+    given back to `acsm sim --config` makes the same run."""
+    import tomllib
+    log = tmp_path / "run.mcap"
+    subprocess.run([str(BIN), "sim", "--scenario", "rough-voc", "--seed", "7", "--mode", "3", "--mcap", str(log), "--summary-json", str(tmp_path / "a.json")], check=True, capture_output=True)
+    with open(log, "rb") as f:
+        meta = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+    run = meta["acsm.run"]
+    assert (run["crack"], run["seed"], run["mode"], run["preset"]) == ("rough-voc", "7", "3", "default")
+    cfg = tomllib.loads(run["config_toml"])
+    assert cfg["supervisor"]["mode"] == 3
+    (tmp_path / "again.toml").write_text(run["config_toml"])
+    subprocess.run([str(BIN), "sim", "--scenario", run["crack"], "--seed", run["seed"], "--config", str(tmp_path / "again.toml"), "--summary-json", str(tmp_path / "b.json")], check=True, capture_output=True)
+    a, b = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json"))
+    assert a["rms_offset_mm"] == b["rms_offset_mm"] and a["mode"] == b["mode"] == 3
+
+
 def test_bad_crack_file_names_the_line(tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("x_mm,y_mm\n0,0\n10,zz\n")

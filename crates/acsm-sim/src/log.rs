@@ -261,6 +261,24 @@ impl McapRecorder {
         }
     }
 
+    /// Writes an MCAP metadata record (a name and string pairs), e.g. `acsm.run`: what the
+    /// run was — its crack or scenario, seed, mode and whole configuration — so that a log
+    /// says how to make it again (issue #14; Foxglove lists it under the file's metadata).
+    pub fn metadata(
+        &mut self,
+        name: &str,
+        pairs: &[(&str, String)],
+    ) -> Result<(), mcap::McapError> {
+        let metadata = pairs
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.clone()))
+            .collect();
+        self.w.write_metadata(&mcap::records::Metadata {
+            name: name.to_string(),
+            metadata,
+        })
+    }
+
     /// Ends the run early (with the log finished by [`Self::finish`]) once `flag` is set,
     /// e.g. by a SIGINT or SIGTERM handler.
     pub fn cancel_on(mut self, flag: &'static std::sync::atomic::AtomicBool) -> Self {
