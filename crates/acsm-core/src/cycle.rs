@@ -435,6 +435,16 @@ mod tests {
     use super::fixture::*;
     use super::*;
 
+    /// A reader's buffers: one profile and one path.
+    fn buffers() -> ([f32; MAX_POINTS], [Waypoint; MAX_WAYPOINTS]) {
+        let w = Waypoint {
+            x_mm: 0.0,
+            y_mm: 0.0,
+            heading_rad: 0.0,
+        };
+        ([0f32; MAX_POINTS], [w; MAX_WAYPOINTS])
+    }
+
     /// A fixture written and read back gives the same records, and a replay gives the same
     /// outputs as the cycle that wrote them; a cut or a garbled byte is a typed error.
     #[test]
@@ -479,14 +489,7 @@ mod tests {
         let mut r = Reader::new(&bytes).unwrap();
         assert_eq!((r.mode, r.points), (mode, 512));
         let mut cc = control_cycle(r.mode).unwrap();
-        let (mut h, mut path) = (
-            [0f32; MAX_POINTS],
-            [Waypoint {
-                x_mm: 0.0,
-                y_mm: 0.0,
-                heading_rad: 0.0,
-            }; MAX_WAYPOINTS],
-        );
+        let (mut h, mut path) = buffers();
         let mut k = 0;
         let mut moves = 0;
         while let Some(rec) = r.next(&mut h, &mut path) {
@@ -547,14 +550,7 @@ mod tests {
         ] {
             let mut r = Reader::new(bytes).unwrap();
             let mut cc = control_cycle(r.mode).unwrap();
-            let (mut h, mut path) = (
-                [0f32; MAX_POINTS],
-                [Waypoint {
-                    x_mm: 0.0,
-                    y_mm: 0.0,
-                    heading_rad: 0.0,
-                }; MAX_WAYPOINTS],
-            );
+            let (mut h, mut path) = buffers();
             let (mut cycles, mut moves, mut cracks) = (0, 0, 0);
             while let Some(rec) = r.next(&mut h, &mut path) {
                 match rec.unwrap() {

@@ -801,18 +801,11 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         }
         let b = nt.block;
         let (c_lo, c_hi) = (nt.centre, nt.centre + NOTCH * b);
-        let mean = |v: &[f32]| (v.iter().sum::<f32>() / v.len().max(1) as f32) as f64;
-        let road = mean(&q[c_lo.saturating_sub(FLANK * b)..c_lo])
-            .max(mean(&q[c_hi..(c_hi + FLANK * b).min(n)]));
-        let floor = mean(&q[c_lo..c_hi]);
+        let road = window_mean(&q[c_lo.saturating_sub(FLANK * b)..c_lo])
+            .max(window_mean(&q[c_hi..(c_hi + FLANK * b).min(n)]));
+        let floor = window_mean(&q[c_lo..c_hi]);
         let level = (road + 0.5 * (floor - road)) as f32;
-        let (mut start, mut peak) = (c_lo, f32::NEG_INFINITY);
-        for i in c_lo.max(1)..c_hi.min(n - 1) {
-            let v = (q[i - 1] + q[i] + q[i + 1]) * (1.0 / 3.0);
-            if v > peak {
-                (start, peak) = (i, v);
-            }
-        }
+        let (start, peak) = deepest_in(q, c_lo, c_hi);
         if q[start] <= level {
             continue;
         }
@@ -928,6 +921,25 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     Detection::NoCrack(NoCrack::NoEdgePair)
 }
 
+/// The mean of a window (in f32: no f64 unit on the target, issue #15).
+fn window_mean(v: &[f32]) -> f64 {
+    (v.iter().sum::<f32>() / v.len().max(1) as f32) as f64
+}
+
+/// The deepest point of a notch's centre `c_lo..c_hi` by the mean of three neighbours (a
+/// spike on the floor is not its depth), and that mean.
+fn deepest_in(q: &[f32], c_lo: usize, c_hi: usize) -> (usize, f32) {
+    let n = q.len();
+    let (mut start, mut peak) = (c_lo, f32::NEG_INFINITY);
+    for i in c_lo.max(1)..c_hi.min(n - 1) {
+        let v = (q[i - 1] + q[i] + q[i + 1]) * (1.0 / 3.0);
+        if v > peak {
+            (start, peak) = (i, v);
+        }
+    }
+    (start, peak)
+}
+
 /// A crack against an end of the field of view (a notch with [`Side::First`] or
 /// [`Side::Last`]): its inner wall where the depression crosses halfway between the flank
 /// and the floor, the same tests of width and depth as an inner crack's on what is in view,
@@ -947,21 +959,14 @@ fn cut_by_the_view(
     let b = nt.block;
     let (w, f) = (NOTCH * b, FLANK * b);
     let (c_lo, c_hi) = (nt.centre, nt.centre + w);
-    let mean = |v: &[f32]| (v.iter().sum::<f32>() / v.len().max(1) as f32) as f64;
     let road = if first {
-        mean(&q[c_hi..c_hi + f])
+        window_mean(&q[c_hi..c_hi + f])
     } else {
-        mean(&q[c_lo - f..c_lo])
+        window_mean(&q[c_lo - f..c_lo])
     };
-    let floor = mean(&q[c_lo..c_hi]);
+    let floor = window_mean(&q[c_lo..c_hi]);
     let level = (road + 0.5 * (floor - road)) as f32;
-    let (mut start, mut peak) = (c_lo, f32::NEG_INFINITY);
-    for i in c_lo.max(1)..c_hi.min(n - 1) {
-        let v = (q[i - 1] + q[i] + q[i + 1]) * (1.0 / 3.0);
-        if v > peak {
-            (start, peak) = (i, v);
-        }
-    }
+    let (start, peak) = deepest_in(q, c_lo, c_hi);
     if q[start] <= level {
         return None;
     }
