@@ -70,6 +70,16 @@ pub enum CrackLoadError {
     },
 }
 
+/// The field delimiter a header line uses: whichever of `,` `;` and tab it holds most of
+/// (a spreadsheet's choice by locale), `,` if none.
+pub(crate) fn sniff_delimiter(header_line: &str) -> u8 {
+    [b',', b';', b'\t']
+        .into_iter()
+        .max_by_key(|&d| header_line.bytes().filter(|&b| b == d).count())
+        .filter(|&d| header_line.as_bytes().contains(&d))
+        .unwrap_or(b',')
+}
+
 impl Crack {
     /// Reads a crack file (SPEC §2.1); the error names the file, and the line where it is
     /// the file's content.
@@ -150,11 +160,7 @@ impl Crack {
             return Err(CrackFileError::NoHeader);
         };
         let header_line_no = header_at + 1;
-        let delimiter = [b',', b';', b'\t']
-            .into_iter()
-            .max_by_key(|&d| header_line.bytes().filter(|&b| b == d).count())
-            .filter(|&d| header_line.as_bytes().contains(&d))
-            .unwrap_or(b',');
+        let delimiter = sniff_delimiter(header_line);
         let mut reader = csv::ReaderBuilder::new()
             .delimiter(delimiter)
             .comment(Some(b'#'))

@@ -15,8 +15,10 @@ pub mod families;
 pub use acsm_core::pipeline;
 pub mod rng;
 pub mod texture;
+pub mod world;
 
 pub use crack::{Crack, CrackFileError, CrackLoadError, Segment};
 pub use emulator::{LssEmulator, ScanConfig, Section};
 pub use pipeline::{LssPipeline, LssReading, PipelineConfig};
 pub use texture::TextureKind;
+pub use world::{Mark, MarkKind, Road};

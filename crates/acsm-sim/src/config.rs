@@ -544,6 +544,19 @@ impl SimConfig {
             ("icu.baud", icu.baud, 50.0, 10_000_000.0, "50 to 1e7 baud"),
             ("icu.compute_s", icu.compute_s, 0.0, 100.0, "0 to 100 s"),
         ])?;
+        v.histogram.validate()?;
+        v.bar.validate()?;
+        v.camera.check()?;
+        if v.source == crate::vss::VssSource::Image {
+            // The image's tiles are 32 pixels: the grid must be too.
+            let image_tile = acsm_vss::TILE_PX as f64 * v.camera.pixel_mm;
+            ConfigError::check(
+                "vss.tile_mm",
+                v.tile_mm,
+                "32 × vss.camera.pixel_mm with source = \"image\" (50.8 mm by default)",
+                |t| (t - image_tile).abs() < 1e-6,
+            )?;
+        }
         for c in &v.false_cracks {
             for p in c {
                 ConfigError::ranges(&[

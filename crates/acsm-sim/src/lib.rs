@@ -19,6 +19,7 @@
 //! It may import every crate below it (core, protocols, sensor emulator, controller, ICU);
 //! nothing deployable imports it.
 
+pub mod camera;
 pub mod compare;
 pub mod config;
 pub mod icu_link;

@@ -17,12 +17,44 @@
 //!   sees only grey shades — `false_cracks` are polylines only the VSS sees, and sealed
 //!   stretches of a crack (width 0, SPEC §2.1) are seen unless `sees_sealed` is off;
 //! * **speckle**: isolated false tiles with `speckle_probability` per tile.
+//!
+//! With `source = "image"` (issue #13) the tiles come from pixels instead: the crack (and
+//! the false cracks, drawn as filled joints: dark lines with no depth) is laid in a road,
+//! the [`crate::camera`] renders the grid's window of it, and the report's histogram
+//! detector (`detector = "histogram"`) or the bar-filter baseline (`"bar"`) finds the crack
+//! tiles ([`acsm_vss`]); misses and false tiles are then the detector's own, not
+//! configured. The VOC's placement is the same in both.
 
+use crate::camera::{self, CameraConfig};
 use acsm_core::geometry::Point;
 use acsm_icu::tiles::{Tile, TileMap, VocPlacement};
 use acsm_lss::Crack;
 use acsm_lss::rng::Rng;
+use acsm_lss::world::{Mark, MarkKind, Road};
+use acsm_vss::{bar::BarConfig, histogram::HistogramConfig};
 use serde::{Deserialize, Serialize};
+
+/// Where the tiles come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VssSource {
+    /// Emulated at the output: the tiles the centreline crosses, with configured errors.
+    #[default]
+    Emulated,
+    /// Rendered by the camera and found by a detector.
+    Image,
+}
+
+/// Which detector reads the image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VssDetector {
+    /// The report's histogram moments and 5 × 5 comparisons (§4.3.3).
+    #[default]
+    Histogram,
+    /// The oriented bar filter with hysteresis (the modern baseline).
+    Bar,
+}
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -44,6 +76,13 @@ pub struct VssConfig {
     pub sees_sealed: bool,
     /// Stains, shadows, sealed cracks: polylines `[[x, y], …]` only the VSS sees.
     pub false_cracks: Vec<Vec<[f64; 2]>>,
+    /// `emulated` (the default) or `image`.
+    pub source: VssSource,
+    /// With `source = "image"`: `histogram` (the report's) or `bar`.
+    pub detector: VssDetector,
+    pub camera: CameraConfig,
+    pub histogram: HistogramConfig,
+    pub bar: BarConfig,
 }
 
 impl Default for VssConfig {
@@ -58,16 +97,75 @@ impl Default for VssConfig {
             speckle_probability: 0.0,
             sees_sealed: true,
             false_cracks: Vec::new(),
+            source: VssSource::Emulated,
+            detector: VssDetector::Histogram,
+            camera: CameraConfig::default(),
+            histogram: HistogramConfig::default(),
+            bar: BarConfig::default(),
         }
     }
 }
 
+/// The tile grid over the robot's workspace: 48 × 24 tiles from the grid's origin.
+const GRID: (usize, usize) = (48, 24);
+
 /// What the VSS reports for `crack` (and the false cracks of `cfg`), seeded.
 pub fn observe(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
+    match cfg.source {
+        VssSource::Emulated => observe_output(crack, cfg, seed),
+        VssSource::Image => observe_image(crack, cfg, seed),
+    }
+}
+
+fn empty_map(cfg: &VssConfig) -> TileMap {
     let tile = cfg.tile_mm;
     let origin = Point::new(cfg.grid_origin_mm[0], cfg.grid_origin_mm[1]);
-    // The 12 ft camera swath over the robot's workspace: 48 × 24 tiles from the origin.
-    let (cols, rows) = (48usize, 24usize);
+    TileMap::new(
+        GRID.0,
+        GRID.1,
+        tile,
+        cfg.direction_step_deg,
+        VocPlacement {
+            origin: origin + Point::new(0.5, 0.5) * tile,
+            offset: Point::new(cfg.voc_offset_mm[0], cfg.voc_offset_mm[1]),
+            drift_per_mm: cfg.voc_drift_mm_per_m / 1000.0,
+        },
+    )
+}
+
+/// The tiles a detector finds in the camera's image of the grid's window of the road.
+/// The image's tiles are the grid's (32 pixels of `camera.pixel_mm` each: the config's
+/// `tile_mm` should be their 50.8 mm, as `SimConfig::check` insists).
+pub fn observe_image(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
+    let mut road = Road::around(crack.clone());
+    for line in &cfg.false_cracks {
+        if line.len() >= 2 {
+            road.marks.push(Mark::new(
+                MarkKind::Joint,
+                line.iter().map(|p| Point::new(p[0], p[1])).collect(),
+            ));
+        }
+    }
+    let origin = Point::new(cfg.grid_origin_mm[0], cfg.grid_origin_mm[1]);
+    let px = acsm_vss::TILE_PX;
+    let frame = camera::render_window(&road, &cfg.camera, seed, origin, GRID.0 * px, GRID.1 * px);
+    let found = match cfg.detector {
+        VssDetector::Histogram => acsm_vss::histogram::detect(&frame.image(), &cfg.histogram)
+            .expect("SimConfig::check validates the detector"),
+        VssDetector::Bar => acsm_vss::bar::detect(&frame.image(), &cfg.bar)
+            .expect("SimConfig::check validates the detector"),
+    };
+    let mut map = empty_map(cfg);
+    for (cell, d) in map.cells.iter_mut().zip(&found.cells) {
+        *cell = d.map(|n| Tile { direction: Some(n) });
+    }
+    map
+}
+
+fn observe_output(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
+    let tile = cfg.tile_mm;
+    let origin = Point::new(cfg.grid_origin_mm[0], cfg.grid_origin_mm[1]);
+    let (cols, rows) = GRID;
     let mut map = TileMap::new(
         cols,
         rows,

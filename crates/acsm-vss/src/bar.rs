@@ -1,0 +1,364 @@
+//! A modern baseline beside the report's detector: an oriented bar filter with hysteresis,
+//! counted per tile into the same direction numbers.
+//!
+//! A crack in a camera image is a thin dark line: across it the grey level dips and comes
+//! back up on *both* sides. The edge of a stain, a shadow or a sealant band is a step: dark
+//! on one side only. The filter therefore asks, at every pixel of the smoothed image
+//! (Gaussian, `sigma_px`):
+//! 1. across which direction does the grey curve most (the Hessian's larger eigenvalue λ₁
+//!    and its eigenvector, the line's normal), and is it a valley (λ₁ > 0) that is longer
+//!    than it is wide (|λ₂| ≤ `anisotropy` · λ₁: a pit in the aggregate is round)?
+//! 2. how far below *both* flanks, `flank_px` away along the normal, is the centre: the
+//!    bar strength min(I(p + r n), I(p − r n)) − I(p), in grey levels. A step gives about
+//!    zero — the flank on its dark side is as dark as the centre.
+//!
+//! Pixels stronger than `high` seed the crack, and pixels stronger than `low` that touch a
+//! seed (8-connected) join it (hysteresis, Canny 1986). A tile is a crack tile when it holds
+//! at least `min_pixels` of them; its direction number is the strength-weighted mean of
+//! the lines' orientations (doubled angles, so modulo 180°).
+//!
+//! The image is processed in strips of one tile row (32 lines) with a margin, as the
+//! camera's scans arrive; hysteresis does not reach beyond a strip's margin.
+
+use crate::{Image, TILE_PX, TileDirections, direction_number};
+pub use acsm_core::config::ConfigError;
+use alloc::vec;
+use alloc::vec::Vec;
+
+/// The baseline's parameters (`[vss.bar]` in the simulator's config).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct BarConfig {
+    /// Gaussian smoothing before the Hessian (pixels).
+    pub sigma_px: f32,
+    /// Distance from the centre to each flank (pixels): past half the widest crack.
+    pub flank_px: f32,
+    /// Seed strength (grey levels).
+    pub high: f32,
+    /// Join strength (grey levels).
+    pub low: f32,
+    /// |λ₂| / λ₁ at most: lines, not round pits.
+    pub anisotropy: f32,
+    /// Crack pixels a tile needs.
+    pub min_pixels: u32,
+}
+
+impl Default for BarConfig {
+    fn default() -> Self {
+        Self {
+            sigma_px: 1.5,
+            flank_px: 6.0,
+            high: 40.0,
+            low: 20.0,
+            anisotropy: 0.5,
+            min_pixels: 20,
+        }
+    }
+}
+
+impl BarConfig {
+    /// Every parameter in its range; the error names the key as `[vss.bar]` spells it.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        ConfigError::ranges(&[
+            (
+                "vss.bar.sigma_px",
+                self.sigma_px as f64,
+                0.5,
+                8.0,
+                "0.5 to 8 pixels",
+            ),
+            (
+                "vss.bar.flank_px",
+                self.flank_px as f64,
+                1.0,
+                16.0,
+                "1 to 16 pixels",
+            ),
+            (
+                "vss.bar.low",
+                self.low as f64,
+                0.01,
+                255.0,
+                "0.01 to 255 grey levels",
+            ),
+            (
+                "vss.bar.high",
+                self.high as f64,
+                self.low as f64,
+                255.0,
+                "from low to 255 grey levels",
+            ),
+            (
+                "vss.bar.anisotropy",
+                self.anisotropy as f64,
+                0.01,
+                1.0,
+                "0.01 to 1",
+            ),
+            (
+                "vss.bar.min_pixels",
+                self.min_pixels as f64,
+                1.0,
+                1024.0,
+                "1 to 1024 pixels of a tile",
+            ),
+        ])
+    }
+
+    /// Lines a strip needs beyond its tile row: the smoothing kernel, the flanks and the
+    /// Hessian's neighbours.
+    fn margin(&self) -> usize {
+        (libm::ceilf(3.0 * self.sigma_px + self.flank_px) as usize) + 2
+    }
+}
+
+/// The bar filter over a whole image.
+pub fn detect(image: &Image<'_>, cfg: &BarConfig) -> Result<TileDirections, ConfigError> {
+    cfg.validate()?;
+    let (along, across) = image.tiles();
+    let mut out = TileDirections::empty(along, across);
+    let mut strip = Strip::new(image.width(), cfg);
+    for i in 0..along {
+        strip.run(image, i, cfg);
+        for j in 0..across {
+            let t = &strip.tiles[j];
+            if t.count >= cfg.min_pixels {
+                let h = 0.5 * libm::atan2f(t.sin2, t.cos2);
+                out.set(i, j, Some(direction_number(h)));
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[derive(Clone, Copy, Default)]
+struct TileSum {
+    count: u32,
+    cos2: f32,
+    sin2: f32,
+}
+
+/// Scratch for one strip of lines (reused: the whole image allocates it once).
+struct Strip {
+    width: usize,
+    rows: usize,
+    margin: usize,
+    kernel: Vec<f32>,
+    tmp: Vec<f32>,
+    smooth: Vec<f32>,
+    /// Bar strength (0 where not a valley line) and the line's heading.
+    strength: Vec<f32>,
+    heading: Vec<f32>,
+    /// 0: none, 1: weak, 2: crack.
+    label: Vec<u8>,
+    stack: Vec<usize>,
+    tiles: Vec<TileSum>,
+}
+
+impl Strip {
+    fn new(width: usize, cfg: &BarConfig) -> Self {
+        let margin = cfg.margin();
+        let rows = TILE_PX + 2 * margin;
+        let radius = libm::ceilf(3.0 * cfg.sigma_px) as usize;
+        let mut kernel: Vec<f32> = (0..=2 * radius)
+            .map(|k| {
+                let x = k as f32 - radius as f32;
+                libm::expf(-0.5 * x * x / (cfg.sigma_px * cfg.sigma_px))
+            })
+            .collect();
+        let sum: f32 = kernel.iter().sum();
+        kernel.iter_mut().for_each(|k| *k /= sum);
+        let n = width * rows;
+        Self {
+            width,
+            rows,
+            margin,
+            kernel,
+            tmp: vec![0.0; n],
+            smooth: vec![0.0; n],
+            strength: vec![0.0; n],
+            heading: vec![0.0; n],
+            label: vec![0; n],
+            stack: Vec::new(),
+            tiles: vec![TileSum::default(); width / TILE_PX],
+        }
+    }
+
+    /// Tile row `i`: lines 32 i − margin ‥ 32 (i + 1) + margin (clamped at the image's ends).
+    fn run(&mut self, image: &Image<'_>, i: usize, cfg: &BarConfig) {
+        let (w, rows, margin) = (self.width, self.rows, self.margin);
+        let first = (i * TILE_PX) as isize - margin as isize;
+        let last_line = image.lines() as isize - 1;
+        // Smooth along each line, then across lines (separable Gaussian, edges clamped).
+        let radius = (self.kernel.len() / 2) as isize;
+        for r in 0..rows {
+            let l = (first + r as isize).clamp(0, last_line) as usize;
+            let line = image.line(l);
+            for p in 0..w {
+                let mut acc = 0.0;
+                for (k, &g) in self.kernel.iter().enumerate() {
+                    let q = (p as isize + k as isize - radius).clamp(0, w as isize - 1) as usize;
+                    acc += g * line[q] as f32;
+                }
+                self.tmp[r * w + p] = acc;
+            }
+        }
+        for r in 0..rows {
+            for p in 0..w {
+                let mut acc = 0.0;
+                for (k, &g) in self.kernel.iter().enumerate() {
+                    let q = (r as isize + k as isize - radius).clamp(0, rows as isize - 1) as usize;
+                    acc += g * self.tmp[q * w + p];
+                }
+                self.smooth[r * w + p] = acc;
+            }
+        }
+        // Valley lines and their bar strength.
+        let s = &self.smooth;
+        let at = |r: f32, p: f32| -> f32 {
+            // Bilinear, clamped.
+            let r = r.clamp(0.0, (rows - 1) as f32);
+            let p = p.clamp(0.0, (w - 1) as f32);
+            let (r0, p0) = (libm::floorf(r) as usize, libm::floorf(p) as usize);
+            let (r1, p1) = ((r0 + 1).min(rows - 1), (p0 + 1).min(w - 1));
+            let (fr, fp) = (r - r0 as f32, p - p0 as f32);
+            let top = s[r0 * w + p0] * (1.0 - fp) + s[r0 * w + p1] * fp;
+            let bottom = s[r1 * w + p0] * (1.0 - fp) + s[r1 * w + p1] * fp;
+            top * (1.0 - fr) + bottom * fr
+        };
+        self.strength.fill(0.0);
+        let edge = 2usize;
+        for r in edge..rows - edge {
+            for p in 1..w - 1 {
+                let k = r * w + p;
+                // x along the lane is the line index, y across is the pixel.
+                let ixx = s[k + w] - 2.0 * s[k] + s[k - w];
+                let iyy = s[k + 1] - 2.0 * s[k] + s[k - 1];
+                let ixy = 0.25 * (s[k + w + 1] - s[k + w - 1] - s[k - w + 1] + s[k - w - 1]);
+                let half = 0.5 * (ixx - iyy);
+                let root = libm::sqrtf(half * half + ixy * ixy);
+                let mean = 0.5 * (ixx + iyy);
+                let (l1, l2) = (mean + root, mean - root);
+                if l1 <= 0.0 || l2.abs() > cfg.anisotropy * l1 {
+                    continue;
+                }
+                // The normal's heading (x towards y), and the line's.
+                let normal = 0.5 * libm::atan2f(2.0 * ixy, ixx - iyy);
+                let (nx, ny) = (libm::cosf(normal), libm::sinf(normal));
+                let (rf, pf) = (r as f32, p as f32);
+                let a = at(rf + cfg.flank_px * nx, pf + cfg.flank_px * ny);
+                let b = at(rf - cfg.flank_px * nx, pf - cfg.flank_px * ny);
+                let bar = a.min(b) - s[k];
+                if bar >= cfg.low {
+                    self.strength[k] = bar;
+                    self.heading[k] = normal + core::f32::consts::FRAC_PI_2;
+                }
+            }
+        }
+        // Hysteresis within the strip.
+        self.label.fill(0);
+        for k in 0..rows * w {
+            if self.strength[k] >= cfg.low {
+                self.label[k] = 1;
+            }
+        }
+        for k in 0..rows * w {
+            if self.strength[k] >= cfg.high && self.label[k] == 1 {
+                self.label[k] = 2;
+                self.stack.push(k);
+                while let Some(q) = self.stack.pop() {
+                    let (qr, qp) = ((q / w) as isize, (q % w) as isize);
+                    for dr in -1isize..=1 {
+                        for dp in -1isize..=1 {
+                            let (nr, np) = (qr + dr, qp + dp);
+                            if nr < 0 || np < 0 || nr >= rows as isize || np >= w as isize {
+                                continue;
+                            }
+                            let n = nr as usize * w + np as usize;
+                            if self.label[n] == 1 {
+                                self.label[n] = 2;
+                                self.stack.push(n);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Count the tile row's crack pixels per tile.
+        self.tiles.fill(TileSum::default());
+        for r in margin..margin + TILE_PX {
+            for p in 0..(w / TILE_PX) * TILE_PX {
+                let k = r * w + p;
+                if self.label[k] == 2 {
+                    let t = &mut self.tiles[p / TILE_PX];
+                    let (h, g) = (self.heading[k], self.strength[k]);
+                    t.count += 1;
+                    t.cos2 += g * libm::cosf(2.0 * h);
+                    t.sin2 += g * libm::sinf(2.0 * h);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 160-line, 160-pixel image: grey 150, with `dark` pixels at grey 60.
+    fn image(dark: impl Fn(f32, f32) -> bool) -> Vec<u8> {
+        let mut px = vec![150u8; 160 * 160];
+        for l in 0..160 {
+            for p in 0..160 {
+                if dark(l as f32 + 0.5, p as f32 + 0.5) {
+                    px[l * 160 + p] = 60;
+                }
+            }
+        }
+        px
+    }
+
+    #[test]
+    fn a_dark_line_is_found_and_a_dark_step_is_not() {
+        let cfg = BarConfig::default();
+        // A line 4 px wide along the lane at pixel 80: direction 0 in tile column 2.
+        let line = image(|_, p| (p - 80.0).abs() < 2.0);
+        let t = detect(&Image::new(&line, 160, 160).unwrap(), &cfg).unwrap();
+        for i in 0..5 {
+            assert_eq!(t.get(i, 2), Some(0), "tile {i}: {:?}", t.cells);
+        }
+        assert_eq!(t.count(), 5, "{:?}", t.cells);
+        // The edge of a shadow: dark beyond pixel 80.
+        let step = image(|_, p| p > 80.0);
+        let t = detect(&Image::new(&step, 160, 160).unwrap(), &cfg).unwrap();
+        assert_eq!(t.count(), 0, "{:?}", t.cells);
+    }
+
+    #[test]
+    fn bad_parameters_are_refused() {
+        let px = [0u8; 64 * 64];
+        let img = Image::new(&px, 64, 64).unwrap();
+        for cfg in [
+            BarConfig {
+                sigma_px: 0.0,
+                ..Default::default()
+            },
+            BarConfig {
+                flank_px: f32::NAN,
+                ..Default::default()
+            },
+            BarConfig {
+                low: 50.0,
+                high: 10.0,
+                ..Default::default()
+            },
+            BarConfig {
+                anisotropy: 0.0,
+                ..Default::default()
+            },
+        ] {
+            assert!(detect(&img, &cfg).is_err(), "{cfg:?}");
+        }
+    }
+}
