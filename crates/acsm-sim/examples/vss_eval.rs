@@ -14,6 +14,10 @@ fn main() {
         where_false("clean", 1);
         return;
     }
+    if std::env::var("CROP").is_ok() {
+        crop_false("clean", 1, "/tmp/vss");
+        return;
+    }
     let cfg = CameraConfig::default();
     for name in Road::SCENARIOS {
         for seed in first..first + seeds {
@@ -75,4 +79,35 @@ fn where_false(name: &str, seed: u64) {
         }
     }
     println!("bar by row {js:?}\nhist by row {hs:?}");
+}
+
+#[allow(dead_code)]
+fn crop_false(name: &str, seed: u64, dir: &str) {
+    let road = Road::scenario(name, seed).unwrap();
+    let frame = camera::render(&road, &CameraConfig::default(), seed);
+    let b = bar::detect(&frame.image(), &bar::BarConfig::default()).unwrap();
+    let mut n = 0;
+    for j in 2..b.across - 2 {
+        for i in 2..b.along - 2 {
+            if b.get(i, j).is_some() && n < 4 {
+                let (l0, p0) = ((i - 2) * 32, (j - 2) * 32);
+                let mut out = vec![0u8; 160 * 160];
+                for l in 0..160 {
+                    for p in 0..160 {
+                        out[l * 160 + p] = frame.pixels[(l0 + l) * frame.width + p0 + p];
+                    }
+                }
+                image::save_buffer(
+                    format!("{dir}/false-{n}.png"),
+                    &out,
+                    160,
+                    160,
+                    image::ColorType::L8,
+                )
+                .unwrap();
+                println!("false {n}: tile {i},{j} dir {:?}", b.get(i, j));
+                n += 1;
+            }
+        }
+    }
 }

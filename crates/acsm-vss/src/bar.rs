@@ -25,7 +25,10 @@ pub use acsm_core::config::ConfigError;
 use alloc::vec;
 use alloc::vec::Vec;
 
-/// The baseline's parameters (`[vss.bar]` in the simulator's config).
+/// The baseline's parameters (`[vss.bar]` in the simulator's config). The defaults were
+/// chosen on the built-in roads with seeds 1–3 (`examples/vss_tune.rs`: `low` 20 → 28 and
+/// `min_pixels` 20 → 32 took the clean road's false tiles from 1.75 to 0 per lane-metre at
+/// the same recall); `docs/results.md` measures them on seeds 1001 on.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -50,9 +53,9 @@ impl Default for BarConfig {
             sigma_px: 1.5,
             flank_px: 6.0,
             high: 40.0,
-            low: 20.0,
+            low: 28.0,
             anisotropy: 0.5,
-            min_pixels: 20,
+            min_pixels: 32,
         }
     }
 }
@@ -119,18 +122,24 @@ pub fn detect(image: &Image<'_>, cfg: &BarConfig) -> Result<TileDirections, Conf
     let (along, across) = image.tiles();
     let mut out = TileDirections::empty(along, across);
     let mut strip = Strip::new(image.width(), cfg);
-    for i in 0..along {
-        strip.run(image, i, cfg);
-        for j in 0..across {
-            let t = &strip.tiles[j];
-            if t.count >= cfg.min_pixels {
-                let h = 0.5 * libm::atan2f(t.sin2, t.cos2);
-                out.set(i, j, Some(direction_number(h)));
+    for i0 in (0..along).step_by(STRIP_TILES) {
+        let n = STRIP_TILES.min(along - i0);
+        strip.run(image, i0, n, cfg);
+        for di in 0..n {
+            for j in 0..across {
+                let t = &strip.tiles[di * across + j];
+                if t.count >= cfg.min_pixels {
+                    let h = 0.5 * libm::atan2f(t.sin2, t.cos2);
+                    out.set(i0 + di, j, Some(direction_number(h)));
+                }
             }
         }
     }
     Ok(out)
 }
+
+/// Tile rows per strip: the margins cost less the longer the strip.
+const STRIP_TILES: usize = 4;
 
 #[derive(Clone, Copy, Default)]
 struct TileSum {
@@ -142,14 +151,14 @@ struct TileSum {
 /// Scratch for one strip of lines (reused: the whole image allocates it once).
 struct Strip {
     width: usize,
-    rows: usize,
     margin: usize,
     kernel: Vec<f32>,
     tmp: Vec<f32>,
     smooth: Vec<f32>,
-    /// Bar strength (0 where not a valley line) and the line's heading.
+    /// Bar strength (0 where not a valley line) and the line's doubled heading (cos, sin).
     strength: Vec<f32>,
-    heading: Vec<f32>,
+    cos2: Vec<f32>,
+    sin2: Vec<f32>,
     /// 0: none, 1: weak, 2: crack.
     label: Vec<u8>,
     stack: Vec<usize>,
@@ -159,7 +168,7 @@ struct Strip {
 impl Strip {
     fn new(width: usize, cfg: &BarConfig) -> Self {
         let margin = cfg.margin();
-        let rows = TILE_PX + 2 * margin;
+        let rows = STRIP_TILES * TILE_PX + 2 * margin;
         let radius = libm::ceilf(3.0 * cfg.sigma_px) as usize;
         let mut kernel: Vec<f32> = (0..=2 * radius)
             .map(|k| {
@@ -172,46 +181,55 @@ impl Strip {
         let n = width * rows;
         Self {
             width,
-            rows,
             margin,
             kernel,
             tmp: vec![0.0; n],
             smooth: vec![0.0; n],
             strength: vec![0.0; n],
-            heading: vec![0.0; n],
+            cos2: vec![0.0; n],
+            sin2: vec![0.0; n],
             label: vec![0; n],
             stack: Vec::new(),
-            tiles: vec![TileSum::default(); width / TILE_PX],
+            tiles: vec![TileSum::default(); STRIP_TILES * (width / TILE_PX)],
         }
     }
 
-    /// Tile row `i`: lines 32 i − margin ‥ 32 (i + 1) + margin (clamped at the image's ends).
-    fn run(&mut self, image: &Image<'_>, i: usize, cfg: &BarConfig) {
-        let (w, rows, margin) = (self.width, self.rows, self.margin);
-        let first = (i * TILE_PX) as isize - margin as isize;
+    /// Tile rows `i0 ‥ i0 + n`: lines 32 i0 − margin ‥ 32 (i0 + n) + margin (clamped at the
+    /// image's ends).
+    fn run(&mut self, image: &Image<'_>, i0: usize, n: usize, cfg: &BarConfig) {
+        let (w, margin) = (self.width, self.margin);
+        let rows = n * TILE_PX + 2 * margin;
+        let first = (i0 * TILE_PX) as isize - margin as isize;
         let last_line = image.lines() as isize - 1;
         // Smooth along each line, then across lines (separable Gaussian, edges clamped).
         let radius = (self.kernel.len() / 2) as isize;
         for r in 0..rows {
             let l = (first + r as isize).clamp(0, last_line) as usize;
             let line = image.line(l);
+            let rad = radius as usize;
             for p in 0..w {
                 let mut acc = 0.0;
-                for (k, &g) in self.kernel.iter().enumerate() {
-                    let q = (p as isize + k as isize - radius).clamp(0, w as isize - 1) as usize;
-                    acc += g * line[q] as f32;
+                if p >= rad && p + rad < w {
+                    for (&g, &v) in self.kernel.iter().zip(&line[p - rad..=p + rad]) {
+                        acc += g * v as f32;
+                    }
+                } else {
+                    for (k, &g) in self.kernel.iter().enumerate() {
+                        let q = (p as isize + k as isize - radius).clamp(0, w as isize - 1);
+                        acc += g * line[q as usize] as f32;
+                    }
                 }
                 self.tmp[r * w + p] = acc;
             }
         }
         for r in 0..rows {
-            for p in 0..w {
-                let mut acc = 0.0;
-                for (k, &g) in self.kernel.iter().enumerate() {
-                    let q = (r as isize + k as isize - radius).clamp(0, rows as isize - 1) as usize;
-                    acc += g * self.tmp[q * w + p];
+            let out = &mut self.smooth[r * w..(r + 1) * w];
+            out.fill(0.0);
+            for (k, &g) in self.kernel.iter().enumerate() {
+                let q = (r as isize + k as isize - radius).clamp(0, rows as isize - 1) as usize;
+                for (o, &v) in out.iter_mut().zip(&self.tmp[q * w..(q + 1) * w]) {
+                    *o += g * v;
                 }
-                self.smooth[r * w + p] = acc;
             }
         }
         // Valley lines and their bar strength.
@@ -227,7 +245,7 @@ impl Strip {
             let bottom = s[r1 * w + p0] * (1.0 - fp) + s[r1 * w + p1] * fp;
             top * (1.0 - fr) + bottom * fr
         };
-        self.strength.fill(0.0);
+        self.strength[..rows * w].fill(0.0);
         let edge = 2usize;
         for r in edge..rows - edge {
             for p in 1..w - 1 {
@@ -243,21 +261,28 @@ impl Strip {
                 if l1 <= 0.0 || l2.abs() > cfg.anisotropy * l1 {
                     continue;
                 }
-                // The normal's heading (x towards y), and the line's.
-                let normal = 0.5 * libm::atan2f(2.0 * ixy, ixx - iyy);
-                let (nx, ny) = (libm::cosf(normal), libm::sinf(normal));
+                // The normal's doubled angle (x towards y) from the Hessian, without trig:
+                // cos 2n = (Ixx − Iyy) / 2 root, sin 2n = Ixy / root; the line is at n + 90°.
+                let (c2, s2) = if root > 0.0 {
+                    (half / root, ixy / root)
+                } else {
+                    (1.0, 0.0)
+                };
+                let nx = libm::sqrtf((0.5 * (1.0 + c2)).max(0.0));
+                let ny = libm::sqrtf((0.5 * (1.0 - c2)).max(0.0)).copysign(s2);
                 let (rf, pf) = (r as f32, p as f32);
                 let a = at(rf + cfg.flank_px * nx, pf + cfg.flank_px * ny);
                 let b = at(rf - cfg.flank_px * nx, pf - cfg.flank_px * ny);
                 let bar = a.min(b) - s[k];
                 if bar >= cfg.low {
                     self.strength[k] = bar;
-                    self.heading[k] = normal + core::f32::consts::FRAC_PI_2;
+                    self.cos2[k] = -c2;
+                    self.sin2[k] = -s2;
                 }
             }
         }
         // Hysteresis within the strip.
-        self.label.fill(0);
+        self.label[..rows * w].fill(0);
         for k in 0..rows * w {
             if self.strength[k] >= cfg.low {
                 self.label[k] = 1;
@@ -287,15 +312,17 @@ impl Strip {
         }
         // Count the tile row's crack pixels per tile.
         self.tiles.fill(TileSum::default());
-        for r in margin..margin + TILE_PX {
-            for p in 0..(w / TILE_PX) * TILE_PX {
+        let across = w / TILE_PX;
+        for r in margin..margin + n * TILE_PX {
+            let di = (r - margin) / TILE_PX;
+            for p in 0..across * TILE_PX {
                 let k = r * w + p;
                 if self.label[k] == 2 {
-                    let t = &mut self.tiles[p / TILE_PX];
-                    let (h, g) = (self.heading[k], self.strength[k]);
+                    let t = &mut self.tiles[di * across + p / TILE_PX];
+                    let g = self.strength[k];
                     t.count += 1;
-                    t.cos2 += g * libm::cosf(2.0 * h);
-                    t.sin2 += g * libm::sinf(2.0 * h);
+                    t.cos2 += g * self.cos2[k];
+                    t.sin2 += g * self.sin2[k];
                 }
             }
         }

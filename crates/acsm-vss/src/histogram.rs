@@ -22,6 +22,10 @@
 //!   an odd order is taken of the dark side (−m₃: a dark crack in bright road is positive).
 //!   When several directions pass, the one with the largest ratio min(D, centre) / max(C)
 //!   wins.
+//! * the D tiles of the in-between directions (22.5°, 67.5°, …) are where the line crosses
+//!   the rings when it passes through the centre tile's centre; a crack through the tile's
+//!   edge misses them. `offset_lines` (off: the report) adds the grids of lines 0.3 tile to
+//!   either side.
 //!
 //! What it cannot tell apart is in its principle: any tile with more contrast than its
 //! flanks — the edge of a stain, of a shadow, of a sealant band — passes for a crack
@@ -46,6 +50,10 @@ pub struct HistogramConfig {
     pub min_moment: f32,
     /// C tiles lie at least this far (tiles) from the direction's line (Fig 4.8: 1.2).
     pub flank_distance_tiles: f32,
+    /// Also try, per direction, the lines 0.3 tile either side of the centre tile's
+    /// centre (beyond the report, which draws one grid a direction: a crack at 22.5° that
+    /// does not pass near the centre misses its D tiles; `docs/results.md` measures both).
+    pub offset_lines: bool,
 }
 
 impl Default for HistogramConfig {
@@ -55,6 +63,7 @@ impl Default for HistogramConfig {
             margin: 1.0,
             min_moment: 0.0,
             flank_distance_tiles: 1.2,
+            offset_lines: false,
         }
     }
 }
@@ -104,25 +113,52 @@ pub struct Grid {
 
 /// The comparison grid of direction number `n` (module docs).
 pub fn grid(n: u8, flank_distance_tiles: f32) -> Grid {
+    grid_through(n, flank_distance_tiles, 0.0)
+}
+
+/// The grid of direction `n` for the line through the centre tile `offset` tiles to the
+/// side of its centre (0: the report's grids).
+pub fn grid_through(n: u8, flank_distance_tiles: f32, offset: f32) -> Grid {
     let h = (n % DIRECTIONS) as f32 * DIRECTION_STEP_DEG.to_radians();
     let (s, c) = (libm::sinf(h), libm::cosf(h));
+    let (ox, oy) = (-s * offset, c * offset);
     let mut d = [(0i8, 0i8); 4];
     for (slot, k) in d.iter_mut().zip([-2i8, -1, 1, 2]) {
+        let k = k as f32;
         *slot = if c.abs() >= s.abs() - 1e-6 {
-            (k, libm::roundf(k as f32 * s / c) as i8)
+            (k as i8, libm::roundf(oy + (k - ox) * s / c) as i8)
         } else {
-            (libm::roundf(k as f32 * c / s) as i8, k)
+            (libm::roundf(ox + (k - oy) * c / s) as i8, k as i8)
         };
     }
     let mut flanks = Vec::new();
     for dy in -2i8..=2 {
         for dx in -2i8..=2 {
-            if (-(dx as f32) * s + dy as f32 * c).abs() >= flank_distance_tiles {
+            if (-(dx as f32 - ox) * s + (dy as f32 - oy) * c).abs() >= flank_distance_tiles {
                 flanks.push((dx, dy));
             }
         }
     }
     Grid { d, c: flanks }
+}
+
+/// Every grid the detector tries, with its direction number.
+fn grids(cfg: &HistogramConfig) -> Vec<(u8, Grid)> {
+    let offsets: &[f32] = if cfg.offset_lines {
+        &[0.0, 0.3, -0.3]
+    } else {
+        &[0.0]
+    };
+    let mut out: Vec<(u8, Grid)> = Vec::new();
+    for n in 0..DIRECTIONS {
+        for &o in offsets {
+            let g = grid_through(n, cfg.flank_distance_tiles, o);
+            if !out.iter().any(|(m, h)| *m == n && *h == g) {
+                out.push((n, g));
+            }
+        }
+    }
+    out
 }
 
 /// The moment (grey levels) of every tile: index `j * along + i`.
@@ -191,9 +227,7 @@ pub fn compare(
     moments: &[f32],
     cfg: &HistogramConfig,
 ) -> TileDirections {
-    let grids: Vec<Grid> = (0..DIRECTIONS)
-        .map(|n| grid(n, cfg.flank_distance_tiles))
-        .collect();
+    let grids = grids(cfg);
     let mut out = TileDirections::empty(along, across);
     let at = |i: usize, j: usize, (dx, dy): (i8, i8)| {
         moments[(j as isize + dy as isize) as usize * along + (i as isize + dx as isize) as usize]
@@ -205,13 +239,13 @@ pub fn compare(
                 continue;
             }
             let mut best: Option<(f32, u8)> = None;
-            for (n, g) in grids.iter().enumerate() {
+            for (n, g) in &grids {
                 let low = g.d.iter().map(|&o| at(i, j, o)).fold(centre, f32::min);
                 let high = g.c.iter().map(|&o| at(i, j, o)).fold(f32::MIN, f32::max);
                 if low > cfg.margin * high {
                     let ratio = low / high.max(1e-6);
                     if best.is_none_or(|(r, _)| ratio > r) {
-                        best = Some((ratio, n as u8));
+                        best = Some((ratio, *n));
                     }
                 }
             }
