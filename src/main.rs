@@ -90,6 +90,12 @@ enum CliError {
     RpsEnded(StatusKind),
     #[error("progress bar: {0}")]
     Progress(#[from] indicatif::style::TemplateError),
+    #[error("{path}: {message}")]
+    Image { path: PathBuf, message: String },
+    #[error(
+        "no built-in road {0:?}: one of lane, directions, clean, stains, shadows, sealed, paint, tyres, patches, joints"
+    )]
+    UnknownRoad(String),
     #[error("the configuration does not serialise: {0}")]
     Serialise(#[from] toml::ser::Error),
 }
@@ -184,6 +190,13 @@ enum Command {
         after_help = "Examples:\n  acsm lss-serve --port /dev/ttyS0 --scenario straight\n  acsm lss-serve --port /dev/ttyS0 --replay out/run.mcap"
     )]
     LssServe(LssServeArgs),
+    /// The VSS from pixels: render a road as the line-scan camera sees it, find its crack
+    /// tiles with the report's detector and the bar-filter baseline, and score both against
+    /// the road's true cracks (issue #13, §4.3.3).
+    #[command(
+        after_help = "Examples:\n  acsm vss --road lane --seed 3 --overlay out/lane.png\n  acsm vss --road-file my-road.csv --png out/road.png --summary-json -"
+    )]
+    Vss(VssArgs),
     /// List the built-in scenarios.
     #[command(after_help = "Example:\n  acsm scenarios")]
     Scenarios,
@@ -205,6 +218,37 @@ enum Command {
         #[arg(long)]
         rps: bool,
     },
+}
+
+#[derive(clap::Args)]
+struct VssArgs {
+    /// A built-in road: lane (every kind of crack and mark), directions (16 straight
+    /// cracks), clean, or one look-alike alone: stains, shadows, sealed, paint, tyres,
+    /// patches, joints.
+    #[arg(long, default_value = "lane", conflicts_with = "road_file")]
+    road: String,
+    /// A road file (CSV: a crack file with feature, id and shade columns) or a plain crack
+    /// file.
+    #[arg(long)]
+    road_file: Option<PathBuf>,
+    /// The seed of the built-in road and of the camera's texture and noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[command(flatten)]
+    cfg: ConfigArgs,
+    /// Write the camera's grey image (PNG, lines down the page).
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// Write the image in colour with the tiles each detector found (histogram red, bar
+    /// blue) and the true cracks' tiles (yellow).
+    #[arg(long)]
+    overlay: Option<PathBuf>,
+    /// Shrink the overlay this many times (block means).
+    #[arg(long, default_value_t = 2)]
+    overlay_scale: usize,
+    /// Write the scores as JSON (`-`: standard output).
+    #[arg(long)]
+    summary_json: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -759,6 +803,7 @@ fn main() -> ExitCode {
         Command::Icu(a) => icu(a),
         Command::LssServe(a) => lss_serve(a),
         Command::Modes(a) => modes(a),
+        Command::Vss(a) => vss(a),
         Command::Scenarios => {
             for s in scenario::SCENARIOS {
                 println!("{:12} {}", s.name, s.about);
@@ -797,6 +842,134 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+fn vss(a: VssArgs) -> Result<(), CliError> {
+    use acsm_lss::world::Road;
+    use acsm_sim::camera;
+    use acsm_vss::{bar, histogram};
+    let cfg = a.cfg.load()?;
+    cfg.check()?;
+    let (road, name) = match &a.road_file {
+        Some(p) => (Road::read_csv_file(p)?, p.display().to_string()),
+        None => (
+            Road::scenario(&a.road, a.seed).ok_or_else(|| CliError::UnknownRoad(a.road.clone()))?,
+            format!("road {}", a.road),
+        ),
+    };
+    let quiet = a.summary_json.as_deref().is_some_and(is_stdout);
+    let t = std::time::Instant::now();
+    let frame = camera::render(&road, &cfg.vss.camera, a.seed);
+    let render_s = t.elapsed().as_secs_f64();
+    let truth = camera::truth_tiles(&road, &frame);
+    let t = std::time::Instant::now();
+    let h = histogram::detect(&frame.image(), &cfg.vss.histogram)?;
+    let hist_s = t.elapsed().as_secs_f64();
+    let t = std::time::Instant::now();
+    let b = bar::detect(&frame.image(), &cfg.vss.bar)?;
+    let bar_s = t.elapsed().as_secs_f64();
+    // The camera at 2 MPH (894 mm/s) takes a line every 1/16 in of travel.
+    let camera_lines_per_s = 894.0 / cfg.vss.camera.pixel_mm;
+    let metres = frame.lines as f64 * frame.pixel_mm / 1000.0;
+    say!(
+        quiet,
+        "acsm vss — {name} (seed {}): {:.1} m × {:.2} m, {} lines × {} pixels of {:.4} mm",
+        a.seed,
+        metres,
+        frame.width as f64 * frame.pixel_mm / 1000.0,
+        frame.lines,
+        frame.width,
+        frame.pixel_mm
+    );
+    say!(
+        quiet,
+        "  rendered   {:.2} s: {:.0} lines/s, {:.1}× the camera at 2 MPH ({:.0} lines/s)",
+        render_s,
+        frame.lines as f64 / render_s,
+        frame.lines as f64 / render_s / camera_lines_per_s,
+        camera_lines_per_s
+    );
+    say!(
+        quiet,
+        "  truth      {} crack tiles of 2 × 2 in",
+        truth.count()
+    );
+    say!(
+        quiet,
+        "  detector   precision  recall  F1     direction error  false tiles/m  time"
+    );
+    let mut detectors = serde_json::Map::new();
+    for (label, found, secs) in [("histogram", &h, hist_s), ("bar", &b, bar_s)] {
+        let s = camera::score(found, &truth);
+        say!(
+            quiet,
+            "  {label:10} {:<10.3} {:<7.3} {:<6.3} {:<16} {:<14.2} {:.3} s ({:.0} lines/s)",
+            s.precision,
+            s.recall,
+            s.f1,
+            format!("{:.1}°", s.direction_error_deg),
+            s.false_positive as f64 / metres,
+            secs,
+            frame.lines as f64 / secs
+        );
+        let mut v = serde_json::to_value(s).expect("a score serialises");
+        v["false_tiles_per_m"] = (s.false_positive as f64 / metres).into();
+        v["seconds"] = secs.into();
+        v["lines_per_s"] = (frame.lines as f64 / secs).into();
+        detectors.insert(label.into(), v);
+    }
+    if let Some(p) = &a.png {
+        write_png(p, |p| frame.write_png(p))?;
+        say!(quiet, "  image      {}", p.display());
+    }
+    if let Some(p) = &a.overlay {
+        let marks = camera::Overlay {
+            tiles: vec![
+                (&truth, [255, 220, 0]),
+                (&h, [230, 30, 30]),
+                (&b, [40, 120, 255]),
+            ],
+            paths: Vec::new(),
+        };
+        let img = camera::overlay(&frame, &marks, a.overlay_scale);
+        write_png(p, |p| img.save(p))?;
+        say!(
+            quiet,
+            "  overlay    {} (truth yellow, histogram red, bar blue)",
+            p.display()
+        );
+    }
+    if let Some(p) = &a.summary_json {
+        let summary = serde_json::json!({
+            "road": name,
+            "seed": a.seed,
+            "lines": frame.lines,
+            "pixels": frame.width,
+            "pixel_mm": frame.pixel_mm,
+            "lane_m": metres,
+            "render_s": render_s,
+            "render_lines_per_s": frame.lines as f64 / render_s,
+            "camera_lines_per_s": camera_lines_per_s,
+            "truth_tiles": truth.count(),
+            "detectors": detectors,
+        });
+        write_file(p, &serde_json::to_string_pretty(&summary).expect("JSON"))?;
+    }
+    Ok(())
+}
+
+/// Writes a PNG through `save`, creating its folder; errors name the file.
+fn write_png(
+    path: &Path,
+    save: impl FnOnce(&Path) -> Result<(), image::ImageError>,
+) -> Result<(), CliError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io_at(dir))?;
+    }
+    save(path).map_err(|e| CliError::Image {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
 }
 
 fn print_config(preset: &str, rps: bool) -> Result<(), CliError> {

@@ -15,7 +15,10 @@ use acsm_lss::Crack;
 use acsm_sim::config::SimConfig;
 use acsm_sim::sim::{NoRecorder, Summary, run};
 use acsm_sim::sweep::RunSpec;
-use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
+use numpy::{
+    PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+    PyReadonlyArray3,
+};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -739,13 +742,177 @@ fn scenarios() -> Vec<&'static str> {
         .collect()
 }
 
+/// The VSS camera's image of a road (issue #13): a built-in road by name or a road/crack
+/// CSV file, rendered at 1/16 in pixels — `(lines, pixels)` uint8, lines along the lane. The
+/// buffer moves into numpy (no copy). With `x_mm` and `lines`, only that stretch.
+#[pyfunction]
+#[pyo3(signature = (road=None, seed=1, config=None, preset="default", x_mm=None, lines=None))]
+fn render_road<'py>(
+    py: Python<'py>,
+    road: Option<&Bound<'py, PyAny>>,
+    seed: u64,
+    config: Option<&str>,
+    preset: &str,
+    x_mm: Option<f64>,
+    lines: Option<usize>,
+) -> PyResult<(Bound<'py, PyArray2<u8>>, Bound<'py, PyDict>)> {
+    use acsm_lss::world::Road;
+    let cfg = config_from(preset, config)?;
+    cfg.check().map_err(value_error)?;
+    let road = match road {
+        None => Road::scenario("lane", seed).expect("a built-in road"),
+        Some(road) => road_from(road, seed)?,
+    };
+    let cam = &cfg.vss.camera;
+    let frame = match (x_mm, lines) {
+        (None, None) => py.detach(|| acsm_sim::camera::render(&road, cam, seed)),
+        (x, n) => {
+            let x = x.unwrap_or(0.0);
+            if !x.is_finite() {
+                return Err(value_error(format!("x_mm {x} is not finite")));
+            }
+            let n = n.unwrap_or(((road.length_mm - x) / cam.pixel_mm).max(0.0) as usize);
+            if n == 0 || n > 1 << 20 {
+                return Err(value_error(format!("lines {n}: 1 to {}", 1 << 20)));
+            }
+            let origin =
+                acsm_core::geometry::Point::new(x, -(cam.pixels as f64) * cam.pixel_mm / 2.0);
+            py.detach(|| acsm_sim::camera::render_window(&road, cam, seed, origin, n, cam.pixels))
+        }
+    };
+    let truth = acsm_sim::camera::truth_tiles(&road, &frame);
+    let info = PyDict::new(py);
+    info.set_item("pixel_mm", frame.pixel_mm)?;
+    info.set_item("x0_mm", frame.origin.x)?;
+    info.set_item("y0_mm", frame.origin.y)?;
+    info.set_item("truth", tiles_dict(py, &truth, &frame)?)?;
+    let (lines, width) = (frame.lines, frame.width);
+    let arr = PyArray1::from_vec(py, frame.pixels)
+        .reshape([lines, width])
+        .map_err(value_error)?;
+    Ok((arr, info))
+}
+
+/// A built-in road by name, or a road/crack CSV file.
+fn road_from(road: &Bound<'_, PyAny>, seed: u64) -> PyResult<acsm_lss::world::Road> {
+    use acsm_lss::world::Road;
+    if let Ok(name) = road.extract::<String>() {
+        match Road::scenario(&name, seed) {
+            Some(r) => Ok(r),
+            None if std::path::Path::new(&name).exists() => road_file(&name),
+            None => {
+                return Err(value_error(format!(
+                    "no built-in road {name:?} (one of {}) and no such file",
+                    Road::SCENARIOS.join(", ")
+                )));
+            }
+        }
+    } else {
+        let path: std::path::PathBuf = road
+            .extract()
+            .map_err(|_| value_error("road must be a built-in road's name or a CSV path"))?;
+        road_file(&path)
+    }
+}
+
+fn road_file(path: impl AsRef<std::path::Path>) -> PyResult<acsm_lss::world::Road> {
+    match acsm_lss::world::Road::read_csv_file(path.as_ref()) {
+        Ok(r) => Ok(r),
+        Err(e @ acsm_lss::CrackLoadError::Io { .. }) => Err(PyOSError::new_err(e.to_string())),
+        Err(e) => Err(value_error(e)),
+    }
+}
+
+/// Tiles as a dict of arrays: `i` (along), `j` (across), `direction` (0‥7 of 22.5°), and
+/// the tile centres `x_mm`, `y_mm` on the road.
+fn tiles_dict<'py>(
+    py: Python<'py>,
+    t: &acsm_vss::TileDirections,
+    frame: &acsm_sim::camera::Frame,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (mut i, mut j, mut d, mut x, mut y) = (vec![], vec![], vec![], vec![], vec![]);
+    for b in 0..t.across {
+        for a in 0..t.along {
+            if let Some(n) = t.get(a, b) {
+                let c = frame.tile_centre(a, b);
+                i.push(a as i64);
+                j.push(b as i64);
+                d.push(n);
+                x.push(c.x);
+                y.push(c.y);
+            }
+        }
+    }
+    let out = PyDict::new(py);
+    out.set_item("i", PyArray1::from_vec(py, i))?;
+    out.set_item("j", PyArray1::from_vec(py, j))?;
+    out.set_item("direction", PyArray1::from_vec(py, d))?;
+    out.set_item("x_mm", PyArray1::from_vec(py, x))?;
+    out.set_item("y_mm", PyArray1::from_vec(py, y))?;
+    Ok(out)
+}
+
+/// The crack tiles of a camera image (`(lines, pixels)` uint8, any strides): the report's
+/// histogram detector or the bar filter, thresholds from `config`'s `[vss.histogram]` /
+/// `[vss.bar]`. `x0_mm`, `y0_mm` and `pixel_mm` place the tile centres on the road.
+#[pyfunction]
+#[pyo3(signature = (image, detector="histogram", config=None, preset="default", x0_mm=0.0, y0_mm=None, pixel_mm=None))]
+#[allow(clippy::too_many_arguments)]
+fn vss_tiles<'py>(
+    py: Python<'py>,
+    image: PyReadonlyArray2<'py, u8>,
+    detector: &str,
+    config: Option<&str>,
+    preset: &str,
+    x0_mm: f64,
+    y0_mm: Option<f64>,
+    pixel_mm: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let cfg = config_from(preset, config)?;
+    cfg.check().map_err(value_error)?;
+    let a = image.as_array();
+    let (lines, width) = a.dim();
+    if lines < acsm_vss::TILE_PX || width < acsm_vss::TILE_PX {
+        return Err(value_error(format!(
+            "an image of {lines} × {width} pixels holds no 32 × 32 tile"
+        )));
+    }
+    let pixels: Vec<u8> = a.iter().copied().collect();
+    let img = acsm_vss::Image::new(&pixels, width, lines).map_err(value_error)?;
+    let found = match detector {
+        "histogram" => py.detach(|| acsm_vss::histogram::detect(&img, &cfg.vss.histogram)),
+        "bar" => py.detach(|| acsm_vss::bar::detect(&img, &cfg.vss.bar)),
+        other => {
+            return Err(value_error(format!(
+                "detector {other:?}: \"histogram\" (the report's) or \"bar\""
+            )));
+        }
+    }
+    .map_err(value_error)?;
+    let px = pixel_mm.unwrap_or(cfg.vss.camera.pixel_mm);
+    if !(px.is_finite() && px > 0.0 && x0_mm.is_finite()) {
+        return Err(value_error("pixel_mm must be positive and x0_mm finite"));
+    }
+    let frame = acsm_sim::camera::Frame {
+        width,
+        lines,
+        pixels: Vec::new(),
+        pixel_mm: px,
+        origin: acsm_core::geometry::Point::new(
+            x0_mm,
+            y0_mm.unwrap_or(-(cfg.vss.camera.pixels as f64) * px / 2.0),
+        ),
+    };
+    tiles_dict(py, &found, &frame)
+}
+
 #[pymodule(gil_used = false)]
 mod _acsm {
     #[pymodule_export]
     use super::{
         _sosfilt_rows, PathTracker, ReportLaw, SlideSolver, butter_sos, cheby1_sos, compare_sensor,
-        detect_crack, read_mcap, scara_forward, scara_inverse, scenarios, simulate, sosfilt_zi,
-        sweep,
+        detect_crack, read_mcap, render_road, scara_forward, scara_inverse, scenarios, simulate,
+        sosfilt_zi, sweep, vss_tiles,
     };
 
     #[pymodule_export]

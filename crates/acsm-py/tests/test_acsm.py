@@ -285,3 +285,47 @@ def test_bad_values_raise_value_error_naming_them_never_panic():
     ]:
         with pytest.raises(ValueError, match=key.replace(".", r"\.")):
             acsm.simulate(scenario="straight", config=toml)
+
+
+def test_render_road_gives_the_camera_image_and_vss_tiles_find_its_cracks(tmp_path):
+    img, info = acsm.render_road("directions", seed=3, x_mm=0.0, lines=2000)
+    assert img.dtype == np.uint8 and img.shape == (2000, 2304)
+    assert img.flags["C_CONTIGUOUS"]
+    assert info["pixel_mm"] == pytest.approx(25.4 / 16)
+    truth = info["truth"]
+    assert len(truth["i"]) > 10
+    # The same seed, the same image; another seed, another.
+    again, _ = acsm.render_road("directions", seed=3, x_mm=0.0, lines=2000)
+    assert np.array_equal(img, again)
+    assert not np.array_equal(img, acsm.render_road("directions", seed=4, x_mm=0.0, lines=2000)[0])
+    for detector in ("histogram", "bar"):
+        t = acsm.vss_tiles(img, detector=detector, y0_mm=info["y0_mm"])
+        found = set(zip(t["i"].tolist(), t["j"].tolist()))
+        near = sum(
+            any((i + a, j + b) in found for a in (-1, 0, 1) for b in (-1, 0, 1))
+            for i, j in zip(truth["i"].tolist(), truth["j"].tolist())
+        )
+        assert near >= 0.8 * len(truth["i"]), (detector, near, len(truth["i"]))
+        assert t["direction"].dtype == np.uint8 and t["direction"].max() <= 7
+        # Tile centres on the road: 50.8 mm apart, as the tiles.
+        assert np.allclose(t["x_mm"], (t["i"] + 0.5) * 50.8)
+    # A strided view (every other pixel across) is read as it is.
+    half = acsm.vss_tiles(img[:, ::2], detector="bar")
+    assert len(half["i"]) > 0
+    # A road file, and bad input: ValueError naming the problem.
+    road = tmp_path / "road.csv"
+    road.write_text("feature,id,x_mm,y_mm\ncrack,a,100,0\ncrack,a,900,40\nlane,,1500,3657.6\n")
+    img2, info2 = acsm.render_road(str(road), seed=1)
+    assert img2.shape == (int(1500 / info2["pixel_mm"]), 2304) and len(info2["truth"]["i"]) >= 15
+    with pytest.raises(ValueError, match="no built-in road"):
+        acsm.render_road("motorway")
+    with pytest.raises(ValueError, match="detector"):
+        acsm.vss_tiles(img, detector="canny")
+    with pytest.raises(ValueError, match="no 32 × 32 tile"):
+        acsm.vss_tiles(np.zeros((10, 10), np.uint8))
+    with pytest.raises(ValueError, match="vss.bar.low"):
+        acsm.vss_tiles(img, detector="bar", config="[vss.bar]\nlow = -1\n")
+    bad = tmp_path / "bad.csv"
+    bad.write_text("feature,x_mm,y_mm\nstain,0,0\nstain,1,1\n")
+    with pytest.raises(ValueError, match="line 2"):
+        acsm.render_road(str(bad))

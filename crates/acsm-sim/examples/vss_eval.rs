@@ -1,113 +1,83 @@
-//! Renders the built-in roads and scores both VSS detectors against the truth (issue #13):
-//! `cargo run --release -p acsm-sim --example vss_eval -- [FIRST_SEED [SEEDS [PNG_DIR]]]`.
+//! The VSS table of `docs/results.md` (issue #13): every built-in road rendered for seeds
+//! FIRST ‥ FIRST + SEEDS − 1, both detectors (and the report's with offset lines) scored
+//! against the true crack tiles, as markdown.
+//!
+//! `cargo run --release -p acsm-sim --example vss_eval -- [FIRST_SEED [SEEDS]]`
+//! (held-out: 1001 5; the thresholds were chosen on 1‥3).
 use acsm_lss::world::Road;
-use acsm_sim::camera::{self, CameraConfig};
-use acsm_vss::{bar, histogram};
-use std::time::Instant;
+use acsm_sim::camera::{self, CameraConfig, TileScore};
+use acsm_vss::{TileDirections, bar, histogram};
+
+type Detector = (&'static str, Box<dyn Fn(&camera::Frame) -> TileDirections>);
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let first: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
-    let seeds: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
-    let png = args.get(3);
-    if std::env::var("WHERE").is_ok() {
-        where_false("clean", 1);
-        return;
-    }
-    if std::env::var("CROP").is_ok() {
-        crop_false("clean", 1, "/tmp/vss");
-        return;
-    }
+    let first: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1001);
+    let seeds: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
     let cfg = CameraConfig::default();
+    let detectors: Vec<Detector> = vec![
+        (
+            "histogram (report)",
+            Box::new(|f| histogram::detect(&f.image(), &Default::default()).unwrap()),
+        ),
+        (
+            "histogram, offset lines",
+            Box::new(|f| {
+                let c = histogram::HistogramConfig {
+                    offset_lines: true,
+                    ..Default::default()
+                };
+                histogram::detect(&f.image(), &c).unwrap()
+            }),
+        ),
+        (
+            "bar filter",
+            Box::new(|f| bar::detect(&f.image(), &Default::default()).unwrap()),
+        ),
+    ];
+    println!(
+        "| road | detector | crack tiles | precision | recall | F1 | direction error | > 1 step off | false tiles / lane-m |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
     for name in Road::SCENARIOS {
+        let mut totals = vec![TileScore::default(); detectors.len()];
+        let (mut metres, mut dir) = (0.0, vec![(0.0, 0.0); detectors.len()]);
         for seed in first..first + seeds {
-            let road = Road::scenario(name, seed).unwrap();
-            let t = Instant::now();
+            let road = Road::scenario(name, seed).expect("a built-in road");
             let frame = camera::render(&road, &cfg, seed);
-            let render_s = t.elapsed().as_secs_f64();
-            if let Some(dir) = png {
-                frame
-                    .write_png(&std::path::Path::new(dir).join(format!("{name}-{seed}.png")))
-                    .unwrap();
-            }
             let truth = camera::truth_tiles(&road, &frame);
-            let t = Instant::now();
-            let h =
-                histogram::detect(&frame.image(), &histogram::HistogramConfig::default()).unwrap();
-            let h_s = t.elapsed().as_secs_f64();
-            let t = Instant::now();
-            let b = bar::detect(&frame.image(), &bar::BarConfig::default()).unwrap();
-            let b_s = t.elapsed().as_secs_f64();
-            let (hs, bs) = (camera::score(&h, &truth), camera::score(&b, &truth));
-            let m = road.length_mm / 1000.0;
+            metres += frame.lines as f64 * frame.pixel_mm / 1000.0;
+            for (k, (_, detect)) in detectors.iter().enumerate() {
+                let s = camera::score(&detect(&frame), &truth);
+                let t = &mut totals[k];
+                t.true_positive += s.true_positive;
+                t.false_positive += s.false_positive;
+                t.missed += s.missed;
+                t.truth += s.truth;
+                // Direction errors weighted by the tiles they were measured on.
+                let on = s.true_positive as f64;
+                dir[k].0 += s.direction_error_deg * on;
+                dir[k].1 += s.direction_wrong * on;
+            }
+        }
+        for (k, (label, _)) in detectors.iter().enumerate() {
+            let t = &totals[k];
+            let found = t.true_positive + t.false_positive;
+            let fp_m = t.false_positive as f64 / metres;
+            if t.truth == 0 {
+                println!("| {name} | {label} | 0 | — | — | — | — | — | {fp_m:.2} |");
+                continue;
+            }
+            let p = t.true_positive as f64 / found.max(1) as f64;
+            let r = 1.0 - t.missed as f64 / t.truth as f64;
+            let on = t.true_positive.max(1) as f64;
             println!(
-                "{name:10} {seed:4}  render {:.0} lines/s  hist P {:.2} R {:.2} F1 {:.2} dir {:.1}° fp/m {:.1} ({:.0} ms) | bar P {:.2} R {:.2} F1 {:.2} dir {:.1}° fp/m {:.1} ({:.0} ms)",
-                frame.lines as f64 / render_s,
-                hs.precision,
-                hs.recall,
-                hs.f1,
-                hs.direction_error_deg,
-                hs.false_positive as f64 / m,
-                h_s * 1e3,
-                bs.precision,
-                bs.recall,
-                bs.f1,
-                bs.direction_error_deg,
-                bs.false_positive as f64 / m,
-                b_s * 1e3,
+                "| {name} | {label} | {} | {p:.3} | {r:.3} | {:.3} | {:.1}° | {:.1} % | {fp_m:.2} |",
+                t.truth,
+                2.0 * p * r / (p + r).max(1e-9),
+                dir[k].0 / on,
+                100.0 * dir[k].1 / on,
             );
-        }
-    }
-}
-
-#[allow(dead_code)]
-fn where_false(name: &str, seed: u64) {
-    let road = Road::scenario(name, seed).unwrap();
-    let frame = camera::render(&road, &CameraConfig::default(), seed);
-    let b = bar::detect(&frame.image(), &bar::BarConfig::default()).unwrap();
-    let h = histogram::detect(&frame.image(), &histogram::HistogramConfig::default()).unwrap();
-    let mut js = std::collections::BTreeMap::new();
-    let mut hs = std::collections::BTreeMap::new();
-    for j in 0..b.across {
-        for i in 0..b.along {
-            if b.get(i, j).is_some() {
-                *js.entry(j).or_insert(0) += 1;
-            }
-            if h.get(i, j).is_some() {
-                *hs.entry(j).or_insert(0) += 1;
-            }
-        }
-    }
-    println!("bar by row {js:?}\nhist by row {hs:?}");
-}
-
-#[allow(dead_code)]
-fn crop_false(name: &str, seed: u64, dir: &str) {
-    let road = Road::scenario(name, seed).unwrap();
-    let frame = camera::render(&road, &CameraConfig::default(), seed);
-    let b = bar::detect(&frame.image(), &bar::BarConfig::default()).unwrap();
-    let mut n = 0;
-    for j in 2..b.across - 2 {
-        for i in 2..b.along - 2 {
-            if b.get(i, j).is_some() && n < 4 {
-                let (l0, p0) = ((i - 2) * 32, (j - 2) * 32);
-                let mut out = vec![0u8; 160 * 160];
-                for l in 0..160 {
-                    for p in 0..160 {
-                        out[l * 160 + p] = frame.pixels[(l0 + l) * frame.width + p0 + p];
-                    }
-                }
-                image::save_buffer(
-                    format!("{dir}/false-{n}.png"),
-                    &out,
-                    160,
-                    160,
-                    image::ColorType::L8,
-                )
-                .unwrap();
-                println!("false {n}: tile {i},{j} dir {:?}", b.get(i, j));
-                n += 1;
-            }
         }
     }
 }

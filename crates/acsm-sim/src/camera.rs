@@ -590,3 +590,67 @@ pub fn score(detected: &TileDirections, truth: &TileDirections) -> TileScore {
     }
     s
 }
+
+/// Marks to draw over an image: tiles in a colour, and paths (road points) in a colour.
+pub struct Overlay<'a> {
+    pub tiles: Vec<(&'a TileDirections, [u8; 3])>,
+    pub paths: Vec<(&'a [Point], [u8; 3])>,
+}
+
+/// The image in colour, `scale` times smaller (block means), with each detector's tiles as
+/// a stroke along its direction through the tile's centre and each path as a line: the
+/// figure a person checks a detector with.
+pub fn overlay(frame: &Frame, marks: &Overlay<'_>, scale: usize) -> image::RgbImage {
+    let scale = scale.max(1);
+    let (w, h) = (frame.width / scale, frame.lines / scale);
+    // Lines down the page, as the grey PNG.
+    let mut img = image::RgbImage::new(w as u32, h as u32);
+    for y in 0..h {
+        for x in 0..w {
+            let mut sum = 0u32;
+            for l in y * scale..(y + 1) * scale {
+                for p in x * scale..(x + 1) * scale {
+                    sum += frame.pixels[l * frame.width + p] as u32;
+                }
+            }
+            let g = (sum / (scale * scale) as u32) as u8;
+            img.put_pixel(x as u32, y as u32, image::Rgb([g, g, g]));
+        }
+    }
+    // Road point → (column, row) of the scaled image.
+    let to_px = |q: Point| {
+        let d = (q - frame.origin) / (frame.pixel_mm * scale as f64);
+        (d.y, d.x)
+    };
+    let tile = TILE_PX as f64 * frame.pixel_mm;
+    for (tiles, colour) in &marks.tiles {
+        for j in 0..tiles.across {
+            for i in 0..tiles.along {
+                if let Some(n) = tiles.get(i, j) {
+                    let c = frame.tile_centre(i, j);
+                    let a = (n as f64 * 22.5).to_radians();
+                    let d = Point::new(a.cos(), a.sin()) * (0.42 * tile);
+                    stroke(&mut img, to_px(c - d), to_px(c + d), *colour);
+                }
+            }
+        }
+    }
+    for (path, colour) in &marks.paths {
+        for w in path.windows(2) {
+            stroke(&mut img, to_px(w[0]), to_px(w[1]), *colour);
+        }
+    }
+    img
+}
+
+/// A straight stroke from `a` to `b` (pixels), clipped to the image.
+fn stroke(img: &mut image::RgbImage, a: (f64, f64), b: (f64, f64), colour: [u8; 3]) {
+    let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
+    for k in 0..=n {
+        let t = k as f64 / n as f64;
+        let (x, y) = (a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t);
+        if x >= 0.0 && y >= 0.0 && (x as u32) < img.width() && (y as u32) < img.height() {
+            img.put_pixel(x as u32, y as u32, image::Rgb(colour));
+        }
+    }
+}

@@ -28,6 +28,9 @@ pub enum EndReason {
     ControllerBusy,
     /// Stopped from outside (SIGINT or SIGTERM): the log was finished, the run was not.
     Interrupted,
+    /// The ICU planned no path from what the VSS saw (Modes 1 and 3): the robot never
+    /// started. Why, in the planner's words.
+    NoPath(String),
 }
 
 impl EndReason {
@@ -44,6 +47,7 @@ impl EndReason {
             EndReason::ControllerError(_) => "controller_error",
             EndReason::ControllerBusy => "controller_busy",
             EndReason::Interrupted => "interrupted",
+            EndReason::NoPath(_) => "no_path",
         }
     }
 
@@ -68,6 +72,11 @@ impl EndReason {
             ),
             "controller_busy" => EndReason::ControllerBusy,
             "interrupted" => EndReason::Interrupted,
+            "no_path" => EndReason::NoPath(
+                text.strip_prefix("no path planned: ")
+                    .unwrap_or(text)
+                    .to_string(),
+            ),
             _ => return None,
         })
     }
@@ -88,6 +97,7 @@ impl fmt::Display for EndReason {
             EndReason::ControllerError(e) => write!(f, "controller error: {e}"),
             EndReason::ControllerBusy => f.write_str("controller busy"),
             EndReason::Interrupted => f.write_str("interrupted (SIGINT or SIGTERM)"),
+            EndReason::NoPath(e) => write!(f, "no path planned: {e}"),
         }
     }
 }

@@ -163,8 +163,6 @@ pub enum SimError {
     Start(SlideError),
     #[error("configuration: {0}")]
     Config(#[from] ConfigError),
-    #[error("path planning: {0}")]
-    Plan(#[from] acsm_icu::planner::PlanError),
     #[error("the planned path: {0}")]
     PlannedPath(#[from] acsm_core::path::PathError),
     #[error(
@@ -200,14 +198,15 @@ enum Program {
 
 impl Program {
     /// The controller program of `law.kind`, with its path: Mode 2 taught at `start`
-    /// (§4.8.5), Modes 1 and 3 with the first path the ICU planned from the VSS.
+    /// (§4.8.5), Modes 1 and 3 with the first path the ICU planned from the VSS — or, when
+    /// it planned none, why the run ends before it starts.
     fn new(
         crack: &Crack,
         cfg: &SimConfig,
         seed: u64,
         start: &Pose,
         recorder: &mut dyn Recorder,
-    ) -> Result<Self, SimError> {
+    ) -> Result<(Self, Option<EndReason>), SimError> {
         let sup_cfg = cfg.supervisor_config()?;
         let mode = sup_cfg.mode;
         match cfg.law.kind {
@@ -218,7 +217,15 @@ impl Program {
                     recorder.state(0.0, mode, &t);
                     None
                 } else {
-                    let icu = IcuSim::plan(crack, cfg, seed)?;
+                    let icu = match IcuSim::plan(crack, cfg, seed) {
+                        Ok(icu) => icu,
+                        // What the VSS saw made no path: the robot never starts.
+                        Err(e) => {
+                            let why = EndReason::NoPath(e.to_string());
+                            recorder.event(0.0, &why.to_string());
+                            return Ok((Program::Supervised { sup, icu: None }, Some(why)));
+                        }
+                    };
                     // The first path is in before the run starts: it was planned and sent
                     // while the crack travelled the 40 ft from the camera to the robot (§1.1).
                     let first = icu.icu.initial_path();
@@ -228,16 +235,19 @@ impl Program {
                     }
                     Some(icu)
                 };
-                Ok(Program::Supervised { sup, icu })
+                Ok((Program::Supervised { sup, icu }, None))
             }
             LawKind::ReportGmf | LawKind::ReportAdept => {
                 if mode != Mode::Lss {
                     return Err(SimError::ReportLawMode(mode.number()));
                 }
-                Ok(Program::Report(ReportLaw::new(
-                    cfg.law.report(),
-                    start.heading_rad.to_degrees(),
-                )))
+                Ok((
+                    Program::Report(ReportLaw::new(
+                        cfg.law.report(),
+                        start.heading_rad.to_degrees(),
+                    )),
+                    None,
+                ))
             }
         }
     }
@@ -321,7 +331,7 @@ pub fn run(
     let mut plant =
         KarelPlant::new(cfg.plant, SlideSolver::new(arm, slide), start).map_err(SimError::Start)?;
     let mut lss = LssPc::new(cfg, seed)?;
-    let mut program = Program::new(crack, cfg, seed, &start, recorder)?;
+    let (mut program, unplanned) = Program::new(crack, cfg, seed, &start, recorder)?;
 
     let length = crack.length_mm();
     // Modes 1 and 3 wait for paths on a 4800 baud line: allow for a few.
@@ -340,7 +350,7 @@ pub fn run(
     let mut icu_messages = 0u32;
     let mut issues = Issues::default();
     // The program has ended (end_crack or no_crack): the moves already issued finish.
-    let mut stopping: Option<EndReason> = None;
+    let mut stopping: Option<EndReason> = unplanned;
     let streaming = cfg.plant.interface == Interface::Streaming;
 
     loop {

@@ -137,18 +137,7 @@ fn empty_map(cfg: &VssConfig) -> TileMap {
 /// The image's tiles are the grid's (32 pixels of `camera.pixel_mm` each: the config's
 /// `tile_mm` should be their 50.8 mm, as `SimConfig::check` insists).
 pub fn observe_image(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
-    let mut road = Road::around(crack.clone());
-    for line in &cfg.false_cracks {
-        if line.len() >= 2 {
-            road.marks.push(Mark::new(
-                MarkKind::Joint,
-                line.iter().map(|p| Point::new(p[0], p[1])).collect(),
-            ));
-        }
-    }
-    let origin = Point::new(cfg.grid_origin_mm[0], cfg.grid_origin_mm[1]);
-    let px = acsm_vss::TILE_PX;
-    let frame = camera::render_window(&road, &cfg.camera, seed, origin, GRID.0 * px, GRID.1 * px);
+    let frame = camera_frame(crack, cfg, seed);
     let found = match cfg.detector {
         VssDetector::Histogram => acsm_vss::histogram::detect(&frame.image(), &cfg.histogram)
             .expect("SimConfig::check validates the detector"),
@@ -160,6 +149,23 @@ pub fn observe_image(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
         *cell = d.map(|n| Tile { direction: Some(n) });
     }
     map
+}
+
+/// The camera's image of the tile grid's window: the crack, and the false cracks drawn as
+/// filled joints, in a lane around it.
+pub fn camera_frame(crack: &Crack, cfg: &VssConfig, seed: u64) -> camera::Frame {
+    let mut road = Road::around(crack.clone());
+    for line in &cfg.false_cracks {
+        if line.len() >= 2 {
+            road.marks.push(Mark::new(
+                MarkKind::Joint,
+                line.iter().map(|p| Point::new(p[0], p[1])).collect(),
+            ));
+        }
+    }
+    let origin = Point::new(cfg.grid_origin_mm[0], cfg.grid_origin_mm[1]);
+    let px = acsm_vss::TILE_PX;
+    camera::render_window(&road, &cfg.camera, seed, origin, GRID.0 * px, GRID.1 * px)
 }
 
 fn observe_output(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {

@@ -255,3 +255,78 @@ fn the_score_counts_one_tile_of_tolerance() {
         0.0
     );
 }
+
+fn image_config(detector: &str, mode: u8) -> acsm_sim::SimConfig {
+    acsm_sim::SimConfig::default()
+        .with_toml(&format!(
+            "[supervisor]\nmode = {mode}\n[vss]\nsource = \"image\"\ndetector = \"{detector}\"\n"
+        ))
+        .unwrap()
+}
+
+#[test]
+fn modes_1_and_3_follow_a_crack_from_the_tiles_the_bar_filter_finds_in_pixels() {
+    let crack = Crack::from_vertices(
+        &[
+            Point::new(0.0, 0.0),
+            Point::new(400.0, 60.0),
+            Point::new(900.0, -40.0),
+        ],
+        6.0,
+        10.0,
+    );
+    for mode in [1, 3] {
+        let cfg = image_config("bar", mode);
+        cfg.check().unwrap();
+        let out = acsm_sim::run(&crack, &cfg, 7, &mut acsm_sim::sim::NoRecorder).unwrap();
+        let s = &out.summary;
+        assert!(s.completed, "Mode {mode}: {}", s.end);
+        // Mode 3 follows with the LSS; Mode 1 follows the planned path alone, to within
+        // the tiles' quantisation (half a 50.8 mm tile).
+        let bound = if mode == 3 { 12.7 } else { 25.4 };
+        assert!(
+            s.max_offset_mm < bound,
+            "Mode {mode}: max {}",
+            s.max_offset_mm
+        );
+    }
+}
+
+#[test]
+fn a_road_where_the_camera_sees_no_crack_ends_the_run_before_it_starts() {
+    // A crack sealed its whole length: the bar filter sees a sealant band, not a crack.
+    let crack = Crack::from_rows(&[
+        (Point::new(0.0, 0.0), 0.0, 10.0),
+        (Point::new(900.0, 30.0), 0.0, 10.0),
+    ]);
+    let out = acsm_sim::run(
+        &crack,
+        &image_config("bar", 3),
+        2,
+        &mut acsm_sim::sim::NoRecorder,
+    )
+    .unwrap();
+    let s = &out.summary;
+    assert!(!s.completed);
+    assert_eq!(s.end.code(), "no_path", "{}", s.end);
+    assert!(s.end.to_string().contains("no crack tiles"), "{}", s.end);
+    assert_eq!(s.followed_mm, 0.0);
+}
+
+#[test]
+fn an_image_source_with_tiles_unlike_the_cameras_is_refused_by_key() {
+    let cfg = acsm_sim::SimConfig::default()
+        .with_toml("[vss]\nsource = \"image\"\ntile_mm = 40.0\n")
+        .unwrap();
+    let e = cfg.check().unwrap_err().to_string();
+    assert!(e.contains("vss.tile_mm") && e.contains("pixel_mm"), "{e}");
+    let bad = acsm_sim::SimConfig::default()
+        .with_toml("[vss.histogram]\nmargin = 0.5\n")
+        .unwrap();
+    assert!(
+        bad.check()
+            .unwrap_err()
+            .to_string()
+            .contains("vss.histogram.margin")
+    );
+}

@@ -11,12 +11,14 @@ from ._acsm import (
     compare_sensor,
     detect_crack,
     read_mcap,
+    render_road,
     scara_forward,
     scara_inverse,
     scenarios,
     simulate,
     sosfilt_zi,
     sweep,
+    vss_tiles,
 )
 from . import _acsm
 
@@ -32,6 +34,7 @@ __all__ = [
     "compare_sensor",
     "detect_crack",
     "read_mcap",
+    "render_road",
     "scara_forward",
     "scara_inverse",
     "scenarios",
@@ -39,6 +42,7 @@ __all__ = [
     "sosfilt",
     "sosfilt_zi",
     "sweep",
+    "vss_tiles",
 ]
 
 

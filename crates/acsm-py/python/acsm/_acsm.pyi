@@ -38,7 +38,7 @@ class Summary(TypedDict):
     """How the run ended, for a person (e.g. "reached the end of the crack")."""
     end_code: str
     """How the run ended, stable: timeout, end_of_crack, end_of_path, icu_no_crack,
-    icu_end_crack, search_found_nothing, lost, controller_error, controller_busy."""
+    icu_end_crack, search_found_nothing, lost, controller_error, controller_busy, interrupted, no_path (Modes 1 and 3: the ICU planned no path from what the VSS saw)."""
     law: str
     profiles: int
     followed_mm: float
@@ -164,3 +164,49 @@ def compare_sensor(sensor: Literal["force", "absolute", "relative"], path: Liter
     """One run of the report's §5.1 sensor comparison on the App. A plant (inches)."""
 
 def scenarios() -> list[str]: ...
+
+class Tiles(TypedDict):
+    """Crack tiles of 2 × 2 in (32 × 32 pixels): tile (i, j) covers lines 32i‥32i+31 and
+    pixels 32j‥32j+31; direction d means a heading of d · 22.5° from +x (along the lane)
+    towards +y (across it), modulo 180°; x_mm, y_mm: the tile's centre on the road."""
+    i: npt.NDArray[np.int64]
+    j: npt.NDArray[np.int64]
+    direction: npt.NDArray[np.uint8]
+    x_mm: npt.NDArray[np.float64]
+    y_mm: npt.NDArray[np.float64]
+
+class RoadImageInfo(TypedDict):
+    pixel_mm: float
+    x0_mm: float
+    y0_mm: float
+    truth: Tiles
+
+def render_road(
+    road: Union[str, PathLike[str], None] = None,
+    seed: int = 1,
+    config: Optional[str] = None,
+    preset: Literal["default", "report-gmf"] = "default",
+    x_mm: Optional[float] = None,
+    lines: Optional[int] = None,
+) -> Tuple[npt.NDArray[np.uint8], RoadImageInfo]:
+    """The VSS line-scan camera's image of a road (issue #13): a built-in road's name
+    ("lane" by default; `acsm vss --help` lists them) or a road/crack CSV path, rendered at
+    1/16 in pixels as a (lines, pixels) uint8 array (the buffer moves into numpy, no copy),
+    lines along the lane; `[vss.camera]` of config sets the camera and lighting. With x_mm
+    and/or lines, only that stretch. The info holds the image's place on the road and the
+    true crack tiles."""
+
+def vss_tiles(
+    image: npt.ArrayLike,
+    detector: Literal["histogram", "bar"] = "histogram",
+    config: Optional[str] = None,
+    preset: Literal["default", "report-gmf"] = "default",
+    x0_mm: float = 0.0,
+    y0_mm: Optional[float] = None,
+    pixel_mm: Optional[float] = None,
+) -> Tiles:
+    """The crack tiles a detector finds in a (lines, pixels) uint8 image: "histogram" (the
+    report's moments and 5 × 5 comparisons, §4.3.3) or "bar" (the oriented bar-filter
+    baseline); thresholds from `[vss.histogram]` / `[vss.bar]` of config. x0_mm, y0_mm
+    (default: a 12 ft line centred on the lane) and pixel_mm place the tiles on the road.
+    ValueError for an image smaller than a tile, a bad detector or threshold."""
