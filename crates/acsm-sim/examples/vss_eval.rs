@@ -2,8 +2,9 @@
 //! FIRST ‥ FIRST + SEEDS − 1, both detectors (and the report's with offset lines) scored
 //! against the true crack tiles, as markdown.
 //!
-//! `cargo run --release -p acsm-sim --example vss_eval -- [FIRST_SEED [SEEDS]]`
-//! (held-out: 1001 5; the thresholds were chosen on 1‥3).
+//! `cargo run --release -p acsm-sim --example vss_eval -- [FIRST_SEED [SEEDS [CONFIG.toml]]]`
+//! (held-out: 1001 5; the thresholds were chosen on 1‥3 with the default camera;
+//! `docs/configs/camera-harsh.toml` is a harder day).
 use acsm_lss::world::Road;
 use acsm_sim::camera::{self, CameraConfig, TileScore};
 use acsm_vss::{TileDirections, bar, histogram};
@@ -14,7 +15,17 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let first: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1001);
     let seeds: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
-    let cfg = CameraConfig::default();
+    let cfg: CameraConfig = match args.get(3) {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).expect("a readable config");
+            let sim = acsm_sim::SimConfig::default()
+                .with_toml(&text)
+                .expect("a valid config");
+            sim.check().expect("a valid config");
+            sim.vss.camera
+        }
+        None => CameraConfig::default(),
+    };
     let detectors: Vec<Detector> = vec![
         (
             "histogram (report)",

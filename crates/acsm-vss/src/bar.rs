@@ -8,14 +8,19 @@
 //! 1. across which direction does the grey curve most (the Hessian's larger eigenvalue λ₁
 //!    and its eigenvector, the line's normal), and is it a valley (λ₁ > 0) that is longer
 //!    than it is wide (|λ₂| ≤ `anisotropy` · λ₁: a pit in the aggregate is round)?
-//! 2. how far below *both* flanks, `flank_px` away along the normal, is the centre: the
-//!    bar strength min(I(p + r n), I(p − r n)) − I(p), in grey levels. A step gives about
-//!    zero — the flank on its dark side is as dark as the centre.
+//! 2. how far below *both* flanks, `flank_px` away along the normal, is the centre,
+//!    relative to them: the bar strength (m − I(p)) / m with m = min(I(p + r n), I(p − r n)).
+//!    A step gives about zero — the flank on its dark side is as dark as the centre. As a
+//!    ratio it does not change when a shadow, the light's fall across the lane or the lens
+//!    scales the grey.
 //!
-//! Pixels stronger than `high` seed the crack, and pixels stronger than `low` that touch a
-//! seed (8-connected) join it (hysteresis, Canny 1986). A tile is a crack tile when it holds
-//! at least `min_pixels` of them; its direction number is the strength-weighted mean of
-//! the lines' orientations (doubled angles, so modulo 180°).
+//! The thresholds are in units of the texture's own spread of that strength (the median
+//! and 1.4826 × MAD over every pixel of a block of 8 × 4 tiles: a coarse, contrasty texture
+//! raises them, a fine one lowers them; the few crack pixels do not move a median), and
+//! never below `min_relative`. Pixels above `high` seed the crack, and pixels above `low`
+//! that touch a seed (8-connected) join it (hysteresis, Canny 1986). A tile is a crack
+//! tile when it holds at least `min_pixels` of them; its direction number is the
+//! strength-weighted mean of the lines' orientations (doubled angles, so modulo 180°).
 //!
 //! The image is processed in strips of one tile row (32 lines) with a margin, as the
 //! camera's scans arrive; hysteresis does not reach beyond a strip's margin.
@@ -26,9 +31,9 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 /// The baseline's parameters (`[vss.bar]` in the simulator's config). The defaults were
-/// chosen on the built-in roads with seeds 1–3 (`examples/vss_tune.rs`: `low` 20 → 28 and
-/// `min_pixels` 20 → 32 took the clean road's false tiles from 1.75 to 0 per lane-metre at
-/// the same recall); `docs/results.md` measures them on seeds 1001 on.
+/// chosen on the built-in roads with seeds 1–3 under the default and the harsh camera
+/// (`examples/vss_tune.rs`); `docs/results.md` measures them on seeds 1001 on and under a
+/// third camera they were not chosen on.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -37,10 +42,12 @@ pub struct BarConfig {
     pub sigma_px: f32,
     /// Distance from the centre to each flank (pixels): past half the widest crack.
     pub flank_px: f32,
-    /// Seed strength (grey levels).
+    /// Seed strength (the texture's spreads above its median).
     pub high: f32,
-    /// Join strength (grey levels).
+    /// Join strength (the texture's spreads above its median).
     pub low: f32,
+    /// Neither below this relative darkness (a crack's centre this much below its flanks).
+    pub min_relative: f32,
     /// |λ₂| / λ₁ at most: lines, not round pits.
     pub anisotropy: f32,
     /// Crack pixels a tile needs.
@@ -52,10 +59,11 @@ impl Default for BarConfig {
         Self {
             sigma_px: 1.5,
             flank_px: 6.0,
-            high: 40.0,
-            low: 28.0,
+            high: 4.5,
+            low: 3.0,
+            min_relative: 0.1,
             anisotropy: 0.5,
-            min_pixels: 32,
+            min_pixels: 24,
         }
     }
 }
@@ -81,16 +89,23 @@ impl BarConfig {
             (
                 "vss.bar.low",
                 self.low as f64,
-                0.01,
-                255.0,
-                "0.01 to 255 grey levels",
+                0.1,
+                100.0,
+                "0.1 to 100 spreads of the texture",
             ),
             (
                 "vss.bar.high",
                 self.high as f64,
                 self.low as f64,
-                255.0,
-                "from low to 255 grey levels",
+                100.0,
+                "from low to 100 spreads of the texture",
+            ),
+            (
+                "vss.bar.min_relative",
+                self.min_relative as f64,
+                0.0,
+                1.0,
+                "0 to 1",
             ),
             (
                 "vss.bar.anisotropy",
@@ -140,6 +155,24 @@ pub fn detect(image: &Image<'_>, cfg: &BarConfig) -> Result<TileDirections, Conf
 
 /// Tile rows per strip: the margins cost less the longer the strip.
 const STRIP_TILES: usize = 4;
+/// Tiles across per block whose texture sets the thresholds (8: 406 mm, within which the
+/// light across the lane changes little).
+const BLOCK_TILES: usize = 8;
+
+/// The median of `v` and its spread as a standard deviation (1.4826 × the median absolute
+/// deviation); `v` is reordered.
+fn median_and_scale(v: &mut [f32]) -> (f32, f32) {
+    if v.is_empty() {
+        return (0.0, 0.0);
+    }
+    let mid = v.len() / 2;
+    let median = *v.select_nth_unstable_by(mid, f32::total_cmp).1;
+    for x in v.iter_mut() {
+        *x = (*x - median).abs();
+    }
+    let mad = *v.select_nth_unstable_by(mid, f32::total_cmp).1;
+    (median, 1.4826 * mad)
+}
 
 #[derive(Clone, Copy, Default)]
 struct TileSum {
@@ -162,6 +195,9 @@ struct Strip {
     /// 0: none, 1: weak, 2: crack.
     label: Vec<u8>,
     stack: Vec<usize>,
+    sample: Vec<f32>,
+    /// (low, high) per block across.
+    thresholds: Vec<(f32, f32)>,
     tiles: Vec<TileSum>,
 }
 
@@ -190,6 +226,8 @@ impl Strip {
             sin2: vec![0.0; n],
             label: vec![0; n],
             stack: Vec::new(),
+            sample: Vec::new(),
+            thresholds: Vec::new(),
             tiles: vec![TileSum::default(); STRIP_TILES * (width / TILE_PX)],
         }
     }
@@ -232,7 +270,9 @@ impl Strip {
                 }
             }
         }
-        // Valley lines and their bar strength.
+        // Every pixel's bar response, relative to its flanks' grey (a shadow, the light's
+        // fall across the lane and the lens's vignetting scale a crack's contrast and the
+        // texture's alike: the ratio does not change), and whether it is a valley line.
         let s = &self.smooth;
         let at = |r: f32, p: f32| -> f32 {
             // Bilinear, clamped.
@@ -246,6 +286,7 @@ impl Strip {
             top * (1.0 - fr) + bottom * fr
         };
         self.strength[..rows * w].fill(0.0);
+        self.label[..rows * w].fill(0);
         let edge = 2usize;
         for r in edge..rows - edge {
             for p in 1..w - 1 {
@@ -258,9 +299,6 @@ impl Strip {
                 let root = libm::sqrtf(half * half + ixy * ixy);
                 let mean = 0.5 * (ixx + iyy);
                 let (l1, l2) = (mean + root, mean - root);
-                if l1 <= 0.0 || l2.abs() > cfg.anisotropy * l1 {
-                    continue;
-                }
                 // The normal's doubled angle (x towards y) from the Hessian, without trig:
                 // cos 2n = (Ixx − Iyy) / 2 root, sin 2n = Ixy / root; the line is at n + 90°.
                 let (c2, s2) = if root > 0.0 {
@@ -273,23 +311,43 @@ impl Strip {
                 let (rf, pf) = (r as f32, p as f32);
                 let a = at(rf + cfg.flank_px * nx, pf + cfg.flank_px * ny);
                 let b = at(rf - cfg.flank_px * nx, pf - cfg.flank_px * ny);
-                let bar = a.min(b) - s[k];
-                if bar >= cfg.low {
-                    self.strength[k] = bar;
-                    self.cos2[k] = -c2;
-                    self.sin2[k] = -s2;
+                let flank = a.min(b);
+                self.strength[k] = (flank - s[k]) / flank.max(1.0);
+                self.cos2[k] = -c2;
+                self.sin2[k] = -s2;
+                if l1 > 0.0 && l2.abs() <= cfg.anisotropy * l1 {
+                    self.label[k] = 1;
                 }
             }
         }
+        // The texture's own spread of the response, per block of tiles across the strip
+        // (median and MAD: robust to the few crack pixels among them); thresholds in its
+        // units, never below `min_relative`.
+        let block_px = BLOCK_TILES * TILE_PX;
+        let blocks = w.div_ceil(block_px);
+        self.thresholds.clear();
+        for bk in 0..blocks {
+            self.sample.clear();
+            for r in (margin..margin + n * TILE_PX).step_by(2) {
+                for p in (bk * block_px..((bk + 1) * block_px).min(w)).step_by(2) {
+                    self.sample.push(self.strength[r * w + p]);
+                }
+            }
+            let (median, spread) = median_and_scale(&mut self.sample);
+            let floor = cfg.min_relative;
+            self.thresholds.push((
+                (median + cfg.low * spread).max(floor),
+                (median + cfg.high * spread).max(floor),
+            ));
+        }
         // Hysteresis within the strip.
-        self.label[..rows * w].fill(0);
         for k in 0..rows * w {
-            if self.strength[k] >= cfg.low {
-                self.label[k] = 1;
+            if self.label[k] == 1 && self.strength[k] < self.thresholds[(k % w) / block_px].0 {
+                self.label[k] = 0;
             }
         }
         for k in 0..rows * w {
-            if self.strength[k] >= cfg.high && self.label[k] == 1 {
+            if self.label[k] == 1 && self.strength[k] >= self.thresholds[(k % w) / block_px].1 {
                 self.label[k] = 2;
                 self.stack.push(k);
                 while let Some(q) = self.stack.pop() {
@@ -376,8 +434,8 @@ mod tests {
                 ..Default::default()
             },
             BarConfig {
-                low: 50.0,
-                high: 10.0,
+                low: 9.0,
+                high: 6.0,
                 ..Default::default()
             },
             BarConfig {
