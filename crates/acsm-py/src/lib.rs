@@ -906,13 +906,97 @@ fn vss_tiles<'py>(
     tiles_dict(py, &found, &frame)
 }
 
+/// What Modes 1 and 3 start from (issue #13): the camera's image of the tile grid over
+/// the workspace for a crack or scenario, the tiles `[vss] detector` finds in it (with
+/// `[vss] source = "image"`; the emulated output otherwise), the true tiles, and the path
+/// the ICU plans from them — or why it plans none. Robot frame, mm.
+#[pyfunction]
+#[pyo3(signature = (crack=None, scenario=None, seed=1, config=None, preset="default"))]
+fn vss_plan<'py>(
+    py: Python<'py>,
+    crack: Option<&Bound<'py, PyAny>>,
+    scenario: Option<&str>,
+    seed: u64,
+    config: Option<&str>,
+    preset: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let base = config_from(preset, config)?;
+    let (crack, cfg) = match (crack, scenario) {
+        (Some(_), Some(_)) => return Err(value_error("give crack or scenario, not both")),
+        (Some(c), None) => (crack_from(c)?, base),
+        (None, name) => RunSpec {
+            scenario: name.unwrap_or("wandering"),
+            seed,
+            mode: None,
+            base: &base,
+        }
+        .prepare()
+        .map_err(value_error)?,
+    };
+    cfg.check().map_err(value_error)?;
+    let (frame, map) = py.detach(|| {
+        (
+            acsm_sim::vss::camera_frame(&crack, &cfg.vss, seed),
+            acsm_sim::vss::observe(&crack, &cfg.vss, seed),
+        )
+    });
+    let found = acsm_vss::TileDirections {
+        along: map.cols,
+        across: map.rows,
+        cells: map
+            .cells
+            .iter()
+            .map(|c| c.and_then(|t| t.direction))
+            .collect(),
+    };
+    let truth =
+        acsm_sim::camera::truth_tiles(&acsm_lss::world::Road::around(crack.clone()), &frame);
+    let out = PyDict::new(py);
+    out.set_item("tiles", tiles_dict(py, &found, &frame)?)?;
+    out.set_item("truth", tiles_dict(py, &truth, &frame)?)?;
+    out.set_item("pixel_mm", frame.pixel_mm)?;
+    out.set_item("x0_mm", frame.origin.x)?;
+    out.set_item("y0_mm", frame.origin.y)?;
+    let crack_xy: Vec<[f64; 2]> = crack
+        .segments
+        .iter()
+        .map(|s| [s.a.x, s.a.y])
+        .chain(crack.segments.last().map(|s| [s.b.x, s.b.y]))
+        .collect();
+    out.set_item(
+        "crack_mm",
+        PyArray2::from_vec2(py, &crack_xy.iter().map(|p| p.to_vec()).collect::<Vec<_>>())
+            .map_err(value_error)?,
+    )?;
+    match acsm_icu::planner::plan(&map, &cfg.planner) {
+        Ok(plan) => {
+            let xy: Vec<Vec<f64>> = plan.points.iter().map(|p| vec![p.x, p.y]).collect();
+            out.set_item(
+                "path_mm",
+                PyArray2::from_vec2(py, &xy).map_err(value_error)?,
+            )?;
+            out.set_item("plan_error", py.None())?;
+        }
+        Err(e) => {
+            out.set_item("path_mm", numpy::PyArray2::<f64>::zeros(py, [0, 2], false))?;
+            out.set_item("plan_error", e.to_string())?;
+        }
+    }
+    let (lines, width) = (frame.lines, frame.width);
+    let arr = PyArray1::from_vec(py, frame.pixels)
+        .reshape([lines, width])
+        .map_err(value_error)?;
+    out.set_item("image", arr)?;
+    Ok(out)
+}
+
 #[pymodule(gil_used = false)]
 mod _acsm {
     #[pymodule_export]
     use super::{
         _sosfilt_rows, PathTracker, ReportLaw, SlideSolver, butter_sos, cheby1_sos, compare_sensor,
         detect_crack, read_mcap, render_road, scara_forward, scara_inverse, scenarios, simulate,
-        sosfilt_zi, sweep, vss_tiles,
+        sosfilt_zi, sweep, vss_plan, vss_tiles,
     };
 
     #[pymodule_export]

@@ -14,10 +14,11 @@
 //!    ratio it does not change when a shadow, the light's fall across the lane or the lens
 //!    scales the grey.
 //!
-//! The thresholds are in units of the texture's own spread of that strength (the median
-//! and 1.4826 × MAD over every pixel of a block of 8 × 4 tiles: a coarse, contrasty texture
-//! raises them, a fine one lowers them; the few crack pixels do not move a median), and
-//! never below `min_relative`. Pixels above `high` seed the crack, and pixels above `low`
+//! The thresholds are in units of the texture's own spread of that strength (per tile the
+//! median and 1.4826 × MAD; per block of 8 × 4 tiles the median of the medians and the
+//! upper quartile of the spreads — smooth paint or sealant tiles do not shrink it, nor do
+//! the few crack tiles raise it: a coarse, contrasty texture raises the thresholds, a fine
+//! one lowers them), and never below `min_relative`. Pixels above `high` seed the crack, and pixels above `low`
 //! that touch a seed (8-connected) join it (hysteresis, Canny 1986). A tile is a crack
 //! tile when it holds at least `min_pixels` of them; its direction number is the
 //! strength-weighted mean of the lines' orientations (doubled angles, so modulo 180°).
@@ -59,8 +60,8 @@ impl Default for BarConfig {
         Self {
             sigma_px: 1.5,
             flank_px: 6.0,
-            high: 4.5,
-            low: 3.0,
+            high: 4.0,
+            low: 2.5,
             min_relative: 0.1,
             anisotropy: 0.5,
             min_pixels: 24,
@@ -196,6 +197,8 @@ struct Strip {
     label: Vec<u8>,
     stack: Vec<usize>,
     sample: Vec<f32>,
+    /// (median, spread) per tile of a block.
+    tile_stats: Vec<(f32, f32)>,
     /// (low, high) per block across.
     thresholds: Vec<(f32, f32)>,
     tiles: Vec<TileSum>,
@@ -227,6 +230,7 @@ impl Strip {
             label: vec![0; n],
             stack: Vec::new(),
             sample: Vec::new(),
+            tile_stats: Vec::new(),
             thresholds: Vec::new(),
             tiles: vec![TileSum::default(); STRIP_TILES * (width / TILE_PX)],
         }
@@ -327,13 +331,40 @@ impl Strip {
         let blocks = w.div_ceil(block_px);
         self.thresholds.clear();
         for bk in 0..blocks {
-            self.sample.clear();
-            for r in (margin..margin + n * TILE_PX).step_by(2) {
-                for p in (bk * block_px..((bk + 1) * block_px).min(w)).step_by(2) {
-                    self.sample.push(self.strength[r * w + p]);
+            // Each tile's own median and spread; the block's median of medians and upper
+            // quartile of spreads. Smooth tiles (paint, sealant, a flat patch) would
+            // shrink a pooled spread and let the texture beside them through; a quartile
+            // ignores up to three tiles in four of them, and the few crack tiles too.
+            self.tile_stats.clear();
+            for di in 0..n {
+                for tj in bk * BLOCK_TILES..((bk + 1) * BLOCK_TILES).min(w / TILE_PX) {
+                    self.sample.clear();
+                    for r in (margin + di * TILE_PX..margin + (di + 1) * TILE_PX).step_by(2) {
+                        for p in (tj * TILE_PX..(tj + 1) * TILE_PX).step_by(2) {
+                            self.sample.push(self.strength[r * w + p]);
+                        }
+                    }
+                    self.tile_stats.push(median_and_scale(&mut self.sample));
                 }
             }
-            let (median, spread) = median_and_scale(&mut self.sample);
+            let (median, spread) = if self.tile_stats.is_empty() {
+                (0.0, 0.0)
+            } else {
+                let k = self.tile_stats.len();
+                let mid = k / 2;
+                let median = self
+                    .tile_stats
+                    .select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0))
+                    .1
+                    .0;
+                let q3 = (3 * k) / 4;
+                let spread = self
+                    .tile_stats
+                    .select_nth_unstable_by(q3.min(k - 1), |a, b| a.1.total_cmp(&b.1))
+                    .1
+                    .1;
+                (median, spread)
+            };
             let floor = cfg.min_relative;
             self.thresholds.push((
                 (median + cfg.low * spread).max(floor),

@@ -18,6 +18,7 @@ from ._acsm import (
     simulate,
     sosfilt_zi,
     sweep,
+    vss_plan,
     vss_tiles,
 )
 from . import _acsm
@@ -42,6 +43,7 @@ __all__ = [
     "sosfilt",
     "sosfilt_zi",
     "sweep",
+    "vss_plan",
     "vss_tiles",
 ]
 

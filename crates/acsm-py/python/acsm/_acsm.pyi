@@ -210,3 +210,27 @@ def vss_tiles(
     baseline); thresholds from `[vss.histogram]` / `[vss.bar]` of config. x0_mm, y0_mm
     (default: a 12 ft line centred on the lane) and pixel_mm place the tiles on the road.
     ValueError for an image smaller than a tile, a bad detector or threshold."""
+
+
+class VssPlan(TypedDict):
+    image: npt.NDArray[np.uint8]
+    pixel_mm: float
+    x0_mm: float
+    y0_mm: float
+    tiles: Tiles
+    truth: Tiles
+    crack_mm: npt.NDArray[np.float64]
+    path_mm: npt.NDArray[np.float64]
+    plan_error: Optional[str]
+
+def vss_plan(
+    crack: Union[str, PathLike[str], npt.NDArray[np.float64], None] = None,
+    scenario: Optional[str] = None,
+    seed: int = 1,
+    config: Optional[str] = None,
+    preset: Literal["default", "report-gmf"] = "default",
+) -> VssPlan:
+    """What Modes 1 and 3 start from: the camera's image of the tile grid over the
+    workspace (robot frame, mm), the tiles the VSS reports (`[vss] source = "image"`: found
+    by `[vss] detector` in that image; else the emulated output), the true tiles, the crack,
+    and the path the ICU plans (through the VOC's error), or why it plans none."""
