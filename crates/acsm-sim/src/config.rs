@@ -547,6 +547,7 @@ impl SimConfig {
         v.histogram.validate()?;
         v.bar.validate()?;
         v.camera.check()?;
+        v.voc.check()?;
         if v.source == crate::vss::VssSource::Image {
             // The image's tiles are 32 pixels: the grid must be too.
             let image_tile = acsm_vss::TILE_PX as f64 * v.camera.pixel_mm;

@@ -33,6 +33,7 @@ pub mod rig;
 pub mod scenario;
 pub mod sim;
 pub mod sweep;
+pub mod voc;
 pub mod vss;
 
 pub use config::SimConfig;

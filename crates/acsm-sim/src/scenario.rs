@@ -171,6 +171,17 @@ pub const SCENARIOS: &[Scenario] = &[
         random_voc_error,
     ),
     row(
+        "rough-pixels",
+        "a rough crack (seeded) as the VSS finds it in the camera's image (the bar filter), carried 40 ft by the VOC's wheel encoders",
+        0.0,
+        rough,
+        |_, c| {
+            c.vss.source = crate::vss::VssSource::Image;
+            c.vss.detector = crate::vss::VssDetector::Bar;
+            c.vss.voc.model = crate::voc::VocModel::Encoders;
+        },
+    ),
+    row(
         "false-crack",
         "a sealed crack: the VSS sees it, the LSS finds nothing (§4.8.2)",
         0.0,

@@ -83,6 +83,9 @@ pub struct VssConfig {
     pub camera: CameraConfig,
     pub histogram: HistogramConfig,
     pub bar: BarConfig,
+    /// How the VOC's error arises: configured (`voc_offset_mm`, `voc_drift_mm_per_m`) or
+    /// from its wheel encoders over the 40 ft drive.
+    pub voc: crate::voc::VocConfig,
 }
 
 impl Default for VssConfig {
@@ -102,6 +105,7 @@ impl Default for VssConfig {
             camera: CameraConfig::default(),
             histogram: HistogramConfig::default(),
             bar: BarConfig::default(),
+            voc: crate::voc::VocConfig::default(),
         }
     }
 }
@@ -117,19 +121,33 @@ pub fn observe(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
     }
 }
 
-fn empty_map(cfg: &VssConfig) -> TileMap {
-    let tile = cfg.tile_mm;
+/// Where the VOC puts the grid: the configured error, or its wheels' (`[vss.voc]`).
+fn placement(cfg: &VssConfig, seed: u64) -> VocPlacement {
     let origin = Point::new(cfg.grid_origin_mm[0], cfg.grid_origin_mm[1]);
+    let (offset, drift_per_mm) = match cfg.voc.model {
+        crate::voc::VocModel::Configured => (
+            Point::new(cfg.voc_offset_mm[0], cfg.voc_offset_mm[1]),
+            cfg.voc_drift_mm_per_m / 1000.0,
+        ),
+        crate::voc::VocModel::Encoders => {
+            let e = cfg.voc.error(seed);
+            (e.offset, e.drift_per_mm)
+        }
+    };
+    VocPlacement {
+        origin: origin + Point::new(0.5, 0.5) * cfg.tile_mm,
+        offset,
+        drift_per_mm,
+    }
+}
+
+fn empty_map(cfg: &VssConfig, seed: u64) -> TileMap {
     TileMap::new(
         GRID.0,
         GRID.1,
-        tile,
+        cfg.tile_mm,
         cfg.direction_step_deg,
-        VocPlacement {
-            origin: origin + Point::new(0.5, 0.5) * tile,
-            offset: Point::new(cfg.voc_offset_mm[0], cfg.voc_offset_mm[1]),
-            drift_per_mm: cfg.voc_drift_mm_per_m / 1000.0,
-        },
+        placement(cfg, seed),
     )
 }
 
@@ -144,7 +162,7 @@ pub fn observe_image(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
         VssDetector::Bar => acsm_vss::bar::detect(&frame.image(), &cfg.bar)
             .expect("SimConfig::check validates the detector"),
     };
-    let mut map = empty_map(cfg);
+    let mut map = empty_map(cfg, seed);
     for (cell, d) in map.cells.iter_mut().zip(&found.cells) {
         *cell = d.map(|n| Tile { direction: Some(n) });
     }
@@ -172,17 +190,7 @@ fn observe_output(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
     let tile = cfg.tile_mm;
     let origin = Point::new(cfg.grid_origin_mm[0], cfg.grid_origin_mm[1]);
     let (cols, rows) = GRID;
-    let mut map = TileMap::new(
-        cols,
-        rows,
-        tile,
-        cfg.direction_step_deg,
-        VocPlacement {
-            origin: origin + Point::new(0.5, 0.5) * tile,
-            offset: Point::new(cfg.voc_offset_mm[0], cfg.voc_offset_mm[1]),
-            drift_per_mm: cfg.voc_drift_mm_per_m / 1000.0,
-        },
-    );
+    let mut map = empty_map(cfg, seed);
     // Per tile, the sum of the doubled-angle unit vectors of the crack inside it (a mean
     // direction modulo 180°).
     let mut sums = vec![Point::zeros(); cols * rows];
