@@ -298,14 +298,15 @@ def test_render_road_gives_the_camera_image_and_vss_tiles_find_its_cracks(tmp_pa
     again, _ = acsm.render_road("directions", seed=3, x_mm=0.0, lines=2000)
     assert np.array_equal(img, again)
     assert not np.array_equal(img, acsm.render_road("directions", seed=4, x_mm=0.0, lines=2000)[0])
-    for detector in ("histogram", "bar"):
+    # The report's detector has no 5 x 5 grid within two tiles of the image's ends.
+    for detector, least in (("histogram", 0.7), ("bar", 0.9)):
         t = acsm.vss_tiles(img, detector=detector, y0_mm=info["y0_mm"])
         found = set(zip(t["i"].tolist(), t["j"].tolist()))
         near = sum(
             any((i + a, j + b) in found for a in (-1, 0, 1) for b in (-1, 0, 1))
             for i, j in zip(truth["i"].tolist(), truth["j"].tolist())
         )
-        assert near >= 0.8 * len(truth["i"]), (detector, near, len(truth["i"]))
+        assert near >= least * len(truth["i"]), (detector, near, len(truth["i"]))
         assert t["direction"].dtype == np.uint8 and t["direction"].max() <= 7
         # Tile centres on the road: 50.8 mm apart, as the tiles.
         assert np.allclose(t["x_mm"], (t["i"] + 0.5) * 50.8)
@@ -329,3 +330,19 @@ def test_render_road_gives_the_camera_image_and_vss_tiles_find_its_cracks(tmp_pa
     bad.write_text("feature,x_mm,y_mm\nstain,0,0\nstain,1,1\n")
     with pytest.raises(ValueError, match="line 2"):
         acsm.render_road(str(bad))
+
+
+def test_vss_plan_gives_the_grid_the_tiles_and_the_icus_path():
+    cfg = '[vss]\nsource = "image"\ndetector = "bar"\n'
+    p = acsm.vss_plan(scenario="rough", seed=3, config=cfg)
+    assert p["image"].shape == (48 * 32, 24 * 32) and p["plan_error"] is None
+    # The path runs along the crack: every path point within a tile of the centreline.
+    crack = p["crack_mm"]
+    for x, y in p["path_mm"]:
+        d = np.min(np.hypot(crack[:, 0] - x, crack[:, 1] - y))
+        assert d < 50.8, (x, y, d)
+    assert len(p["path_mm"]) >= 10
+    # A sealed crack alone: the bar filter sees no crack, the ICU plans no path.
+    sealed = np.array([[0.0, 0.0, 0.0], [900.0, 20.0, 0.0]])
+    q = acsm.vss_plan(crack=sealed, config=cfg)
+    assert q["plan_error"] and len(q["path_mm"]) == 0
