@@ -47,3 +47,27 @@ def test_every_flag_has_help_and_every_subcommand_an_example():
             m = re.match(r"\s+(?:-\w, )?(--[\w-]+)(?: <[^>]+>)?\s*(.*)", b, re.S)
             if m:
                 assert m.group(2).strip(), f"{c} {m.group(1)}: no help text"
+
+
+def test_vss_scores_both_detectors_and_writes_the_images(tmp_path):
+    png, overlay = tmp_path / "road.png", tmp_path / "tiles.png"
+    r = run("vss", "--road", "directions", "--seed", "3", "--png", str(png),
+            "--overlay", str(overlay), "--overlay-scale", "4", "--summary-json", "-")
+    s = json.loads(r.stdout)
+    assert s["lines"] == int(20000 / (25.4 / 16)) and s["pixels"] == 2304
+    assert s["truth_tiles"] > 100
+    bar, hist = s["detectors"]["bar"], s["detectors"]["histogram"]
+    assert bar["recall"] > 0.95 and bar["precision"] > 0.95
+    assert 0.5 < hist["recall"] <= 1.0 and hist["false_tiles_per_m"] >= 0
+    assert s["render_lines_per_s"] > 0 and "acsm vss" in r.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert overlay.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_vss_refuses_a_bad_road_file_and_an_unknown_road_by_name(tmp_path):
+    bad = tmp_path / "road.csv"
+    bad.write_text("feature,id,x_mm,y_mm\nstain,a,0,0\nstain,a,10,10\n")
+    r = subprocess.run([str(BIN), "vss", "--road-file", str(bad)], capture_output=True, text=True)
+    assert r.returncode != 0 and "line 2" in r.stderr and "polygon" in r.stderr, r.stderr
+    r = subprocess.run([str(BIN), "vss", "--road", "motorway"], capture_output=True, text=True)
+    assert r.returncode != 0 and "no built-in road" in r.stderr and "lane" in r.stderr
