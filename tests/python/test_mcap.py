@@ -186,3 +186,32 @@ def test_after_sigkill_the_whole_chunks_are_read_and_recovered(tmp_path):
     with open(out, "rb") as f:
         n = _count(make_reader(f))
     assert n == got, (n, got)
+
+
+def test_the_scene_channel_draws_the_crack_the_vss_tiles_and_each_icu_path(tmp_path):
+    """Issue #13/#14: Foxglove's 3D panel draws foxglove.SceneUpdate line primitives (metres):
+    the crack once, the VSS's tiles as stroke pairs where the ICU planned from them, and the
+    ICU's path each time one arrives — here from tiles found in the camera's image."""
+    cfg = tmp_path / "image.toml"
+    cfg.write_text('[vss]\nsource = "image"\ndetector = "bar"\n')
+    log = tmp_path / "scene.mcap"
+    subprocess.run([str(BIN), "sim", "--scenario", "rough", "--seed", "4", "--mode", "3",
+                    "--config", str(cfg), "--mcap", str(log)], check=True, capture_output=True)
+    ids = {}
+    with open(log, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages(topics=["/scene"]):
+            assert schema.name == "foxglove.SceneUpdate"
+            for e in json.loads(message.data)["entities"]:
+                (line,) = e["lines"]
+                ids.setdefault(e["id"], []).append(line)
+    assert {"crack", "vss_tiles", "icu_path"} <= set(ids), ids.keys()
+    crack = ids["crack"][0]
+    assert crack["type"] == 0 and len(crack["points"]) > 10
+    tiles = ids["vss_tiles"][0]
+    assert tiles["type"] == 2 and len(tiles["points"]) % 2 == 0 and len(tiles["points"]) >= 20
+    # Metres: the crack spans about a metre of x; every tile stroke is 0.8 tile long.
+    xs = [p["x"] for p in crack["points"]]
+    assert 0.5 < max(xs) - min(xs) < 3.0
+    p = tiles["points"]
+    for a, b in zip(p[::2], p[1::2]):
+        assert abs(((a["x"] - b["x"]) ** 2 + (a["y"] - b["y"]) ** 2) ** 0.5 - 0.8 * 0.0508) < 1e-6

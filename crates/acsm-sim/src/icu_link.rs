@@ -9,6 +9,7 @@ use acsm_core::path::Waypoint;
 use acsm_core::supervisor::Signal;
 use acsm_icu::end::{Icu, IcuAction};
 use acsm_icu::planner::{PlanError, plan};
+use acsm_icu::tiles::TileMap;
 use acsm_karel::icu::{MAX_POINTS, PathPoint, StatusKind};
 use acsm_lss::Crack;
 use std::collections::VecDeque;
@@ -29,11 +30,10 @@ pub struct IcuSim {
 }
 
 impl IcuSim {
-    /// The ICU as it is when the crack reaches the robot: the emulated VSS has seen it, the
+    /// The ICU as it is when the crack reaches the robot: the VSS has seen it (`tiles`), the
     /// planner has made the path.
-    pub fn plan(crack: &Crack, cfg: &SimConfig, seed: u64) -> Result<Self, PlanError> {
-        let tiles = crate::vss::observe(crack, &cfg.vss, seed);
-        let plan = plan(&tiles, &cfg.planner)?;
+    pub fn plan(tiles: &TileMap, cfg: &SimConfig) -> Result<Self, PlanError> {
+        let plan = plan(tiles, &cfg.planner)?;
         Ok(Self {
             icu: Icu::new(plan, &cfg.planner),
             to_rps: VecDeque::new(),

@@ -2,7 +2,8 @@
 //!
 //! Channels: `/crack` (ground-truth centreline, once), `/tool/pose` (foxglove.PoseInFrame),
 //! `/tool/true_offset`, `/lss/profile` (heights), `/lss/offset` (raw and filtered), `/command`
-//! (targets and program state), `/events`. The file is flushed every [`FLUSH_EVERY_S`] of
+//! (targets and program state), `/events`, and `/scene` (`foxglove.SceneUpdate`: the crack,
+//! the VSS's tiles and each ICU path as line strips Foxglove's 3D panel draws). The file is flushed every [`FLUSH_EVERY_S`] of
 //! simulated time so that a crash loses at most the open chunk; [`McapRecorder::finish`]
 //! writes the summary section.
 
@@ -152,6 +153,134 @@ pub mod messages {
         pub state_code: f64,
     }
 
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct Color {
+        pub r: f64,
+        pub g: f64,
+        pub b: f64,
+        pub a: f64,
+    }
+
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct Duration {
+        pub sec: u64,
+        pub nsec: u64,
+    }
+
+    /// Foxglove's `foxglove.LinePrimitive` (metres): `type` 0 a strip, 2 a list of pairs.
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct LinePrimitive {
+        #[serde(rename = "type")]
+        pub kind: u8,
+        pub pose: PoseMsg,
+        pub thickness: f64,
+        pub scale_invariant: bool,
+        pub points: Vec<Vector3>,
+        pub color: Color,
+        pub colors: Vec<Color>,
+        pub indices: Vec<u32>,
+    }
+
+    /// Foxglove's `foxglove.SceneEntity`, with lines only (the other primitives empty).
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct SceneEntity {
+        pub timestamp: Time,
+        pub frame_id: String,
+        pub id: String,
+        pub lifetime: Duration,
+        pub frame_locked: bool,
+        pub metadata: Vec<serde_json::Value>,
+        pub arrows: Vec<serde_json::Value>,
+        pub cubes: Vec<serde_json::Value>,
+        pub spheres: Vec<serde_json::Value>,
+        pub cylinders: Vec<serde_json::Value>,
+        pub lines: Vec<LinePrimitive>,
+        pub triangles: Vec<serde_json::Value>,
+        pub texts: Vec<serde_json::Value>,
+        pub models: Vec<serde_json::Value>,
+    }
+
+    /// `/scene`: Foxglove's `foxglove.SceneUpdate` — an entity replaces the one of its id.
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct SceneUpdate {
+        pub deletions: Vec<serde_json::Value>,
+        pub entities: Vec<SceneEntity>,
+    }
+
+    impl SceneUpdate {
+        /// One entity `id` of one line primitive through `points_mm` (`list`: pairs).
+        pub fn lines(
+            t_s: f64,
+            id: &str,
+            points_mm: &[[f64; 2]],
+            list: bool,
+            rgba: [f64; 4],
+        ) -> Self {
+            let identity = PoseMsg {
+                position: Vector3 {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                },
+                orientation: Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                    w: 1.0,
+                },
+            };
+            let ns = (t_s.max(0.0) * 1e9) as u64;
+            Self {
+                deletions: Vec::new(),
+                entities: vec![SceneEntity {
+                    timestamp: Time {
+                        sec: ns / 1_000_000_000,
+                        nsec: ns % 1_000_000_000,
+                    },
+                    frame_id: "world".into(),
+                    id: id.into(),
+                    lifetime: Duration { sec: 0, nsec: 0 },
+                    frame_locked: false,
+                    metadata: Vec::new(),
+                    arrows: Vec::new(),
+                    cubes: Vec::new(),
+                    spheres: Vec::new(),
+                    cylinders: Vec::new(),
+                    lines: vec![LinePrimitive {
+                        kind: if list { 2 } else { 0 },
+                        pose: identity,
+                        thickness: 0.004,
+                        scale_invariant: false,
+                        points: points_mm
+                            .iter()
+                            .map(|p| Vector3 {
+                                x: p[0] / 1000.0,
+                                y: p[1] / 1000.0,
+                                z: 0.0,
+                            })
+                            .collect(),
+                        color: Color {
+                            r: rgba[0],
+                            g: rgba[1],
+                            b: rgba[2],
+                            a: rgba[3],
+                        },
+                        colors: Vec::new(),
+                        indices: Vec::new(),
+                    }],
+                    triangles: Vec::new(),
+                    texts: Vec::new(),
+                    models: Vec::new(),
+                }],
+            }
+        }
+    }
+
     /// `/icu`: a status frame to the ICU or a path download from it (App. G).
     #[derive(Serialize, JsonSchema)]
     #[serde(deny_unknown_fields)]
@@ -183,7 +312,7 @@ impl McapRecorder {
             .profile("")
             .create(BufWriter::new(file))?;
         use messages as m;
-        let defs: [(&'static str, &str, Vec<u8>); 9] = [
+        let defs: [(&'static str, &str, Vec<u8>); 10] = [
             ("/crack", "acsm.Crack", schema::<m::Crack>()),
             (
                 "/tool/pose",
@@ -205,6 +334,7 @@ impl McapRecorder {
                 schema::<m::SupervisorTransition>(),
             ),
             ("/icu", "acsm.IcuMessage", schema::<m::IcuMessage>()),
+            ("/scene", "foxglove.SceneUpdate", schema::<m::SceneUpdate>()),
         ];
         let mut ch = BTreeMap::new();
         for (topic, name, schema) in defs {
@@ -225,6 +355,11 @@ impl McapRecorder {
             .chain(crack.segments.iter().map(|s| s.b))
             .map(|p| [p.x, p.y])
             .collect();
+        r.write(
+            "/scene",
+            0.0,
+            &messages::SceneUpdate::lines(0.0, "crack", &pts, false, [1.0, 0.85, 0.0, 1.0]),
+        );
         r.write(
             "/crack",
             0.0,
@@ -409,12 +544,43 @@ impl Recorder for McapRecorder {
             },
         );
     }
+    fn tiles(&mut self, t_s: f64, tiles: &acsm_icu::tiles::TileMap) {
+        // Each crack tile as a stroke along its direction number through the VOC's centre.
+        let mut pts = Vec::new();
+        for row in 0..tiles.rows {
+            for col in 0..tiles.cols {
+                if let Some(t) = tiles.get(col, row) {
+                    let c = tiles.centre(col as f64, row as f64);
+                    let h = t.direction.map_or(0.0, |n| tiles.direction_rad(n));
+                    let d =
+                        acsm_core::geometry::Point::new(h.cos(), h.sin()) * (0.4 * tiles.tile_mm);
+                    pts.push([c.x - d.x, c.y - d.y]);
+                    pts.push([c.x + d.x, c.y + d.y]);
+                }
+            }
+        }
+        if !pts.is_empty() {
+            self.write(
+                "/scene",
+                t_s,
+                &messages::SceneUpdate::lines(t_s, "vss_tiles", &pts, true, [0.9, 0.1, 0.1, 1.0]),
+            );
+        }
+    }
     fn icu(&mut self, t_s: f64, message: IcuMessage) {
         let (direction, kind, at, path) = message.parts();
         let pts: Vec<[f64; 3]> = path
             .iter()
             .map(|w| [w.x_mm, w.y_mm, w.heading_rad.to_degrees()])
             .collect();
+        if !path.is_empty() {
+            let xy: Vec<[f64; 2]> = path.iter().map(|w| [w.x_mm, w.y_mm]).collect();
+            self.write(
+                "/scene",
+                t_s,
+                &messages::SceneUpdate::lines(t_s, "icu_path", &xy, false, [0.2, 0.8, 0.2, 1.0]),
+            );
+        }
         self.write(
             "/icu",
             t_s,

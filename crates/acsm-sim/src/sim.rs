@@ -144,6 +144,8 @@ pub trait Recorder {
     fn state(&mut self, _t_s: f64, _mode: Mode, _transition: &Transition) {}
     /// A message on the ICU link.
     fn icu(&mut self, _t_s: f64, _message: IcuMessage) {}
+    /// The tiles the VSS reported, as the ICU plans from them (Modes 1 and 3).
+    fn tiles(&mut self, _t_s: f64, _tiles: &acsm_icu::tiles::TileMap) {}
     /// True when the run should stop now (a signal): it ends with
     /// [`EndReason::Interrupted`], and the recorder can still finish its log.
     fn cancelled(&self) -> bool {
@@ -217,7 +219,9 @@ impl Program {
                     recorder.state(0.0, mode, &t);
                     None
                 } else {
-                    let icu = match IcuSim::plan(crack, cfg, seed) {
+                    let tiles = crate::vss::observe(crack, &cfg.vss, seed);
+                    recorder.tiles(0.0, &tiles);
+                    let icu = match IcuSim::plan(&tiles, cfg) {
                         Ok(icu) => icu,
                         // What the VSS saw made no path: the robot never starts.
                         Err(e) => {
