@@ -70,6 +70,17 @@ pub enum CrackLoadError {
     },
 }
 
+/// A file's text without its byte-order mark, and its header: the first line that is not
+/// blank or a `#` comment (0-based) — or `NoHeader`.
+pub(crate) fn header(text: &str) -> Result<(&str, usize, &str), CrackFileError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    text.lines()
+        .enumerate()
+        .find(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .map(|(at, line)| (text, at, line))
+        .ok_or(CrackFileError::NoHeader)
+}
+
 /// The field delimiter a header line uses: whichever of `,` `;` and tab it holds most of
 /// (a spreadsheet's choice by locale), `,` if none.
 pub(crate) fn sniff_delimiter(header_line: &str) -> u8 {
@@ -151,14 +162,7 @@ impl Crack {
     /// header leaves out (`x_mm,y_mm` then `0,0,4`: a 4 mm wide segment).
     pub fn parse_csv(text: &str) -> Result<Self, CrackFileError> {
         const COLUMNS: [&str; 4] = ["x_mm", "y_mm", "width_mm", "depth_mm"];
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let Some((header_at, header_line)) = text
-            .lines()
-            .enumerate()
-            .find(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-        else {
-            return Err(CrackFileError::NoHeader);
-        };
+        let (text, header_at, header_line) = header(text)?;
         let header_line_no = header_at + 1;
         let delimiter = sniff_delimiter(header_line);
         let mut reader = csv::ReaderBuilder::new()
@@ -303,19 +307,19 @@ impl Crack {
 
     pub fn to_csv(&self) -> String {
         let mut s = String::from("x_mm,y_mm,width_mm,depth_mm\n");
-        for seg in &self.segments {
-            s += &format!(
-                "{:.3},{:.3},{:.3},{:.3}\n",
-                seg.a.x, seg.a.y, seg.width_mm, seg.depth_mm
-            );
-        }
-        if let Some(last) = self.segments.last() {
-            s += &format!(
-                "{:.3},{:.3},{:.3},{:.3}\n",
-                last.b.x, last.b.y, last.width_mm, last.depth_mm
-            );
+        for (p, w, d) in self.vertices() {
+            s += &format!("{:.3},{:.3},{w:.3},{d:.3}\n", p.x, p.y);
         }
         s
+    }
+
+    /// The file's rows: every vertex with the cross-section of the segment it starts (the
+    /// last vertex repeats the last segment's, as the file does).
+    pub fn vertices(&self) -> impl Iterator<Item = (Point, f64, f64)> + '_ {
+        self.segments
+            .iter()
+            .map(|g| (g.a, g.width_mm, g.depth_mm))
+            .chain(self.segments.last().map(|g| (g.b, g.width_mm, g.depth_mm)))
     }
 
     pub fn length_mm(&self) -> f64 {

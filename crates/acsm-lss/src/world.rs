@@ -220,14 +220,7 @@ impl Road {
 
     /// Parses a road file (module docs), or a plain crack file (SPEC §2.1).
     pub fn parse_csv(text: &str) -> Result<Self, CrackFileError> {
-        let body = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let Some((header_at, header_line)) = body
-            .lines()
-            .enumerate()
-            .find(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-        else {
-            return Err(CrackFileError::NoHeader);
-        };
+        let (body, header_at, header_line) = crate::crack::header(text)?;
         let delimiter = crate::crack::sniff_delimiter(header_line);
         let names: Vec<String> = header_line
             .split(delimiter as char)
@@ -396,17 +389,8 @@ impl Road {
         let mut s = String::from("feature,id,x_mm,y_mm,width_mm,depth_mm,shade\n");
         s += &format!("lane,,{:.3},{:.3},,,\n", self.length_mm, self.width_mm);
         for (k, c) in self.cracks.iter().enumerate() {
-            for seg in &c.segments {
-                s += &format!(
-                    "crack,{k},{:.3},{:.3},{:.3},{:.3},\n",
-                    seg.a.x, seg.a.y, seg.width_mm, seg.depth_mm
-                );
-            }
-            if let Some(last) = c.segments.last() {
-                s += &format!(
-                    "crack,{k},{:.3},{:.3},{:.3},{:.3},\n",
-                    last.b.x, last.b.y, last.width_mm, last.depth_mm
-                );
+            for (p, w, d) in c.vertices() {
+                s += &format!("crack,{k},{:.3},{:.3},{w:.3},{d:.3},\n", p.x, p.y);
             }
         }
         for (k, m) in self.marks.iter().enumerate() {

@@ -351,10 +351,7 @@ impl McapRecorder {
             error: None,
             cancel: None,
         };
-        let pts: Vec<[f64; 2]> = std::iter::once(crack.start())
-            .chain(crack.segments.iter().map(|s| s.b))
-            .map(|p| [p.x, p.y])
-            .collect();
+        let pts: Vec<[f64; 2]> = crack.vertices().map(|(p, _, _)| [p.x, p.y]).collect();
         r.write(
             "/scene",
             0.0,
