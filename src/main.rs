@@ -92,9 +92,7 @@ enum CliError {
     Progress(#[from] indicatif::style::TemplateError),
     #[error("{path}: {message}")]
     Image { path: PathBuf, message: String },
-    #[error(
-        "no built-in road {0:?}: one of lane, directions, clean, stains, shadows, sealed, paint, tyres, patches, joints"
-    )]
+    #[error("no built-in road {0:?}: one of {list}", list = acsm_lss::world::Road::SCENARIOS.join(", "))]
     UnknownRoad(String),
     #[error("the configuration does not serialise: {0}")]
     Serialise(#[from] toml::ser::Error),
