@@ -198,6 +198,12 @@ pub struct LssEmulator {
     /// Scratch of the sensor effects: the ideal heights and a blurred copy.
     ideal: Vec<f64>,
     blurred: Vec<f64>,
+    /// The road's marks the laser sees by their height (issue #13): paint raised, a joint
+    /// with depth a groove; stains, shadows and tyre marks none (the camera's, not the
+    /// laser's). See [`Self::with_marks`].
+    marks: Vec<crate::world::Mark>,
+    /// The marks the last scan line crossed (kept: no allocation once grown).
+    near_marks: Vec<usize>,
 }
 
 const NOISE_TABLE: usize = 1 << 14;
@@ -220,7 +226,15 @@ impl LssEmulator {
             near: Vec::new(),
             ideal: Vec::new(),
             blurred: Vec::new(),
+            marks: Vec::new(),
+            near_marks: Vec::new(),
         }
+    }
+
+    /// Scans a road with these marks beside the crack (a road file's, `acsm_lss::world`).
+    pub fn with_marks(mut self, marks: Vec<crate::world::Mark>) -> Self {
+        self.marks = marks;
+        self
     }
 
     /// Centre of the scan line for a tool at `tool`.
@@ -269,6 +283,22 @@ impl LssEmulator {
                     .filter(|&k| crack.segments[k].closest(centre).1 < half + 250.0),
             );
         }
+        // Marks whose box the scan line's box meets, and that have a height to see.
+        let mut near_marks = core::mem::take(&mut self.near_marks);
+        near_marks.clear();
+        let (a, b) = (centre - normal * half, centre + normal * half);
+        let (lo, hi) = (a.inf(&b), a.sup(&b));
+        for (k, m) in self.marks.iter().enumerate() {
+            let (mlo, mhi) = m.bounds();
+            if m.height_mm != 0.0
+                && mlo.x <= hi.x
+                && mhi.x >= lo.x
+                && mlo.y <= hi.y
+                && mhi.y >= lo.y
+            {
+                near_marks.push(k);
+            }
+        }
         let sensor = self.cfg.sensor_effects();
         let mut ideal = core::mem::take(&mut self.ideal);
         if sensor {
@@ -312,6 +342,16 @@ impl LssEmulator {
             if beside {
                 z += self.beside(crack, &beside_segments, p, texture, &mut cut);
             }
+            for &m in &near_marks {
+                let mark = &self.marks[m];
+                if mark.signed_distance(p) < 0.0 {
+                    z += match mark.kind {
+                        // Paint fills the texture and stands proud of the road's mean.
+                        crate::world::MarkKind::Paint => mark.height_mm - 0.9 * texture,
+                        _ => mark.height_mm,
+                    };
+                }
+            }
             z -= cut;
             z += self.cfg.cross_slope * p.y;
             if sensor {
@@ -327,6 +367,7 @@ impl LssEmulator {
             *h = if drop { f32::NAN } else { z as f32 };
         }
         self.near = near;
+        self.near_marks = near_marks;
         if sensor {
             self.sensor_effects(&ideal, out);
         }
@@ -617,5 +658,70 @@ mod tests {
         lss.scan(&crack, &Pose::new(100.0, 0.0, 0.0), &mut prof);
         let d = detect(&DetectorConfig::default(), &prof, lss.cfg.spacing_mm()).unwrap();
         assert!(d.crack().is_none(), "{d:?}");
+    }
+
+    #[test]
+    fn the_laser_sees_paint_raised_and_a_stain_or_a_shadow_not_at_all() {
+        use crate::world::{Mark, MarkKind};
+        let crack =
+            Crack::from_vertices(&[Point::new(0.0, 0.0), Point::new(1000.0, 0.0)], 6.0, 10.0);
+        let band = |kind, y0: f64, y1: f64| {
+            let mut m = Mark::new(kind, vec![Point::new(50.0, y0), Point::new(150.0, y0)]);
+            if kind.is_area() {
+                m.points = vec![
+                    Point::new(50.0, y0),
+                    Point::new(150.0, y0),
+                    Point::new(150.0, y1),
+                    Point::new(50.0, y1),
+                ];
+            } else {
+                m.width_mm = y1 - y0;
+                m.points = vec![
+                    Point::new(50.0, 0.5 * (y0 + y1)),
+                    Point::new(150.0, 0.5 * (y0 + y1)),
+                ];
+            }
+            m
+        };
+        let cfg = ScanConfig {
+            lookahead_mm: 0.0,
+            dropout: 0.0,
+            ..ScanConfig::default()
+        };
+        let scan = |marks: Vec<Mark>| {
+            let mut lss = LssEmulator::new(cfg.clone(), 9).with_marks(marks);
+            let mut prof = vec![0f32; 512];
+            lss.scan(&crack, &Pose::new(100.0, 0.0, 0.0), &mut prof);
+            (prof, lss.cfg.spacing_mm(), lss.cfg.fov_mm)
+        };
+        let (bare, spacing, fov) = scan(Vec::new());
+        // A stain and a shadow over the whole field of view: not a height.
+        for kind in [MarkKind::Stain, MarkKind::Shadow, MarkKind::Tyre] {
+            let (seen, _, _) = scan(vec![band(kind, 15.0, 35.0)]);
+            assert_eq!(seen, bare, "{kind:?}");
+        }
+        // Paint from y = 15 to 35 mm: 2.5 mm proud of the road there, nowhere else.
+        let (painted, _, _) = scan(vec![band(MarkKind::Paint, 15.0, 35.0)]);
+        let y = |i: usize| -fov / 2.0 + i as f64 * spacing;
+        let (mut inside, mut n_in, mut outside) = (0.0, 0, 0.0f64);
+        for i in 0..512 {
+            let dz = (painted[i] - bare[i]) as f64;
+            // The tool looks along +x: the scan line's +u is +y.
+            if y(i) > 17.0 && y(i) < 33.0 {
+                inside += dz;
+                n_in += 1;
+            } else if y(i) < 13.0 || y(i) > 37.0 {
+                outside = outside.max(dz.abs());
+            }
+        }
+        assert!(
+            n_in > 50 && (inside / n_in as f64 - 2.5).abs() < 0.4,
+            "{}",
+            inside / n_in as f64
+        );
+        assert_eq!(outside, 0.0);
+        // The crack is still read where it is.
+        let d = detect(&DetectorConfig::default(), &painted, spacing).unwrap();
+        assert!(d.crack().is_some_and(|c| c.offset_mm.abs() < 1.5), "{d:?}");
     }
 }

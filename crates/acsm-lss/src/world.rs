@@ -27,7 +27,8 @@
 //! | `lane` | one row: `x_mm` its length, `y_mm` its width | — | — | — |
 //!
 //! A stain, shadow or tyre mark has no depth: the LSS sees the road through it; paint is
-//! raised; a sealed crack and a filled joint are flush.
+//! raised; a sealed crack and a filled joint are flush (the laser's view of the marks:
+//! [`crate::LssEmulator::with_marks`]).
 
 use crate::crack::{Crack, CrackFileError, DEFAULT_DEPTH_MM, DEFAULT_WIDTH_MM};
 use crate::rng::Rng;
