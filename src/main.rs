@@ -33,7 +33,7 @@ fn on_interrupt_set(flag: &'static std::sync::atomic::AtomicBool) {
 }
 use acsm_sim::plot;
 use acsm_sim::scenario::{self, UnknownScenario};
-use acsm_sim::sim::{NoRecorder, Recorder, SimError, SimOutput, run};
+use acsm_sim::sim::{NoRecorder, Recorder, SimError, SimOutput, run_on_road};
 use acsm_sim::sweep::{RunError, RunSpec, SweepError};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -92,6 +92,8 @@ enum CliError {
     Progress(#[from] indicatif::style::TemplateError),
     #[error("{path}: {message}")]
     Image { path: PathBuf, message: String },
+    #[error("{path}: a road for `acsm sim` holds one crack to follow, not {cracks}")]
+    RoadCracks { path: PathBuf, cracks: usize },
     #[error("no built-in road {0:?}: one of {list}", list = acsm_lss::world::Road::SCENARIOS.join(", "))]
     UnknownRoad(String),
     #[error("the configuration does not serialise: {0}")]
@@ -292,7 +294,8 @@ impl ConfigArgs {
 /// The crack: a file, or a built-in scenario and its seed.
 #[derive(clap::Args)]
 struct CrackArgs {
-    /// A crack file (CSV, SPEC §2.1: `x_mm,y_mm[,width_mm[,depth_mm]]`).
+    /// A crack file (CSV, SPEC §2.1: `x_mm,y_mm[,width_mm[,depth_mm]]`); for `acsm sim` also
+    /// a road file with one crack and the marks beside it (see `acsm vss`).
     #[arg(long, conflicts_with = "scenario")]
     crack: Option<PathBuf>,
     /// A built-in scenario (see `acsm scenarios`); default: wandering.
@@ -1139,13 +1142,23 @@ fn sweep(a: SweepArgs) -> Result<(), CliError> {
 fn sim(a: SimArgs) -> Result<(), CliError> {
     let base = a.cfg.load()?;
     let seed = a.crack.seed;
+    let mut marks = Vec::new();
     let (crack, name, cfg) = match (&a.crack.crack, &a.crack.scenario) {
         (Some(path), _) => {
             let mut cfg = base;
             if let Some(m) = a.mode {
                 cfg.supervisor.mode = m;
             }
-            (Crack::read_csv_file(path)?, path.display().to_string(), cfg)
+            // A crack file, or a road file with one crack to follow and its marks beside it.
+            let mut road = acsm_lss::world::Road::read_csv_file(path)?;
+            if road.cracks.len() != 1 {
+                return Err(CliError::RoadCracks {
+                    path: path.clone(),
+                    cracks: road.cracks.len(),
+                });
+            }
+            marks = std::mem::take(&mut road.marks);
+            (road.cracks.remove(0), path.display().to_string(), cfg)
         }
         (None, s) => {
             let name = s.clone().unwrap_or_else(|| "wandering".into());
@@ -1193,14 +1206,14 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
                 path: p.clone(),
                 source,
             })?;
-            let out = run(&crack, &cfg, seed, &mut rec as &mut dyn Recorder)?;
+            let out = run_on_road(&crack, &marks, &cfg, seed, &mut rec as &mut dyn Recorder)?;
             rec.finish().map_err(|source| CliError::Mcap {
                 path: p.clone(),
                 source,
             })?;
             out
         }
-        None => run(&crack, &cfg, seed, &mut NoRecorder)?,
+        None => run_on_road(&crack, &marks, &cfg, seed, &mut NoRecorder)?,
     };
     let wall = started.elapsed().as_secs_f64();
     let s = &out.summary;

@@ -71,3 +71,31 @@ def test_vss_refuses_a_bad_road_file_and_an_unknown_road_by_name(tmp_path):
     assert r.returncode != 0 and "line 2" in r.stderr and "polygon" in r.stderr, r.stderr
     r = subprocess.run([str(BIN), "vss", "--road", "motorway"], capture_output=True, text=True)
     assert r.returncode != 0 and "no built-in road" in r.stderr and "lane" in r.stderr
+
+
+def test_sim_follows_the_crack_of_a_road_file_past_paint_and_a_stain(tmp_path):
+    """Issue #13: a road file's marks lie beside the crack for the LSS (paint raised 2.5 mm,
+    a stain not there) and for the camera; the crack is followed as from a crack file."""
+    road = tmp_path / "road.csv"
+    road.write_text(
+        "feature,id,x_mm,y_mm,width_mm,depth_mm,shade\n"
+        "crack,c,0,0,6,10,\ncrack,c,500,30,6,10,\ncrack,c,1000,0,6,10,\n"
+        "paint,p,-200,65,80,2.5,\npaint,p,1300,65,80,2.5,\n"
+        "stain,s,300,-60,,,0.4\nstain,s,600,-60,,,\nstain,s,600,80,,,\nstain,s,300,80,,,\n"
+    )
+    plain = tmp_path / "crack.csv"
+    plain.write_text("x_mm,y_mm\n0,0\n500,30\n1000,0\n")
+    cfg = tmp_path / "image.toml"
+    cfg.write_text('[vss]\nsource = "image"\ndetector = "bar"\n')
+    for mode, extra in (("2", []), ("3", ["--config", str(cfg)])):
+        s = json.loads(run("sim", "--crack", str(road), "--mode", mode, *extra,
+                           "--summary-json", "-").stdout)
+        assert s["completed"] and s["max_offset_mm"] < 12.7, (mode, s)
+    # The marks change what the sensors see, not which crack is followed.
+    a = json.loads(run("sim", "--crack", str(road), "--summary-json", "-").stdout)
+    b = json.loads(run("sim", "--crack", str(plain), "--summary-json", "-").stdout)
+    assert a["crack_length_mm"] == b["crack_length_mm"]
+    two = tmp_path / "two.csv"
+    two.write_text("feature,id,x_mm,y_mm\ncrack,a,0,0\ncrack,a,900,0\ncrack,b,0,300\ncrack,b,900,300\n")
+    r = subprocess.run([str(BIN), "sim", "--crack", str(two)], capture_output=True, text=True)
+    assert r.returncode != 0 and "one crack to follow, not 2" in r.stderr, r.stderr

@@ -936,7 +936,7 @@ fn vss_plan<'py>(
     cfg.check().map_err(value_error)?;
     let (frame, map) = py.detach(|| {
         (
-            acsm_sim::vss::camera_frame(&crack, &cfg.vss, seed),
+            acsm_sim::vss::camera_frame(&crack, &[], &cfg.vss, seed),
             acsm_sim::vss::observe(&crack, &cfg.vss, seed),
         )
     });

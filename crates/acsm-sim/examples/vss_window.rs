@@ -19,7 +19,7 @@ fn main() {
     }
     .prepare()
     .unwrap();
-    let frame = acsm_sim::vss::camera_frame(&crack, &cfg.vss, seed);
+    let frame = acsm_sim::vss::camera_frame(&crack, &[], &cfg.vss, seed);
     let tiles = acsm_sim::vss::observe(&crack, &cfg.vss, seed);
     let found = acsm_vss::TileDirections {
         along: tiles.cols,

@@ -204,6 +204,7 @@ impl Program {
     /// it planned none, why the run ends before it starts.
     fn new(
         crack: &Crack,
+        marks: &[acsm_lss::world::Mark],
         cfg: &SimConfig,
         seed: u64,
         start: &Pose,
@@ -219,7 +220,7 @@ impl Program {
                     recorder.state(0.0, mode, &t);
                     None
                 } else {
-                    let tiles = crate::vss::observe(crack, &cfg.vss, seed);
+                    let tiles = crate::vss::observe_on_road(crack, marks, &cfg.vss, seed);
                     recorder.tiles(0.0, &tiles);
                     let icu = match IcuSim::plan(&tiles, cfg) {
                         Ok(icu) => icu,
@@ -313,6 +314,19 @@ pub fn run(
     seed: u64,
     recorder: &mut dyn Recorder,
 ) -> Result<SimOutput, SimError> {
+    run_on_road(crack, &[], cfg, seed, recorder)
+}
+
+/// As [`run`], with a road's `marks` beside the crack (a road file, issue #13): the LSS sees
+/// them by their height (paint raised, stains not at all), the VSS camera (`[vss] source =
+/// "image"`) by their grey.
+pub fn run_on_road(
+    crack: &Crack,
+    marks: &[acsm_lss::world::Mark],
+    cfg: &SimConfig,
+    seed: u64,
+    recorder: &mut dyn Recorder,
+) -> Result<SimOutput, SimError> {
     cfg.check()?;
     let dt = cfg.plant.dt_s;
     let sup_cfg = cfg.supervisor_config()?;
@@ -334,8 +348,8 @@ pub fn run(
     let slide = cfg.slide_limits();
     let mut plant =
         KarelPlant::new(cfg.plant, SlideSolver::new(arm, slide), start).map_err(SimError::Start)?;
-    let mut lss = LssPc::new(cfg, seed)?;
-    let (mut program, unplanned) = Program::new(crack, cfg, seed, &start, recorder)?;
+    let mut lss = LssPc::new(cfg, seed, marks)?;
+    let (mut program, unplanned) = Program::new(crack, marks, cfg, seed, &start, recorder)?;
 
     let length = crack.length_mm();
     // Modes 1 and 3 wait for paths on a 4800 baud line: allow for a few.
@@ -587,9 +601,9 @@ struct LssPc {
 }
 
 impl LssPc {
-    fn new(cfg: &SimConfig, seed: u64) -> Result<Self, SimError> {
+    fn new(cfg: &SimConfig, seed: u64, marks: &[acsm_lss::world::Mark]) -> Result<Self, SimError> {
         Ok(Self {
-            sensor: LssEmulator::new(cfg.scan, seed),
+            sensor: LssEmulator::new(cfg.scan, seed).with_marks(marks.to_vec()),
             pipeline: LssPipeline::new(cfg.pipeline())?,
             profile: vec![0f32; cfg.scan.points],
             period_s: 1.0 / cfg.scan.rate_hz,

@@ -115,9 +115,15 @@ const GRID: (usize, usize) = (48, 24);
 
 /// What the VSS reports for `crack` (and the false cracks of `cfg`), seeded.
 pub fn observe(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
+    observe_on_road(crack, &[], cfg, seed)
+}
+
+/// As [`observe`], with a road's marks beside the crack: the camera (`source = "image"`)
+/// sees them; the emulated output does not (its look-alikes are `false_cracks`).
+pub fn observe_on_road(crack: &Crack, marks: &[Mark], cfg: &VssConfig, seed: u64) -> TileMap {
     match cfg.source {
         VssSource::Emulated => observe_output(crack, cfg, seed),
-        VssSource::Image => observe_image(crack, cfg, seed),
+        VssSource::Image => observe_image(crack, marks, cfg, seed),
     }
 }
 
@@ -154,8 +160,8 @@ fn empty_map(cfg: &VssConfig, seed: u64) -> TileMap {
 /// The tiles a detector finds in the camera's image of the grid's window of the road.
 /// The image's tiles are the grid's (32 pixels of `camera.pixel_mm` each: the config's
 /// `tile_mm` should be their 50.8 mm, as `SimConfig::check` insists).
-pub fn observe_image(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
-    let frame = camera_frame(crack, cfg, seed);
+pub fn observe_image(crack: &Crack, marks: &[Mark], cfg: &VssConfig, seed: u64) -> TileMap {
+    let frame = camera_frame(crack, marks, cfg, seed);
     let found = match cfg.detector {
         VssDetector::Histogram => acsm_vss::histogram::detect(&frame.image(), &cfg.histogram)
             .expect("SimConfig::check validates the detector"),
@@ -169,10 +175,11 @@ pub fn observe_image(crack: &Crack, cfg: &VssConfig, seed: u64) -> TileMap {
     map
 }
 
-/// The camera's image of the tile grid's window: the crack, and the false cracks drawn as
-/// filled joints, in a lane around it.
-pub fn camera_frame(crack: &Crack, cfg: &VssConfig, seed: u64) -> camera::Frame {
+/// The camera's image of the tile grid's window: the crack, the road's `marks`, and the
+/// false cracks drawn as filled joints, in a lane around it.
+pub fn camera_frame(crack: &Crack, marks: &[Mark], cfg: &VssConfig, seed: u64) -> camera::Frame {
     let mut road = Road::around(crack.clone());
+    road.marks.extend_from_slice(marks);
     for line in &cfg.false_cracks {
         if line.len() >= 2 {
             road.marks.push(Mark::new(
