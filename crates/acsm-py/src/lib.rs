@@ -934,23 +934,12 @@ fn vss_plan<'py>(
         .map_err(value_error)?,
     };
     cfg.check().map_err(value_error)?;
-    let (frame, map) = py.detach(|| {
-        (
-            acsm_sim::vss::camera_frame(&crack, &[], &cfg.vss, seed),
-            acsm_sim::vss::observe(&crack, &cfg.vss, seed),
-        )
-    });
-    let found = acsm_vss::TileDirections {
-        along: map.cols,
-        across: map.rows,
-        cells: map
-            .cells
-            .iter()
-            .map(|c| c.and_then(|t| t.direction))
-            .collect(),
-    };
-    let truth =
-        acsm_sim::camera::truth_tiles(&acsm_lss::world::Road::around(crack.clone()), &frame);
+    let acsm_sim::vss::View {
+        frame,
+        map,
+        found,
+        truth,
+    } = py.detach(|| acsm_sim::vss::view(&crack, &[], &cfg.vss, seed));
     let out = PyDict::new(py);
     out.set_item("tiles", tiles_dict(py, &found, &frame)?)?;
     out.set_item("truth", tiles_dict(py, &truth, &frame)?)?;

@@ -19,19 +19,12 @@ fn main() {
     }
     .prepare()
     .unwrap();
-    let frame = acsm_sim::vss::camera_frame(&crack, &[], &cfg.vss, seed);
-    let tiles = acsm_sim::vss::observe(&crack, &cfg.vss, seed);
-    let found = acsm_vss::TileDirections {
-        along: tiles.cols,
-        across: tiles.rows,
-        cells: tiles
-            .cells
-            .iter()
-            .map(|c| c.and_then(|t| t.direction))
-            .collect(),
-    };
-    let road = acsm_lss::world::Road::around(crack.clone());
-    let truth = camera::truth_tiles(&road, &frame);
+    let acsm_sim::vss::View {
+        frame,
+        map: tiles,
+        found,
+        truth,
+    } = acsm_sim::vss::view(&crack, &[], &cfg.vss, seed);
     let plan = acsm_icu::planner::plan(&tiles, &cfg.planner);
     let path: Vec<_> = plan.as_ref().map(|p| p.points.clone()).unwrap_or_default();
     println!(

@@ -161,7 +161,11 @@ fn empty_map(cfg: &VssConfig, seed: u64) -> TileMap {
 /// The image's tiles are the grid's (32 pixels of `camera.pixel_mm` each: the config's
 /// `tile_mm` should be their 50.8 mm, as `SimConfig::check` insists).
 pub fn observe_image(crack: &Crack, marks: &[Mark], cfg: &VssConfig, seed: u64) -> TileMap {
-    let frame = camera_frame(crack, marks, cfg, seed);
+    detect_in(&camera_frame(crack, marks, cfg, seed), cfg, seed)
+}
+
+/// The tiles `cfg.detector` finds in the grid's `frame`, placed by the VOC.
+fn detect_in(frame: &camera::Frame, cfg: &VssConfig, seed: u64) -> TileMap {
     let found = match cfg.detector {
         VssDetector::Histogram => acsm_vss::histogram::detect(&frame.image(), &cfg.histogram)
             .expect("SimConfig::check validates the detector"),
@@ -173,6 +177,40 @@ pub fn observe_image(crack: &Crack, marks: &[Mark], cfg: &VssConfig, seed: u64) 
         *cell = d.map(|n| Tile { direction: Some(n) });
     }
     map
+}
+
+/// What the VSS sees of a crack, for figures and analysis: the camera's image of the grid,
+/// the tiles it reports (from that image with `source = "image"`, rendered once), the same
+/// as direction numbers on the image's tiles, and the true crack tiles.
+pub struct View {
+    pub frame: camera::Frame,
+    pub map: TileMap,
+    pub found: acsm_vss::TileDirections,
+    pub truth: acsm_vss::TileDirections,
+}
+
+pub fn view(crack: &Crack, marks: &[Mark], cfg: &VssConfig, seed: u64) -> View {
+    let frame = camera_frame(crack, marks, cfg, seed);
+    let map = match cfg.source {
+        VssSource::Emulated => observe_output(crack, cfg, seed),
+        VssSource::Image => detect_in(&frame, cfg, seed),
+    };
+    let found = acsm_vss::TileDirections {
+        along: map.cols,
+        across: map.rows,
+        cells: map
+            .cells
+            .iter()
+            .map(|c| c.and_then(|t| t.direction))
+            .collect(),
+    };
+    let truth = camera::truth_tiles(&Road::around(crack.clone()), &frame);
+    View {
+        frame,
+        map,
+        found,
+        truth,
+    }
 }
 
 /// The camera's image of the tile grid's window: the crack, the road's `marks`, and the
