@@ -2,6 +2,8 @@
 
 pub mod scara;
 pub mod slide;
+pub mod workspace;
 
 pub use scara::{ArmConfig, Joints, KinematicsError, Scara, ScaraLimits};
 pub use slide::{SlideError, SlideLimits, SlideMove, SlideSolver};
+pub use workspace::{PathReach, PathStop, Region, UsableX, Workspace};

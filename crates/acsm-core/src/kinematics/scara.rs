@@ -16,6 +16,16 @@ pub enum ArmConfig {
     Right,
 }
 
+impl ArmConfig {
+    /// The other elbow configuration.
+    pub fn other(self) -> Self {
+        match self {
+            Self::Left => Self::Right,
+            Self::Right => Self::Left,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Joints {
     pub shoulder_rad: f64,
@@ -213,10 +223,14 @@ impl Scara {
     }
 
     /// The configuration rule by workspace region (App. F: "a simple matter to write code to
-    /// determine the best arm configuration for various areas of the workspace"): keep the
-    /// current configuration while it reaches the point (never flip the arm mid-crack);
-    /// otherwise take the one whose shoulder angle is smaller — the elbow on the side away
-    /// from the slide's ends (`Right` for y ≥ 0 in the base frame, `Left` for y < 0).
+    /// determine the best arm configuration for various areas of the workspace"; Fig E.3):
+    /// keep `current` while it reaches the point; otherwise `Left` (θ3 > 0) for y ≥ 0 in the
+    /// base frame and `Right` for y < 0 — the one configuration that reaches region B on
+    /// that side (behind the base at the rear slide limit, where the shoulder's ±150° leaves
+    /// one elbow only), so a crack that starts on one side of the slide's axis and runs
+    /// behind the base on that side needs no change of configuration. In front of the base
+    /// (the arc of App. F) both configurations reach every point; the other is taken only
+    /// when the preferred one cannot reach.
     pub fn choose(
         &self,
         x_mm: f64,
@@ -230,15 +244,11 @@ impl Scara {
             }
         }
         let preferred = if y_mm >= 0.0 {
-            ArmConfig::Right
-        } else {
-            ArmConfig::Left
-        };
-        let other = if preferred == ArmConfig::Right {
             ArmConfig::Left
         } else {
             ArmConfig::Right
         };
+        let other = preferred.other();
         match self.inverse(x_mm, y_mm, heading_rad, preferred) {
             Ok(j) => Ok((preferred, j)),
             Err(e) => self

@@ -48,6 +48,16 @@ pub enum SlideError {
     },
     /// The point moves against the path's x direction by more than the tolerance.
     NonMonotonic { x_mm: f64, previous_x_mm: f64 },
+    /// The point is reachable only in the other arm configuration: the path crosses region
+    /// B of Fig E.3 from one side to the other. The arm cannot change configuration with
+    /// the tool on the crack (the elbow swings through the straight-arm pose), so the path
+    /// ends here.
+    ConfigurationChange {
+        x_mm: f64,
+        y_mm: f64,
+        config: ArmConfig,
+        why: KinematicsError,
+    },
     /// The arm cannot reach the point from the slide position of the previous point.
     StepTooFar {
         x_mm: f64,
@@ -69,6 +79,15 @@ impl fmt::Display for SlideError {
             } => write!(
                 f,
                 "path is not monotonic in x: {x_mm:.1} mm after {previous_x_mm:.1} mm"
+            ),
+            Self::ConfigurationChange {
+                x_mm,
+                y_mm,
+                config,
+                why,
+            } => write!(
+                f,
+                "point ({x_mm:.1}, {y_mm:.1}) mm needs the other arm configuration than {config:?} (the path crosses region B of Fig E.3): {why}"
             ),
             Self::StepTooFar {
                 x_mm,
@@ -132,26 +151,55 @@ impl SlideSolver {
         libm::sqrt(r * r - y * y)
     }
 
-    /// Solves the arm at the slide position `slide` and makes it the path's last point.
-    fn finish(
-        &mut self,
+    /// Solves the arm at the slide position `slide` (in configuration `current` if given).
+    fn solve(
+        &self,
         x_mm: f64,
         y_mm: f64,
         heading_rad: f64,
         slide: f64,
         current: Option<ArmConfig>,
     ) -> Result<SlideMove, SlideError> {
-        let (config, joints) = self
-            .arm
-            .choose(x_mm - slide, y_mm, heading_rad, current)
-            .map_err(|why| SlideError::Unreachable { x_mm, y_mm, why })?;
-        let m = SlideMove {
+        let (config, joints) = match current {
+            // Mid-path the configuration stays what it is (App. F: chosen by region at the
+            // path's start); a point only the other one reaches ends the path.
+            Some(c) => self
+                .arm
+                .inverse(x_mm - slide, y_mm, heading_rad, c)
+                .map(|j| (c, j))
+                .map_err(|why| {
+                    let other = c.other();
+                    if self
+                        .arm
+                        .inverse(x_mm - slide, y_mm, heading_rad, other)
+                        .is_ok()
+                    {
+                        SlideError::ConfigurationChange {
+                            x_mm,
+                            y_mm,
+                            config: c,
+                            why,
+                        }
+                    } else {
+                        SlideError::Unreachable { x_mm, y_mm, why }
+                    }
+                })?,
+            None => self
+                .arm
+                .choose(x_mm - slide, y_mm, heading_rad, None)
+                .map_err(|why| SlideError::Unreachable { x_mm, y_mm, why })?,
+        };
+        Ok(SlideMove {
             slide_mm: slide,
             config,
             joints,
-        };
+        })
+    }
+
+    /// Makes `m` at `(x, y)` the path's last point.
+    fn commit(&mut self, x_mm: f64, y_mm: f64, m: SlideMove) -> SlideMove {
         self.prev = Some((x_mm, y_mm, m));
-        Ok(m)
+        m
     }
 
     /// Slide position of the last solved point.
@@ -173,7 +221,8 @@ impl SlideSolver {
             .arc_slide(x_mm, y_mm)
             .max(self.limits.min_mm)
             .min(self.limits.max_mm);
-        self.finish(x_mm, y_mm, heading_rad, slide, None)
+        let m = self.solve(x_mm, y_mm, heading_rad, slide, None)?;
+        Ok(self.commit(x_mm, y_mm, m))
     }
 
     /// The next point of the path (`int2`). Starts the path if none is under way.
@@ -183,7 +232,7 @@ impl SlideSolver {
         y_mm: f64,
         heading_rad: f64,
     ) -> Result<SlideMove, SlideError> {
-        let Some((x1, y1, prev)) = self.prev else {
+        let Some((x1, _, prev)) = self.prev else {
             return self.start(x_mm, y_mm, heading_rad);
         };
         let dx = x_mm - x1;
@@ -204,31 +253,31 @@ impl SlideSolver {
                 previous_x_mm: x1,
             });
         }
+        // App. F's increment Δslide = Δx + √(R² − y₁²) − √(R² − y₂²), summed from a start on
+        // the arc, is x − √(R² − y²): taken whole, not as increments, so that what a clamp
+        // at a slide limit cut off is not lost — the arm goes back to its arc as soon as the
+        // slide can move again (issue #12: summed increments left the arm off its arc after
+        // a clamped start and ran out of reach 1.4 m later).
+        let slide = self
+            .arc_slide(x_mm, y_mm)
+            .max(self.limits.min_mm)
+            .min(self.limits.max_mm);
+        // Where the point is out of the workspace (or of this configuration's part of it),
+        // that is the reason, not the step.
+        let m = self.solve(x_mm, y_mm, heading_rad, slide, Some(prev.config))?;
         // KAREL solves the arm before the slide moves: the point must be within the arm's
         // full reach from the slide's current position.
         let full = self.arm.limits.link1_mm + self.arm.limits.link2_mm;
         let base_x = x_mm - prev.slide_mm;
         self.arm
             .inverse_within(base_x, y_mm, heading_rad, prev.config, full)
-            .or_else(|_| {
-                let other = if prev.config == ArmConfig::Left {
-                    ArmConfig::Right
-                } else {
-                    ArmConfig::Left
-                };
-                self.arm
-                    .inverse_within(base_x, y_mm, heading_rad, other, full)
-            })
             .map_err(|why| SlideError::StepTooFar {
                 x_mm,
                 y_mm,
                 slide_mm: prev.slide_mm,
                 why,
             })?;
-        let slide = (prev.slide_mm + dx + self.arc_x(y1) - self.arc_x(y_mm))
-            .max(self.limits.min_mm)
-            .min(self.limits.max_mm);
-        self.finish(x_mm, y_mm, heading_rad, slide, Some(prev.config))
+        Ok(self.commit(x_mm, y_mm, m))
     }
 }
 
