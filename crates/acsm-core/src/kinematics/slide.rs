@@ -311,6 +311,63 @@ mod tests {
     }
 
     #[test]
+    fn the_arm_returns_to_its_arc_once_the_slide_can_move() {
+        // A start behind the arc: the slide clamps at −615 and the arm reaches back. As the
+        // path runs on in +x the slide waits at its limit until the tool meets the arc
+        // (x = −615 + √(561² − 300²) = −141 mm), then the arm rides its arc to the far end.
+        let mut s = solver();
+        let y = 300.0;
+        let arc = (561.0f64 * 561.0 - y * y).sqrt();
+        assert_eq!(s.start(-1000.0, y, 0.0).unwrap().slide_mm, -615.0);
+        let mut x = -1000.0;
+        while x < 615.0 + arc - 1.0 {
+            x = (x + 10.0).min(615.0 + arc - 1.0);
+            let m = s
+                .step(x, y, 0.0)
+                .unwrap_or_else(|e| panic!("at x = {x}: {e}"));
+            let want = (x - arc).clamp(-615.0, 615.0);
+            assert!(
+                (m.slide_mm - want).abs() < 1e-9,
+                "x = {x}: slide {}",
+                m.slide_mm
+            );
+            if x > -615.0 + arc && x < 615.0 + arc {
+                let (ax, ay, _) = s.arm.forward(&m.joints);
+                assert!(
+                    ((ax * ax + ay * ay).sqrt() - 561.0).abs() < 1e-6,
+                    "x = {x}: off the arc"
+                );
+            }
+        }
+        // Summed increments (the listing read literally) would have left the slide 859 mm
+        // ahead of the arc: at the front limit with the arm 385 mm behind the base, it runs
+        // out of reach 1.4 m on (issue #12). Here the tool is at the far end, 1 mm inside.
+        assert!((x - (615.0 + arc - 1.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_configuration_stays_through_a_path() {
+        // Above the slide's axis a path starts in Left, below it in Right (region B, Fig E.3).
+        assert_eq!(
+            solver().start(0.0, 100.0, 0.0).unwrap().config,
+            ArmConfig::Left
+        );
+        assert_eq!(
+            solver().start(0.0, -100.0, 0.0).unwrap().config,
+            ArmConfig::Right
+        );
+        // A path from above the axis to below it in front of the base keeps Left: both reach.
+        let mut s = solver();
+        s.start(0.0, 200.0, -0.5).unwrap();
+        for k in 1..=40 {
+            let m = s
+                .step(5.0 * k as f64, 200.0 - 10.0 * k as f64, -0.5)
+                .unwrap();
+            assert_eq!(m.config, ArmConfig::Left);
+        }
+    }
+
+    #[test]
     fn typed_errors() {
         let mut s = solver();
         s.start(0.0, 0.0, 0.0).unwrap();

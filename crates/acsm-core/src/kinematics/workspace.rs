@@ -256,7 +256,7 @@ mod tests {
     use proptest::prelude::*;
 
     #[test]
-    fn a_straight_crack_across_the_slide_is_reachable_end_to_end() {
+    fn on_the_slides_axis_a_crack_stops_at_region_a_and_beside_it_is_whole() {
         // The example: y = 0 from x = −1000 to 1000 mm starts behind the arc at the
         // rear limit (slide clamped at −615) and must not run out of reach part way.
         let ws = Workspace::default();
