@@ -42,6 +42,9 @@ use std::process::ExitCode;
 /// What can stop a command, with what and where.
 #[derive(Debug, thiserror::Error)]
 enum CliError {
+    /// `acsm sim`: the run did not complete (exit status 3, `--allow-incomplete` for 0).
+    #[error("the run did not complete: {0} (exit status 3; --allow-incomplete to exit 0)")]
+    Incomplete(String),
     #[error("{path}: {source}")]
     Config {
         path: PathBuf,
@@ -147,13 +150,13 @@ struct Cli {
 enum Command {
     /// Follow a crack in simulation and report how well (the default command).
     #[command(
-        after_help = "Examples:\n  acsm sim --scenario rough --seed 7 --mode 3 --plot out/run.svg\n  acsm sim --crack my.csv --config my.toml --mcap out/run.mcap --summary-json -"
+        after_help = "Exit status: 0 when the run completed (the crack, or the part of it in the robot's workspace, followed to its end); 3 when it did not (lost, no crack found, timed out, a controller error), unless --allow-incomplete; 1 on bad input (a crack file, a config, a crack that turns back in x).\n\nExamples:\n  acsm sim --scenario rough --seed 7 --mode 3 --plot out/run.svg\n  acsm sim --crack my.csv --config my.toml --mcap out/run.mcap --summary-json -\n  acsm sim --scenario false-crack --allow-incomplete"
     )]
     Sim(SimArgs),
     /// Run a scenario over many seeds (rough cracks differ per seed) and summarise, with a
     /// progress bar.
     #[command(
-        after_help = "Examples:\n  acsm sweep --scenario rough-voc --mode 3 --seeds 200 --first-seed 1001\n  acsm sweep --seeds 50 --config docs/configs/physical-scan.toml --jsonl out/runs.jsonl"
+        after_help = "Exit status: 0 when every run ran (lost or incomplete runs are counted, not failures); 1 if any run errs (a bad config, a crack the robot cannot take) or on bad input.\n\nExamples:\n  acsm sweep --scenario rough-voc --mode 3 --seeds 200 --first-seed 1001\n  acsm sweep --seeds 50 --config docs/configs/physical-scan.toml --jsonl out/runs.jsonl"
     )]
     Sweep(SweepArgs),
     /// The report's comparison of force, absolute and relative proximity sensing on the
@@ -353,6 +356,9 @@ struct SimArgs {
     /// Draw the crack, the tool's path and the true offset as SVG.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Exit 0 even when the run does not complete (a false crack ending in no_crack, say).
+    #[arg(long)]
+    allow_incomplete: bool,
 }
 
 #[derive(clap::Args)]
@@ -840,7 +846,10 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("acsm: {e}");
-            ExitCode::FAILURE
+            match e {
+                CliError::Incomplete(_) => ExitCode::from(3),
+                _ => ExitCode::FAILURE,
+            }
         }
     }
 }
@@ -1297,6 +1306,9 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
     if let Some(p) = &a.plot {
         write_file(p, &plot::svg(&crack, &out, &name))?;
         say!(quiet, "  plot             {}", p.display());
+    }
+    if !s.completed && !a.allow_incomplete {
+        return Err(CliError::Incomplete(s.end.to_string()));
     }
     Ok(())
 }

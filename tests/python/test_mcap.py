@@ -46,7 +46,7 @@ def test_every_message_validates_against_its_channel_s_schema(tmp_path):
     seen_null_raw = 0
     for scenario, mode in runs:
         log = tmp_path / f"{scenario}-{mode}.mcap"
-        subprocess.run([str(BIN), "sim", "--scenario", scenario, "--mode", mode, "--mcap", str(log)], check=True, capture_output=True)
+        subprocess.run([str(BIN), "sim", "--allow-incomplete", "--scenario", scenario, "--mode", mode, "--mcap", str(log)], check=True, capture_output=True)
         validators = {}
         counts = {}
         with open(log, "rb") as f:
@@ -73,7 +73,7 @@ def test_the_log_says_how_to_make_the_run_again(tmp_path):
     given back to `acsm sim --config` makes the same run."""
     import tomllib
     log = tmp_path / "run.mcap"
-    subprocess.run([str(BIN), "sim", "--scenario", "rough-voc", "--seed", "7", "--mode", "3", "--mcap", str(log), "--summary-json", str(tmp_path / "a.json")], check=True, capture_output=True)
+    subprocess.run([str(BIN), "sim", "--allow-incomplete", "--scenario", "rough-voc", "--seed", "7", "--mode", "3", "--mcap", str(log), "--summary-json", str(tmp_path / "a.json")], check=True, capture_output=True)
     with open(log, "rb") as f:
         meta = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
     run = meta["acsm.run"]
@@ -81,7 +81,7 @@ def test_the_log_says_how_to_make_the_run_again(tmp_path):
     cfg = tomllib.loads(run["config_toml"])
     assert cfg["supervisor"]["mode"] == 3
     (tmp_path / "again.toml").write_text(run["config_toml"])
-    subprocess.run([str(BIN), "sim", "--scenario", run["crack"], "--seed", run["seed"], "--config", str(tmp_path / "again.toml"), "--summary-json", str(tmp_path / "b.json")], check=True, capture_output=True)
+    subprocess.run([str(BIN), "sim", "--allow-incomplete", "--scenario", run["crack"], "--seed", run["seed"], "--config", str(tmp_path / "again.toml"), "--summary-json", str(tmp_path / "b.json")], check=True, capture_output=True)
     a, b = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json"))
     assert a["rms_offset_mm"] == b["rms_offset_mm"] and a["mode"] == b["mode"] == 3
 
@@ -99,7 +99,7 @@ def test_a_mode_1_log_holds_every_transition_and_icu_message(tmp_path):
     supervisor's transitions on /rps/state, chained, and both directions of the ICU link on
     /icu, with the paths the RPS received."""
     log, summ = tmp_path / "m1.mcap", tmp_path / "s.json"
-    subprocess.run([str(BIN), "sim", "--scenario", "voc-3in", "--mode", "1", "--mcap", str(log), "--summary-json", str(summ)], check=True)
+    subprocess.run([str(BIN), "sim", "--allow-incomplete", "--scenario", "voc-3in", "--mode", "1", "--mcap", str(log), "--summary-json", str(summ)], check=True)
     s = json.loads(summ.read_text())
     states, icu = [], []
     with open(log, "rb") as f:
@@ -195,7 +195,7 @@ def test_the_scene_channel_draws_the_crack_the_vss_tiles_and_each_icu_path(tmp_p
     cfg = tmp_path / "image.toml"
     cfg.write_text('[vss]\nsource = "image"\ndetector = "bar"\n')
     log = tmp_path / "scene.mcap"
-    subprocess.run([str(BIN), "sim", "--scenario", "rough", "--seed", "4", "--mode", "3",
+    subprocess.run([str(BIN), "sim", "--allow-incomplete", "--scenario", "rough", "--seed", "4", "--mode", "3",
                     "--config", str(cfg), "--mcap", str(log)], check=True, capture_output=True)
     ids = {}
     with open(log, "rb") as f:

@@ -511,6 +511,8 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     d.set_item("duration_s", s.duration_s)?;
     d.set_item("mean_speed_mm_s", s.mean_speed_mm_s)?;
     d.set_item("crack_length_mm", s.crack_length_mm)?;
+    d.set_item("reachable_mm", s.reachable_mm)?;
+    d.set_item("workspace_exit", s.workspace_exit.as_deref())?;
     d.set_item("cycles", s.cycles)?;
     d.set_item("end_reason", s.end.to_string())?;
     d.set_item("end_code", s.end.code())?;

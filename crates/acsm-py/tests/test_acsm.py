@@ -186,6 +186,23 @@ def test_simulate_takes_arrays_configs_and_refuses_bad_input():
         acsm.simulate(crack="/nonexistent/crack.csv")
 
 
+def test_a_crack_is_checked_against_the_workspace_before_the_robot_moves():
+    """Issue #12: a crack that leaves the workspace is followed to the edge and says where; one
+    that turns back in x is refused before anything moves."""
+    # y = 300 mm: the usable workspace ends at x = 615 + sqrt(561^2 - 300^2) = 1089 mm.
+    edge = 615.0 + (561.0**2 - 300.0**2) ** 0.5
+    s, series = acsm.simulate(crack=np.array([[0.0, 300.0], [700.0, 300.0], [1400.0, 300.0]]))
+    assert s["completed"] and s["end_code"] == "workspace_edge", s
+    assert abs(s["reachable_mm"] - edge) < 1.0 and s["crack_length_mm"] == 1400.0
+    assert "1089" in s["workspace_exit"] and "y = 300" in s["workspace_exit"]
+    assert series["x_mm"].max() <= edge + 0.5
+    # All of it in: reachable is the whole length, no exit.
+    s, _ = acsm.simulate(crack=np.array([[0.0, 300.0], [900.0, 300.0]]))
+    assert s["reachable_mm"] == s["crack_length_mm"] and s["workspace_exit"] is None
+    with pytest.raises(ValueError, match="turns back along x"):
+        acsm.simulate(crack=np.array([[0.0, 0.0], [300.0, 100.0], [200.0, 250.0], [500.0, 300.0]]))
+
+
 def test_a_sweep_of_100_runs(capsys):
     calls = []
     t0 = time.perf_counter()
@@ -234,7 +251,7 @@ def test_modes_1_and_3_run_with_the_scenario_s_vss_errors_and_match_the_cli(tmp_
         assert summary["paths_received"] >= 2 and summary["searches"] >= 1
         out = tmp_path / f"m{mode}.json"
         subprocess.run(
-            [str(BIN), "sim", "--scenario", "voc-3in", "--mode", str(mode), "--summary-json", str(out)],
+            [str(BIN), "sim", "--allow-incomplete", "--scenario", "voc-3in", "--mode", str(mode), "--summary-json", str(out)],
             check=True,
             capture_output=True,
         )

@@ -86,7 +86,24 @@ impl SimConfig {
     }
 
     pub fn from_toml(text: &str) -> Result<Self, toml::de::Error> {
-        toml::from_str(text)
+        let mut c: Self = toml::from_str(text)?;
+        let over: toml::Value = toml::from_str(text)?;
+        c.derive_stream_step(&Self::default(), &over);
+        Ok(c)
+    }
+
+    /// On the streaming interface the tracker's step is what the robot covers in one
+    /// period at `$SPEED` (`plant.speed_mm_s × plant.stream_period_s`) unless `law.step_mm`
+    /// is set: the point-to-point default of 14 mm every 4 ms would ask for 3 500 mm/s
+    /// (issue #12; the plant keeps its speed limit whatever the step).
+    fn derive_stream_step(&mut self, base: &Self, over: &toml::Value) {
+        let set = over.get("law").and_then(|l| l.get("step_mm")).is_some();
+        if self.plant.interface == Interface::Streaming
+            && !set
+            && base.law.step_mm == LawConfig::default().step_mm
+        {
+            self.law.step_mm = self.plant.speed_mm_s * self.plant.stream_period_s;
+        }
     }
 
     /// A named starting point: `default` or `report-gmf`.
@@ -102,8 +119,10 @@ impl SimConfig {
     pub fn with_toml(&self, text: &str) -> Result<Self, ConfigFileError> {
         let mut base = toml::Value::try_from(self)?;
         let over: toml::Value = toml::from_str(text)?;
-        merge(&mut base, over);
-        Ok(base.try_into()?)
+        merge(&mut base, over.clone());
+        let mut c: Self = base.try_into()?;
+        c.derive_stream_step(self, &over);
+        Ok(c)
     }
 
     /// The controller's configuration: its own sections, the sensor where `[scan]` mounts
@@ -821,6 +840,27 @@ mod tests {
         // The default file round-trips.
         let text = toml::to_string(&SimConfig::default()).unwrap();
         assert_eq!(SimConfig::from_toml(&text).unwrap(), SimConfig::default());
+    }
+
+    #[test]
+    fn the_streaming_step_is_speed_times_period_unless_set() {
+        let c = SimConfig::default()
+            .with_toml("[plant]\ninterface = \"streaming\"\nspeed_mm_s = 894\n")
+            .unwrap();
+        assert!((c.law.step_mm - 894.0 * 0.004).abs() < 1e-12);
+        let c =
+            SimConfig::from_toml("[plant]\ninterface = \"streaming\"\nstream_period_s = 0.028\n")
+                .unwrap();
+        assert!((c.law.step_mm - 400.0 * 0.028).abs() < 1e-12);
+        let c = SimConfig::default()
+            .with_toml("[plant]\ninterface = \"streaming\"\n[law]\nstep_mm = 2.5\n")
+            .unwrap();
+        assert_eq!(c.law.step_mm, 2.5);
+        // Point to point keeps the tracker's own step.
+        let c = SimConfig::default()
+            .with_toml("[plant]\nspeed_mm_s = 900\n")
+            .unwrap();
+        assert_eq!(c.law.step_mm, LawConfig::default().step_mm);
     }
     #[test]
     fn the_controllers_defaults_are_the_simulations() {

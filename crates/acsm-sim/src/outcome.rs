@@ -31,6 +31,9 @@ pub enum EndReason {
     /// The ICU planned no path from what the VSS saw (Modes 1 and 3): the robot never
     /// started. Why, in the planner's words.
     NoPath(String),
+    /// The crack leaves the robot's workspace (Fig E.3): the tool followed it to the edge, or
+    /// a target beyond it was not commanded. Where and why.
+    WorkspaceEdge(String),
 }
 
 impl EndReason {
@@ -48,6 +51,7 @@ impl EndReason {
             EndReason::ControllerBusy => "controller_busy",
             EndReason::Interrupted => "interrupted",
             EndReason::NoPath(_) => "no_path",
+            EndReason::WorkspaceEdge(_) => "workspace_edge",
         }
     }
 
@@ -77,6 +81,11 @@ impl EndReason {
                     .unwrap_or(text)
                     .to_string(),
             ),
+            "workspace_edge" => EndReason::WorkspaceEdge(
+                text.strip_prefix("at the edge of the workspace: ")
+                    .unwrap_or(text)
+                    .to_string(),
+            ),
             _ => return None,
         })
     }
@@ -98,6 +107,7 @@ impl fmt::Display for EndReason {
             EndReason::ControllerBusy => f.write_str("controller busy"),
             EndReason::Interrupted => f.write_str("interrupted (SIGINT or SIGTERM)"),
             EndReason::NoPath(e) => write!(f, "no path planned: {e}"),
+            EndReason::WorkspaceEdge(e) => write!(f, "at the edge of the workspace: {e}"),
         }
     }
 }
@@ -140,6 +150,7 @@ mod tests {
             EndReason::SearchFoundNothing,
             EndReason::Lost,
             EndReason::ControllerError("point (1, 2) out of range".into()),
+            EndReason::WorkspaceEdge("the crack leaves the workspace at (1, 2) mm".into()),
             EndReason::ControllerBusy,
         ] {
             let j = serde_json::to_value(&r).unwrap();

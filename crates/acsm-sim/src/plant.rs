@@ -57,6 +57,9 @@ pub struct KarelPlant {
     reference: Pose,
     /// Unwrapped reference heading, so the dynamics never see a ±π jump.
     reference_heading: f64,
+    /// Streaming: the last setpoint, which the reference approaches at no more than
+    /// `$SPEED` and the wrist rate however far it is.
+    setpoint: Pose,
     axes: [Axis; 3],
     last_target: Pose,
     last_solution: Option<SlideMove>,
@@ -78,6 +81,7 @@ impl KarelPlant {
             speed_mm_s: 0.0,
             reference: start,
             reference_heading: start.heading_rad,
+            setpoint: start,
             axes: [
                 Axis {
                     pos: start.x_mm,
@@ -115,6 +119,13 @@ impl KarelPlant {
     /// The last destination issued.
     pub fn last_target(&self) -> Pose {
         self.last_target
+    }
+
+    /// Whether the controller would take `to` as the next target (its solver asked on a
+    /// copy; nothing changes).
+    pub fn admits(&self, to: &Pose) -> bool {
+        let mut trial = self.solver;
+        trial.step(to.x_mm, to.y_mm, to.heading_rad).is_ok()
     }
 
     /// Moves not yet completed (the executing one included).
@@ -155,11 +166,11 @@ impl KarelPlant {
                 });
             }
             Interface::Streaming => {
-                // RSI/EGM/ALTER: each setpoint goes straight to the servo loops (the App. A
-                // dynamics); the program streams small steps, so there is no interpolator.
-                let prev = self.reference.heading_rad;
-                self.reference_heading += wrap_rad(to.heading_rad - prev);
-                self.reference = to;
+                // RSI/EGM/ALTER: each setpoint goes to the servo loops (the App. A dynamics)
+                // with no interpolator, but never faster than the speed limit: a step too
+                // long for one period is spread over more (issue #12: a 14 mm step every
+                // 4 ms had run at 3 400 mm/s).
+                self.setpoint = to;
             }
         }
         self.last_target = to;
@@ -173,12 +184,16 @@ impl KarelPlant {
         self.progress_mm = 0.0;
         self.speed_mm_s = 0.0;
         self.last_target = self.reference;
+        self.setpoint = self.reference;
     }
 
     /// Advances the plant by one step of `cfg.dt_s`.
     pub fn step(&mut self) {
         let dt = self.cfg.dt_s;
-        self.interpolate(dt);
+        match self.cfg.interface {
+            Interface::PointToPoint => self.interpolate(dt),
+            Interface::Streaming => self.approach_setpoint(dt),
+        }
         let sub = dt / SUBSTEPS as f64;
         let (wn, z) = (self.cfg.natural_frequency_rad_s, self.cfg.damping);
         let r = [
@@ -191,6 +206,24 @@ impl KarelPlant {
                 a.step(ri, wn, z, sub);
             }
         }
+    }
+
+    /// Streaming: the reference moves toward the setpoint by at most `$SPEED`·dt and the
+    /// wrist rate·dt.
+    fn approach_setpoint(&mut self, dt: f64) {
+        let d = self.setpoint.position() - self.reference.position();
+        let far = d.norm();
+        let reach = self.cfg.speed_mm_s * dt;
+        let p = if far > reach {
+            self.reference.position() + d * (reach / far)
+        } else {
+            self.setpoint.position()
+        };
+        let turn = wrap_rad(self.setpoint.heading_rad - self.reference.heading_rad);
+        let rot = self.cfg.rotation_deg_s.to_radians() * dt;
+        let dh = turn.clamp(-rot, rot);
+        self.reference_heading += dh;
+        self.reference = Pose::new(p.x, p.y, wrap_rad(self.reference.heading_rad + dh));
     }
 
     fn interpolate(&mut self, dt: f64) {
@@ -314,18 +347,54 @@ mod tests {
         )
         .unwrap();
         for k in 1..=100 {
-            // 1.6 mm every 4 ms: 400 mm/s.
+            // 1.6 mm every 4 ms: 400 mm/s, the speed limit: the reference is at each
+            // setpoint by the end of its period.
             p.issue(Pose::new(1.6 * k as f64, 0.0, 0.0)).unwrap();
-            assert_eq!(p.reference().x_mm, 1.6 * k as f64);
             for _ in 0..4 {
                 p.step();
             }
+            assert!((p.reference().x_mm - 1.6 * k as f64).abs() < 1e-9);
         }
         // Mid-stream the servo trails the staircase of setpoints (a ramp lag of 2ζ/ωn·v ≈
         // 1.1 mm less half a step); at the end it has had one period to close in.
         let lag = 160.0 - p.pose().x_mm;
         assert!(lag > 0.1 && lag < 3.5, "lag {lag}");
         assert!(p.idle());
+    }
+
+    #[test]
+    fn a_streamed_step_too_long_for_its_period_keeps_the_speed_limit() {
+        // Issue #12: `speed_mm_s = 900` with a 14 mm step every 4 ms ran at 3 400 mm/s.
+        let cfg = PlantConfig {
+            interface: Interface::Streaming,
+            speed_mm_s: 900.0,
+            ..PlantConfig::default()
+        };
+        let mut p = KarelPlant::new(
+            cfg,
+            SlideSolver::new(Scara::default(), SlideLimits::default()),
+            Pose::new(0.0, 0.0, 0.0),
+        )
+        .unwrap();
+        let (mut r, mut fastest) = (p.reference().x_mm, 0.0f64);
+        let mut half = 0.0;
+        for k in 1..=50 {
+            p.issue(Pose::new(14.0 * k as f64, 0.0, 0.0)).unwrap();
+            for _ in 0..4 {
+                p.step();
+                fastest = fastest.max((p.reference().x_mm - r) / cfg.dt_s);
+                r = p.reference().x_mm;
+            }
+            if k == 25 {
+                half = p.pose().x_mm;
+            }
+        }
+        // The reference never passes the limit; the tool, through the App. A dynamics (ζ =
+        // 0.275 overshoots its speed for a moment at the start), averages it: 0.1 s at
+        // 900 mm/s over the second half is 90 mm, not 350.
+        assert!(fastest <= 900.0 * (1.0 + 1e-9), "{fastest}");
+        let second_half = p.pose().x_mm - half;
+        assert!((second_half - 90.0).abs() < 2.0, "{second_half}");
     }
 
     #[test]

@@ -20,7 +20,7 @@ use crate::outcome::EndReason;
 use crate::plant::{IssueError, KarelPlant};
 use acsm_core::config::ConfigError;
 use acsm_core::geometry::Pose;
-use acsm_core::kinematics::{Scara, ScaraLimits, SlideError, SlideSolver};
+use acsm_core::kinematics::{PathReach, Scara, ScaraLimits, SlideError, SlideSolver, Workspace};
 use acsm_core::law::ReportLaw;
 use acsm_core::path::Waypoint;
 use acsm_core::supervisor::{Command, Cycle, End, Mode, PathUse, State, Supervisor, Transition};
@@ -45,6 +45,13 @@ pub struct Summary {
     pub duration_s: f64,
     pub mean_speed_mm_s: f64,
     pub crack_length_mm: f64,
+    /// How much of the crack, from its start, the robot can reach (Fig E.3): all of it, or
+    /// up to where it leaves the workspace; `completed` means this part was followed.
+    #[serde(default)]
+    pub reachable_mm: f64,
+    /// Where and why the crack leaves the workspace, if it does.
+    #[serde(default)]
+    pub workspace_exit: Option<String>,
     pub cycles: u64,
     /// `end_reason` (the text) and `end_code` (a stable identifier) in JSON.
     #[serde(flatten)]
@@ -163,6 +170,17 @@ pub enum SimError {
     Filter(#[from] acsm_core::filter::DesignError),
     #[error("the start pose is out of the robot's workspace: {0}")]
     Start(SlideError),
+    /// App. F: a path runs one way along the slide. Refused before anything moves.
+    #[error(
+        "the crack turns back along x: at ({x_mm:.1}, {y_mm:.1}) mm, on its segment from vertex {vertex}, it is {tolerance_mm} mm behind the furthest x before it ({furthest_x_mm:.1} mm) (App. F: paths are monotonic in x, within slide.monotonic_tolerance_mm); split it into cracks that each run one way"
+    )]
+    NonMonotonic {
+        vertex: usize,
+        x_mm: f64,
+        y_mm: f64,
+        furthest_x_mm: f64,
+        tolerance_mm: f64,
+    },
     #[error("configuration: {0}")]
     Config(#[from] ConfigError),
     #[error("the planned path: {0}")]
@@ -348,6 +366,28 @@ pub fn run_on_road(
     let slide = cfg.slide_limits();
     let mut plant =
         KarelPlant::new(cfg.plant, SlideSolver::new(arm, slide), start).map_err(SimError::Start)?;
+    // The whole crack against the workspace before anything moves (issue #12): a crack
+    // that turns back in x is refused; one that leaves the workspace is followed to the
+    // edge and the run says where.
+    let ws = Workspace::new(arm, slide);
+    let vertices: Vec<(f64, f64)> = crack.vertices().map(|(p, _, _)| (p.x, p.y)).collect();
+    let reach = ws.check_path(vertices.iter().copied(), 5.0);
+    let exit = workspace_exit(&reach, &ws);
+    if let Some(stop) = reach.stop {
+        if let SlideError::NonMonotonic { previous_x_mm, .. } = stop.error {
+            return Err(SimError::NonMonotonic {
+                vertex: stop.vertex,
+                x_mm: stop.x_mm,
+                y_mm: stop.y_mm,
+                furthest_x_mm: previous_x_mm,
+                tolerance_mm: slide.monotonic_tolerance_mm,
+            });
+        }
+    }
+    if let Some(e) = &exit {
+        recorder.event(0.0, &format!("notice: {e}"));
+    }
+    let reachable = reach.reachable_mm;
     let mut lss = LssPc::new(cfg, seed, marks)?;
     let (mut program, unplanned) = Program::new(crack, marks, cfg, seed, &start, recorder)?;
 
@@ -382,9 +422,15 @@ pub fn run_on_road(
         let dist = truth.sample(crack, t, steps, &pose, program.following() || finishing, dt);
         recorder.plant(t, &pose, dist);
 
-        if truth.offsets.reached_end(length, cfg.run.end_tolerance_mm) {
+        if truth
+            .offsets
+            .reached_end(reachable, cfg.run.end_tolerance_mm)
+        {
             completed = true;
-            end_reason = EndReason::EndOfCrack;
+            end_reason = match &exit {
+                None => EndReason::EndOfCrack,
+                Some(e) => EndReason::WorkspaceEdge(e.clone()),
+            };
             break;
         }
         if t > timeout_s {
@@ -442,10 +488,23 @@ pub fn run_on_road(
                                     program.following(),
                                     &mut *recorder,
                                 ),
-                                Err(e) => {
-                                    end_reason = controller_error(e);
-                                    break;
-                                }
+                                Err(e) => match to_the_edge(&mut plant, target, &e, &exit) {
+                                    Some((edge, why)) => {
+                                        issues.record(
+                                            t,
+                                            edge,
+                                            state,
+                                            program.following(),
+                                            &mut *recorder,
+                                        );
+                                        recorder.event(t, &why.to_string());
+                                        stopping = Some(why);
+                                    }
+                                    None => {
+                                        end_reason = controller_error(e);
+                                        break;
+                                    }
+                                },
                             }
                         }
                         Decision::Wait => {}
@@ -524,11 +583,19 @@ pub fn run_on_road(
                             recorder.event(t, &why.to_string());
                             stopping = Some(why);
                         }
-                        None => {
-                            end_reason = controller_error(e);
-                            recorder.event(t, &end_reason.to_string());
-                            break;
-                        }
+                        None => match to_the_edge(&mut plant, target, &e, &exit) {
+                            Some((edge, why)) => {
+                                issues.record(t, edge, state, program.following(), &mut *recorder);
+                                recorder.event(t, &why.to_string());
+                                stopping = Some(why);
+                                phase = Phase::Request;
+                            }
+                            None => {
+                                end_reason = controller_error(e);
+                                recorder.event(t, &end_reason.to_string());
+                                break;
+                            }
+                        },
                     }
                 }
             }
@@ -557,6 +624,8 @@ pub fn run_on_road(
         duration_s: t,
         mean_speed_mm_s: followed / t.max(1e-9),
         crack_length_mm: length,
+        reachable_mm: reachable,
+        workspace_exit: exit,
         cycles: issues.cycles,
         end: end_reason,
         law: program.law_name(cfg).into(),
@@ -875,6 +944,65 @@ fn refused(
         }
         Program::Report(_) => None,
     }
+}
+
+/// Where and why a crack leaves the workspace, in words: how far along, the point, the
+/// segment, the robot's reason and the usable x at that y.
+fn workspace_exit(reach: &PathReach, ws: &Workspace) -> Option<String> {
+    let s = reach.stop?;
+    if matches!(s.error, SlideError::NonMonotonic { .. }) {
+        return None;
+    }
+    let usable = ws
+        .usable_x(s.y_mm)
+        .map_or_else(|| "no x".to_string(), |u| u.to_string());
+    Some(format!(
+        "the crack leaves the workspace {:.0} mm along (of {:.0} mm), at ({:.1}, {:.1}) mm on its segment from vertex {}: {}; the usable workspace at y = {:.0} mm is {usable}",
+        s.along_mm, reach.length_mm, s.x_mm, s.y_mm, s.vertex, s.error, s.y_mm
+    ))
+}
+
+/// A target outside the workspace while following (refused for being out of the robot's
+/// reach or configuration, not for a step too long or a turn back): the controller goes as
+/// far toward it as the workspace allows — the last admissible point on the way, to 0.1 mm —
+/// and ends the job there. Never a command outside the workspace (issue #12).
+fn to_the_edge(
+    plant: &mut KarelPlant,
+    target: Pose,
+    e: &IssueError,
+    exit: &Option<String>,
+) -> Option<(Pose, EndReason)> {
+    let IssueError::Controller(
+        err @ (SlideError::Unreachable { .. } | SlideError::ConfigurationChange { .. }),
+    ) = e
+    else {
+        return None;
+    };
+    let from = plant.last_target();
+    let along = |f: f64| Pose {
+        x_mm: from.x_mm + (target.x_mm - from.x_mm) * f,
+        y_mm: from.y_mm + (target.y_mm - from.y_mm) * f,
+        heading_rad: target.heading_rad,
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let span = (target.position() - from.position()).norm();
+    while (hi - lo) * span > 0.1 {
+        let mid = 0.5 * (lo + hi);
+        if plant.admits(&along(mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let edge = along(lo);
+    plant.issue(edge).ok()?;
+    let why = exit.clone().unwrap_or_else(|| {
+        format!(
+            "a target at ({:.1}, {:.1}) mm is outside it and was not commanded: {err}",
+            target.x_mm, target.y_mm
+        )
+    });
+    Some((edge, EndReason::WorkspaceEdge(why)))
 }
 
 fn controller_error(e: IssueError) -> EndReason {

@@ -172,11 +172,23 @@ impl Workspace {
     /// Walks `vertices` (world x, y in mm, in order) through the robot's slide solver from
     /// its first vertex, at most `spacing_mm` apart, the tool heading along each segment:
     /// how far the robot can follow it, and where and why it stops. A stop at vertex 0 with
-    /// nothing reachable means the path's start is out of reach.
+    /// nothing reachable means the path's start is out of reach. The path must also run one
+    /// way along x as a whole (App. F): a point more than the monotonic tolerance behind the
+    /// furthest one so far is [`SlideError::NonMonotonic`], however small the steps back
+    /// (the solver itself, at run time, only checks each step).
     pub fn check_path<I>(&self, vertices: I, spacing_mm: f64) -> PathReach
     where
-        I: IntoIterator<Item = (f64, f64)>,
+        I: IntoIterator<Item = (f64, f64)> + Clone,
     {
+        // The way the path runs along x: from its first vertex to its last.
+        let way = {
+            let mut it = vertices.clone().into_iter();
+            match (it.next(), it.last()) {
+                (Some(a), Some(b)) if b.0 != a.0 => (b.0 - a.0).signum(),
+                _ => 0.0,
+            }
+        };
+        let mut furthest = f64::NEG_INFINITY;
         let spacing = if spacing_mm.is_finite() && spacing_mm > 0.1 {
             spacing_mm
         } else {
@@ -215,7 +227,24 @@ impl Workspace {
                 for j in 1..=n {
                     let f = j as f64 / n as f64;
                     let before = solver;
-                    if let Err(error) = solver.step(a.0 + dx * f, a.1 + dy * f, heading) {
+                    let (x, y) = (a.0 + dx * f, a.1 + dy * f);
+                    let back = furthest - x * way;
+                    if back > self.limits.monotonic_tolerance_mm {
+                        reach.reachable_mm = reach.length_mm + done * len;
+                        reach.stop = Some(PathStop {
+                            vertex: k,
+                            x_mm: a.0 + dx * done,
+                            y_mm: a.1 + dy * done,
+                            along_mm: reach.reachable_mm,
+                            error: SlideError::NonMonotonic {
+                                x_mm: x,
+                                previous_x_mm: furthest * way,
+                            },
+                        });
+                        break;
+                    }
+                    furthest = furthest.max(x * way);
+                    if let Err(error) = solver.step(x, y, heading) {
                         // The edge between the last point taken and this one, to 0.1 mm.
                         let (mut lo, mut hi) = (done, f);
                         while (hi - lo) * len > 0.1 {
@@ -289,12 +318,26 @@ mod tests {
         let r = ws.check_path([(0.0, 700.0), (100.0, 700.0)], 5.0);
         assert_eq!(r.reachable_mm, 0.0);
         assert_eq!(r.stop.unwrap().vertex, 0);
-        // Going back along x is the monotonic rule, not the workspace.
-        let r = ws.check_path([(0.0, 0.0), (200.0, 0.0), (100.0, 100.0)], 5.0);
-        assert!(matches!(
-            r.stop.unwrap().error,
-            SlideError::NonMonotonic { .. }
-        ));
+        // Going back along x is the monotonic rule, not the workspace: caught however small
+        // the steps back, once they add up to the tolerance (2 mm here), not before.
+        let r = ws.check_path(
+            [(0.0, 0.0), (200.0, 0.0), (100.0, 100.0), (300.0, 100.0)],
+            1.0,
+        );
+        let stop = r.stop.unwrap();
+        assert!(
+            matches!(stop.error, SlideError::NonMonotonic { .. }),
+            "{stop:?}"
+        );
+        assert_eq!(stop.vertex, 1);
+        assert!((stop.x_mm - 198.0).abs() < 1.0, "{stop:?}");
+        assert!(
+            ws.check_path(
+                [(0.0, 0.0), (200.0, 0.0), (198.5, 100.0), (300.0, 100.0)],
+                1.0
+            )
+            .whole()
+        );
     }
 
     #[test]

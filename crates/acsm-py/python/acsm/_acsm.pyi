@@ -33,12 +33,16 @@ class Summary(TypedDict):
     duration_s: float
     mean_speed_mm_s: float
     crack_length_mm: float
+    reachable_mm: float
+    """How much of the crack, from its start, lies in the robot's workspace (Fig E.3); `completed` means this part was followed."""
+    workspace_exit: str | None
+    """Where and why the crack leaves the workspace (None when all of it is in)."""
     cycles: int
     end_reason: str
     """How the run ended, for a person (e.g. "reached the end of the crack")."""
     end_code: str
     """How the run ended, stable: timeout, end_of_crack, end_of_path, icu_no_crack,
-    icu_end_crack, search_found_nothing, lost, controller_error, controller_busy, interrupted, no_path (Modes 1 and 3: the ICU planned no path from what the VSS saw)."""
+    icu_end_crack, search_found_nothing, lost, controller_error, controller_busy, interrupted, no_path (Modes 1 and 3: the ICU planned no path from what the VSS saw), workspace_edge (the crack leaves the workspace: followed to the edge)."""
     law: str
     profiles: int
     followed_mm: float
