@@ -1307,7 +1307,8 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
         write_file(p, &plot::svg(&crack, &out, &name))?;
         say!(quiet, "  plot             {}", p.display());
     }
-    if !s.completed && !a.allow_incomplete {
+    // Interrupted, the exit status is the shell's 130 (main), not "incomplete".
+    if !s.completed && !a.allow_incomplete && s.end != acsm_sim::outcome::EndReason::Interrupted {
         return Err(CliError::Incomplete(s.end.to_string()));
     }
     Ok(())

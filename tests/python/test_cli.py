@@ -99,3 +99,26 @@ def test_sim_follows_the_crack_of_a_road_file_past_paint_and_a_stain(tmp_path):
     two.write_text("feature,id,x_mm,y_mm\ncrack,a,0,0\ncrack,a,900,0\ncrack,b,0,300\ncrack,b,900,300\n")
     r = subprocess.run([str(BIN), "sim", "--crack", str(two)], capture_output=True, text=True)
     assert r.returncode != 0 and "one crack to follow, not 2" in r.stderr, r.stderr
+
+
+def test_sim_exit_status_says_whether_the_run_completed(tmp_path):
+    """Issue #12: `acsm sim` exits 3 when the run does not complete (documented in --help),
+    0 with --allow-incomplete; a crack that leaves the workspace is followed to the edge and
+    completes; one that turns back in x is bad input (1), named."""
+    r = subprocess.run([str(BIN), "sim", "--scenario", "false-crack"], capture_output=True, text=True)
+    assert r.returncode == 3 and "did not complete" in r.stderr, (r.returncode, r.stderr)
+    r = subprocess.run([str(BIN), "sim", "--scenario", "false-crack", "--allow-incomplete"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    helptext = subprocess.run([str(BIN), "sim", "--help"], capture_output=True, text=True).stdout
+    assert "Exit status" in helptext and "--allow-incomplete" in helptext
+    part = tmp_path / "part.csv"
+    part.write_text("x_mm,y_mm\n0,300\n700,300\n1400,300\n")
+    s = json.loads(run("sim", "--crack", str(part), "--summary-json", "-").stdout)
+    assert s["completed"] and s["end_code"] == "workspace_edge" and s["reachable_mm"] < 1090, s
+    back = tmp_path / "back.csv"
+    back.write_text("x_mm,y_mm\n0,0\n300,100\n200,250\n500,300\n")
+    r = subprocess.run([str(BIN), "sim", "--crack", str(back)], capture_output=True, text=True)
+    assert r.returncode == 1 and "turns back along x" in r.stderr and "vertex 1" in r.stderr, r.stderr
+    # A sweep exits 0 with lost runs (they are counted), non-zero if a run errs.
+    r = subprocess.run([str(BIN), "sweep", "--scenario", "false-crack", "--seeds", "2"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr

@@ -6,7 +6,7 @@ use acsm_core::detector::{Detection, DetectorConfig, Method, detect};
 use acsm_core::filter::{Biquad, FilterKind, LowpassSpec, Sos, SosState, design};
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{
-    ArmConfig, Joints, Scara, SlideLimits, SlideMove, SlideSolver as CoreSlide,
+    ArmConfig, Joints, Scara, SlideLimits, SlideMove, SlideSolver as CoreSlide, Workspace,
 };
 use acsm_core::law::{
     PathTracker as CoreTracker, ReportGains, ReportLaw as CoreReport, TrackState, TrackerConfig,
@@ -453,6 +453,69 @@ impl SlideSolver {
             py,
             &self.0.step(x_mm, y_mm, heading_rad).map_err(value_error)?,
         )
+    }
+
+    /// Where world point (x, y) lies in this slide's workspace (Fig E.3): "arc", "rear",
+    /// "b-left", "b-right" (region B, one configuration only), "a" (region A) or "outside".
+    fn region(&self, x_mm: f64, y_mm: f64) -> &'static str {
+        use acsm_core::kinematics::{ArmConfig, Region};
+        match Workspace::new(self.0.arm, self.0.limits).region(x_mm, y_mm) {
+            Region::Arc => "arc",
+            Region::Rear => "rear",
+            Region::B(ArmConfig::Left) => "b-left",
+            Region::B(ArmConfig::Right) => "b-right",
+            Region::A => "a",
+            Region::Outside => "outside",
+        }
+    }
+
+    /// A whole path, an (n, 2) array of x_mm, y_mm, checked against the workspace before
+    /// anything moves (issue #12): length_mm, reachable_mm and stop (None, or where and why
+    /// the robot would stop: vertex, x_mm, y_mm, along_mm, why).
+    #[pyo3(signature = (vertices, spacing_mm=5.0))]
+    fn check_path<'py>(
+        &self,
+        py: Python<'py>,
+        vertices: PyReadonlyArray2<'py, f64>,
+        spacing_mm: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let a = vertices.as_array();
+        if a.ncols() != 2 || a.nrows() < 2 {
+            return Err(value_error(format!(
+                "vertices must be an (n, 2) array with n >= 2 of x_mm, y_mm; got {:?}",
+                a.shape()
+            )));
+        }
+        if !(spacing_mm.is_finite() && (0.1..=1000.0).contains(&spacing_mm)) {
+            return Err(value_error(format!(
+                "spacing_mm = {spacing_mm}: 0.1 to 1000 mm"
+            )));
+        }
+        if let Some(k) = a.iter().position(|v| !v.is_finite()) {
+            return Err(value_error(format!(
+                "vertices row {}: not a finite number",
+                k / 2
+            )));
+        }
+        let pts: Vec<(f64, f64)> = a.rows().into_iter().map(|r| (r[0], r[1])).collect();
+        let r =
+            Workspace::new(self.0.arm, self.0.limits).check_path(pts.iter().copied(), spacing_mm);
+        let d = PyDict::new(py);
+        d.set_item("length_mm", r.length_mm)?;
+        d.set_item("reachable_mm", r.reachable_mm)?;
+        match r.stop {
+            None => d.set_item("stop", py.None())?,
+            Some(st) => {
+                let s = PyDict::new(py);
+                s.set_item("vertex", st.vertex)?;
+                s.set_item("x_mm", st.x_mm)?;
+                s.set_item("y_mm", st.y_mm)?;
+                s.set_item("along_mm", st.along_mm)?;
+                s.set_item("why", st.error.to_string())?;
+                d.set_item("stop", s)?;
+            }
+        }
+        Ok(d)
     }
 }
 

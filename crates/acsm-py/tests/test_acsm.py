@@ -203,6 +203,24 @@ def test_a_crack_is_checked_against_the_workspace_before_the_robot_moves():
         acsm.simulate(crack=np.array([[0.0, 0.0], [300.0, 100.0], [200.0, 250.0], [500.0, 300.0]]))
 
 
+def test_the_workspace_by_region_and_a_path_checked_before_moving():
+    s = acsm.SlideSolver()
+    assert s.region(0.0, 0.0) == "arc" and s.region(-615.0, 50.0) == "a"
+    assert s.region(-921.4, 257.1) == "b-left" and s.region(-921.4, -257.1) == "b-right"
+    assert s.region(1300.0, 0.0) == "outside"
+    r = s.check_path(np.array([[0.0, 300.0], [800.0, 300.0], [1400.0, 300.0]]))
+    assert r["length_mm"] == 1400.0 and r["stop"]["vertex"] == 1
+    assert abs(r["reachable_mm"] - (615.0 + (561.0**2 - 300.0**2) ** 0.5)) < 0.2
+    assert "out of range" in r["stop"]["why"]
+    assert s.check_path(np.array([[0.0, 300.0], [900.0, 300.0]]))["stop"] is None
+    # Across region B lobe to lobe: the arm would have to change configuration.
+    r = s.check_path(np.array([[-950.0, 257.0], [-900.0, -257.0]]), 2.0)
+    assert "other arm configuration" in r["stop"]["why"]
+    for bad in (np.zeros((1, 2)), np.zeros((3, 3)), np.array([[0.0, 0.0], [np.nan, 1.0]])):
+        with pytest.raises(ValueError):
+            s.check_path(bad)
+
+
 def test_a_sweep_of_100_runs(capsys):
     calls = []
     t0 = time.perf_counter()

@@ -127,6 +127,27 @@ class SlideSolver:
     def __init__(self, min_mm: float = -615.0, max_mm: float = 615.0, arc_radius_mm: float = 561.0, monotonic_tolerance_mm: float = 2.0) -> None: ...
     def start(self, x_mm: float, y_mm: float, heading_rad: float) -> SlideMove: ...
     def step(self, x_mm: float, y_mm: float, heading_rad: float) -> SlideMove: ...
+    def region(self, x_mm: float, y_mm: float) -> Literal["arc", "rear", "b-left", "b-right", "a", "outside"]:
+        """Where a world point lies in the workspace (Fig E.3): on the arm's arc, behind it at the rear
+        slide limit, in region B (one arm configuration only, which), region A (under the base at the
+        rear limit: no path may have a point there) or out of reach."""
+    def check_path(self, vertices: npt.NDArray[np.float64], spacing_mm: float = 5.0) -> PathReach:
+        """A whole path ((n, 2) array of x_mm, y_mm) walked through this solver before anything
+        moves: how far the robot can follow it and where and why it would stop."""
+
+class PathStop(TypedDict):
+    vertex: int
+    """The vertex the leaving segment starts from (0-based)."""
+    x_mm: float
+    y_mm: float
+    """The last point the robot reaches."""
+    along_mm: float
+    why: str
+
+class PathReach(TypedDict):
+    length_mm: float
+    reachable_mm: float
+    stop: Optional[PathStop]
 
 def simulate(
     crack: Union[str, PathLike[str], npt.NDArray[np.float64], None] = None,

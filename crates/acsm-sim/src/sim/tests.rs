@@ -385,3 +385,91 @@ fn cracks_with_dense_vertices_are_followed() {
         }
     }
 }
+
+/// Issue #12: a crack that leaves the workspace part way (y = 300 mm, on to x = 1400 mm; the
+/// usable x there ends at 615 + √(561² − 300²) = 1089 mm) is followed to the edge in every
+/// mode and on both interfaces: `completed` for the reachable part, `reachable_mm` and the
+/// exit in the summary, and no target beyond the edge ever commanded.
+#[test]
+fn a_crack_leaving_the_workspace_is_followed_to_its_edge_in_every_mode() {
+    let edge = 615.0 + (561.0f64 * 561.0 - 300.0 * 300.0).sqrt();
+    let crack = Crack::from_vertices(
+        &[
+            Point::new(0.0, 300.0),
+            Point::new(700.0, 300.0),
+            Point::new(1400.0, 300.0),
+        ],
+        6.0,
+        8.0,
+    );
+    let streaming = SimConfig::default()
+        .with_toml("[plant]\ninterface = \"streaming\"\nspeed_mm_s = 894\naccel_mm_s2 = 9000\n")
+        .unwrap();
+    for (mode, base) in [
+        (2, SimConfig::default()),
+        (1, SimConfig::default()),
+        (3, SimConfig::default()),
+        (2, streaming),
+    ] {
+        let mut cfg = base.clone();
+        cfg.supervisor.mode = mode;
+        let out = run(&crack, &cfg, 1, &mut NoRecorder).unwrap();
+        let s = &out.summary;
+        let what = format!("mode {mode}, {:?}: {s:?}", cfg.plant.interface);
+        assert!(s.completed, "{what}");
+        assert!(matches!(s.end, EndReason::WorkspaceEdge(_)), "{what}");
+        assert!((s.reachable_mm - edge).abs() < 1.0, "{what}");
+        assert!(
+            s.workspace_exit.as_deref().unwrap().contains("vertex 1"),
+            "{what}"
+        );
+        assert!(s.max_offset_mm < 12.7, "{what}");
+        for c in &out.commands {
+            assert!(
+                c.target.x_mm <= edge + 0.5,
+                "{what}: commanded x = {}",
+                c.target.x_mm
+            );
+        }
+    }
+}
+
+/// A crack that turns back in x (App. F forbids it) is refused before anything moves, with
+/// where; within the slide's tolerance (30 mm) it is not.
+#[test]
+fn a_crack_that_turns_back_in_x_is_refused_naming_where() {
+    let back = Crack::from_vertices(
+        &[
+            Point::new(0.0, 0.0),
+            Point::new(300.0, 100.0),
+            Point::new(200.0, 250.0),
+            Point::new(500.0, 300.0),
+        ],
+        6.0,
+        8.0,
+    );
+    match run(&back, &SimConfig::default(), 1, &mut NoRecorder) {
+        Err(SimError::NonMonotonic {
+            vertex,
+            furthest_x_mm,
+            x_mm,
+            ..
+        }) => {
+            assert_eq!(vertex, 1);
+            assert!((furthest_x_mm - 300.0).abs() < 1e-9);
+            assert!((x_mm - 270.0).abs() < 5.0, "{x_mm}");
+        }
+        other => panic!("{:?}", other.map(|o| o.summary)),
+    }
+    let wobble = Crack::from_vertices(
+        &[
+            Point::new(0.0, 0.0),
+            Point::new(300.0, 100.0),
+            Point::new(290.0, 250.0),
+            Point::new(600.0, 300.0),
+        ],
+        6.0,
+        8.0,
+    );
+    assert!(run(&wobble, &SimConfig::default(), 1, &mut NoRecorder).is_ok());
+}
