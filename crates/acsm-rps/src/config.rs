@@ -468,6 +468,10 @@ pub struct LawConfig {
     pub kink_deg: f64,
     /// Tracker: step factor while turning hard.
     pub turn_slowdown: f64,
+    /// Tracker: paced turns (a streaming interface): `max_turn_per_step_deg` is the wrist's
+    /// turn in one period and the step shrinks while the crack turns faster, down to
+    /// `turn_slowdown` of it.
+    pub paced_turns: bool,
     /// Tracker: a crack lost after a reading this far off centre (mm) is searched for by
     /// turning in place toward that side, `recover_turn_deg` per cycle up to `recover_max_deg`.
     pub recover_offset_mm: f64,
@@ -497,6 +501,7 @@ impl Default for LawConfig {
             max_turn_per_step_deg: t.max_turn_per_step_deg,
             kink_deg: t.kink_deg,
             turn_slowdown: t.turn_slowdown,
+            paced_turns: t.paced_turns,
             recover_offset_mm: t.recover_offset_mm,
             recover_turn_deg: t.recover_turn_deg,
             recover_max_deg: t.recover_max_deg,
@@ -525,6 +530,7 @@ impl LawConfig {
             saturation_mm: saturation_mm - 1.0,
             kink_deg: self.kink_deg,
             turn_slowdown: self.turn_slowdown,
+            paced_turns: self.paced_turns,
             recover_offset_mm: self.recover_offset_mm,
             recover_turn_deg: self.recover_turn_deg,
             recover_max_deg: self.recover_max_deg,

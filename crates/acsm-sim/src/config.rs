@@ -96,13 +96,38 @@ impl SimConfig {
     /// period at `$SPEED` (`plant.speed_mm_s × plant.stream_period_s`) unless `law.step_mm`
     /// is set: the point-to-point default of 14 mm every 4 ms would ask for 3 500 mm/s
     /// (issue #12; the plant keeps its speed limit whatever the step).
+    ///
+    /// Likewise the turn: unless `law.max_turn_per_step_deg` or `law.paced_turns` is set, a
+    /// stream's turn per step is what the wrist turns in a period (`plant.rotation_deg_s ×
+    /// plant.stream_period_s`, 1.2° at 300°/s and 4 ms) and the turns are paced (the step
+    /// shrinks while the crack turns faster than that): a setpoint's heading was otherwise
+    /// asked for up to 25° a period, 6 250°/s, which the wrist cannot give, and the scan
+    /// line trailed the crack out of view at a 60° kink.
     fn derive_stream_step(&mut self, base: &Self, over: &toml::Value) {
-        let set = over.get("law").and_then(|l| l.get("step_mm")).is_some();
-        if self.plant.interface == Interface::Streaming
-            && !set
-            && base.law.step_mm == LawConfig::default().step_mm
+        if self.plant.interface != Interface::Streaming
+            || base.plant.interface == Interface::Streaming
         {
+            return;
+        }
+        let law = over.get("law");
+        let set = |key: &str| law.and_then(|l| l.get(key)).is_some();
+        let d = LawConfig::default();
+        if !set("step_mm") && base.law.step_mm == d.step_mm {
             self.law.step_mm = self.plant.speed_mm_s * self.plant.stream_period_s;
+        }
+        if !set("max_turn_per_step_deg")
+            && !set("paced_turns")
+            && base.law.max_turn_per_step_deg == d.max_turn_per_step_deg
+            && !base.law.paced_turns
+        {
+            self.law.max_turn_per_step_deg = self.plant.rotation_deg_s * self.plant.stream_period_s;
+            self.law.paced_turns = true;
+            // Paced, the slowdown is a floor: down to a fifth of the speed while the wrist
+            // catches up (chosen on the development seeds 1–200: 0.5, 0.2, 0.1 and 0.05
+            // completed 192, 197, 186 and 186 of them).
+            if !set("turn_slowdown") && base.law.turn_slowdown == d.turn_slowdown {
+                self.law.turn_slowdown = 0.2;
+            }
         }
     }
 
@@ -848,6 +873,9 @@ mod tests {
             .with_toml("[plant]\ninterface = \"streaming\"\nspeed_mm_s = 894\n")
             .unwrap();
         assert!((c.law.step_mm - 894.0 * 0.004).abs() < 1e-12);
+        // The wrist's turn in a period, paced, down to a fifth of the speed.
+        assert!((c.law.max_turn_per_step_deg - 300.0 * 0.004).abs() < 1e-12);
+        assert!(c.law.paced_turns && c.law.turn_slowdown == 0.2);
         let c =
             SimConfig::from_toml("[plant]\ninterface = \"streaming\"\nstream_period_s = 0.028\n")
                 .unwrap();

@@ -314,6 +314,11 @@ impl Program {
         Some(why)
     }
 
+    /// Searching for a lost crack (App. G).
+    fn searching(&self) -> bool {
+        matches!(self, Program::Supervised { sup, .. } if sup.state() == State::Searching)
+    }
+
     /// Following the crack: the state in which offsets count (SPEC §2.2).
     fn following(&self) -> bool {
         match self {
@@ -410,6 +415,8 @@ pub fn run_on_road(
     // The program has ended (end_crack or no_crack): the moves already issued finish.
     let mut stopping: Option<EndReason> = unplanned;
     let streaming = cfg.plant.interface == Interface::Streaming;
+    // The LSS profile count at the streaming program's last decision.
+    let mut decided_profile = u64::MAX;
 
     loop {
         plant.step();
@@ -468,7 +475,16 @@ pub fn run_on_road(
         if streaming {
             if t + 1e-12 >= next_stream_s {
                 next_stream_s += cfg.plant.stream_period_s;
-                if let Some((r, at)) = lss.latest {
+                // A search steps on a new profile only: each period brings the newest
+                // reading, and for several periods that is the same one — the search had
+                // stepped through both sides in 80 ms on two profiles (issue #12, `rough`
+                // at 2 MPH: 33 of 200 runs lost so). Following uses it every period.
+                let fresh = lss.profiles != decided_profile;
+                let latest = lss.latest.filter(|_| fresh || !program.searching());
+                if latest.is_some() {
+                    decided_profile = lss.profiles;
+                }
+                if let Some((r, at)) = latest {
                     match decide(&mut program, &mut ctx, &plant, &r, &at) {
                         Decision::Move(target, state) => {
                             let mut issued = plant.issue(target).map(|()| target);

@@ -51,6 +51,12 @@ pub struct TrackerConfig {
     /// While the commanded heading turns faster than `max_turn_per_step_deg / 2` per cycle,
     /// the step shrinks by this factor, so the sensor scans a sharp turn more densely.
     pub turn_slowdown: f64,
+    /// Paced turns (a streaming interface, issue #12): `max_turn_per_step_deg` is what the
+    /// wrist turns in one period, and when the aim asks for more the step shrinks in
+    /// proportion — the tool moves on only as fast as its heading can follow the crack —
+    /// down to `turn_slowdown` of it. Off, the point-to-point rule above holds (KAREL's own
+    /// interpolator slows a move for its turn, §4.7.1).
+    pub paced_turns: bool,
     /// A crack lost right after a reading this far off centre (mm) left the field of view
     /// sideways — a turn, not a gap: the tool holds its position and turns toward that side.
     pub recover_offset_mm: f64,
@@ -71,6 +77,7 @@ impl Default for TrackerConfig {
             saturation_mm: 36.0,
             kink_deg: 15.0,
             turn_slowdown: 0.5,
+            paced_turns: false,
             recover_offset_mm: 28.0,
             recover_turn_deg: 12.0,
             recover_max_deg: 100.0,
@@ -113,6 +120,9 @@ pub struct PathTracker {
     extension_rad: f64,
     extension_dir: Point,
     coast_mm: f64,
+    /// How far the last target went from where its move started (mm): with paced turns the
+    /// distance a coast covers is counted by what was commanded, not by `step_mm`.
+    last_advance_mm: f64,
     /// Offset of the last crack reading (for the side a lost crack went to).
     last_offset_mm: f64,
     /// While turning to find the crack: the signed turn so far (rad).
@@ -135,6 +145,7 @@ impl PathTracker {
             extension_rad: start.heading_rad,
             extension_dir: unit(start.heading_rad),
             coast_mm: 0.0,
+            last_advance_mm: 0.0,
             last_offset_mm: 0.0,
             turning: None,
         }
@@ -233,7 +244,14 @@ impl PathTracker {
                         },
                     };
                 }
-                self.coast_mm += cfg.step_mm;
+                // Paced, a step is as long as the turn allows: count what was commanded
+                // (at a crack's end in a turn, 60 mm of nominal steps had been 25 mm of
+                // travel, and the tool stopped short of the end).
+                self.coast_mm += if cfg.paced_turns {
+                    self.last_advance_mm
+                } else {
+                    cfg.step_mm
+                };
             }
         }
         if self.coast_mm > cfg.max_coast_mm {
@@ -252,21 +270,42 @@ impl PathTracker {
 
         let (seg0, at) = self.project(from.position());
         let mut step = cfg.step_mm;
-        let mut out = self.aim(seg0, at, step, from);
-        // A sharp turn ahead: take it in shorter steps (the sensor's 33 Hz then samples it
-        // more densely, and the scan line stays across the crack).
-        if wrap_rad(out.heading_rad - from.heading_rad).abs()
-            > 0.5 * cfg.max_turn_per_step_deg.to_radians()
-        {
+        let (mut out, asked) = self.aim(seg0, at, step, from);
+        let max_turn = cfg.max_turn_per_step_deg.to_radians();
+        if cfg.paced_turns {
+            // The wrist turns at most `max_turn` a period: move on by the share of the step
+            // it can keep up with, so the scan line never trails the crack's turn; and as
+            // the crack drifts out toward the edge of the view (beyond a third of the way to
+            // saturation), slower still — the heading then has the time to bring it back
+            // before it is lost sideways.
+            let turn = if asked.abs() > max_turn {
+                max_turn / asked.abs()
+            } else {
+                1.0
+            };
+            let free = cfg.saturation_mm / 3.0;
+            let drift = ((cfg.saturation_mm - self.last_offset_mm.abs())
+                / (cfg.saturation_mm - free))
+                .clamp(0.0, 1.0);
+            let f = turn.min(drift).max(cfg.turn_slowdown);
+            if f < 1.0 {
+                step *= f;
+                out = self.aim(seg0, at, step, from).0;
+            }
+        } else if wrap_rad(out.heading_rad - from.heading_rad).abs() > 0.5 * max_turn {
+            // A sharp turn ahead: take it in shorter steps (the sensor's 33 Hz then samples
+            // it more densely, and the scan line stays across the crack).
             step *= cfg.turn_slowdown;
-            out = self.aim(seg0, at, step, from);
+            out = self.aim(seg0, at, step, from).0;
         }
+        self.last_advance_mm = (out.position() - from.position()).norm();
         TrackerStep { target: out, state }
     }
 
     /// The target `step` along the path from `at` on `seg`, headed at the point a lookahead
-    /// further on, with the turn limited relative to `from`.
-    fn aim(&self, seg: usize, at: Point, step: f64, from: &Pose) -> Pose {
+    /// further on, with the turn limited relative to `from`; and the turn it asked for
+    /// before the limit (rad).
+    fn aim(&self, seg: usize, at: Point, step: f64, from: &Pose) -> (Pose, f64) {
         let cfg = self.cfg;
         let (seg, target) = self.walk(seg, at, step);
         let (_, look) = self.walk(seg, target, cfg.lookahead_mm);
@@ -277,8 +316,12 @@ impl PathTracker {
             from.heading_rad
         };
         let max_turn = cfg.max_turn_per_step_deg.to_radians();
-        let turn = wrap_rad(heading - from.heading_rad).clamp(-max_turn, max_turn);
-        Pose::new(target.x, target.y, wrap_rad(from.heading_rad + turn))
+        let asked = wrap_rad(heading - from.heading_rad);
+        let turn = asked.clamp(-max_turn, max_turn);
+        (
+            Pose::new(target.x, target.y, wrap_rad(from.heading_rad + turn)),
+            asked,
+        )
     }
 
     fn update_extension(&mut self) {
@@ -313,7 +356,16 @@ impl PathTracker {
             return (usize::MAX, p);
         }
         let mut best = (f64::INFINITY, 0usize, p);
-        let start = self.len.saturating_sub(16);
+        let mut start = self.len.saturating_sub(16);
+        // The window reaches back to the tool: when the tool moves slowly (paced turns) the
+        // points arrive densely and the newest 16 can all lie ahead of it; projected onto
+        // the window's first point, the tool jumped to it whatever the step.
+        while start > 0
+            && start + 1 < self.len
+            && (p - self.point(start)).dot(&(self.point(start + 1) - self.point(start))) < 0.0
+        {
+            start -= 1;
+        }
         // Before the first point: the path starts at `p` itself, heading for point 0. Only
         // while the memory still starts where following began (the window holds its first
         // point): once it has wrapped, its oldest point is any point of the crack behind the
@@ -435,6 +487,53 @@ mod tests {
             worst = worst.max(distance_to(crack, pose.position()));
         }
         (worst, pose)
+    }
+
+    /// Paced turns (a streaming interface, issue #12): the heading turns no more than the
+    /// wrist's 1.2° a period, the step shrinks while the crack turns faster (to no less
+    /// than `turn_slowdown` of it), and the tool still gets round a 60° corner on the
+    /// crack; a straight run keeps the whole step.
+    #[test]
+    fn paced_turns_keep_to_the_wrist_and_slow_the_step_in_a_turn() {
+        let cfg = TrackerConfig {
+            step_mm: 3.6,
+            max_turn_per_step_deg: 1.2,
+            paced_turns: true,
+            turn_slowdown: 0.05,
+            ..TrackerConfig::default()
+        };
+        let corner = Point::new(300.0, 0.0);
+        let crack = [
+            Point::new(0.0, 0.0),
+            corner,
+            corner + Point::new(60f64.to_radians().cos(), 60f64.to_radians().sin()) * 400.0,
+        ];
+        let mut tr = PathTracker::new(cfg, &Pose::new(0.0, 0.0, 0.0));
+        let mut pose = Pose::new(0.0, 0.0, 0.0);
+        let (mut worst, mut shortest, mut straight_steps) = (0.0f64, f64::INFINITY, Vec::new());
+        while pose.y_mm < 200.0 {
+            let o = sense(&crack, &pose, cfg.lookahead_mm);
+            let s = tr.step(&pose, o, &pose);
+            assert_eq!(s.state, TrackState::Following, "{pose:?}");
+            let turn = wrap_rad(s.target.heading_rad - pose.heading_rad).to_degrees();
+            assert!(turn.abs() <= 1.2 + 1e-9, "turned {turn}° in a period");
+            let step = (s.target.position() - pose.position()).norm();
+            if pose.x_mm > 60.0 && pose.x_mm < 200.0 {
+                straight_steps.push(step);
+            }
+            shortest = shortest.min(step);
+            pose = s.target;
+            worst = worst.max(distance_to(&crack, pose.position()));
+        }
+        assert!(
+            straight_steps.iter().all(|&d| (d - 3.6).abs() < 0.05),
+            "{straight_steps:?}"
+        );
+        assert!(
+            shortest < 3.6 * 0.5 && shortest >= 3.6 * 0.05 - 1e-9,
+            "{shortest}"
+        );
+        assert!(worst < 12.7, "{worst}");
     }
 
     /// A crack point that steps back (a rough crack's points do, now and then) does not
