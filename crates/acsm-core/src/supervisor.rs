@@ -451,6 +451,9 @@ pub struct Supervisor {
     last_offset_mm: f64,
     /// Modes 1 and 3: the newest crack point the LSS saw.
     last_crack: Option<Point>,
+    /// …and where the scan line was at the first profile after it with no crack: the
+    /// crack's end lies between the two.
+    first_empty_scan: Option<Point>,
     /// The plausibility gate's reference: the last crack point taken, where the scan line
     /// was, and the direction the crack ran there.
     gate: Option<GateRef>,
@@ -491,6 +494,7 @@ impl Supervisor {
             coast_mm: 0.0,
             last_offset_mm: 0.0,
             last_crack: None,
+            first_empty_scan: None,
             searches: 0,
             lost_events: 0,
             centrings: 0,

@@ -18,6 +18,7 @@ impl Supervisor {
         self.tracker.reset(at);
         self.furthest = None;
         self.last_crack = None;
+        self.first_empty_scan = None;
         self.memory_len = 0;
         self.coast_mm = 0.0;
         self.gate = None;
@@ -229,9 +230,20 @@ impl Supervisor {
                     return s;
                 }
                 // The crack ended under the scan line: finish at the last crack point seen
-                // if it lies ahead (the lead sensor saw it before the tool got there).
-                if let Some(p) = self.last_crack.take() {
-                    if self.path.locate(p).arc_mm > here.arc_mm + 2.0 {
+                // if it lies ahead (the lead sensor saw it before the tool got there) —
+                // ahead of the tool along its heading, not along the path: past the path's
+                // end (a VOC error along the crack puts it short) every point projects onto
+                // that end, and the tool stopped there, 15–20 mm short of the crack's.
+                // The crack's end lies between the last crack point seen and the scan line
+                // of the first profile without it (33 Hz at 350 mm/s: 10 mm apart): the
+                // midpoint is the best guess, and the tool had stopped at the first, 15 mm
+                // short of the end now and then (`rough-voc` Mode 3).
+                let end = match (self.last_crack.take(), self.first_empty_scan.take()) {
+                    (Some(p), Some(q)) => Some((p + q) * 0.5),
+                    (p, _) => p,
+                };
+                if let Some(p) = end {
+                    if (p - c.from.position()).dot(&c.from.tangent()) > 2.0 {
                         return Step {
                             detail: Detail::PastThePath,
                             ..Step::of(Command::Move(Pose::new(p.x, p.y, c.from.heading_rad)))
@@ -248,6 +260,7 @@ impl Supervisor {
                 self.last_offset_mm = o;
                 let crack = c.sensed_at.at(cfg.tracker.lookahead_mm, o);
                 self.last_crack = Some(crack);
+                self.first_empty_scan = None;
                 let (at, seg) = self.path.locate_near(crack, self.hint_crack);
                 self.hint_crack = seg;
                 if cfg.mode == Mode::PathVerified {
@@ -272,6 +285,9 @@ impl Supervisor {
                 }
             }
             None => {
+                if self.last_crack.is_some() && self.first_empty_scan.is_none() {
+                    self.first_empty_scan = Some(c.sensed_at.at(cfg.tracker.lookahead_mm, 0.0));
+                }
                 self.coast_mm += cfg.tracker.step_mm;
                 if self.coast_mm > cfg.tracker.max_coast_mm {
                     if self.near_end(&c.from, &c.sensed_at, true) {

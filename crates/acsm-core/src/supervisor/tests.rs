@@ -468,6 +468,31 @@ fn past_the_paths_end_the_lss_follows_on_until_the_crack_ends() {
 }
 
 #[test]
+fn at_the_paths_end_the_tool_goes_on_to_where_the_crack_ended() {
+    // The VOC error along the crack puts the path's end 20 mm short of the crack's: by then
+    // the scan line is past the crack's end, and the tool finishes between the last crack
+    // point seen and the first empty scan — within half a scan's spacing (a 14 mm step
+    // here) of the end, not at the path's end or the last point seen.
+    for end in [1000.0, 1004.0, 1009.0] {
+        let world = World {
+            crack: std::vec![Point::new(-200.0, 0.0), Point::new(end, 0.0)],
+        };
+        let mut sup = Supervisor::new(cfg(Mode::LssWithVssDirection));
+        sup.path_received(&path_along(0.0, 0.0, end - 20.0))
+            .unwrap();
+        let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 3000, |_, _| {
+            None
+        });
+        assert_eq!(sup.state(), State::Ended(End::EndOfCrack));
+        let last = log.targets.last().unwrap();
+        assert!(
+            (last.x_mm - end).abs() <= 7.0 + 1e-9,
+            "crack end {end}: {last:?}"
+        );
+    }
+}
+
+#[test]
 fn a_sharp_turn_is_found_again_by_the_corner_sweep() {
     // 70° left at x = 400: the crack leaves the field of view sideways.
     let a = 70f64.to_radians();
