@@ -145,6 +145,61 @@ impl PlannedPath {
         self.len
     }
 
+    /// The correction the ICU makes when told where the crack is (§4.8.4, `crack_pos`):
+    /// the path shifted across itself by the crack's lateral offset there, from the crack
+    /// point on (it becomes the start). The controller computes it at once and follows on
+    /// while the ICU's own arrives over the 4800-baud line (issue #12: a download of 50
+    /// points is 1.6 s); the two are the same path, rounded to whole mm by the wire.
+    pub fn corrected_at(&self, crack: Point) -> Result<Self, PathError> {
+        if self.len < 2 {
+            return Err(PathError::Empty);
+        }
+        let here = self.locate(crack);
+        let shift = self.at_arc(here.arc_mm).normal() * here.lateral_mm;
+        let mut p = Self::default();
+        p.push(Waypoint {
+            x_mm: crack.x,
+            y_mm: crack.y,
+            heading_rad: self.direction_at_x(crack.x),
+        })?;
+        for i in 0..self.len {
+            let w = self.waypoint(i);
+            let (x, y) = (w.x_mm + shift.x, w.y_mm + shift.y);
+            if x > crack.x + 1.0 && p.len < CAPACITY {
+                p.push(Waypoint {
+                    x_mm: x,
+                    y_mm: y,
+                    heading_rad: w.heading_rad,
+                })?;
+            }
+        }
+        Ok(p)
+    }
+
+    /// Appends a waypoint (within capacity, finite, monotonic in x).
+    fn push(&mut self, w: Waypoint) -> Result<(), PathError> {
+        let i = self.len;
+        if i >= CAPACITY {
+            return Err(PathError::TooMany(i + 1));
+        }
+        if !(w.x_mm.is_finite() && w.y_mm.is_finite() && w.heading_rad.is_finite()) {
+            return Err(PathError::NotFinite { index: i });
+        }
+        if i > 0 && w.x_mm < self.x[i - 1] as f64 - MONOTONIC_TOLERANCE_MM {
+            return Err(PathError::NotMonotonic { index: i });
+        }
+        self.x[i] = w.x_mm as f32;
+        self.y[i] = w.y_mm as f32;
+        self.heading[i] = wrap_rad(w.heading_rad) as f32;
+        self.arc[i] = if i == 0 {
+            0.0
+        } else {
+            self.arc[i - 1] + (self.point(i) - self.point(i - 1)).norm() as f32
+        };
+        self.len = i + 1;
+        Ok(())
+    }
+
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }

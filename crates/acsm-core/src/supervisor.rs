@@ -291,6 +291,9 @@ pub struct SupervisorConfig {
     /// it on in Mode 2 until it ends (the VSS may have missed its last tiles). The report
     /// stops at the last point (§4.8.8 (5)).
     pub follow_past_path_end: bool,
+    /// Mode 3: after centring on a crack off the path, correct the path as the ICU will
+    /// and follow on, instead of waiting for the ICU's (issue #12).
+    pub follow_on_correction: bool,
     /// Before the lateral search, sweep the scan line around the last crack point seen.
     pub corner_sweep: bool,
     /// The farthest the tool may go back along its way to reach that point (mm): less than
@@ -322,6 +325,7 @@ impl Default for SupervisorConfig {
             arrive_tolerance_mm: 1.0,
             end_tolerance_mm: 15.0,
             follow_past_path_end: true,
+            follow_on_correction: true,
             corner_sweep: true,
             max_backtrack_mm: 25.0,
             plausible_jump_mm: 6.0,
@@ -585,6 +589,19 @@ impl Supervisor {
         {
             *reported = false;
             self.relocate_memory();
+            return Ok(PathUse::Updated);
+        }
+        // Mode 3 following on from its own correction: the ICU's path answers a crack_pos
+        // already acted on, and arrives a second or two later, into whatever the job is
+        // doing by then (a search, a start): it replaces the path and interrupts nothing —
+        // taken as a new start it had sent the robot back to a report long passed.
+        if self.cfg.mode == Mode::LssWithVssDirection
+            && self.cfg.follow_on_correction
+            && !matches!(
+                self.phase,
+                Phase::AwaitingPath | Phase::AwaitingUpdate { .. } | Phase::Ended(_)
+            )
+        {
             return Ok(PathUse::Updated);
         }
         if let Phase::AwaitingUpdate { report: Some(p) } = self.phase

@@ -204,6 +204,7 @@ impl RpsConfig {
             arrive_tolerance_mm: s.arrive_tolerance_mm,
             end_tolerance_mm: self.limits.end_tolerance_mm,
             follow_past_path_end: s.follow_past_path_end,
+            follow_on_correction: s.follow_on_correction,
             corner_sweep: s.corner_sweep,
             plausible_jump_mm: s.plausible_jump_mm,
             plausible_slope: s.plausible_slope,
@@ -574,6 +575,9 @@ pub struct SupervisorSection {
     /// Modes 1 and 3: follow on with the LSS past the path's last point while the crack
     /// is still in view (the report stops there).
     pub follow_past_path_end: bool,
+    /// Mode 3: after centring, correct the path as the ICU will and follow on while its
+    /// corrected path comes down the line (true), or wait for it as App. G does (false).
+    pub follow_on_correction: bool,
     /// On a loss, sweep the scan line around the last crack point before the lateral
     /// search (a sharp turn leaves the field of view from the corner).
     pub corner_sweep: bool,
@@ -596,6 +600,7 @@ impl Default for SupervisorSection {
             verify_readings: d.verify_readings,
             arrive_tolerance_mm: d.arrive_tolerance_mm,
             follow_past_path_end: d.follow_past_path_end,
+            follow_on_correction: d.follow_on_correction,
             corner_sweep: d.corner_sweep,
             plausible_jump_mm: d.plausible_jump_mm,
             plausible_slope: d.plausible_slope,

@@ -61,6 +61,25 @@ impl Supervisor {
         match offset {
             Some(o) if o.abs() <= self.cfg.centre_tolerance_mm => {
                 let crack = c.sensed_at.at(self.cfg.tracker.lookahead_mm, o);
+                let signal = Some(Signal {
+                    kind: SignalKind::CrackPosition,
+                    at: Pose::new(crack.x, crack.y, c.sensed_at.heading_rad),
+                });
+                // Mode 3 takes its position from the LSS: it makes the ICU's correction
+                // itself and follows on while the corrected path comes down the line
+                // (issue #12; App. G waits for it, 1–2 s at 4800 baud).
+                if self.cfg.mode == Mode::LssWithVssDirection && self.cfg.follow_on_correction {
+                    if let Ok(p) = self.path.corrected_at(crack) {
+                        self.path = p;
+                        let t = self.go(Phase::ToStart { start: None }, Reason::Centred);
+                        return Step {
+                            command: Command::Wait,
+                            signal,
+                            transition: Some(t),
+                            detail: Detail::None,
+                        };
+                    }
+                }
                 let t = self.go(
                     Phase::AwaitingUpdate {
                         report: Some(crack),
@@ -69,10 +88,7 @@ impl Supervisor {
                 );
                 Step {
                     command: Command::Wait,
-                    signal: Some(Signal {
-                        kind: SignalKind::CrackPosition,
-                        at: Pose::new(crack.x, crack.y, c.sensed_at.heading_rad),
-                    }),
+                    signal,
                     transition: Some(t),
                     detail: Detail::None,
                 }

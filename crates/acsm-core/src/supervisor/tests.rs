@@ -389,6 +389,64 @@ fn mode_3_follows_an_offset_crack_with_the_path_direction() {
 }
 
 #[test]
+fn mode_3_corrects_the_path_itself_and_follows_on_while_the_icus_comes() {
+    // The path lies 40 mm right of the crack: the supervisor centres, reports crack_pos,
+    // shifts the path as the ICU will (the 40 mm across it) and follows on — the ICU's own
+    // correction never comes here, and the crack is followed to its end all the same. Set
+    // to wait for it (App. G), the supervisor would still be waiting.
+    let world = World::line(40.0);
+    for follow_on in [true, false] {
+        let mut sup = Supervisor::new(SupervisorConfig {
+            follow_on_correction: follow_on,
+            ..cfg(Mode::LssWithVssDirection)
+        });
+        sup.path_received(&path_along(0.0, 0.0, 900.0)).unwrap();
+        let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 3000, |_, _| {
+            None
+        });
+        assert!(log.kinds().contains(&SignalKind::CrackPosition));
+        if !follow_on {
+            assert!(
+                matches!(sup.state(), State::AwaitingUpdate),
+                "{:?}",
+                sup.state()
+            );
+            continue;
+        }
+        assert_eq!(
+            sup.state(),
+            State::Ended(End::EndOfCrack),
+            "{:?}",
+            log.reasons()
+        );
+        assert!(log.following_error.iter().all(|&e| e < 1.0));
+        // The corrected path runs on the crack, from the reported point.
+        let p = sup.path();
+        assert!((p.start().y_mm - 40.0).abs() < 0.5 && (p.end().y - 40.0).abs() < 0.5);
+        // The ICU's path, when it comes late, replaces the path and interrupts nothing.
+        let mut sup2 = Supervisor::new(cfg(Mode::LssWithVssDirection));
+        sup2.path_received(&path_along(0.0, 0.0, 900.0)).unwrap();
+        let late = run(
+            &mut sup2,
+            &world,
+            Pose::new(0.0, 0.0, 0.0),
+            3000,
+            |sig, _| (sig.kind == SignalKind::CrackPosition).then(|| path_along(40.0, 60.0, 900.0)),
+        );
+        assert_eq!(sup2.state(), State::Ended(End::EndOfCrack));
+        assert_eq!(
+            late.reasons()
+                .iter()
+                .filter(|r| **r == Reason::PathReceived)
+                .count(),
+            0,
+            "{:?}",
+            late.reasons()
+        );
+    }
+}
+
+#[test]
 fn mode_3_closes_position_on_the_lss_without_any_path_correction() {
     // A 15 mm VOC error that the ICU never corrects: the LSS alone takes it out.
     let world = World::line(15.0);

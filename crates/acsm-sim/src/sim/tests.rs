@@ -261,7 +261,9 @@ fn mode_3_follows_the_crack_with_the_vss_direction() {
         let s = &out.summary;
         assert!(s.completed && s.max_offset_mm < 25.4, "{name}: {s:?}");
         // Every target decided while following the path has the heading the ICU's path
-        // gives at its x (as the supervisor holds it: f32 whole-degree directions).
+        // gives at its x (as the supervisor holds it: f32 whole-degree directions) — or,
+        // while the ICU's correction is on its way, the supervisor's own copy of it (issue
+        // #12), which the wire has not yet rounded to whole mm and degrees: within 1°.
         let mut checked = 0;
         for c in out.commands.iter().filter(|c| c.state == "following") {
             let ok = cap.paths.iter().any(|p| {
@@ -270,7 +272,7 @@ fn mode_3_follows_the_crack_with_the_vss_direction() {
                     c.target.heading_rad - held.direction_at_x(c.target.x_mm),
                 ))
                 .abs()
-                    < 1e-6
+                    < 1f64.to_radians()
             });
             if ok {
                 checked += 1;
