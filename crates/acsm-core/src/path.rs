@@ -121,22 +121,8 @@ impl PlannedPath {
             return Err(PathError::TooMany(points.len()));
         }
         let mut p = Self::default();
-        for (i, w) in points.iter().enumerate() {
-            if !(w.x_mm.is_finite() && w.y_mm.is_finite() && w.heading_rad.is_finite()) {
-                return Err(PathError::NotFinite { index: i });
-            }
-            if i > 0 && w.x_mm < points[i - 1].x_mm - MONOTONIC_TOLERANCE_MM {
-                return Err(PathError::NotMonotonic { index: i });
-            }
-            p.x[i] = w.x_mm as f32;
-            p.y[i] = w.y_mm as f32;
-            p.heading[i] = wrap_rad(w.heading_rad) as f32;
-            p.arc[i] = if i == 0 {
-                0.0
-            } else {
-                p.arc[i - 1] + (p.point(i) - p.point(i - 1)).norm() as f32
-            };
-            p.len = i + 1;
+        for w in points {
+            p.push(*w)?;
         }
         Ok(p)
     }

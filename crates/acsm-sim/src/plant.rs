@@ -289,8 +289,12 @@ mod tests {
     use acsm_core::kinematics::{Scara, SlideLimits};
 
     fn plant() -> KarelPlant {
+        plant_with(PlantConfig::default())
+    }
+
+    fn plant_with(cfg: PlantConfig) -> KarelPlant {
         KarelPlant::new(
-            PlantConfig::default(),
+            cfg,
             SlideSolver::new(Scara::default(), SlideLimits::default()),
             Pose::new(0.0, 0.0, 0.0),
         )
@@ -340,12 +344,7 @@ mod tests {
             interface: Interface::Streaming,
             ..PlantConfig::default()
         };
-        let mut p = KarelPlant::new(
-            cfg,
-            SlideSolver::new(Scara::default(), SlideLimits::default()),
-            Pose::new(0.0, 0.0, 0.0),
-        )
-        .unwrap();
+        let mut p = plant_with(cfg);
         for k in 1..=100 {
             // 1.6 mm every 4 ms: 400 mm/s, the speed limit: the reference is at each
             // setpoint by the end of its period.
@@ -370,12 +369,7 @@ mod tests {
             speed_mm_s: 900.0,
             ..PlantConfig::default()
         };
-        let mut p = KarelPlant::new(
-            cfg,
-            SlideSolver::new(Scara::default(), SlideLimits::default()),
-            Pose::new(0.0, 0.0, 0.0),
-        )
-        .unwrap();
+        let mut p = plant_with(cfg);
         let (mut r, mut fastest) = (p.reference().x_mm, 0.0f64);
         let mut half = 0.0;
         for k in 1..=50 {

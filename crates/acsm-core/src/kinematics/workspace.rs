@@ -229,18 +229,25 @@ impl Workspace {
                     let before = solver;
                     let (x, y) = (a.0 + dx * f, a.1 + dy * f);
                     let back = furthest - x * way;
-                    if back > self.limits.monotonic_tolerance_mm {
-                        reach.reachable_mm = reach.length_mm + done * len;
+                    // The last point taken is `f` of the way along this segment.
+                    let mut stop_at = |f: f64, error: SlideError| {
+                        reach.reachable_mm = reach.length_mm + f * len;
                         reach.stop = Some(PathStop {
                             vertex: k,
-                            x_mm: a.0 + dx * done,
-                            y_mm: a.1 + dy * done,
+                            x_mm: a.0 + dx * f,
+                            y_mm: a.1 + dy * f,
                             along_mm: reach.reachable_mm,
-                            error: SlideError::NonMonotonic {
+                            error,
+                        });
+                    };
+                    if back > self.limits.monotonic_tolerance_mm {
+                        stop_at(
+                            done,
+                            SlideError::NonMonotonic {
                                 x_mm: x,
                                 previous_x_mm: furthest * way,
                             },
-                        });
+                        );
                         break;
                     }
                     furthest = furthest.max(x * way);
@@ -256,14 +263,7 @@ impl Workspace {
                                 hi = mid;
                             }
                         }
-                        reach.reachable_mm = reach.length_mm + lo * len;
-                        reach.stop = Some(PathStop {
-                            vertex: k,
-                            x_mm: a.0 + dx * lo,
-                            y_mm: a.1 + dy * lo,
-                            along_mm: reach.reachable_mm,
-                            error,
-                        });
+                        stop_at(lo, error);
                         break;
                     }
                     done = f;
