@@ -359,6 +359,10 @@ struct SimArgs {
     /// Exit 0 even when the run does not complete (a false crack ending in no_crack, say).
     #[arg(long)]
     allow_incomplete: bool,
+    /// Write the MCAP log's chunks without zstd compression (compressed by default; profile
+    /// heights are rounded to the sensor's resolution, `scan.quantum_mm`, or 1 µm).
+    #[arg(long)]
+    mcap_uncompressed: bool,
 }
 
 #[derive(clap::Args)]
@@ -1194,7 +1198,11 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
             // SIGINT or SIGTERM ends the run early with the log finished (issue #11): a
             // killed run's file is otherwise unreadable to seeking readers.
             on_interrupt_set(&INTERRUPTED);
-            let mut rec = McapRecorder::create(p, &crack)
+            let opts = acsm_sim::log::LogOptions {
+                compress: !a.mcap_uncompressed,
+                height_resolution_mm: cfg.scan.quantum_mm,
+            };
+            let mut rec = McapRecorder::create_with(p, &crack, opts)
                 .map_err(|source| CliError::Mcap {
                     path: p.clone(),
                     source,

@@ -117,11 +117,12 @@ def test_a_mode_1_log_holds_every_transition_and_icu_message(tmp_path):
 
 
 # Issue #11: logs that survive. A long run (a slow robot, a fine plant step, 400 profiles a
-# second of 1024 points: 0.6–1.7 s and 47 MB here) stopped from outside.
+# second of 1024 points: 0.6–1.7 s and 47 MB here, about 12 MB with zstd chunks) stopped from
+# outside.
 SLOW = "[plant]\ndt_s = 0.00001\nspeed_mm_s = 100.0\n[scan]\nrate_hz = 400.0\npoints = 1024\n"
 
 
-def _long_run(tmp_path, sig, at_bytes=10_000_000):
+def _long_run(tmp_path, sig, at_bytes=2_000_000):
     import time
     cfg = tmp_path / "slow.toml"
     cfg.write_text(SLOW)
@@ -215,3 +216,42 @@ def test_the_scene_channel_draws_the_crack_the_vss_tiles_and_each_icu_path(tmp_p
     p = tiles["points"]
     for a, b in zip(p[::2], p[1::2]):
         assert abs(((a["x"] - b["x"]) ** 2 + (a["y"] - b["y"]) ** 2) ** 0.5 - 0.8 * 0.0508) < 1e-6
+
+
+def test_logs_are_zstd_compressed_with_heights_at_the_sensor_s_resolution_and_a_foxglove_log(tmp_path):
+    """Issue #14: 85 % of a log was /lss/profile as long decimals. Chunks are zstd by default
+    (--mcap-uncompressed for none), heights are rounded to 1 µm (or scan.quantum_mm), and
+    /events is also a foxglove.Log channel that Foxglove's Log panel lists."""
+    import json
+    from mcap.reader import make_reader
+    z, u = tmp_path / "z.mcap", tmp_path / "u.mcap"
+    args = ["sim", "--allow-incomplete", "--scenario", "false-crack"]
+    subprocess.run([str(BIN), *args, "--mcap", str(z)], check=True, capture_output=True)
+    subprocess.run([str(BIN), *args, "--mcap", str(u), "--mcap-uncompressed"], check=True, capture_output=True)
+    with open(z, "rb") as f:
+        summ = make_reader(f).get_summary()
+    assert {c.compression for c in summ.chunk_indexes} == {"zstd"}
+    with open(u, "rb") as f:
+        assert {c.compression for c in make_reader(f).get_summary().chunk_indexes} == {""}
+    assert z.stat().st_size * 2 < u.stat().st_size, (z.stat().st_size, u.stat().st_size)
+    events, logs, heights = [], [], []
+    with open(z, "rb") as f:
+        for schema, ch, msg in make_reader(f).iter_messages(topics=["/events", "/log", "/lss/profile"]):
+            d = json.loads(msg.data)
+            if ch.topic == "/events":
+                events.append((msg.log_time, d["text"]))
+            elif ch.topic == "/log":
+                assert schema.name == "foxglove.Log" and d["level"] in (2, 3)
+                assert d["timestamp"]["sec"] * 10**9 + d["timestamp"]["nsec"] == msg.log_time
+                logs.append((msg.log_time, d["message"]))
+            else:
+                heights += [h for h in d["heights_mm"] if h is not None]
+    assert events and logs == events
+    assert heights and all(abs(h * 1000 - round(h * 1000)) < 1e-6 for h in heights)
+    # The sensor's own resolution where it has one.
+    q = tmp_path / "q.toml"
+    q.write_text("[scan]\nquantum_mm = 0.05\n")
+    subprocess.run([str(BIN), *args, "--config", str(q), "--mcap", str(z)], check=True, capture_output=True)
+    with open(z, "rb") as f:
+        hs = [h for _, _, m in make_reader(f).iter_messages(topics=["/lss/profile"]) for h in json.loads(m.data)["heights_mm"] if h is not None]
+    assert hs and all(abs(h / 0.05 - round(h / 0.05)) < 1e-6 for h in hs)

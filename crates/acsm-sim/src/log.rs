@@ -2,10 +2,13 @@
 //!
 //! Channels: `/crack` (ground-truth centreline, once), `/tool/pose` (foxglove.PoseInFrame),
 //! `/tool/true_offset`, `/lss/profile` (heights), `/lss/offset` (raw and filtered), `/command`
-//! (targets and program state), `/events`, and `/scene` (`foxglove.SceneUpdate`: the crack,
-//! the VSS's tiles and each ICU path as line strips Foxglove's 3D panel draws). The file is flushed every [`FLUSH_EVERY_S`] of
-//! simulated time so that a crash loses at most the open chunk; [`McapRecorder::finish`]
-//! writes the summary section.
+//! (targets and program state), `/events` and the same as `/log` (`foxglove.Log`, for
+//! Foxglove's Log panel), and `/scene` (`foxglove.SceneUpdate`: the crack, the VSS's tiles
+//! and each ICU path as line strips Foxglove's 3D panel draws). Chunks are zstd-compressed
+//! and profile heights rounded to the sensor's resolution by default ([`LogOptions`]:
+//! issue #14, a log was 85 % heights as long decimals; 811 → 205 KB for the default run).
+//! The file is flushed every [`FLUSH_EVERY_S`] of simulated time so that a crash loses at
+//! most the open chunk; [`McapRecorder::finish`] writes the summary section.
 
 use crate::sim::{IcuMessage, Recorder};
 use acsm_core::geometry::Pose;
@@ -21,8 +24,29 @@ pub const FLUSH_EVERY_S: f64 = 1.0;
 /// Plant samples are logged at this period (the plant steps at 1 ms).
 const POSE_PERIOD_S: f64 = 0.01;
 
+/// How a log is written.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogOptions {
+    /// zstd chunk compression (on by default: a log is 85 % `/lss/profile` heights).
+    pub compress: bool,
+    /// Profile heights are written rounded to multiples of this (mm): the sensor's
+    /// resolution (`scan.quantum_mm`) where it has one, else 1 µm, finer than any
+    /// triangulation sensor resolves.
+    pub height_resolution_mm: f64,
+}
+
+impl Default for LogOptions {
+    fn default() -> Self {
+        Self {
+            compress: true,
+            height_resolution_mm: 0.001,
+        }
+    }
+}
+
 pub struct McapRecorder {
     w: mcap::Writer<BufWriter<File>>,
+    height_resolution_mm: f64,
     ch: BTreeMap<&'static str, u16>,
     seq: u32,
     last_flush_s: f64,
@@ -106,7 +130,8 @@ pub mod messages {
     #[serde(deny_unknown_fields)]
     pub struct Profile {
         pub t_s: f64,
-        pub heights_mm: Vec<Option<f32>>,
+        /// Rounded to the sensor's resolution ([`super::LogOptions::height_resolution_mm`]).
+        pub heights_mm: Vec<Option<f64>>,
         pub tool_x_mm: f64,
         pub tool_y_mm: f64,
     }
@@ -139,6 +164,19 @@ pub mod messages {
     pub struct Event {
         pub t_s: f64,
         pub text: String,
+    }
+
+    /// `/log`: the `/events` as Foxglove's `foxglove.Log` (its Log panel lists them).
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct Log {
+        pub timestamp: Time,
+        /// 1 debug, 2 info, 3 warning, 4 error, 5 fatal.
+        pub level: u8,
+        pub message: String,
+        pub name: String,
+        pub file: String,
+        pub line: u32,
     }
 
     /// `/rps/state`: a supervisor transition (App. G), with a number per state for plots.
@@ -306,13 +344,21 @@ fn schema<T: schemars::JsonSchema>() -> Vec<u8> {
 
 impl McapRecorder {
     pub fn create(path: &Path, crack: &Crack) -> Result<Self, mcap::McapError> {
+        Self::create_with(path, crack, LogOptions::default())
+    }
+
+    pub fn create_with(
+        path: &Path,
+        crack: &Crack,
+        opts: LogOptions,
+    ) -> Result<Self, mcap::McapError> {
         let file = File::create(path)?;
         let mut w = mcap::WriteOptions::new()
-            .compression(None)
+            .compression(opts.compress.then_some(mcap::Compression::Zstd))
             .profile("")
             .create(BufWriter::new(file))?;
         use messages as m;
-        let defs: [(&'static str, &str, Vec<u8>); 10] = [
+        let defs: [(&'static str, &str, Vec<u8>); 11] = [
             ("/crack", "acsm.Crack", schema::<m::Crack>()),
             (
                 "/tool/pose",
@@ -328,6 +374,7 @@ impl McapRecorder {
             ("/lss/offset", "acsm.LssOffset", schema::<m::LssOffset>()),
             ("/command", "acsm.Command", schema::<m::Command>()),
             ("/events", "acsm.Event", schema::<m::Event>()),
+            ("/log", "foxglove.Log", schema::<m::Log>()),
             (
                 "/rps/state",
                 "acsm.SupervisorTransition",
@@ -344,6 +391,11 @@ impl McapRecorder {
         }
         let mut r = Self {
             w,
+            height_resolution_mm: if opts.height_resolution_mm > 0.0 {
+                opts.height_resolution_mm
+            } else {
+                0.001
+            },
             ch,
             seq: 0,
             last_flush_s: 0.0,
@@ -435,9 +487,10 @@ impl Recorder for McapRecorder {
     }
 
     fn profile(&mut self, t_s: f64, tool: &Pose, heights: &[f32], r: &LssReading) {
-        let hs: Vec<Option<f32>> = heights
+        let q = self.height_resolution_mm;
+        let hs: Vec<Option<f64>> = heights
             .iter()
-            .map(|h| h.is_finite().then_some(*h))
+            .map(|h| h.is_finite().then(|| (*h as f64 / q).round() * q))
             .collect();
         self.write(
             "/lss/profile",
@@ -523,6 +576,26 @@ impl Recorder for McapRecorder {
             &messages::Event {
                 t_s,
                 text: text.into(),
+            },
+        );
+        let ns = (t_s.max(0.0) * 1e9) as u64;
+        // A fault or a refusal is a warning; the rest is the job's course.
+        let warn = ["refused", "error", "lost", "fault", "not commanded"]
+            .iter()
+            .any(|w| text.contains(w));
+        self.write(
+            "/log",
+            t_s,
+            &messages::Log {
+                timestamp: messages::Time {
+                    sec: ns / 1_000_000_000,
+                    nsec: ns % 1_000_000_000,
+                },
+                level: if warn { 3 } else { 2 },
+                message: text.into(),
+                name: "acsm".into(),
+                file: String::new(),
+                line: 0,
             },
         );
     }
