@@ -1201,6 +1201,8 @@ fn sim(a: SimArgs) -> Result<(), CliError> {
             let opts = acsm_sim::log::LogOptions {
                 compress: !a.mcap_uncompressed,
                 height_resolution_mm: cfg.scan.quantum_mm,
+                scan_lookahead_mm: cfg.scan.lookahead_mm,
+                scan_fov_mm: cfg.scan.fov_mm,
             };
             let mut rec = McapRecorder::create_with(p, &crack, opts)
                 .map_err(|source| CliError::Mcap {

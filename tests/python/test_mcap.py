@@ -255,3 +255,45 @@ def test_logs_are_zstd_compressed_with_heights_at_the_sensor_s_resolution_and_a_
     with open(z, "rb") as f:
         hs = [h for _, _, m in make_reader(f).iter_messages(topics=["/lss/profile"]) for h in json.loads(m.data)["heights_mm"] if h is not None]
     assert hs and all(abs(h / 0.05 - round(h / 0.05)) < 1e-6 for h in hs)
+
+
+def test_the_profile_as_a_point_cloud_and_the_tool_trail_draw_in_foxglove_3d(tmp_path):
+    """Issue #14: /lss/points (foxglove.PointCloud, x y z float32 little-endian, base64 in
+    JSON) puts every fourth profile where it lies on the road — the scan line 50 mm ahead of
+    the tool, across its heading, heights as z — and /tool/trail (foxglove.PosesInFrame)
+    holds the tool's last two seconds."""
+    import base64, json, math, struct
+    from mcap.reader import make_reader
+    log = tmp_path / "p.mcap"
+    subprocess.run([str(BIN), "sim", "--scenario", "turn45", "--mcap", str(log)], check=True, capture_output=True)
+    profiles, clouds, trails, poses = {}, [], [], []
+    with open(log, "rb") as f:
+        for schema, ch, msg in make_reader(f).iter_messages(topics=["/lss/profile", "/lss/points", "/tool/trail", "/tool/pose"]):
+            d = json.loads(msg.data)
+            if ch.topic == "/lss/profile":
+                profiles[msg.log_time] = d
+            elif ch.topic == "/lss/points":
+                assert schema.name == "foxglove.PointCloud" and d["point_stride"] == 12
+                assert [(x["name"], x["offset"], x["type"]) for x in d["fields"]] == [("x", 0, 7), ("y", 4, 7), ("z", 8, 7)]
+                clouds.append((msg.log_time, d))
+            elif ch.topic == "/tool/trail":
+                assert schema.name == "foxglove.PosesInFrame"
+                trails.append(d)
+            else:
+                poses.append(d)
+    assert len(profiles) >= 4 * (len(clouds) - 1) and len(clouds) > 10
+    for t, d in clouds:
+        prof = profiles[t]
+        raw = base64.b64decode(d["data"])
+        pts = [struct.unpack_from("<3f", raw, 12 * i) for i in range(len(raw) // 12)]
+        hs = [h for h in prof["heights_mm"] if h is not None]
+        assert len(pts) == len(hs)
+        assert all(abs(p[2] * 1000 - h) < 1e-3 for p, h in zip(pts, hs))
+        # 75 mm long, its middle 50 mm from the tool.
+        (x0, y0, _), (x1, y1, _) = pts[0], pts[-1]
+        assert abs(math.hypot(x1 - x0, y1 - y0) * 1000 - 75.0) < 1.0
+        mx, my = (x0 + x1) / 2 * 1000, (y0 + y1) / 2 * 1000
+        assert abs(math.hypot(mx - prof["tool_x_mm"], my - prof["tool_y_mm"]) - 50.0) < 1.0
+    assert trails and all(0 < len(t["poses"]) <= 50 for t in trails)
+    last = trails[-1]["poses"][-1]["position"]
+    assert any(abs(p["pose"]["position"]["x"] - last["x"]) < 1e-9 for p in poses)

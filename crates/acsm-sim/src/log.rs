@@ -1,7 +1,9 @@
 //! MCAP logs with JSON channels that Foxglove opens and plots (SPEC §2.3).
 //!
 //! Channels: `/crack` (ground-truth centreline, once), `/tool/pose` (foxglove.PoseInFrame),
-//! `/tool/true_offset`, `/lss/profile` (heights), `/lss/offset` (raw and filtered), `/command`
+//! `/tool/trail` (foxglove.PosesInFrame, the last 2 s), `/tool/true_offset`, `/lss/profile`
+//! (heights), `/lss/points` (every fourth profile as a foxglove.PointCloud where it lies on
+//! the road), `/lss/offset` (raw and filtered), `/command`
 //! (targets and program state), `/events` and the same as `/log` (`foxglove.Log`, for
 //! Foxglove's Log panel), and `/scene` (`foxglove.SceneUpdate`: the crack, the VSS's tiles
 //! and each ICU path as line strips Foxglove's 3D panel draws). Chunks are zstd-compressed
@@ -33,6 +35,10 @@ pub struct LogOptions {
     /// resolution (`scan.quantum_mm`) where it has one, else 1 µm, finer than any
     /// triangulation sensor resolves.
     pub height_resolution_mm: f64,
+    /// Where the scan line lies (`scan.lookahead_mm` ahead of the tool) and how long it is
+    /// (`scan.fov_mm`), to place `/lss/points` on the road.
+    pub scan_lookahead_mm: f64,
+    pub scan_fov_mm: f64,
 }
 
 impl Default for LogOptions {
@@ -40,13 +46,19 @@ impl Default for LogOptions {
         Self {
             compress: true,
             height_resolution_mm: 0.001,
+            scan_lookahead_mm: 50.0,
+            scan_fov_mm: 75.0,
         }
     }
 }
 
 pub struct McapRecorder {
     w: mcap::Writer<BufWriter<File>>,
-    height_resolution_mm: f64,
+    opts: LogOptions,
+    /// The tool's recent poses for `/tool/trail`, and when the trail was last written.
+    trail: std::collections::VecDeque<Pose>,
+    last_trail_s: f64,
+    profiles_seen: u64,
     ch: BTreeMap<&'static str, u16>,
     seq: u32,
     last_flush_s: f64,
@@ -105,6 +117,30 @@ pub mod messages {
         pub orientation: Quaternion,
     }
 
+    impl PoseMsg {
+        /// A tool pose in the road plane, in metres and a yaw quaternion.
+        pub fn of(p: &acsm_core::geometry::Pose) -> Self {
+            let (s, c) = (p.heading_rad / 2.0).sin_cos();
+            Self {
+                position: Vector3 {
+                    x: p.x_mm / 1000.0,
+                    y: p.y_mm / 1000.0,
+                    z: 0.0,
+                },
+                orientation: Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: s,
+                    w: c,
+                },
+            }
+        }
+
+        pub fn identity() -> Self {
+            Self::of(&acsm_core::geometry::Pose::new(0.0, 0.0, 0.0))
+        }
+    }
+
     /// `/tool/pose`: Foxglove's `foxglove.PoseInFrame` (metres, the world frame).
     #[derive(Serialize, JsonSchema)]
     #[serde(deny_unknown_fields)]
@@ -112,6 +148,37 @@ pub mod messages {
         pub timestamp: Time,
         pub frame_id: String,
         pub pose: PoseMsg,
+    }
+
+    /// `/tool/trail`: the tool's last two seconds as Foxglove's `foxglove.PosesInFrame`.
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct PosesInFrame {
+        pub timestamp: Time,
+        pub frame_id: String,
+        pub poses: Vec<PoseMsg>,
+    }
+
+    /// A field of a packed point (`foxglove.PackedElementField`; type 7 = float32).
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct PackedElementField {
+        pub name: String,
+        pub offset: u32,
+        pub r#type: u8,
+    }
+
+    /// `/lss/points`: the profile where it lies on the road, as Foxglove's
+    /// `foxglove.PointCloud` (x, y, z float32 in metres, little-endian, base64 in JSON).
+    #[derive(Serialize, JsonSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct PointCloud {
+        pub timestamp: Time,
+        pub frame_id: String,
+        pub pose: PoseMsg,
+        pub point_stride: u32,
+        pub fields: Vec<PackedElementField>,
+        pub data: String,
     }
 
     /// `/tool/true_offset`: the tool's distance to the crack's centreline, and where it is.
@@ -337,6 +404,15 @@ pub mod messages {
     }
 }
 
+/// A Foxglove timestamp at `t_s` seconds.
+fn time(t_s: f64) -> messages::Time {
+    let ns = (t_s.max(0.0) * 1e9) as u64;
+    messages::Time {
+        sec: ns / 1_000_000_000,
+        nsec: ns % 1_000_000_000,
+    }
+}
+
 /// The JSON Schema of a channel's message type.
 fn schema<T: schemars::JsonSchema>() -> Vec<u8> {
     serde_json::to_vec(&schemars::schema_for!(T)).expect("a schema serialises")
@@ -358,7 +434,7 @@ impl McapRecorder {
             .profile("")
             .create(BufWriter::new(file))?;
         use messages as m;
-        let defs: [(&'static str, &str, Vec<u8>); 11] = [
+        let defs: [(&'static str, &str, Vec<u8>); 13] = [
             ("/crack", "acsm.Crack", schema::<m::Crack>()),
             (
                 "/tool/pose",
@@ -371,6 +447,16 @@ impl McapRecorder {
                 schema::<m::TrueOffset>(),
             ),
             ("/lss/profile", "acsm.Profile", schema::<m::Profile>()),
+            (
+                "/lss/points",
+                "foxglove.PointCloud",
+                schema::<m::PointCloud>(),
+            ),
+            (
+                "/tool/trail",
+                "foxglove.PosesInFrame",
+                schema::<m::PosesInFrame>(),
+            ),
             ("/lss/offset", "acsm.LssOffset", schema::<m::LssOffset>()),
             ("/command", "acsm.Command", schema::<m::Command>()),
             ("/events", "acsm.Event", schema::<m::Event>()),
@@ -391,11 +477,17 @@ impl McapRecorder {
         }
         let mut r = Self {
             w,
-            height_resolution_mm: if opts.height_resolution_mm > 0.0 {
-                opts.height_resolution_mm
-            } else {
-                0.001
+            opts: LogOptions {
+                height_resolution_mm: if opts.height_resolution_mm > 0.0 {
+                    opts.height_resolution_mm
+                } else {
+                    0.001
+                },
+                ..opts
             },
+            trail: std::collections::VecDeque::new(),
+            last_trail_s: f64::NEG_INFINITY,
+            profiles_seen: 0,
             ch,
             seq: 0,
             last_flush_s: 0.0,
@@ -418,6 +510,76 @@ impl McapRecorder {
             },
         );
         Ok(r)
+    }
+
+    /// `/lss/points`: point i of n at `(i/(n−1) − ½)·fov` along the scan line's normal, the
+    /// line `scan_lookahead_mm` ahead of the tool, as the emulator scans (dropped points
+    /// left out).
+    fn points(&mut self, t_s: f64, tool: &Pose, heights: &[Option<f64>]) {
+        use base64::Engine;
+        let n = heights.len();
+        // Every fourth profile (8 Hz at 33 Hz): a picture for the 3D panel, not the record —
+        // `/lss/profile` has every height; packed floats hardly compress.
+        self.profiles_seen += 1;
+        if n < 2 || (self.profiles_seen - 1) % 4 != 0 {
+            return;
+        }
+        let centre = tool.at(self.opts.scan_lookahead_mm, 0.0);
+        let normal = tool.normal();
+        let spacing = self.opts.scan_fov_mm / (n - 1) as f64;
+        let mut data = Vec::with_capacity(12 * n);
+        for (i, h) in heights.iter().enumerate() {
+            let Some(h) = h else { continue };
+            let p = centre + normal * (-0.5 * self.opts.scan_fov_mm + spacing * i as f64);
+            for v in [p.x / 1000.0, p.y / 1000.0, h / 1000.0] {
+                data.extend_from_slice(&(v as f32).to_le_bytes());
+            }
+        }
+        let field = |name: &str, offset| messages::PackedElementField {
+            name: name.into(),
+            offset,
+            r#type: 7,
+        };
+        self.write(
+            "/lss/points",
+            t_s,
+            &messages::PointCloud {
+                timestamp: time(t_s),
+                frame_id: "world".into(),
+                pose: messages::PoseMsg::identity(),
+                point_stride: 12,
+                fields: std::vec![field("x", 0), field("y", 4), field("z", 8)],
+                data: base64::engine::general_purpose::STANDARD.encode(&data),
+            },
+        );
+    }
+
+    /// `/tool/trail`: every 0.25 s, the tool's poses of the last 2 s (one each 40 ms; the
+    /// poses come every [`POSE_PERIOD_S`]).
+    fn trail(&mut self, t_s: f64, p: &Pose) {
+        self.trail.push_back(*p);
+        while self.trail.len() > 200 {
+            self.trail.pop_front();
+        }
+        if t_s - self.last_trail_s < 0.25 - 1e-9 {
+            return;
+        }
+        self.last_trail_s = t_s;
+        let poses = self
+            .trail
+            .iter()
+            .step_by(4)
+            .map(messages::PoseMsg::of)
+            .collect();
+        self.write(
+            "/tool/trail",
+            t_s,
+            &messages::PosesInFrame {
+                timestamp: time(t_s),
+                frame_id: "world".into(),
+                poses,
+            },
+        );
     }
 
     fn write(&mut self, topic: &'static str, t_s: f64, v: &impl serde::Serialize) {
@@ -487,11 +649,12 @@ impl Recorder for McapRecorder {
     }
 
     fn profile(&mut self, t_s: f64, tool: &Pose, heights: &[f32], r: &LssReading) {
-        let q = self.height_resolution_mm;
+        let q = self.opts.height_resolution_mm;
         let hs: Vec<Option<f64>> = heights
             .iter()
             .map(|h| h.is_finite().then(|| (*h as f64 / q).round() * q))
             .collect();
+        self.points(t_s, tool, &hs);
         self.write(
             "/lss/profile",
             t_s,
@@ -518,6 +681,7 @@ impl Recorder for McapRecorder {
             return;
         }
         self.last_pose_s = t_s;
+        self.trail(t_s, p);
         let (s, c) = (p.heading_rad / 2.0).sin_cos();
         let sec = t_s.floor();
         self.write(
