@@ -297,3 +297,38 @@ def test_the_profile_as_a_point_cloud_and_the_tool_trail_draw_in_foxglove_3d(tmp
     assert trails and all(0 < len(t["poses"]) <= 50 for t in trails)
     last = trails[-1]["poses"][-1]["position"]
     assert any(abs(p["pose"]["position"]["x"] - last["x"]) < 1e-9 for p in poses)
+
+
+def test_the_foxglove_layout_names_only_channels_and_fields_a_log_has(tmp_path):
+    """docs/foxglove/acsm-layout.json (Foxglove: Layouts → Import from file) shows the 3D
+    scene with the point cloud and trail, the offsets and the state over time, the log and
+    the ICU's messages. Every topic and message path it names is in a log of `acsm sim`,
+    with the schema the panel expects. (Its format is that of a layout Foxglove exports;
+    Foxglove itself, a GUI, is not run here.)"""
+    import json
+    from mcap.reader import make_reader
+    layout = json.loads((ROOT / "docs" / "foxglove" / "acsm-layout.json").read_text())
+    log = tmp_path / "l.mcap"
+    subprocess.run([str(BIN), "sim", "--scenario", "voc-3in", "--mode", "1", "--mcap", str(log)], check=True, capture_output=True)
+    with open(log, "rb") as f:
+        reader = make_reader(f)
+        summ = reader.get_summary()
+        schemas = {c.topic: summ.schemas[c.schema_id].name for c in summ.channels.values()}
+        first = {}
+        for _, ch, msg in reader.iter_messages():
+            first.setdefault(ch.topic, json.loads(msg.data))
+    cfg = layout["configById"]
+    panels = set(cfg)
+    def leaves(node):
+        return [node] if isinstance(node, str) else leaves(node["first"]) + leaves(node["second"])
+    assert set(leaves(layout["layout"])) == panels
+    expected = {"/scene": "foxglove.SceneUpdate", "/tool/pose": "foxglove.PoseInFrame",
+                "/tool/trail": "foxglove.PosesInFrame", "/lss/points": "foxglove.PointCloud"}
+    for topic in cfg["3D!acsm"]["topics"]:
+        assert schemas[topic] == expected[topic], topic
+    for key in ("Plot!offsets", "Plot!state"):
+        for p in cfg[key]["paths"]:
+            topic, field = p["value"].rsplit(".", 1)
+            assert field in first[topic], p["value"]
+    assert schemas[cfg["Log!events"]["topicToRender"]] == "foxglove.Log"
+    assert cfg["RawMessages!icu"]["topicPath"] in schemas
