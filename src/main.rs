@@ -83,6 +83,11 @@ enum CliError {
         source: acsm_sim::log::ReadError,
     },
     #[error("{path}: {source}")]
+    Spectrum {
+        path: PathBuf,
+        source: acsm_sim::spectrum::SpectrumError,
+    },
+    #[error("{path}: {source}")]
     Mcap {
         path: PathBuf,
         source: mcap::McapError,
@@ -203,6 +208,26 @@ enum Command {
     /// List the built-in scenarios.
     #[command(after_help = "Example:\n  acsm scenarios")]
     Scenarios,
+    /// Bring-up (§4.7.4): the spectrum of a log's LSS offsets while following, and the
+    /// low-pass filter it calls for — the signal's edge above the noise floor as the cutoff,
+    /// the lowest Chebyshev I order that rejects the noise at twice it by --rejection-db —
+    /// printed as a `[filter]` section.
+    #[command(
+        after_help = "Example:\n  acsm sim --scenario rough --mcap out/run.mcap && acsm lss-spectrum out/run.mcap --plot out/spectrum.svg"
+    )]
+    LssSpectrum {
+        /// The log (`acsm sim --mcap`, or a recording of the real LSS in the same form).
+        log: PathBuf,
+        /// The noise rejection asked at twice the cutoff (dB).
+        #[arg(long, default_value_t = 40.0)]
+        rejection_db: f64,
+        /// Draw the spectrum, the noise floor and the recommended filter as SVG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Write the spectrum and the recommendation as JSON (`-`: standard output).
+        #[arg(long)]
+        summary_json: Option<PathBuf>,
+    },
     /// Tools for `acsm sim --mcap` logs.
     #[command(after_help = "Example:\n  acsm log recover out/killed.mcap out/whole.mcap")]
     Log {
@@ -822,6 +847,12 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::Config { preset, rps } => print_config(&preset, rps),
+        Command::LssSpectrum {
+            log,
+            rejection_db,
+            plot,
+            summary_json,
+        } => lss_spectrum(&log, rejection_db, plot.as_deref(), summary_json.as_deref()),
         Command::Log {
             action: LogAction::Recover { input, output },
         } => acsm_sim::log::recover(&input, &output)
@@ -856,6 +887,58 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+fn lss_spectrum(
+    log: &std::path::Path,
+    rejection_db: f64,
+    plot: Option<&std::path::Path>,
+    summary_json: Option<&std::path::Path>,
+) -> Result<(), CliError> {
+    use acsm_sim::spectrum;
+    let cols = acsm_sim::log::read_columns(log).map_err(|source| CliError::Log {
+        path: log.to_path_buf(),
+        source,
+    })?;
+    let at = |source| CliError::Spectrum {
+        path: log.to_path_buf(),
+        source,
+    };
+    let empty = Vec::new();
+    let off = cols.get("/lss/offset");
+    let col = |k: &str| off.and_then(|c| c.get(k)).unwrap_or(&empty);
+    let s = spectrum::spectrum(col("log_time_s"), col("raw_mm")).map_err(at)?;
+    let r = spectrum::recommend(&s, rejection_db).map_err(at)?;
+    let quiet = [summary_json, plot]
+        .iter()
+        .any(|p| p.is_some_and(is_stdout));
+    say!(
+        quiet,
+        "acsm lss-spectrum — {}: {} offsets at {:.1} Hz\n  noise floor      {:.3e} mm²/Hz\n  signal edge      {:.2} Hz ({} dB over the floor)\n  recommended      order {} Chebyshev I at {} Hz: {:.1} dB at {:.1} Hz (asked {} dB)\n\n{}",
+        log.display(),
+        s.samples,
+        s.sample_hz,
+        r.noise_floor_mm2_hz,
+        r.signal_edge_hz,
+        spectrum::SIGNAL_OVER_FLOOR.log10() * 10.0,
+        r.order,
+        r.cutoff_hz,
+        r.rejection_db,
+        r.rejection_at_hz,
+        r.asked_db,
+        r.toml()
+    );
+    if let Some(p) = summary_json {
+        let j = serde_json::json!({"spectrum": s, "recommendation": r, "filter_toml": r.toml()});
+        write_file(p, &serde_json::to_string_pretty(&j).expect("serialises"))?;
+    }
+    if let Some(p) = plot {
+        write_file(
+            p,
+            &spectrum::svg(&s, &r, &format!("LSS offsets — {}", log.display())),
+        )?;
+    }
+    Ok(())
 }
 
 fn vss(a: VssArgs) -> Result<(), CliError> {

@@ -122,3 +122,49 @@ def test_sim_exit_status_says_whether_the_run_completed(tmp_path):
     # A sweep exits 0 with lost runs (they are counted), non-zero if a run errs.
     r = subprocess.run([str(BIN), "sweep", "--scenario", "false-crack", "--seeds", "2"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+def test_lss_spectrum_is_scipy_s_periodogram_and_recommends_a_filter(tmp_path):
+    """Issue #14 bring-up (§4.7.4): `acsm lss-spectrum` and `acsm.lss_spectrum` give the
+    periodogram scipy gives of the same offsets (the longest stretch with a crack in view,
+    resampled at the profile rate), and a cutoff and order whose Chebyshev I rejects the
+    asked dB at twice the cutoff (checked with scipy's own design)."""
+    import numpy as np
+    from scipy import signal
+    import acsm
+    log = tmp_path / "r.mcap"
+    run("sim", "--scenario", "rough", "--seed", "3", "--mcap", str(log))
+    j = json.loads(run("lss-spectrum", str(log), "--rejection-db", "30", "--summary-json", "-",
+                       "--plot", str(tmp_path / "s.svg")).stdout)
+    py = acsm.lss_spectrum(str(log), rejection_db=30.0)
+    r = j["recommendation"]
+    assert r["order"] == py["order"] and r["cutoff_hz"] == py["cutoff_hz"]
+    assert "[filter]" in j["filter_toml"] and f"order = {r['order']}" in j["filter_toml"]
+    assert (tmp_path / "s.svg").read_text().rstrip().endswith("</svg>")
+    # The same stretch, resampled, through scipy.
+    off = acsm.read_mcap(str(log))["/lss/offset"]
+    t, x = off["log_time_s"], off["raw_mm"]
+    fin = np.isfinite(x)
+    period = np.median(np.diff(t))
+    best, cur = [], []
+    for k in range(len(t)):
+        if fin[k] and cur and t[k] - t[cur[-1]] <= 3 * period:
+            cur.append(k)
+        else:
+            best = max(best, cur, key=len)
+            cur = [k] if fin[k] else []
+    best = max(best, cur, key=len)
+    tt = t[best[0]] + period * np.arange(int(np.floor((t[best[-1]] - t[best[0]]) / period)) + 1)
+    xs = np.interp(tt, t[best], x[best])
+    f, p = signal.periodogram(xs, fs=1 / period, window="hann", detrend="linear")
+    assert len(f) == len(py["freq_hz"]) == j["spectrum"]["samples"] // 2 + 1
+    np.testing.assert_allclose(py["freq_hz"], f, rtol=1e-9)
+    np.testing.assert_allclose(py["psd_mm2_hz"], p, rtol=1e-6, atol=1e-12 * p.max())
+    sos = signal.cheby1(r["order"], 0.5, r["cutoff_hz"], fs=1 / period, output="sos")
+    _, h = signal.sosfreqz(sos, worN=[r["rejection_at_hz"]], fs=1 / period)
+    assert -20 * np.log10(abs(h[0])) >= 30.0 - 1e-6
+    assert abs(-20 * np.log10(abs(h[0])) - r["rejection_db"]) < 1e-6
+    if r["order"] > 1:
+        sos = signal.cheby1(r["order"] - 1, 0.5, r["cutoff_hz"], fs=1 / period, output="sos")
+        _, h = signal.sosfreqz(sos, worN=[r["rejection_at_hz"]], fs=1 / period)
+        assert -20 * np.log10(abs(h[0])) < 30.0

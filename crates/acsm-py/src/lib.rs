@@ -754,6 +754,46 @@ fn read_mcap<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'
     Ok(out)
 }
 
+/// Bring-up (§4.7.4, `acsm lss-spectrum`): the spectrum of a log's raw LSS offsets while
+/// following and the filter it calls for. Returns `freq_hz`, `psd_mm2_hz` (arrays),
+/// `sample_hz`, `samples`, `noise_floor_mm2_hz`, `signal_edge_hz`, `cutoff_hz`, `order`,
+/// `rejection_at_hz`, `rejection_db` and `filter_toml` (a `[filter]` section).
+#[pyfunction]
+#[pyo3(signature = (path, rejection_db=40.0))]
+fn lss_spectrum<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+    rejection_db: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let cols = py
+        .detach(|| acsm_sim::log::read_columns(&path))
+        .map_err(|e| match e {
+            acsm_sim::log::ReadError::Io(io) => {
+                PyOSError::new_err(format!("{}: {io}", path.display()))
+            }
+            other => value_error(format!("{}: {other}", path.display())),
+        })?;
+    let empty = Vec::new();
+    let off = cols.get("/lss/offset");
+    let col = |k: &str| off.and_then(|c| c.get(k)).unwrap_or(&empty);
+    let s = acsm_sim::spectrum::spectrum(col("log_time_s"), col("raw_mm"))
+        .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
+    let r = acsm_sim::spectrum::recommend(&s, rejection_db).map_err(value_error)?;
+    let d = PyDict::new(py);
+    d.set_item("freq_hz", PyArray1::from_slice(py, &s.freq_hz))?;
+    d.set_item("psd_mm2_hz", PyArray1::from_slice(py, &s.psd_mm2_hz))?;
+    d.set_item("sample_hz", s.sample_hz)?;
+    d.set_item("samples", s.samples)?;
+    d.set_item("noise_floor_mm2_hz", r.noise_floor_mm2_hz)?;
+    d.set_item("signal_edge_hz", r.signal_edge_hz)?;
+    d.set_item("cutoff_hz", r.cutoff_hz)?;
+    d.set_item("order", r.order)?;
+    d.set_item("rejection_at_hz", r.rejection_at_hz)?;
+    d.set_item("rejection_db", r.rejection_db)?;
+    d.set_item("filter_toml", r.toml())?;
+    Ok(d)
+}
+
 /// The report's comparison of sensors on the App. A plant (§5.1): one run of `sensor`
 /// ("force", "absolute", "relative") on `path` ("yx" or "kink"), in inches. Returns
 /// `t_s`, `x_in`, `y_in`, `error_in` arrays and `overshoot`, `settling_s`, `rms_in`.
@@ -1049,8 +1089,8 @@ mod _acsm {
     #[pymodule_export]
     use super::{
         _sosfilt_rows, PathTracker, ReportLaw, SlideSolver, butter_sos, cheby1_sos, compare_sensor,
-        detect_crack, read_mcap, render_road, scara_forward, scara_inverse, scenarios, simulate,
-        sosfilt_zi, sweep, vss_plan, vss_tiles,
+        detect_crack, lss_spectrum, read_mcap, render_road, scara_forward, scara_inverse,
+        scenarios, simulate, sosfilt_zi, sweep, vss_plan, vss_tiles,
     };
 
     #[pymodule_export]

@@ -32,6 +32,7 @@ pub mod plot;
 pub mod rig;
 pub mod scenario;
 pub mod sim;
+pub mod spectrum;
 pub mod sweep;
 pub mod voc;
 pub mod vss;

@@ -176,6 +176,26 @@ def sweep(
 def read_mcap(path: Union[str, PathLike[str]]) -> dict[str, dict[str, npt.NDArray[np.float64]]]:
     """An acsm MCAP log as {topic: {field: array}}; OSError if unreadable, ValueError if not MCAP/JSON."""
 
+class LssSpectrum(TypedDict):
+    freq_hz: npt.NDArray[np.float64]
+    psd_mm2_hz: npt.NDArray[np.float64]
+    """One-sided periodogram of the raw offsets while a crack was in view (mm²/Hz)."""
+    sample_hz: float
+    samples: int
+    noise_floor_mm2_hz: float
+    signal_edge_hz: float
+    """The highest frequency (below half the band) 10 dB over the noise floor."""
+    cutoff_hz: float
+    order: int
+    """The lowest Chebyshev I order (0.5 dB ripple) rejecting rejection_db at rejection_at_hz."""
+    rejection_at_hz: float
+    rejection_db: float
+    filter_toml: str
+
+def lss_spectrum(path: Union[str, PathLike[str]], rejection_db: float = 40.0) -> LssSpectrum:
+    """§4.7.4 bring-up: the spectrum of a log's LSS offsets and the filter it calls for
+    (`acsm lss-spectrum`). OSError if unreadable, ValueError if too few offsets or a bad rejection."""
+
 class SensorRun(TypedDict):
     t_s: npt.NDArray[np.float64]
     x_in: npt.NDArray[np.float64]
