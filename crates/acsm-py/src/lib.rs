@@ -717,19 +717,27 @@ fn sweep<'py>(
         .collect()
 }
 
-/// An `acsm sim --mcap` log as numpy columns: `{topic: {field: array}}` (numbers only, nested
-/// fields joined with dots, `log_time_s` added; a field a message lacks is NaN). A file cut
-/// short (a killed run) gives what is whole, with a `RuntimeWarning` saying where it stops.
-#[pyfunction]
-fn read_mcap<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let (cols, cut) = py
-        .detach(|| acsm_sim::log::read_columns_whole(&path))
+/// A log's columns and where it is cut short, if it is (GIL released): `OSError` if it
+/// cannot be read, `ValueError` if it is not an MCAP file of JSON messages.
+fn read_log(
+    py: Python<'_>,
+    path: &std::path::Path,
+) -> PyResult<(acsm_sim::log::Columns, Option<acsm_sim::log::Cut>)> {
+    py.detach(|| acsm_sim::log::read_columns_whole(path))
         .map_err(|e| match e {
             acsm_sim::log::ReadError::Io(io) => {
                 PyOSError::new_err(format!("{}: {io}", path.display()))
             }
             other => value_error(format!("{}: {other}", path.display())),
-        })?;
+        })
+}
+
+/// An `acsm sim --mcap` log as numpy columns: `{topic: {field: array}}` (numbers only, nested
+/// fields joined with dots, `log_time_s` added; a field a message lacks is NaN). A file cut
+/// short (a killed run) gives what is whole, with a `RuntimeWarning` saying where it stops.
+#[pyfunction]
+fn read_mcap<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let (cols, cut) = read_log(py, &path)?;
     if let Some(cut) = cut {
         let msg = std::ffi::CString::new(format!(
             "{}: {cut}; `acsm log recover` rewrites it as a complete file",
@@ -765,14 +773,13 @@ fn lss_spectrum<'py>(
     path: std::path::PathBuf,
     rejection_db: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let cols = py
-        .detach(|| acsm_sim::log::read_columns(&path))
-        .map_err(|e| match e {
-            acsm_sim::log::ReadError::Io(io) => {
-                PyOSError::new_err(format!("{}: {io}", path.display()))
-            }
-            other => value_error(format!("{}: {other}", path.display())),
-        })?;
+    let (cols, cut) = read_log(py, &path)?;
+    if let Some(cut) = cut {
+        return Err(value_error(format!(
+            "{}: {cut}; `acsm log recover` rewrites it as a complete file",
+            path.display()
+        )));
+    }
     let empty = Vec::new();
     let off = cols.get("/lss/offset");
     let col = |k: &str| off.and_then(|c| c.get(k)).unwrap_or(&empty);

@@ -244,9 +244,9 @@ impl PathTracker {
                         },
                     };
                 }
-                // Paced, a step is as long as the turn allows: count what was commanded
-                // (at a crack's end in a turn, 60 mm of nominal steps had been 25 mm of
-                // travel, and the tool stopped short of the end).
+                // Paced, a step is as long as the turn allows, down to a fifth of
+                // `step_mm`: count what was commanded, or 60 mm of nominal steps could be
+                // 12 mm of travel and a coast would end before it crossed a gap.
                 self.coast_mm += if cfg.paced_turns {
                     self.last_advance_mm
                 } else {
