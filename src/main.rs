@@ -900,15 +900,10 @@ fn lss_spectrum(
         path: log.to_path_buf(),
         source,
     })?;
-    let at = |source| CliError::Spectrum {
+    let (s, r) = spectrum::of_log(&cols, rejection_db).map_err(|source| CliError::Spectrum {
         path: log.to_path_buf(),
         source,
-    };
-    let empty = Vec::new();
-    let off = cols.get("/lss/offset");
-    let col = |k: &str| off.and_then(|c| c.get(k)).unwrap_or(&empty);
-    let s = spectrum::spectrum(col("log_time_s"), col("raw_mm")).map_err(at)?;
-    let r = spectrum::recommend(&s, rejection_db).map_err(at)?;
+    })?;
     let quiet = [summary_json, plot]
         .iter()
         .any(|p| p.is_some_and(is_stdout));

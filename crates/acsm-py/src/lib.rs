@@ -780,12 +780,8 @@ fn lss_spectrum<'py>(
             path.display()
         )));
     }
-    let empty = Vec::new();
-    let off = cols.get("/lss/offset");
-    let col = |k: &str| off.and_then(|c| c.get(k)).unwrap_or(&empty);
-    let s = acsm_sim::spectrum::spectrum(col("log_time_s"), col("raw_mm"))
+    let (s, r) = acsm_sim::spectrum::of_log(&cols, rejection_db)
         .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
-    let r = acsm_sim::spectrum::recommend(&s, rejection_db).map_err(value_error)?;
     let d = PyDict::new(py);
     d.set_item("freq_hz", PyArray1::from_slice(py, &s.freq_hz))?;
     d.set_item("psd_mm2_hz", PyArray1::from_slice(py, &s.psd_mm2_hz))?;

@@ -93,6 +93,17 @@ pub mod messages {
         pub nsec: u64,
     }
 
+    impl Time {
+        /// `t_s` seconds of simulated time, as the message's log time (whole ns).
+        pub fn at(t_s: f64) -> Self {
+            let ns = (t_s.max(0.0) * 1e9) as u64;
+            Self {
+                sec: ns / 1_000_000_000,
+                nsec: ns % 1_000_000_000,
+            }
+        }
+    }
+
     #[derive(Serialize, JsonSchema)]
     #[serde(deny_unknown_fields)]
     pub struct Vector3 {
@@ -339,14 +350,10 @@ pub mod messages {
                     w: 1.0,
                 },
             };
-            let ns = (t_s.max(0.0) * 1e9) as u64;
             Self {
                 deletions: Vec::new(),
                 entities: vec![SceneEntity {
-                    timestamp: Time {
-                        sec: ns / 1_000_000_000,
-                        nsec: ns % 1_000_000_000,
-                    },
+                    timestamp: Time::at(t_s),
                     frame_id: "world".into(),
                     id: id.into(),
                     lifetime: Duration { sec: 0, nsec: 0 },
@@ -401,15 +408,6 @@ pub mod messages {
         pub points: usize,
         /// The path's points: x (mm), y (mm), direction (deg).
         pub path: Vec<[f64; 3]>,
-    }
-}
-
-/// A Foxglove timestamp at `t_s` seconds.
-fn time(t_s: f64) -> messages::Time {
-    let ns = (t_s.max(0.0) * 1e9) as u64;
-    messages::Time {
-        sec: ns / 1_000_000_000,
-        nsec: ns % 1_000_000_000,
     }
 }
 
@@ -544,7 +542,7 @@ impl McapRecorder {
             "/lss/points",
             t_s,
             &messages::PointCloud {
-                timestamp: time(t_s),
+                timestamp: messages::Time::at(t_s),
                 frame_id: "world".into(),
                 pose: messages::PoseMsg::identity(),
                 point_stride: 12,
@@ -575,7 +573,7 @@ impl McapRecorder {
             "/tool/trail",
             t_s,
             &messages::PosesInFrame {
-                timestamp: time(t_s),
+                timestamp: messages::Time::at(t_s),
                 frame_id: "world".into(),
                 poses,
             },
@@ -682,30 +680,13 @@ impl Recorder for McapRecorder {
         }
         self.last_pose_s = t_s;
         self.trail(t_s, p);
-        let (s, c) = (p.heading_rad / 2.0).sin_cos();
-        let sec = t_s.floor();
         self.write(
             "/tool/pose",
             t_s,
             &messages::PoseInFrame {
-                timestamp: messages::Time {
-                    sec: sec as u64,
-                    nsec: ((t_s - sec) * 1e9) as u64,
-                },
+                timestamp: messages::Time::at(t_s),
                 frame_id: "world".into(),
-                pose: messages::PoseMsg {
-                    position: messages::Vector3 {
-                        x: p.x_mm / 1000.0,
-                        y: p.y_mm / 1000.0,
-                        z: 0.0,
-                    },
-                    orientation: messages::Quaternion {
-                        x: 0.0,
-                        y: 0.0,
-                        z: s,
-                        w: c,
-                    },
-                },
+                pose: messages::PoseMsg::of(p),
             },
         );
         self.write(
@@ -742,7 +723,6 @@ impl Recorder for McapRecorder {
                 text: text.into(),
             },
         );
-        let ns = (t_s.max(0.0) * 1e9) as u64;
         // A fault or a refusal is a warning; the rest is the job's course.
         let warn = ["refused", "error", "lost", "fault", "not commanded"]
             .iter()
@@ -751,10 +731,7 @@ impl Recorder for McapRecorder {
             "/log",
             t_s,
             &messages::Log {
-                timestamp: messages::Time {
-                    sec: ns / 1_000_000_000,
-                    nsec: ns % 1_000_000_000,
-                },
+                timestamp: messages::Time::at(t_s),
                 level: if warn { 3 } else { 2 },
                 message: text.into(),
                 name: "acsm".into(),

@@ -173,6 +173,20 @@ pub fn spectrum(t_s: &[f64], offset_mm: &[f64]) -> Result<Spectrum, SpectrumErro
     })
 }
 
+/// The spectrum of a log's raw offsets (`/lss/offset`: `log_time_s`, `raw_mm`) and the
+/// filter it calls for — what `acsm lss-spectrum` and `acsm.lss_spectrum` report.
+pub fn of_log(
+    cols: &crate::log::Columns,
+    rejection_db: f64,
+) -> Result<(Spectrum, Recommendation), SpectrumError> {
+    let empty = Vec::new();
+    let off = cols.get("/lss/offset");
+    let col = |k: &str| off.and_then(|c| c.get(k)).unwrap_or(&empty);
+    let s = spectrum(col("log_time_s"), col("raw_mm"))?;
+    let r = recommend(&s, rejection_db)?;
+    Ok((s, r))
+}
+
 /// |H(f)| of a design.
 pub fn gain(spec: &LowpassSpec, f_hz: f64) -> f64 {
     let Ok(sos) = design(spec) else {
