@@ -799,7 +799,8 @@ fn lss_spectrum<'py>(
 
 /// The report's comparison of sensors on the App. A plant (§5.1): one run of `sensor`
 /// ("force", "absolute", "relative") on `path` ("yx" or "kink"), in inches. Returns
-/// `t_s`, `x_in`, `y_in`, `error_in` arrays and `overshoot`, `settling_s`, `rms_in`.
+/// `t_s`, `x_in`, `y_in`, `error_in`, `heading_error_rad` arrays and `overshoot`,
+/// `settling_s`, `rms_in`.
 #[pyfunction]
 #[pyo3(signature = (sensor, path="yx", steps=120, speed_in_s=5.0))]
 fn compare_sensor<'py>(
@@ -835,6 +836,10 @@ fn compare_sensor<'py>(
     d.set_item("x_in", PyArray1::from_vec(py, t.x_in))?;
     d.set_item("y_in", PyArray1::from_vec(py, t.y_in))?;
     d.set_item("error_in", PyArray1::from_vec(py, t.error_in))?;
+    d.set_item(
+        "heading_error_rad",
+        PyArray1::from_vec(py, t.heading_error_rad),
+    )?;
     d.set_item("overshoot", t.overshoot)?;
     d.set_item("settling_s", t.settling_s)?;
     d.set_item("rms_in", t.rms_in)?;

@@ -6,6 +6,7 @@
 //! turns the error into a move along that normal, and the tangential step `vg` moves along
 //! the surface (the normal turned −90°, i.e. travel with the surface on the left).
 
+use super::pid::{Pid, PidGains};
 use crate::geometry::Pose;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,6 +21,15 @@ pub struct ForceGains {
 }
 
 impl ForceGains {
+    fn pid(&self) -> PidGains {
+        PidGains {
+            kp: self.kp,
+            ki: self.ki,
+            kd: self.kd,
+            dt_s: self.dt_s,
+        }
+    }
+
     /// App. B.
     pub const ADEPT: Self = Self {
         kp: -3.0,
@@ -34,42 +44,40 @@ impl ForceGains {
 #[derive(Clone, Debug)]
 pub struct ForceLaw {
     gains: ForceGains,
-    prev_err: f64,
-    gi: f64,
-    first: bool,
+    pid: Pid,
 }
 
 impl ForceLaw {
     pub fn new(gains: ForceGains) -> Self {
         Self {
             gains,
-            prev_err: 0.0,
-            gi: 0.0,
-            first: true,
+            pid: Pid::new(gains.pid()),
         }
+    }
+
+    /// The sensed force `(fx, fy)` as the task frame and the correction: the outward normal
+    /// `atan2(Fy, Fx)` (or, with no force, the left of `heading_rad`), and the PID's output on
+    /// `|F| − F0`, the distance (or, in App. A's velocity form, the speed) to move along it.
+    pub fn normal_and_correction(&mut self, heading_rad: f64, fx: f64, fy: f64) -> (f64, f64) {
+        let mag = libm::hypot(fx, fy);
+        let u = self.pid.update(mag - self.gains.setpoint);
+        let normal = if mag > 1e-12 {
+            libm::atan2(fy, fx)
+        } else {
+            heading_rad + core::f64::consts::FRAC_PI_2
+        };
+        (normal, u)
     }
 
     /// Next target from the current position and the sensed force `(fx, fy)`.
     pub fn step(&mut self, pose: &Pose, fx: f64, fy: f64) -> Pose {
-        let g = self.gains;
-        let mag = libm::hypot(fx, fy);
-        let err = mag - g.setpoint;
-        let prev = if self.first { 0.0 } else { self.prev_err };
-        self.gi += g.ki * g.dt_s * 0.5 * (err + prev);
-        let u = g.kp * err + self.gi + g.kd * (err - prev) / g.dt_s;
-        self.prev_err = err;
-        self.first = false;
         // The contact force points away from the surface: it is the outward normal.
-        let normal = if mag > 1e-12 {
-            libm::atan2(fy, fx)
-        } else {
-            pose.heading_rad + core::f64::consts::FRAC_PI_2
-        };
+        let (normal, u) = self.normal_and_correction(pose.heading_rad, fx, fy);
         let heading = crate::angle::wrap_rad(normal - core::f64::consts::FRAC_PI_2);
         let frame = Pose::new(pose.x_mm, pose.y_mm, heading);
         // n̂(heading) is the outward normal; with kp < 0, too little force (err < 0) gives
         // u > 0, which must move toward the surface, i.e. along −n̂.
-        let p = frame.at(g.step_mm, -u);
+        let p = frame.at(self.gains.step_mm, -u);
         Pose::new(p.x, p.y, heading)
     }
 }

@@ -7,12 +7,14 @@
 
 pub mod force;
 pub mod line_fit;
+pub mod pid;
 pub mod report;
 pub mod search;
 pub mod tracker;
 
 pub use force::{ForceGains, ForceLaw};
 pub use line_fit::fit_direction;
+pub use pid::{Pid, PidGains};
 pub use report::{Orientation, ReportGains, ReportLaw};
 pub use search::{Search, SearchConfig, SearchStep};
 pub use tracker::{PathTracker, TrackState, TrackerConfig, TrackerStep};

@@ -201,12 +201,17 @@ class SensorRun(TypedDict):
     x_in: npt.NDArray[np.float64]
     y_in: npt.NDArray[np.float64]
     error_in: npt.NDArray[np.float64]
+    """Signed distance to the path (in, + = left of the path's direction)."""
+    heading_error_rad: npt.NDArray[np.float64]
+    """Tool heading less the path's direction at the tool (rad; the report's Fig 5.2)."""
     overshoot: float
     settling_s: Optional[float]
     rms_in: float
 
 def compare_sensor(sensor: Literal["force", "absolute", "relative"], path: Literal["yx", "kink"] = "yx", steps: int = 120, speed_in_s: float = 5.0) -> SensorRun:
-    """One run of the report's §5.1 sensor comparison on the App. A plant (inches)."""
+    """One run of the report's §5.1 sensor comparison on the App. A plant (inches). The
+    tangential speed is ours (App. A's listing prints none usable); the LSS's scan line is
+    75 mm long, and out of view the loop keeps its last error (App. D)."""
 
 def scenarios() -> list[str]: ...
 
