@@ -142,6 +142,12 @@ impl KarelPlant {
         self.queue.is_empty()
     }
 
+    /// The next move starts a new path (App. F's `startslide`): it may go either way along
+    /// the slide, as a move to a downloaded path's start does.
+    pub fn begin_path(&mut self) {
+        self.solver.end_path();
+    }
+
     /// Issues a move to `to` (point-to-point), or replaces the setpoint (streaming).
     pub fn issue(&mut self, to: Pose) -> Result<(), IssueError> {
         if self.cfg.interface == Interface::PointToPoint

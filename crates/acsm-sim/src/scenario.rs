@@ -70,8 +70,8 @@ pub const SCENARIOS: &[Scenario] = &[
     ),
     row(
         "report-kink",
-        "Fig 4.12b: y = x, then slope 0.5 (continuous)",
-        0.0,
+        "Fig 4.12b: y = x, then slope 0.5 (continuous), the tool starting 1 in off it",
+        25.4,
         |_| {
             let p = Point::new;
             Crack::from_vertices(
@@ -91,7 +91,7 @@ pub const SCENARIOS: &[Scenario] = &[
     ),
     row(
         "turn25",
-        "a 25° turn (the largest the report expects, §6)",
+        "a 25° turn (the largest the report expects, §4.7.3)",
         0.0,
         |_| turn(25.0),
         exact,

@@ -186,7 +186,7 @@ pub enum SimError {
     #[error("the planned path: {0}")]
     PlannedPath(#[from] acsm_core::path::PathError),
     #[error(
-        "mode {0}: the report's lssint (App. D) is a Mode 2 program; Modes 1 and 3 run on the supervisor (law.kind = \"tracker\")"
+        "mode {0}: the report's lssint (App. D) runs Mode 2 and, with the VSS path's heading, Mode 3 (§4.8.6); Mode 1 runs on the supervisor (law.kind = \"tracker\")"
     )]
     ReportLawMode(u8),
     #[error("the LSS pipeline: {0}")]
@@ -213,7 +213,18 @@ enum Program {
         sup: Box<Supervisor>,
         icu: Option<IcuSim>,
     },
-    Report(ReportLaw),
+    /// The report's `lssint` (App. D). In Mode 3 (§4.3.3, §4.8.6) its heading comes
+    /// open-loop from the VSS path at the tool's x (`heading_path`), after a first move to
+    /// the path's start (§4.8.8 step 2); its PD closes the position loop on the LSS alone.
+    Report {
+        law: ReportLaw,
+        // Boxed as the supervisor is: the path is most of the program.
+        heading_path: Option<Box<acsm_core::path::PlannedPath>>,
+        approach: Option<Pose>,
+        /// The move to the path's start is under way: `lssint` starts once it is done (a
+        /// KAREL `MOVE TO` before the program's loop).
+        approaching: bool,
+    },
 }
 
 impl Program {
@@ -261,16 +272,50 @@ impl Program {
                 Ok((Program::Supervised { sup, icu }, None))
             }
             LawKind::ReportGmf | LawKind::ReportAdept => {
-                if mode != Mode::Lss {
-                    return Err(SimError::ReportLawMode(mode.number()));
-                }
-                Ok((
-                    Program::Report(ReportLaw::new(
-                        cfg.law.report(),
-                        start.heading_rad.to_degrees(),
+                let law = ReportLaw::new(cfg.law.report(), start.heading_rad.to_degrees());
+                match mode {
+                    Mode::Lss => Ok((
+                        Program::Report {
+                            law,
+                            heading_path: None,
+                            approach: None,
+                            approaching: false,
+                        },
+                        None,
                     )),
-                    None,
-                ))
+                    Mode::LssWithVssDirection => {
+                        let tiles = crate::vss::observe_on_road(crack, marks, &cfg.vss, seed);
+                        recorder.tiles(0.0, &tiles);
+                        let first = match IcuSim::plan(&tiles, cfg) {
+                            Ok(icu) => icu.icu.initial_path(),
+                            Err(e) => {
+                                let why = EndReason::NoPath(e.to_string());
+                                recorder.event(0.0, &why.to_string());
+                                let program = Program::Report {
+                                    law,
+                                    heading_path: None,
+                                    approach: None,
+                                    approaching: false,
+                                };
+                                return Ok((program, Some(why)));
+                            }
+                        };
+                        recorder.icu(0.0, IcuMessage::Path(&first));
+                        let path = acsm_core::path::PlannedPath::new(&first)?;
+                        let at = path.start();
+                        let law = ReportLaw::new(cfg.law.report(), at.heading_rad.to_degrees());
+                        Ok((
+                            Program::Report {
+                                law,
+                                heading_path: Some(Box::new(path)),
+                                approach: Some(at),
+                                approaching: false,
+                            },
+                            None,
+                        ))
+                    }
+                    other => Err(SimError::ReportLawMode(other.number())),
+                }
             }
         }
     }
@@ -326,7 +371,11 @@ impl Program {
             Program::Supervised { sup, .. } => {
                 sup.following() || sup.state() == State::Ended(End::EndOfCrack)
             }
-            Program::Report(_) => true,
+            Program::Report {
+                approach,
+                approaching,
+                ..
+            } => approach.is_none() && !approaching,
         }
     }
 }
@@ -395,6 +444,12 @@ pub fn run_on_road(
     let reachable = reach.reachable_mm;
     let mut lss = LssPc::new(cfg, seed, marks)?;
     let (mut program, unplanned) = Program::new(crack, marks, cfg, seed, &start, recorder)?;
+    if let Program::Report {
+        approach: Some(_), ..
+    } = &program
+    {
+        plant.begin_path();
+    }
 
     let length = crack.length_mm();
     // Modes 1 and 3 wait for paths on a 4800 baud line: allow for a few.
@@ -627,7 +682,7 @@ pub fn run_on_road(
             sup.lost_events,
             sup.implausible,
         ),
-        Program::Report(_) => (0, 0, 0, 0, 0),
+        Program::Report { .. } => (0, 0, 0, 0, 0),
     };
     let summary = Summary {
         completed,
@@ -929,10 +984,33 @@ fn decide(
             ctx.recorder.cycle(ctx.t, &c, &s, sup);
             supervised(sup, icu, ctx, s)
         }
-        Program::Report(law) => {
+        Program::Report {
+            law,
+            heading_path,
+            approach,
+            approaching,
+        } => {
+            if let Some(at) = approach.take() {
+                *approaching = true;
+                return Decision::Move(at, "to the path's start");
+            }
+            if *approaching {
+                if !plant.idle() {
+                    return Decision::Wait;
+                }
+                *approaching = false;
+            }
             // §3.3.3: the GMF program sees the saturated, filtered value while the crack is
             // out of view, never "no crack found".
-            let target = law.step(&plant.pose(), Some(r.offset_mm));
+            let pose = plant.pose();
+            let target = match heading_path {
+                Some(path) => law.step_with_heading(
+                    &pose,
+                    Some(r.offset_mm),
+                    path.direction_at_x(pose.x_mm).to_degrees(),
+                ),
+                None => law.step(&pose, Some(r.offset_mm)),
+            };
             Decision::Move(
                 target,
                 if r.crack_in_view() {
@@ -958,7 +1036,7 @@ fn refused(
             let s = sup.refused(&c)?;
             Some(supervised(sup, icu, ctx, s))
         }
-        Program::Report(_) => None,
+        Program::Report { .. } => None,
     }
 }
 

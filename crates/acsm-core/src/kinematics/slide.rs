@@ -207,6 +207,13 @@ impl SlideSolver {
         self.prev.map(|p| p.2.slide_mm)
     }
 
+    /// Ends the path under way: the next [`Self::step`] starts a new one (`startslide`), so
+    /// its first point may lie either way along the slide (a move to a new path's start).
+    pub fn end_path(&mut self) {
+        self.prev = None;
+        self.direction = 0.0;
+    }
+
     /// Starts a new path at `(x, y, heading)` (`startslide`).
     pub fn start(
         &mut self,

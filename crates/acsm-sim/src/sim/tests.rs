@@ -475,3 +475,36 @@ fn a_crack_that_turns_back_in_x_is_refused_naming_where() {
     );
     assert!(run(&wobble, &SimConfig::default(), 1, &mut NoRecorder).is_ok());
 }
+
+/// Issue #14: the report's own Mode 3 (§4.3.3, §4.8.6) — `lssint`'s PD on the LSS offset,
+/// its heading open-loop from the VSS path at the tool's x — starts at the ICU path's start
+/// (2 in of VOC error off the crack here), closes onto the crack and follows it; Mode 1 has
+/// no report form.
+#[test]
+fn the_reports_mode_3_follows_with_the_vss_heading() {
+    let (crack, _) = scenario::build("voc-2in", 1).unwrap();
+    let mut cfg = SimConfig::report_gmf();
+    scenario::configure("voc-2in", 1, &mut cfg);
+    cfg.supervisor.mode = 3;
+    let out = run(&crack, &cfg, 1, &mut NoRecorder).unwrap();
+    let s = &out.summary;
+    assert!(s.completed && s.paths_received == 0, "{s:?}");
+    let offsets = &out.series.true_offset_mm;
+    let settled = &offsets[offsets.len() / 4..];
+    assert!(
+        settled.iter().all(|o| *o < 25.4),
+        "worst {:?}",
+        settled.iter().cloned().fold(0.0, f64::max)
+    );
+    // The heading is the VSS path's, not the crack points' secant: Mode 2's law on the same
+    // crack turns with its own estimate and differs.
+    let mut m2 = cfg.clone();
+    m2.supervisor.mode = 2;
+    let out2 = run(&crack, &m2, 1, &mut NoRecorder).unwrap();
+    assert_ne!(out.series.heading_error_rad, out2.series.heading_error_rad);
+    cfg.supervisor.mode = 1;
+    assert!(matches!(
+        run(&crack, &cfg, 1, &mut NoRecorder),
+        Err(SimError::ReportLawMode(1))
+    ));
+}
