@@ -88,6 +88,11 @@ enum CliError {
         source: acsm_sim::spectrum::SpectrumError,
     },
     #[error("{path}: {source}")]
+    Identify {
+        path: PathBuf,
+        source: acsm_sim::identify::IdentifyError,
+    },
+    #[error("{path}: {source}")]
     Mcap {
         path: PathBuf,
         source: mcap::McapError,
@@ -225,6 +230,23 @@ enum Command {
         #[arg(long)]
         plot: Option<PathBuf>,
         /// Write the spectrum and the recommendation as JSON (`-`: standard output).
+        #[arg(long)]
+        summary_json: Option<PathBuf>,
+    },
+    /// Bring-up (§4.4.1, §4.7.1, App. A): fit the plant model the simulator runs — `$SPEED`
+    /// and acceleration (the move-time law), the per-axis second-order response (ωn, ζ), the
+    /// dead time and the pending-move limit — to a log's issued moves (`/command`) and the
+    /// tool's measured poses (`/tool/true_offset`), and print it as a `[plant]` section.
+    #[command(
+        after_help = "Examples:\n  acsm sim --scenario rough --mcap out/run.mcap && acsm identify out/run.mcap\n  acsm identify robot.mcap --config my.toml --summary-json - > fit.json"
+    )]
+    Identify {
+        /// The log (`acsm sim --mcap`, or a real robot's moves and poses in the same form).
+        log: PathBuf,
+        /// What is not fitted (the wrist rate, the integration step) comes from this config.
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        /// Write the fit and the move times it predicts as JSON (`-`: standard output).
         #[arg(long)]
         summary_json: Option<PathBuf>,
     },
@@ -853,6 +875,11 @@ fn main() -> ExitCode {
             plot,
             summary_json,
         } => lss_spectrum(&log, rejection_db, plot.as_deref(), summary_json.as_deref()),
+        Command::Identify {
+            log,
+            cfg,
+            summary_json,
+        } => identify(&log, &cfg, summary_json.as_deref()),
         Command::Log {
             action: LogAction::Recover { input, output },
         } => acsm_sim::log::recover(&input, &output)
@@ -887,6 +914,53 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+fn identify(
+    log: &std::path::Path,
+    cfg: &ConfigArgs,
+    summary_json: Option<&std::path::Path>,
+) -> Result<(), CliError> {
+    use acsm_sim::identify;
+    let base = cfg.load()?.plant;
+    let cols = acsm_sim::log::read_columns(log).map_err(|source| CliError::Log {
+        path: log.to_path_buf(),
+        source,
+    })?;
+    let rec = identify::of_log(&cols);
+    let fit = identify::identify(&rec, &base).map_err(|source| CliError::Identify {
+        path: log.to_path_buf(),
+        source,
+    })?;
+    let plant = fit.plant(&base);
+    let moves: Vec<(f64, f64)> = [2.0, 5.0, 10.0, 20.0, 50.0, 100.0]
+        .iter()
+        .map(|d| (*d, identify::move_time_s(&plant, *d)))
+        .collect();
+    let quiet = summary_json.is_some_and(is_stdout);
+    say!(
+        quiet,
+        "acsm identify — {}: {} moves, {} poses, {} model replays\n  move times       {}\n\n{}",
+        log.display(),
+        fit.commands,
+        fit.poses,
+        fit.evaluations,
+        moves
+            .iter()
+            .map(|(d, t)| format!("{d:.0} mm {:.0} ms", 1000.0 * t))
+            .collect::<Vec<_>>()
+            .join(", "),
+        fit.toml()
+    );
+    if let Some(p) = summary_json {
+        let j = serde_json::json!({
+            "fit": fit,
+            "move_times_s": moves.iter().map(|(d, t)| serde_json::json!({"distance_mm": d, "time_s": t})).collect::<Vec<_>>(),
+            "plant_toml": fit.toml(),
+        });
+        write_file(p, &serde_json::to_string_pretty(&j).expect("serialises"))?;
+    }
+    Ok(())
 }
 
 fn lss_spectrum(

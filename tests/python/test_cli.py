@@ -168,3 +168,34 @@ def test_lss_spectrum_is_scipy_s_periodogram_and_recommends_a_filter(tmp_path):
         sos = signal.cheby1(r["order"] - 1, 0.5, r["cutoff_hz"], fs=1 / period, output="sos")
         _, h = signal.sosfreqz(sos, worN=[r["rejection_at_hz"]], fs=1 / period)
         assert -20 * np.log10(abs(h[0])) < 30.0
+
+
+def test_identify_recovers_a_robot_from_its_log_and_its_plant_section_runs(tmp_path):
+    """Issue #14 bring-up (§4.4.1, §4.7.1): a robot unlike the defaults (ωn 150 rad/s,
+    ζ 0.45, 500 mm/s, 3000 mm/s², 8 ms dead time) logged by `acsm sim --mcap`; `acsm
+    identify` and `acsm.identify_plant` recover it within 5 %, and the `[plant]` section it
+    prints is a config `acsm sim` runs. The move-time law for a long move is about d/v + v/a
+    (the interpolator, stepped at 1 ms, starts braking on the step it must: 3 % sooner)."""
+    import acsm
+    robot = tmp_path / "robot.toml"
+    robot.write_text("[plant]\nnatural_frequency_rad_s = 150.0\ndamping = 0.45\n"
+                     "speed_mm_s = 500.0\naccel_mm_s2 = 3000.0\ndead_time_s = 0.008\n")
+    log = tmp_path / "r.mcap"
+    run("sim", "--scenario", "wandering", "--seed", "2", "--config", str(robot), "--mcap", str(log))
+    j = json.loads(run("identify", str(log), "--summary-json", "-").stdout)
+    fit = j["fit"]
+    for key, want in [("natural_frequency_rad_s", 150.0), ("damping", 0.45),
+                      ("speed_mm_s", 500.0), ("accel_mm_s2", 3000.0)]:
+        assert abs(fit[key] - want) <= 0.05 * want, (key, fit)
+    assert abs(fit["dead_time_s"] - 0.008) <= 0.002 and fit["max_pending_moves"] == 2, fit
+    long = [m["time_s"] for m in j["move_times_s"] if m["distance_mm"] == 100.0][0]
+    assert abs(long - (100.0 / 500.0 + 500.0 / 3000.0 + 0.008)) <= 0.05 * long, long
+    py = acsm.identify_plant(str(log))
+    assert abs(py["natural_frequency_rad_s"] - fit["natural_frequency_rad_s"]) < 1e-9
+    section = tmp_path / "fitted.toml"
+    section.write_text(j["plant_toml"])
+    again = json.loads(run("sim", "--scenario", "wandering", "--seed", "2", "--config", str(section),
+                           "--summary-json", "-").stdout)
+    assert again["completed"], again
+    bad = subprocess.run([str(BIN), "identify", str(robot)], capture_output=True, text=True)
+    assert bad.returncode != 0 and "robot.toml" in bad.stderr, bad

@@ -797,6 +797,53 @@ fn lss_spectrum<'py>(
     Ok(d)
 }
 
+/// Bring-up (§4.4.1, §4.7.1, `acsm identify`): the plant model fitted to a log's issued
+/// moves and measured poses. Returns `speed_mm_s`, `accel_mm_s2`, `natural_frequency_rad_s`,
+/// `damping`, `dead_time_s`, `max_pending_moves`, `rms_residual_mm`, `commands`, `poses`,
+/// `evaluations`, `move_times_s` (distance mm → s) and `plant_toml` (a `[plant]` section).
+/// What is not fitted comes from `preset` and `config` (TOML text).
+#[pyfunction]
+#[pyo3(signature = (path, preset="default", config=None))]
+fn identify_plant<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+    preset: &str,
+    config: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use acsm_sim::identify;
+    let base = config_from(preset, config)?.plant;
+    let (cols, cut) = read_log(py, &path)?;
+    if let Some(cut) = cut {
+        return Err(value_error(format!(
+            "{}: {cut}; `acsm log recover` rewrites it as a complete file",
+            path.display()
+        )));
+    }
+    let rec = identify::of_log(&cols);
+    let fit = py
+        .detach(|| identify::identify(&rec, &base))
+        .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
+    let d = PyDict::new(py);
+    d.set_item("speed_mm_s", fit.speed_mm_s)?;
+    d.set_item("accel_mm_s2", fit.accel_mm_s2)?;
+    d.set_item("natural_frequency_rad_s", fit.natural_frequency_rad_s)?;
+    d.set_item("damping", fit.damping)?;
+    d.set_item("dead_time_s", fit.dead_time_s)?;
+    d.set_item("max_pending_moves", fit.max_pending_moves)?;
+    d.set_item("rms_residual_mm", fit.rms_residual_mm)?;
+    d.set_item("commands", fit.commands)?;
+    d.set_item("poses", fit.poses)?;
+    d.set_item("evaluations", fit.evaluations)?;
+    let plant = fit.plant(&base);
+    let times = PyDict::new(py);
+    for dist in [2.0, 5.0, 10.0, 20.0, 50.0, 100.0] {
+        times.set_item(dist, identify::move_time_s(&plant, dist))?;
+    }
+    d.set_item("move_times_s", times)?;
+    d.set_item("plant_toml", fit.toml())?;
+    Ok(d)
+}
+
 /// The report's comparison of sensors on the App. A plant (§5.1): one run of `sensor`
 /// ("force", "absolute", "relative") on `path` ("yx" or "kink"), in inches. Returns
 /// `t_s`, `x_in`, `y_in`, `error_in`, `heading_error_rad` arrays and `overshoot`,
@@ -1097,8 +1144,8 @@ mod _acsm {
     #[pymodule_export]
     use super::{
         _sosfilt_rows, PathTracker, ReportLaw, SlideSolver, butter_sos, cheby1_sos, compare_sensor,
-        detect_crack, lss_spectrum, read_mcap, render_road, scara_forward, scara_inverse,
-        scenarios, simulate, sosfilt_zi, sweep, vss_plan, vss_tiles,
+        detect_crack, identify_plant, lss_spectrum, read_mcap, render_road, scara_forward,
+        scara_inverse, scenarios, simulate, sosfilt_zi, sweep, vss_plan, vss_tiles,
     };
 
     #[pymodule_export]

@@ -408,6 +408,7 @@ impl SimConfig {
                 "0.0005 to 0.1 s",
             ),
             ("plant.dt_s", p.dt_s, 1e-5, 0.01, "1e-5 to 0.01 s"),
+            ("plant.dead_time_s", p.dead_time_s, 0.0, 1.0, "0 to 1 s"),
             ("timing.baud", t.baud, 50.0, 10_000_000.0, "50 to 1e7 baud"),
             (
                 "timing.bits_per_byte",
@@ -721,6 +722,10 @@ pub struct PlantConfig {
     pub damping: f64,
     pub max_pending_moves: usize,
     pub stream_period_s: f64,
+    /// The controller's dead time: a move (or setpoint) issued reaches the interpolator
+    /// this long after it is taken (s; 0 in the defaults — the report gives no figure —
+    /// and what `acsm identify` measures on a real robot's log).
+    pub dead_time_s: f64,
     /// Integration step of the plant (and the metric's sampling).
     pub dt_s: f64,
 }
@@ -736,6 +741,7 @@ impl Default for PlantConfig {
             damping: 105.6 / (2.0 * 192.0),
             max_pending_moves: 2,
             stream_period_s: 0.004,
+            dead_time_s: 0.0,
             dt_s: 0.001,
         }
     }

@@ -23,6 +23,7 @@ pub mod camera;
 pub mod compare;
 pub mod config;
 pub mod icu_link;
+pub mod identify;
 pub mod log;
 pub mod lss_serve;
 pub mod metrics;

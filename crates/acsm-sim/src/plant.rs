@@ -61,6 +61,9 @@ pub struct KarelPlant {
     /// `$SPEED` and the wrist rate however far it is.
     setpoint: Pose,
     axes: [Axis; 3],
+    /// Moves (or setpoints) issued and not yet through the dead time, with when they are.
+    incoming: VecDeque<(f64, Move)>,
+    clock_s: f64,
     last_target: Pose,
     last_solution: Option<SlideMove>,
     moves_completed: u64,
@@ -96,6 +99,8 @@ impl KarelPlant {
                     vel: 0.0,
                 },
             ],
+            incoming: VecDeque::new(),
+            clock_s: 0.0,
             last_target: start,
             last_solution: Some(sol),
             moves_completed: 0,
@@ -130,7 +135,7 @@ impl KarelPlant {
 
     /// Moves not yet completed (the executing one included).
     pub fn pending(&self) -> usize {
-        self.queue.len()
+        self.queue.len() + self.incoming.len()
     }
 
     pub fn moves_completed(&self) -> u64 {
@@ -139,7 +144,7 @@ impl KarelPlant {
 
     /// True when nothing is queued and the interpolator has stopped.
     pub fn idle(&self) -> bool {
-        self.queue.is_empty()
+        self.queue.is_empty() && self.incoming.is_empty()
     }
 
     /// The next move starts a new path (App. F's `startslide`): it may go either way along
@@ -151,7 +156,7 @@ impl KarelPlant {
     /// Issues a move to `to` (point-to-point), or replaces the setpoint (streaming).
     pub fn issue(&mut self, to: Pose) -> Result<(), IssueError> {
         if self.cfg.interface == Interface::PointToPoint
-            && self.queue.len() >= self.cfg.max_pending_moves
+            && self.pending() >= self.cfg.max_pending_moves
         {
             return Err(IssueError::Busy);
         }
@@ -160,33 +165,40 @@ impl KarelPlant {
             .step(to.x_mm, to.y_mm, to.heading_rad)
             .map_err(IssueError::Controller)?;
         self.last_solution = Some(sol);
-        match self.cfg.interface {
-            Interface::PointToPoint => {
-                let from = self.last_target;
-                let length_mm = (to.position() - from.position()).norm();
-                self.queue.push_back(Move {
-                    from,
-                    to,
-                    length_mm,
-                    turn_rad: wrap_rad(to.heading_rad - from.heading_rad),
-                });
-            }
-            Interface::Streaming => {
-                // RSI/EGM/ALTER: each setpoint goes to the servo loops (the App. A dynamics)
-                // with no interpolator, but never faster than the speed limit: a step too
-                // long for one period is spread over more (issue #12: a 14 mm step every
-                // 4 ms had run at 3 400 mm/s).
-                self.setpoint = to;
-            }
-        }
+        let from = self.last_target;
+        let m = Move {
+            from,
+            to,
+            length_mm: (to.position() - from.position()).norm(),
+            turn_rad: wrap_rad(to.heading_rad - from.heading_rad),
+        };
         self.last_target = to;
+        if self.cfg.dead_time_s > 0.0 {
+            self.incoming
+                .push_back((self.clock_s + self.cfg.dead_time_s, m));
+        } else {
+            self.take(m);
+        }
         Ok(())
+    }
+
+    /// A move through the dead time reaches the interpolator.
+    fn take(&mut self, m: Move) {
+        match self.cfg.interface {
+            Interface::PointToPoint => self.queue.push_back(m),
+            // RSI/EGM/ALTER: each setpoint goes to the servo loops (the App. A dynamics)
+            // with no interpolator, but never faster than the speed limit: a step too long
+            // for one period is spread over more (issue #12: a 14 mm step every 4 ms had run
+            // at 3 400 mm/s).
+            Interface::Streaming => self.setpoint = m.to,
+        }
     }
 
     /// Holds motion (a fault's safe state): pending moves are dropped and the interpolator
     /// stops where it is; the servo settles there.
     pub fn hold(&mut self) {
         self.queue.clear();
+        self.incoming.clear();
         self.progress_mm = 0.0;
         self.speed_mm_s = 0.0;
         self.last_target = self.reference;
@@ -196,6 +208,15 @@ impl KarelPlant {
     /// Advances the plant by one step of `cfg.dt_s`.
     pub fn step(&mut self) {
         let dt = self.cfg.dt_s;
+        // A move issued at t with dead time d is interpolated from t + d on.
+        while let Some(&(at, m)) = self.incoming.front() {
+            if at > self.clock_s + 1e-9 {
+                break;
+            }
+            self.incoming.pop_front();
+            self.take(m);
+        }
+        self.clock_s += dt;
         match self.cfg.interface {
             Interface::PointToPoint => self.interpolate(dt),
             Interface::Streaming => self.approach_setpoint(dt),
@@ -305,6 +326,36 @@ mod tests {
             Pose::new(0.0, 0.0, 0.0),
         )
         .unwrap()
+    }
+
+    /// A move issued with a dead time starts that much later and otherwise runs the same;
+    /// it counts as pending while it waits.
+    #[test]
+    fn a_dead_time_delays_the_move_and_nothing_else() {
+        let run = |dead: f64| {
+            let mut p = plant_with(PlantConfig {
+                dead_time_s: dead,
+                ..PlantConfig::default()
+            });
+            p.issue(Pose::new(20.0, 0.0, 0.0)).unwrap();
+            assert_eq!(p.pending(), 1);
+            let mut xs = vec![];
+            for _ in 0..300 {
+                p.step();
+                xs.push(p.pose().x_mm);
+            }
+            xs
+        };
+        let (a, b) = (run(0.0), run(0.025));
+        assert!(b[..24].iter().all(|x| x.abs() < 1e-12), "{:?}", &b[..30]);
+        for k in 0..250 {
+            assert!(
+                (a[k] - b[k + 25]).abs() < 1e-9,
+                "{k}: {} vs {}",
+                a[k],
+                b[k + 25]
+            );
+        }
     }
 
     #[test]

@@ -196,6 +196,28 @@ def lss_spectrum(path: Union[str, PathLike[str]], rejection_db: float = 40.0) ->
     """§4.7.4 bring-up: the spectrum of a log's LSS offsets and the filter it calls for
     (`acsm lss-spectrum`). OSError if unreadable, ValueError if too few offsets or a bad rejection."""
 
+class PlantFit(TypedDict):
+    speed_mm_s: float
+    accel_mm_s2: float
+    natural_frequency_rad_s: float
+    damping: float
+    dead_time_s: float
+    max_pending_moves: int
+    rms_residual_mm: float
+    """RMS of the replayed tool position against the logged one."""
+    commands: int
+    poses: int
+    evaluations: int
+    move_times_s: dict[float, float]
+    """The fitted plant's rest-to-rest move time for 2, 5, 10, 20, 50 and 100 mm."""
+    plant_toml: str
+
+def identify_plant(path: Union[str, PathLike[str]], preset: Literal["default", "report-gmf"] = "default", config: Optional[str] = None) -> PlantFit:
+    """Bring-up (`acsm identify`): the plant model (the simulator's: `$SPEED`, acceleration,
+    ωn, ζ, dead time, pending moves) fitted to a log's `/command` moves and `/tool/true_offset`
+    poses by replaying the moves through the model. OSError if unreadable, ValueError if
+    too little motion or a bad config."""
+
 class SensorRun(TypedDict):
     t_s: npt.NDArray[np.float64]
     x_in: npt.NDArray[np.float64]
