@@ -87,6 +87,8 @@ enum CliError {
         path: PathBuf,
         source: acsm_sim::spectrum::SpectrumError,
     },
+    #[error("{0}")]
+    Live(#[from] acsm_sim::live::LiveError),
     #[error("{path}: {source}")]
     Identify {
         path: PathBuf,
@@ -476,6 +478,34 @@ struct RigArgs {
     /// Write the rig's summary (true offsets, moves, refusals, holds) as JSON.
     #[arg(long)]
     summary_json: Option<PathBuf>,
+    #[command(flatten)]
+    live: LiveArgs,
+}
+
+/// The live view (issue #14).
+#[derive(clap::Args)]
+struct LiveArgs {
+    /// Serve the run live to Foxglove (its WebSocket protocol) on ADDR, host:port (default
+    /// 127.0.0.1:8765; port 0 takes a free one, printed on standard error): the log's
+    /// channels, schemas and layout (`docs/foxglove/acsm-layout.json`), as they happen.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+    foxglove: Option<String>,
+}
+
+impl LiveArgs {
+    /// The live view, if asked for, announced on standard error.
+    fn start(&self, what: &str, topics: &[&str]) -> Result<Option<McapRecorder>, CliError> {
+        let Some(addr) = &self.foxglove else {
+            return Ok(None);
+        };
+        let live = McapRecorder::serve(addr, acsm_sim::log::LogOptions::default(), topics)?;
+        let host = addr.rsplit_once(':').map_or("127.0.0.1", |(h, _)| h);
+        eprintln!(
+            "acsm {what}: live view on ws://{host}:{} (Foxglove: Open connection → Foxglove WebSocket)",
+            live.live_port().unwrap_or(0)
+        );
+        Ok(Some(live))
+    }
 }
 
 #[derive(clap::Args)]
@@ -517,6 +547,8 @@ struct FollowArgs {
     /// Control mode (1, 2 or 3, §4.8); default: the configuration's `supervisor.mode`.
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
     mode: Option<u8>,
+    #[command(flatten)]
+    live: LiveArgs,
 }
 
 #[derive(clap::Args)]
@@ -643,7 +675,17 @@ fn rig(a: RigArgs) -> Result<(), CliError> {
         dialect: acsm_karel::lss::Dialect::Gmf,
         max_s: a.max_s,
     };
-    let s = acsm_sim::rig::run(&o)?;
+    let mut live = a.live.start("rig", acsm_sim::live::RIG)?;
+    if let Some(l) = live.as_mut() {
+        l.crack(&crack);
+    }
+    let s = match live.as_mut() {
+        Some(l) => acsm_sim::rig::run(&o, l)?,
+        None => acsm_sim::rig::run(&o, &mut acsm_sim::sim::NoRecorder)?,
+    };
+    if let Some(l) = live {
+        let _ = l.finish();
+    }
     println!(
         "acsm rig — {} ({:.2} s): RMS {:.2} mm, max {:.2} mm, followed {:.0} of {:.0} mm, {} moves ({} refused, {} holds)",
         s.end_reason,
@@ -702,7 +744,15 @@ fn follow(a: FollowArgs) -> Result<(), CliError> {
         dialect: acsm_karel::lss::Dialect::Gmf,
         panic_after_moves: a.inject_panic_after_moves,
     };
-    let r = acsm_rps::follow::run(&o, &mut |line| eprintln!("acsm follow: {line}"))?;
+    let mut sink = FollowView {
+        live: a.live.start("follow", acsm_sim::live::CONTROLLER)?,
+        t0: std::time::Instant::now(),
+    };
+    let r = acsm_rps::follow::run(&o, &mut sink);
+    if let Some(l) = sink.live.take() {
+        let _ = l.finish();
+    }
+    let r = r?;
     println!(
         "acsm follow — {}: {} moves, {} readings, {} LSS timeouts, {} LSS bytes dropped, {} path errors, {} paths, signals [{}]",
         r.end,
@@ -718,6 +768,74 @@ fn follow(a: FollowArgs) -> Result<(), CliError> {
         write_file(p, &serde_json::to_string_pretty(&r).expect("serialises"))?;
     }
     Ok(())
+}
+
+/// What `acsm follow` shows: its lines on standard error, and with `--foxglove` the run live
+/// — readings, the robot's pose, moves, transitions, paths and signals — on the log's
+/// channels.
+struct FollowView {
+    live: Option<McapRecorder>,
+    t0: std::time::Instant,
+}
+
+impl FollowView {
+    fn t(&self) -> f64 {
+        self.t0.elapsed().as_secs_f64()
+    }
+}
+
+impl acsm_rps::follow::FollowSink for FollowView {
+    fn line(&mut self, text: &str) {
+        eprintln!("acsm follow: {text}");
+        let t = self.t();
+        if let Some(l) = self.live.as_mut() {
+            use acsm_sim::sim::Recorder;
+            l.event(t, text);
+        }
+    }
+    fn reading(&mut self, reading: acsm_karel::lss::LssReading, pose: &acsm_core::geometry::Pose) {
+        let t = self.t();
+        if let Some(l) = self.live.as_mut() {
+            let mm = match reading {
+                acsm_karel::lss::LssReading::Offset(mm) => Some(mm),
+                acsm_karel::lss::LssReading::NoCrack => None,
+            };
+            l.controller_reading(t, mm);
+            l.pose(t, pose);
+        }
+    }
+    fn moved(&mut self, target: &acsm_core::geometry::Pose, state: acsm_core::supervisor::State) {
+        let t = self.t();
+        if let Some(l) = self.live.as_mut() {
+            use acsm_sim::sim::Recorder;
+            l.command(t, target, state.name());
+        }
+    }
+    fn transition(
+        &mut self,
+        mode: acsm_core::supervisor::Mode,
+        tr: &acsm_core::supervisor::Transition,
+    ) {
+        let t = self.t();
+        if let Some(l) = self.live.as_mut() {
+            use acsm_sim::sim::Recorder;
+            l.state(t, mode, tr);
+        }
+    }
+    fn path(&mut self, points: &[acsm_core::path::Waypoint]) {
+        let t = self.t();
+        if let Some(l) = self.live.as_mut() {
+            use acsm_sim::sim::Recorder;
+            l.icu(t, acsm_sim::sim::IcuMessage::Path(points));
+        }
+    }
+    fn signal(&mut self, kind: acsm_karel::icu::StatusKind, at: &acsm_core::geometry::Pose) {
+        let t = self.t();
+        if let Some(l) = self.live.as_mut() {
+            use acsm_sim::sim::Recorder;
+            l.icu(t, acsm_sim::sim::IcuMessage::Status { kind, at: *at });
+        }
+    }
 }
 
 fn icu(a: IcuArgs) -> Result<(), CliError> {

@@ -180,7 +180,26 @@ fn status(icu: &mut dyn SerialPort, kind: StatusKind, p: &Pose) -> Result<(), Tr
     write_all(icu, &f.encode())
 }
 
-pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport, FollowError> {
+/// What the controller tells whoever watches it (a terminal, a live view, a test): every
+/// logged line, and — for a view of the run — each reading with the pose it goes with, each
+/// move, each supervisor transition, each path taken and each status signal, as they happen.
+/// A closure `FnMut(&str)` is a sink of lines alone.
+pub trait FollowSink {
+    fn line(&mut self, text: &str);
+    fn reading(&mut self, _reading: LssReading, _pose: &Pose) {}
+    fn moved(&mut self, _target: &Pose, _state: State) {}
+    fn transition(&mut self, _mode: acsm_core::supervisor::Mode, _t: &Transition) {}
+    fn path(&mut self, _points: &[Waypoint]) {}
+    fn signal(&mut self, _kind: StatusKind, _at: &Pose) {}
+}
+
+impl<F: FnMut(&str)> FollowSink for F {
+    fn line(&mut self, text: &str) {
+        self(text)
+    }
+}
+
+pub fn run(o: &FollowOptions, log: &mut dyn FollowSink) -> Result<FollowReport, FollowError> {
     let mut report = FollowReport::default();
     // Every setting checked before a port opens (and so before anything can move).
     let sup_cfg = o.cfg.supervisor_config()?;
@@ -245,7 +264,7 @@ pub fn run(o: &FollowOptions, log: &mut dyn FnMut(&str)) -> Result<FollowReport,
             _ => PORT_CLOSED,
         };
         let _ = status(&mut *icu, StatusKind::KarelError(code), &at);
-        log(&format!(
+        log.line(&format!(
             "fault: {e}; motion {}",
             if held { "held" } else { "not reachable" }
         ));
@@ -275,7 +294,7 @@ impl PathInbox {
         &mut self,
         icu: &mut dyn SerialPort,
         report: &mut FollowReport,
-        log: &mut dyn FnMut(&str),
+        log: &mut dyn FollowSink,
     ) -> Result<Option<Vec<PathPoint>>, FollowError> {
         let n = poll(icu, &mut self.buf)?;
         let mut got = None;
@@ -283,7 +302,7 @@ impl PathInbox {
             PathEvent::Path(p) => got = Some(p),
             PathEvent::Error(e) => {
                 report.path_errors += 1;
-                log(&format!("ICU: {e}"));
+                log.line(&format!("ICU: {e}"));
             }
         });
         Ok(got)
@@ -306,12 +325,12 @@ fn take(
     sup: &mut Supervisor,
     p: &[PathPoint],
     report: &mut FollowReport,
-    log: &mut dyn FnMut(&str),
+    log: &mut dyn FollowSink,
 ) -> Result<bool, FollowError> {
     if let Err((k, why)) = path_in_workspace(cfg, p) {
         report.path_errors += 1;
         report.paths_refused += 1;
-        log(&format!(
+        log.line(&format!(
             "ICU path of {} points refused, not acknowledged: point {k}: {why}",
             p.len()
         ));
@@ -363,23 +382,28 @@ fn accept(
     sup: &mut Supervisor,
     p: &[PathPoint],
     report: &mut FollowReport,
-    log: &mut dyn FnMut(&str),
+    log: &mut dyn FollowSink,
 ) {
     report.points_received += p.len();
     report.paths += 1;
-    match sup.path_received(&waypoints(p)) {
-        Ok(PathUse::Start(t)) => log(&transition_line(&t, p.len())),
-        Ok(PathUse::Updated) => log(&format!(
+    let points = waypoints(p);
+    log.path(&points);
+    match sup.path_received(&points) {
+        Ok(PathUse::Start(t)) => {
+            log.transition(sup.mode(), &t);
+            log.line(&transition_line(&t, p.len()))
+        }
+        Ok(PathUse::Updated) => log.line(&format!(
             "path of {} points: directions updated while following",
             p.len()
         )),
-        Ok(PathUse::Stale) => log(&format!(
+        Ok(PathUse::Stale) => log.line(&format!(
             "path of {} points answers an older report: kept, still waiting",
             p.len()
         )),
         Err(e) => {
             report.path_errors += 1;
-            log(&format!("ICU path refused: {e}"));
+            log.line(&format!("ICU path refused: {e}"));
         }
     }
 }
@@ -406,7 +430,7 @@ fn follow(
     sup: &mut Supervisor,
     paths: &mut PathInbox,
     report: &mut FollowReport,
-    log: &mut dyn FnMut(&str),
+    log: &mut dyn FollowSink,
 ) -> Result<(), FollowError> {
     let timing = o.cfg.link.lss_timing();
     let path_timeout = Duration::from_secs_f64(o.cfg.link.path_timeout_s);
@@ -433,7 +457,7 @@ fn follow(
             {
                 report.end =
                     "the ICU closed its line while the RPS waited for a path: stopped".into();
-                log(&report.end);
+                log.line(&report.end);
                 return Ok(());
             }
             Err(e) => return Err(e),
@@ -442,7 +466,7 @@ fn follow(
             let since = *waiting_since.get_or_insert_with(Instant::now);
             if since.elapsed() > path_timeout {
                 report.end = "no updated path from the ICU: stopped".into();
-                log(&report.end);
+                log.line(&report.end);
                 return Ok(());
             }
         } else {
@@ -487,6 +511,7 @@ fn follow(
         // byte time after the profile was taken (≈ 7 ms, §4.7.2) — the closest the controller
         // can get to the pose of the scan (lag compensation, §4.7.5).
         let (pose, pending) = robot.pose()?;
+        log.reading(reading, &pose);
         let cycle = Cycle {
             sensed_at: pose,
             offset_mm: match reading {
@@ -500,9 +525,11 @@ fn follow(
         let mut step = sup.step(&cycle);
         loop {
             if let Some(t) = step.transition {
-                log(&transition_line(&t, 0));
+                log.transition(sup.mode(), &t);
+                log.line(&transition_line(&t, 0));
             }
             if let Some(sig) = step.signal {
+                log.signal(status_kind(sig.kind), &sig.at);
                 status(icu, status_kind(sig.kind), &sig.at)?;
                 report.signals.push(format!("{:?}", sig.kind));
             }
@@ -526,6 +553,7 @@ fn follow(
                     Ok(()) => {
                         report.moves += 1;
                         last_target = target;
+                        log.moved(&target, sup.state());
                         status(icu, StatusKind::Update, &target)?;
                         if o.panic_after_moves == Some(report.moves) {
                             panic!(
@@ -537,7 +565,7 @@ fn follow(
                     Err(FollowError::Refused(why)) => {
                         // A search point out of reach ends that side of the search (App. G);
                         // anywhere else a refusal is a fault.
-                        log(&format!("target refused: {why}"));
+                        log.line(&format!("target refused: {why}"));
                         match sup.refused(&cycle) {
                             Some(s) => {
                                 step = s;
@@ -564,7 +592,7 @@ fn follow(
                         State::Ended(End::EndOfCrack) => "end of the crack: end_crack sent".into(),
                         _ => "crack lost: no_crack sent".into(),
                     };
-                    log(&report.end);
+                    log.line(&report.end);
                     return Ok(());
                 }
             }
@@ -574,14 +602,14 @@ fn follow(
 }
 
 /// Counts and logs a link event that is not a reading; true if it was one.
-fn note_link(e: &LinkEvent, report: &mut FollowReport, log: &mut dyn FnMut(&str)) -> bool {
+fn note_link(e: &LinkEvent, report: &mut FollowReport, log: &mut dyn FollowSink) -> bool {
     match e {
         LinkEvent::Timeout { .. } => report.lss_timeouts += 1,
         LinkEvent::Dropped { count, .. } => report.lss_dropped += *count as u64,
         _ => return false,
     }
     if let Some(err) = e.error() {
-        log(&format!("LSS: {err}"));
+        log.line(&format!("LSS: {err}"));
     }
     true
 }

@@ -295,7 +295,7 @@ pub fn identify(rec: &MotionRecord, base: &PlantConfig) -> Result<PlantFit, Iden
         .collect();
     speeds.sort_by(f64::total_cmp);
     let v95 = speeds.get(speeds.len() * 95 / 100).copied().unwrap_or(0.0);
-    if !(v95 > 1.0) {
+    if v95.is_nan() || v95 <= 1.0 {
         return Err(IdentifyError::NoMotion(v95));
     }
     let mut evaluations = 0;

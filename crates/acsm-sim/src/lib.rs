@@ -24,6 +24,8 @@ pub mod compare;
 pub mod config;
 pub mod icu_link;
 pub mod identify;
+#[cfg(feature = "live")]
+pub mod live;
 pub mod log;
 pub mod lss_serve;
 pub mod metrics;

@@ -52,18 +52,30 @@ impl Default for LogOptions {
     }
 }
 
+/// Where the channels' messages go: an MCAP file, or (`live`) a Foxglove WebSocket server.
+enum Output {
+    File {
+        w: Box<mcap::Writer<BufWriter<File>>>,
+        ch: BTreeMap<&'static str, u16>,
+        seq: u32,
+        last_flush_s: f64,
+        error: Option<mcap::McapError>,
+    },
+    #[cfg(feature = "live")]
+    Live(crate::live::LiveOutput),
+}
+
+/// The log's channels (SPEC §2.3) as typed JSON messages, written to an MCAP file
+/// ([`McapRecorder::create`]) or, with the `live` feature, served live to Foxglove
+/// ([`McapRecorder::serve`]: the same channels, the same messages).
 pub struct McapRecorder {
-    w: mcap::Writer<BufWriter<File>>,
+    out: Output,
     opts: LogOptions,
     /// The tool's recent poses for `/tool/trail`, and when the trail was last written.
     trail: std::collections::VecDeque<Pose>,
     last_trail_s: f64,
     profiles_seen: u64,
-    ch: BTreeMap<&'static str, u16>,
-    seq: u32,
-    last_flush_s: f64,
     last_pose_s: f64,
-    error: Option<mcap::McapError>,
     /// Set from outside (a signal handler) to end the run early with the log finished.
     cancel: Option<&'static std::sync::atomic::AtomicBool>,
 }
@@ -220,7 +232,8 @@ pub mod messages {
     #[serde(deny_unknown_fields)]
     pub struct LssOffset {
         pub t_s: f64,
-        pub filtered_mm: f64,
+        /// The offset the controller uses (null: a controller's "no crack found" byte).
+        pub filtered_mm: Option<f64>,
         pub raw_mm: Option<f64>,
         pub in_view: bool,
     }
@@ -416,6 +429,46 @@ fn schema<T: schemars::JsonSchema>() -> Vec<u8> {
     serde_json::to_vec(&schemars::schema_for!(T)).expect("a schema serialises")
 }
 
+/// Every channel: its topic, schema name and JSON Schema.
+pub(crate) fn channels() -> [(&'static str, &'static str, Vec<u8>); 13] {
+    use messages as m;
+    [
+        ("/crack", "acsm.Crack", schema::<m::Crack>()),
+        (
+            "/tool/pose",
+            "foxglove.PoseInFrame",
+            schema::<m::PoseInFrame>(),
+        ),
+        (
+            "/tool/true_offset",
+            "acsm.TrueOffset",
+            schema::<m::TrueOffset>(),
+        ),
+        ("/lss/profile", "acsm.Profile", schema::<m::Profile>()),
+        (
+            "/lss/points",
+            "foxglove.PointCloud",
+            schema::<m::PointCloud>(),
+        ),
+        (
+            "/tool/trail",
+            "foxglove.PosesInFrame",
+            schema::<m::PosesInFrame>(),
+        ),
+        ("/lss/offset", "acsm.LssOffset", schema::<m::LssOffset>()),
+        ("/command", "acsm.Command", schema::<m::Command>()),
+        ("/events", "acsm.Event", schema::<m::Event>()),
+        ("/log", "foxglove.Log", schema::<m::Log>()),
+        (
+            "/rps/state",
+            "acsm.SupervisorTransition",
+            schema::<m::SupervisorTransition>(),
+        ),
+        ("/icu", "acsm.IcuMessage", schema::<m::IcuMessage>()),
+        ("/scene", "foxglove.SceneUpdate", schema::<m::SceneUpdate>()),
+    ]
+}
+
 impl McapRecorder {
     pub fn create(path: &Path, crack: &Crack) -> Result<Self, mcap::McapError> {
         Self::create_with(path, crack, LogOptions::default())
@@ -431,50 +484,52 @@ impl McapRecorder {
             .compression(opts.compress.then_some(mcap::Compression::Zstd))
             .profile("")
             .create(BufWriter::new(file))?;
-        use messages as m;
-        let defs: [(&'static str, &str, Vec<u8>); 13] = [
-            ("/crack", "acsm.Crack", schema::<m::Crack>()),
-            (
-                "/tool/pose",
-                "foxglove.PoseInFrame",
-                schema::<m::PoseInFrame>(),
-            ),
-            (
-                "/tool/true_offset",
-                "acsm.TrueOffset",
-                schema::<m::TrueOffset>(),
-            ),
-            ("/lss/profile", "acsm.Profile", schema::<m::Profile>()),
-            (
-                "/lss/points",
-                "foxglove.PointCloud",
-                schema::<m::PointCloud>(),
-            ),
-            (
-                "/tool/trail",
-                "foxglove.PosesInFrame",
-                schema::<m::PosesInFrame>(),
-            ),
-            ("/lss/offset", "acsm.LssOffset", schema::<m::LssOffset>()),
-            ("/command", "acsm.Command", schema::<m::Command>()),
-            ("/events", "acsm.Event", schema::<m::Event>()),
-            ("/log", "foxglove.Log", schema::<m::Log>()),
-            (
-                "/rps/state",
-                "acsm.SupervisorTransition",
-                schema::<m::SupervisorTransition>(),
-            ),
-            ("/icu", "acsm.IcuMessage", schema::<m::IcuMessage>()),
-            ("/scene", "foxglove.SceneUpdate", schema::<m::SceneUpdate>()),
-        ];
         let mut ch = BTreeMap::new();
-        for (topic, name, schema) in defs {
+        for (topic, name, schema) in channels() {
             let sid = w.add_schema(name, "jsonschema", &schema)?;
             let cid = w.add_channel(sid, topic, "json", &BTreeMap::new())?;
             ch.insert(topic, cid);
         }
-        let mut r = Self {
-            w,
+        let out = Output::File {
+            w: Box::new(w),
+            ch,
+            seq: 0,
+            last_flush_s: 0.0,
+            error: None,
+        };
+        let mut r = Self::with_output(out, opts);
+        r.crack(crack);
+        Ok(r)
+    }
+
+    /// Serves `topics` live over the Foxglove WebSocket protocol on `addr` (`host:port`;
+    /// port 0 takes a free one, see [`Self::live_port`]), advertised at once; a client that
+    /// subscribes later is sent the latest message of each at once (the crack, the scene,
+    /// the last event), so nothing written once is missed by joining late.
+    #[cfg(feature = "live")]
+    pub fn serve(
+        addr: &str,
+        opts: LogOptions,
+        topics: &[&str],
+    ) -> Result<Self, crate::live::LiveError> {
+        Ok(Self::with_output(
+            Output::Live(crate::live::LiveOutput::serve(addr, topics)?),
+            opts,
+        ))
+    }
+
+    /// The port a live view listens on.
+    pub fn live_port(&self) -> Option<u16> {
+        match &self.out {
+            #[cfg(feature = "live")]
+            Output::Live(l) => Some(l.port()),
+            _ => None,
+        }
+    }
+
+    fn with_output(out: Output, opts: LogOptions) -> Self {
+        Self {
+            out,
             opts: LogOptions {
                 height_resolution_mm: if opts.height_resolution_mm > 0.0 {
                     opts.height_resolution_mm
@@ -486,20 +541,20 @@ impl McapRecorder {
             trail: std::collections::VecDeque::new(),
             last_trail_s: f64::NEG_INFINITY,
             profiles_seen: 0,
-            ch,
-            seq: 0,
-            last_flush_s: 0.0,
             last_pose_s: f64::NEG_INFINITY,
-            error: None,
             cancel: None,
-        };
+        }
+    }
+
+    /// The crack's ground truth: `/crack`, and its centreline on `/scene`.
+    pub fn crack(&mut self, crack: &Crack) {
         let pts: Vec<[f64; 2]> = crack.vertices().map(|(p, _, _)| [p.x, p.y]).collect();
-        r.write(
-            "/scene",
+        self.scene(
             0.0,
+            "crack",
             &messages::SceneUpdate::lines(0.0, "crack", &pts, false, [1.0, 0.85, 0.0, 1.0]),
         );
-        r.write(
+        self.write(
             "/crack",
             0.0,
             &messages::Crack {
@@ -507,7 +562,40 @@ impl McapRecorder {
                 length_mm: crack.length_mm(),
             },
         );
-        Ok(r)
+    }
+
+    /// `/lss/offset` from a controller, which has the byte's value alone (`None`: the LSS
+    /// said "no crack found").
+    pub fn controller_reading(&mut self, t_s: f64, offset_mm: Option<f64>) {
+        self.write(
+            "/lss/offset",
+            t_s,
+            &messages::LssOffset {
+                t_s,
+                filtered_mm: offset_mm,
+                raw_mm: None,
+                in_view: offset_mm.is_some(),
+            },
+        );
+    }
+
+    /// `/tool/pose` and `/tool/trail` alone: a pose with no ground truth beside it (the
+    /// controller's view of the robot).
+    pub fn pose(&mut self, t_s: f64, p: &Pose) {
+        if t_s - self.last_pose_s < POSE_PERIOD_S - 1e-9 {
+            return;
+        }
+        self.last_pose_s = t_s;
+        self.trail(t_s, p);
+        self.write(
+            "/tool/pose",
+            t_s,
+            &messages::PoseInFrame {
+                timestamp: messages::Time::at(t_s),
+                frame_id: "world".into(),
+                pose: messages::PoseMsg::of(p),
+            },
+        );
     }
 
     /// `/lss/points`: point i of n at `(i/(n−1) − ½)·fov` along the scan line's normal, the
@@ -581,28 +669,51 @@ impl McapRecorder {
     }
 
     fn write(&mut self, topic: &'static str, t_s: f64, v: &impl serde::Serialize) {
-        if self.error.is_some() {
-            return;
-        }
-        let ns = (t_s.max(0.0) * 1e9) as u64;
-        self.seq += 1;
-        let header = MessageHeader {
-            channel_id: self.ch[topic],
-            sequence: self.seq,
-            log_time: ns,
-            publish_time: ns,
-        };
+        self.write_keyed(topic, "", t_s, v);
+    }
+
+    /// A `/scene` update of one entity: a live view keeps the latest of each entity for a
+    /// client that joins later.
+    fn scene(&mut self, t_s: f64, entity: &str, v: &messages::SceneUpdate) {
+        self.write_keyed("/scene", entity, t_s, v);
+    }
+
+    fn write_keyed(&mut self, topic: &'static str, key: &str, t_s: f64, v: &impl serde::Serialize) {
         let data = serde_json::to_vec(v).expect("messages serialise");
-        if let Err(e) = self.w.write_to_known_channel(&header, &data) {
-            self.error = Some(e);
-            return;
-        }
-        if t_s - self.last_flush_s >= FLUSH_EVERY_S {
-            self.last_flush_s = t_s;
-            if let Err(e) = self.w.flush() {
-                self.error = Some(e);
+        match &mut self.out {
+            Output::File {
+                w,
+                ch,
+                seq,
+                last_flush_s,
+                error,
+            } => {
+                if error.is_some() {
+                    return;
+                }
+                let ns = (t_s.max(0.0) * 1e9) as u64;
+                *seq += 1;
+                let header = MessageHeader {
+                    channel_id: ch[topic],
+                    sequence: *seq,
+                    log_time: ns,
+                    publish_time: ns,
+                };
+                if let Err(e) = w.write_to_known_channel(&header, &data) {
+                    *error = Some(e);
+                    return;
+                }
+                if t_s - *last_flush_s >= FLUSH_EVERY_S {
+                    *last_flush_s = t_s;
+                    if let Err(e) = w.flush() {
+                        *error = Some(e);
+                    }
+                }
             }
+            #[cfg(feature = "live")]
+            Output::Live(l) => l.publish(topic, key, &data),
         }
+        let _ = key;
     }
 
     /// Writes an MCAP metadata record (a name and string pairs), e.g. `acsm.run`: what the
@@ -617,10 +728,14 @@ impl McapRecorder {
             .iter()
             .map(|(k, v)| (k.to_string(), v.clone()))
             .collect();
-        self.w.write_metadata(&mcap::records::Metadata {
-            name: name.to_string(),
-            metadata,
-        })
+        match &mut self.out {
+            Output::File { w, .. } => w.write_metadata(&mcap::records::Metadata {
+                name: name.to_string(),
+                metadata,
+            }),
+            #[cfg(feature = "live")]
+            Output::Live(_) => Ok(()),
+        }
     }
 
     /// Ends the run early (with the log finished by [`Self::finish`]) once `flag` is set,
@@ -631,12 +746,21 @@ impl McapRecorder {
     }
 
     /// Writes the summary section and closes the file; reports the first write error.
-    pub fn finish(mut self) -> Result<(), mcap::McapError> {
-        if let Some(e) = self.error.take() {
-            return Err(e);
+    pub fn finish(self) -> Result<(), mcap::McapError> {
+        match self.out {
+            Output::File { mut w, error, .. } => {
+                if let Some(e) = error {
+                    return Err(e);
+                }
+                w.finish()?;
+                Ok(())
+            }
+            #[cfg(feature = "live")]
+            Output::Live(l) => {
+                l.stop();
+                Ok(())
+            }
         }
-        self.w.finish()?;
-        Ok(())
     }
 }
 
@@ -668,7 +792,7 @@ impl Recorder for McapRecorder {
             t_s,
             &messages::LssOffset {
                 t_s,
-                filtered_mm: r.offset_mm,
+                filtered_mm: Some(r.offset_mm),
                 raw_mm: r.raw.map(|c| c.offset_mm),
                 in_view: r.crack_in_view(),
             },
@@ -771,9 +895,9 @@ impl Recorder for McapRecorder {
             }
         }
         if !pts.is_empty() {
-            self.write(
-                "/scene",
+            self.scene(
                 t_s,
+                "vss_tiles",
                 &messages::SceneUpdate::lines(t_s, "vss_tiles", &pts, true, [0.9, 0.1, 0.1, 1.0]),
             );
         }
@@ -786,9 +910,9 @@ impl Recorder for McapRecorder {
             .collect();
         if !path.is_empty() {
             let xy: Vec<[f64; 2]> = path.iter().map(|w| [w.x_mm, w.y_mm]).collect();
-            self.write(
-                "/scene",
+            self.scene(
                 t_s,
+                "icu_path",
                 &messages::SceneUpdate::lines(t_s, "icu_path", &xy, false, [0.2, 0.8, 0.2, 1.0]),
             );
         }

@@ -7,6 +7,7 @@
 use crate::config::SimConfig;
 use crate::metrics::OffsetStats;
 use crate::plant::{IssueError, KarelPlant};
+use crate::sim::Recorder;
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{Scara, SlideSolver};
 use acsm_karel::lss::{Dialect, LssReading, SensorLink};
@@ -56,7 +57,10 @@ pub struct RigOptions<'a> {
     pub max_s: f64,
 }
 
-pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
+/// Runs the rig until the controller holds, a port closes or `max_s` passes; `recorder`
+/// sees what a simulation log holds (the tool, the profiles and offsets, the moves taken,
+/// events) — a live view (`acsm rig --foxglove`), or nothing.
+pub fn run(o: &RigOptions, recorder: &mut dyn Recorder) -> Result<RigSummary, RigError> {
     let cfg = o.cfg;
     let mut lss_port = open_polled(o.lss_port, o.baud)?;
     let mut motion_port = open_polled(o.motion_port, o.baud)?;
@@ -111,10 +115,12 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
         if following {
             offsets.add(dist, arc);
         }
+        recorder.plant(t, &pose, dist);
         if t >= next_profile {
             next_profile += 1.0 / cfg.scan.rate_hz;
             lss.scan(o.crack, &pose, &mut profile);
             let r = pipeline.process(&profile, cfg.scan.spacing_mm())?;
+            recorder.profile(t, &pose, &profile, &r);
             if let Some(byte) = sensor.on_new_value(o.dialect, LssReading::Offset(r.offset_mm)) {
                 write_all(&mut *lss_port, &[byte])?;
                 s.lss_bytes_sent += 1;
@@ -144,7 +150,11 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
                     heading_deg,
                 }) => match plant.issue(Pose::new(x_mm, y_mm, heading_deg.to_radians())) {
                     Ok(()) => {
+                        if s.moves == 0 {
+                            recorder.event(t, "the controller's first move");
+                        }
                         s.moves += 1;
+                        recorder.command(t, &plant.last_target(), "move");
                         Reply::Ok
                     }
                     Err(IssueError::Busy) => Reply::Busy,
@@ -165,6 +175,7 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
                 Ok(Command::Hold) => {
                     plant.hold();
                     s.holds += 1;
+                    recorder.event(t, "HOLD from the controller");
                     Reply::Ok
                 }
                 Err(e) => {
@@ -183,6 +194,7 @@ pub fn run(o: &RigOptions) -> Result<RigSummary, RigError> {
             std::thread::sleep(wait);
         }
     }
+    recorder.event(t, &format!("rig ended: {}", s.end_reason));
     s.duration_s = t;
     s.rms_offset_mm = offsets.rms_mm();
     s.max_offset_mm = offsets.max_mm();
