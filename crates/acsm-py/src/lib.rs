@@ -719,6 +719,18 @@ fn sweep<'py>(
 
 /// A log's columns and where it is cut short, if it is (GIL released): `OSError` if it
 /// cannot be read, `ValueError` if it is not an MCAP file of JSON messages.
+/// A log read whole: one cut short is a ValueError that says how to recover it.
+fn read_whole_log(py: Python<'_>, path: &std::path::Path) -> PyResult<acsm_sim::log::Columns> {
+    let (cols, cut) = read_log(py, path)?;
+    match cut {
+        None => Ok(cols),
+        Some(cut) => Err(value_error(format!(
+            "{}: {cut}; `acsm log recover` rewrites it as a complete file",
+            path.display()
+        ))),
+    }
+}
+
 fn read_log(
     py: Python<'_>,
     path: &std::path::Path,
@@ -773,13 +785,7 @@ fn lss_spectrum<'py>(
     path: std::path::PathBuf,
     rejection_db: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (cols, cut) = read_log(py, &path)?;
-    if let Some(cut) = cut {
-        return Err(value_error(format!(
-            "{}: {cut}; `acsm log recover` rewrites it as a complete file",
-            path.display()
-        )));
-    }
+    let cols = read_whole_log(py, &path)?;
     let (s, r) = acsm_sim::spectrum::of_log(&cols, rejection_db)
         .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
     let d = PyDict::new(py);
@@ -812,13 +818,7 @@ fn identify_plant<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     use acsm_sim::identify;
     let base = config_from(preset, config)?.plant;
-    let (cols, cut) = read_log(py, &path)?;
-    if let Some(cut) = cut {
-        return Err(value_error(format!(
-            "{}: {cut}; `acsm log recover` rewrites it as a complete file",
-            path.display()
-        )));
-    }
+    let cols = read_whole_log(py, &path)?;
     let rec = identify::of_log(&cols);
     let fit = py
         .detach(|| identify::identify(&rec, &base))
