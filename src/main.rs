@@ -186,12 +186,12 @@ enum Command {
     /// The hardware-in-the-loop rig: arm, slide, crack world and LSS in real time, with the
     /// LSS link and a robot motion link on serial ports (docs/protocols.md).
     #[command(
-        after_help = "Example (with `acsm follow` on the other ends of the two lines):\n  acsm rig --lss-port /dev/ttyUSB0 --motion-port /dev/ttyUSB1 --scenario turn45 --summary-json out/rig.json"
+        after_help = "Example (with `acsm follow` on the other ends of the two lines):\n  acsm rig --lss-port /dev/ttyUSB0 --motion-port /dev/ttyUSB1 --scenario turn45 --summary-json out/rig.json\n  acsm rig --lss-port /dev/ttyUSB0 --motion-port /dev/ttyUSB1 --foxglove   # watch it live in Foxglove at ws://127.0.0.1:8765"
     )]
     Rig(RigArgs),
     /// The controller: the path from the ICU, readings from the LSS, moves to the robot.
     #[command(
-        after_help = "Example:\n  acsm follow --lss-port /dev/ttyS0 --motion-port /dev/ttyS1 --icu-port /dev/ttyS2 --mode 3 --report-json out/follow.json"
+        after_help = "Example:\n  acsm follow --lss-port /dev/ttyS0 --motion-port /dev/ttyS1 --icu-port /dev/ttyS2 --mode 3 --report-json out/follow.json\n  acsm follow --lss-port /dev/ttyS0 --motion-port /dev/ttyS1 --icu-port /dev/ttyS2 --foxglove 0.0.0.0:8766"
     )]
     Follow(FollowArgs),
     /// The ICU end: sends a crack's path and prints the status stream.
