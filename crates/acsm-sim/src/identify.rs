@@ -40,7 +40,13 @@ pub enum IdentifyError {
         index: usize,
         t_s: f64,
     },
+    #[error("{topic} at message {index}: a time or coordinate that is not a finite number")]
+    NotFinite { topic: &'static str, index: usize },
 }
+
+/// The fit uses the first this many seconds of a log (from its first pose): a minute of
+/// moves is hundreds of them, and every candidate replays what it uses.
+pub const MAX_SPAN_S: f64 = 60.0;
 
 /// The fitted model.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -260,6 +266,12 @@ fn nelder_mead(
 }
 
 fn check_order(topic: &'static str, xs: &[(f64, Pose)]) -> Result<(), IdentifyError> {
+    for (index, (t, p)) in xs.iter().enumerate() {
+        if !(t.is_finite() && p.x_mm.is_finite() && p.y_mm.is_finite() && p.heading_rad.is_finite())
+        {
+            return Err(IdentifyError::NotFinite { topic, index });
+        }
+    }
     for (index, w) in xs.windows(2).enumerate() {
         if w[1].0 < w[0].0 || !w[1].0.is_finite() {
             return Err(IdentifyError::NotInTimeOrder {
@@ -283,6 +295,17 @@ pub fn identify(rec: &MotionRecord, base: &PlantConfig) -> Result<PlantFit, Iden
     }
     check_order("/command", &rec.commands)?;
     check_order("/tool/true_offset", &rec.poses)?;
+    // The first MAX_SPAN_S of the log: the replay's work is bounded whatever its times say.
+    let until = rec.poses[0].0 + MAX_SPAN_S;
+    let rec = &MotionRecord {
+        commands: rec
+            .commands
+            .iter()
+            .copied()
+            .filter(|c| c.0 <= until)
+            .collect(),
+        poses: rec.poses.iter().copied().filter(|p| p.0 <= until).collect(),
+    };
     // The speed the tool reaches: the 95th percentile of the measured speed over 30 ms
     // (three samples, so that 0.05 mm of noise is 2 mm/s, not 7).
     let mut speeds: Vec<f64> = rec
@@ -504,5 +527,31 @@ mod tests {
             identify(&back, &PlantConfig::default()),
             Err(IdentifyError::NotInTimeOrder { index: 10, .. })
         ));
+        let mut nan = still.clone();
+        nan.commands[3].1.x_mm = f64::NAN;
+        assert_eq!(
+            identify(&nan, &PlantConfig::default()),
+            Err(IdentifyError::NotFinite {
+                topic: "/command",
+                index: 3
+            })
+        );
+    }
+
+    /// A log whose times run to 10¹² s (or whose moves lie out of any reach) is fitted on its
+    /// first minute, in bounded time: no input makes the replay run on.
+    #[test]
+    fn absurd_times_and_targets_are_bounded() {
+        let cfg = SimConfig::default();
+        let mut rec = logged(&cfg, "straight", 1);
+        let last = rec.poses.len() - 1;
+        rec.poses[last].0 = 1e12;
+        rec.commands.push((1e12, Pose::new(1e9, -1e9, 0.0)));
+        let fit = identify(&rec, &cfg.plant).unwrap();
+        assert!(
+            fit.poses < rec.poses.len() && fit.commands < rec.commands.len(),
+            "{fit:?}"
+        );
+        assert!(close(fit.speed_mm_s, 400.0, 0.1), "{fit:?}");
     }
 }
