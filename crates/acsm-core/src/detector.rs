@@ -299,9 +299,6 @@ pub fn detect(
             // edges still see. So when the groove method finds nothing, the gradient method
             // looks at the same profile, despiked the same way (its own median takes only
             // single points).
-            let mut copy = [0f32; MAX_POINTS];
-            let copy = &mut copy[..n];
-            copy.copy_from_slice(h);
             let found = groove(cfg, h, spacing_mm);
             // A weak reading (a score under SECOND_OPINION, a confidence under 0.85) gets a
             // second opinion too: a texture valley that just passes can stand beside a real
@@ -310,6 +307,11 @@ pub fn detect(
             if found.crack().is_some_and(|c| c.score >= SECOND_OPINION) {
                 return Ok(found);
             }
+            // The profile again as the groove method was given it (it worked in place):
+            // bridged afresh only when a second opinion is wanted, not copied every time.
+            let mut copy = [0f32; MAX_POINTS];
+            let copy = &mut copy[..n];
+            bridge(heights_mm, copy);
             // Pairs of outliers out (its own median takes single points): an opening and a
             // closing of 3 points.
             let mut a = [0f32; MAX_POINTS];
@@ -533,7 +535,6 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         }
         opening(q, r, o);
     }
-    opening(q, r, o);
     for (v, &ov) in q.iter_mut().zip(o.iter()) {
         *v -= ov;
     }
@@ -1280,6 +1281,9 @@ fn pick<const MAX: bool>(a: f32, b: f32) -> f32 {
 /// of the despiking (r ≤ 4).
 fn extreme<const MAX: bool>(src: &[f32], r: usize, out: &mut [f32]) {
     let n = src.len();
+    if r == 2 && n >= 5 {
+        return extreme5::<MAX>(src, out);
+    }
     // One pass per offset of the window, each over the whole profile in lanes.
     out.copy_from_slice(src);
     for d in 1..=r.min(n - 1) {
@@ -1290,6 +1294,27 @@ fn extreme<const MAX: bool>(src: &[f32], r: usize, out: &mut [f32]) {
             *o = pick::<MAX>(*o, v);
         }
     }
+}
+
+/// [`extreme`] over 5 points (the despiking's element, `spike_points` 3 or 4), in one pass:
+/// the window `i−2..=i+2` is the pair `(i−2, i−1)`, the pair `(i, i+1)` and the point `i+2`,
+/// and each pair is taken once and kept two points — 3 comparisons a point against 4, and no
+/// passes over `out` (on the M4F the despiking was half of the detector, issue #15). The
+/// same values as the passes: a minimum does not depend on the order it is taken in.
+fn extreme5<const MAX: bool>(x: &[f32], out: &mut [f32]) {
+    let n = x.len();
+    let p = pick::<MAX>;
+    out[0] = p(p(x[0], x[1]), x[2]);
+    out[1] = p(p(x[0], x[1]), p(x[2], x[3]));
+    let (mut before, mut last) = (p(x[0], x[1]), p(x[1], x[2]));
+    for (o, w) in out[2..n - 2].iter_mut().zip(x.windows(5)) {
+        let pair = p(w[2], w[3]);
+        *o = p(p(before, pair), w[4]);
+        before = last;
+        last = pair;
+    }
+    out[n - 2] = p(p(x[n - 4], x[n - 3]), p(x[n - 2], x[n - 1]));
+    out[n - 1] = p(p(x[n - 3], x[n - 2]), x[n - 1]);
 }
 
 /// Points per block of the coarse grid the wide opening runs on.

@@ -379,6 +379,25 @@ fn windows_match_brute_force() {
         super::extreme::<true>(&src, rs, &mut direct);
         super::window::<true>(&src, rs, &mut f, &mut b, &mut out);
         assert_eq!(direct, out, "direct max n {n} r {rs}");
+        super::extreme::<false>(&src, rs, &mut direct);
+        super::window::<false>(&src, rs, &mut f, &mut b, &mut out);
+        assert_eq!(direct, out, "direct min n {n} r {rs}");
+    }
+    // The one-pass 5-point window (the despiking's) on every short length and at the ends.
+    for n in 5..40 {
+        let src: Vec<f32> = (0..n).map(|_| (rng.gauss() * 3.0) as f32).collect();
+        let (mut f, mut b, mut out, mut direct) =
+            (vec![0f32; n], vec![0f32; n], vec![0f32; n], vec![0f32; n]);
+        for max in [false, true] {
+            if max {
+                super::extreme::<true>(&src, 2, &mut direct);
+                super::window::<true>(&src, 2, &mut f, &mut b, &mut out);
+            } else {
+                super::extreme::<false>(&src, 2, &mut direct);
+                super::window::<false>(&src, 2, &mut f, &mut b, &mut out);
+            }
+            assert_eq!(direct, out, "5-point window, n {n}, max {max}");
+        }
     }
 }
 
