@@ -24,6 +24,18 @@ pub fn wrap_rad(a: f64) -> f64 {
     r
 }
 
+/// Wraps radians into (−π, π], in f32 (the target's FPU is single precision, issue #15).
+pub fn wrap_rad_f32(a: f32) -> f32 {
+    use core::f32::consts::PI;
+    let mut r = libm::fmodf(a, 2.0 * PI);
+    if r > PI {
+        r -= 2.0 * PI;
+    } else if r <= -PI {
+        r += 2.0 * PI;
+    }
+    r
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

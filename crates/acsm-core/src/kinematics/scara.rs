@@ -5,7 +5,7 @@
 //! the planar problem. Positions are in the arm's base frame (base on the slide carriage).
 //! The tool's heading is θ1 + θ3 + θ4.
 
-use crate::angle::wrap_rad;
+use crate::angle::{wrap_rad, wrap_rad_f32};
 use core::fmt;
 
 /// Elbow configuration. `Right`: θ3 < 0 (elbow clockwise of the shoulder–tool line seen
@@ -170,37 +170,59 @@ impl Scara {
             return Err(KinematicsError::NotFinite);
         }
         let l = &self.limits;
-        let r = libm::hypot(x_mm, y_mm);
+        // The reach in f64 on the squared radius (a boundary decision the controller's
+        // workspace model and the robot's solver must take alike; no square root unless it
+        // is refused); the angles in f32 — the Cortex-M4F's FPU is single precision and f64
+        // trigonometry is software there (issue #15). Error budget: f32 carries 7 digits,
+        // 0.1 µm at the 739 mm reach; acosf, atan2f, sinf and cosf are within an ulp or two,
+        // so a joint angle is good to ~2·10⁻⁷ rad and the tool to ~0.2 µm (tested: IK then
+        // FK within 0.5 µm over the workspace) — far under the LSS's 0.15 mm spacing.
+        let r2 = x_mm * x_mm + y_mm * y_mm;
         let max = max_radius_mm.min(l.link1_mm + l.link2_mm);
-        if r > max + 1e-9 {
+        if r2 > (max + 1e-9) * (max + 1e-9) {
             return Err(KinematicsError::BeyondReach {
-                radius_mm: r,
+                radius_mm: libm::sqrt(r2),
                 max_mm: max,
             });
         }
-        let min = self.min_radius_mm();
-        if r < min - 1e-9 {
+        let (l1, l2) = (l.link1_mm as f32, l.link2_mm as f32);
+        let c3 = (r2 as f32 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+        // Inside the minimum radius: the elbow would bend past its limit (the radius is
+        // l1² + l2² + 2·l1·l2·cos θ3, so r < r_min is cos θ3 < cos θ3max).
+        if c3 < libm::cosf(l.elbow_max_rad as f32) {
             return Err(KinematicsError::InsideMinimumRadius {
-                radius_mm: r,
-                min_mm: min,
+                radius_mm: libm::sqrt(r2),
+                min_mm: self.min_radius_mm(),
             });
         }
-        let c3 = ((r * r - l.link1_mm * l.link1_mm - l.link2_mm * l.link2_mm)
-            / (2.0 * l.link1_mm * l.link2_mm))
-            .clamp(-1.0, 1.0);
-        let mut elbow = libm::acos(c3);
+        let c3 = c3.clamp(-1.0, 1.0);
+        let mut elbow = libm::acosf(c3);
         if config == ArmConfig::Right {
             elbow = -elbow;
         }
-        let shoulder = wrap_rad(
-            libm::atan2(y_mm, x_mm)
-                - libm::atan2(
-                    l.link2_mm * libm::sin(elbow),
-                    l.link1_mm + l.link2_mm * libm::cos(elbow),
-                ),
+        let shoulder = wrap_rad_f32(
+            libm::atan2f(y_mm as f32, x_mm as f32)
+                - libm::atan2f(l2 * libm::sinf(elbow), l1 + l2 * libm::cosf(elbow)),
         );
+        let (shoulder, elbow) = (shoulder as f64, elbow as f64);
         // The wrist has more than a turn of travel: pick the equivalent angle nearest zero.
-        let wrist = wrap_rad(heading_rad - shoulder - elbow);
+        // In f64 from the f32 angles, so that the three sum to the heading exactly (the
+        // tool's orientation is the command's); the terms lie within ±3π, so two
+        // corrections by a turn wrap it without a remainder.
+        let heading =
+            if heading_rad > -core::f64::consts::PI && heading_rad <= core::f64::consts::PI {
+                heading_rad
+            } else {
+                wrap_rad(heading_rad)
+            };
+        let mut wrist = heading - shoulder - elbow;
+        for _ in 0..2 {
+            if wrist > core::f64::consts::PI {
+                wrist -= core::f64::consts::TAU;
+            } else if wrist <= -core::f64::consts::PI {
+                wrist += core::f64::consts::TAU;
+            }
+        }
         let j = Joints {
             shoulder_rad: shoulder,
             elbow_rad: elbow,
@@ -211,7 +233,8 @@ impl Scara {
             ("elbow (axis 3)", elbow, l.elbow_max_rad),
             ("wrist (axis 4)", wrist, l.wrist_max_rad),
         ] {
-            if angle.abs() > limit + 1e-12 {
+            // In f32 the elbow can land an ulp past its limit at the minimum radius.
+            if angle.abs() > limit + 1e-6 {
                 return Err(KinematicsError::JointLimit {
                     joint,
                     angle_deg: angle.to_degrees(),
@@ -296,9 +319,11 @@ mod tests {
                 && (h - (core::f64::consts::FRAC_PI_2 - 0.5)).abs() < 1e-12
         );
         let j = s.inverse(406.4, 332.7, h, ArmConfig::Left).unwrap();
+        // The angles are f32's (issue #15): good to a few 10⁻⁷ rad.
         assert!(
-            j.shoulder_rad.abs() < 1e-9
-                && (j.elbow_rad - core::f64::consts::FRAC_PI_2).abs() < 1e-9
+            j.shoulder_rad.abs() < 1e-6
+                && (j.elbow_rad - core::f64::consts::FRAC_PI_2).abs() < 1e-6,
+            "{j:?}"
         );
     }
 
@@ -327,7 +352,7 @@ mod tests {
     }
 
     proptest! {
-        /// IK then FK returns the pose within 1e-6 mm over the usable workspace, in both
+        /// IK then FK returns the pose within 0.5 µm (f32 angles, issue #15) over the usable workspace, in both
         /// configurations, and every solution is within the joint limits.
         #[test]
         fn inverse_then_forward_is_identity(r in 0.0f64..1.0, a in -1.5f64..1.5, h in -3.1f64..3.1, left in any::<bool>()) {
@@ -338,10 +363,10 @@ mod tests {
             match s.inverse(x, y, h, cfg) {
                 Ok(j) => {
                     let (fx, fy, fh) = s.forward(&j);
-                    prop_assert!((fx - x).abs() < 1e-6 && (fy - y).abs() < 1e-6);
-                    prop_assert!(wrap_rad(fh - h).abs() < 1e-9);
-                    prop_assert!(j.shoulder_rad.abs() <= s.limits.shoulder_max_rad + 1e-12);
-                    prop_assert!(j.elbow_rad.abs() <= s.limits.elbow_max_rad + 1e-12);
+                    prop_assert!((fx - x).abs() < 5e-4 && (fy - y).abs() < 5e-4, "{fx} {fy}");
+                    prop_assert!(wrap_rad(fh - h).abs() < 1e-6);
+                    prop_assert!(j.shoulder_rad.abs() <= s.limits.shoulder_max_rad + 1e-6);
+                    prop_assert!(j.elbow_rad.abs() <= s.limits.elbow_max_rad + 1e-6);
                 }
                 Err(KinematicsError::JointLimit { .. }) => {
                     // Then the rule's other configuration must reach it (the front half-plane).
