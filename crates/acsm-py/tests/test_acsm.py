@@ -150,7 +150,10 @@ def test_tracker_and_kinematics():
     x, y, h, state = tr.step((0.0, 0.0, 0.0), 3.0, (0.0, 0.0, 0.0))
     assert state == "following" and x > 10.0
     j = acsm.scara_inverse(400.0, 150.0, 0.3, "left")
-    assert acsm.scara_forward(*j) == pytest.approx((400.0, 150.0, 0.3), abs=1e-9)
+    # The joint angles are single precision (issue #15, the M4F's FPU): the tool within 0.5 µm,
+    # its heading exact (the wrist is taken in f64 from the other two).
+    fx, fy, fh = acsm.scara_forward(*j)
+    assert (fx, fy) == pytest.approx((400.0, 150.0), abs=5e-4) and fh == pytest.approx(0.3, abs=1e-9)
     with pytest.raises(ValueError, match="beyond the usable reach"):
         acsm.scara_inverse(700.0, 0.0, 0.0)
     s = acsm.SlideSolver()

@@ -120,7 +120,9 @@ class PathTracker:
     ) -> Tuple[float, float, float, Literal["following", "coasting", "turning", "lost"]]: ...
 
 def scara_forward(shoulder_rad: float, elbow_rad: float, wrist_rad: float) -> Tuple[float, float, float]: ...
-def scara_inverse(x_mm: float, y_mm: float, heading_rad: float, config: Literal["left", "right"] = "right") -> Tuple[float, float, float]: ...
+def scara_inverse(x_mm: float, y_mm: float, heading_rad: float, config: Literal["left", "right"] = "right") -> Tuple[float, float, float]:
+    """Joint angles (rad) for the tool at (x, y) with the heading, in single precision as on the
+    target (the tool within 0.5 µm of the point through `scara_forward`; the heading exact)."""
 
 class SlideSolver:
     """The App. F slide-redundancy solver. ValueError for unreachable, non-monotonic or too-far points."""
