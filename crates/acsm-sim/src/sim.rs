@@ -220,11 +220,36 @@ enum Program {
         law: ReportLaw,
         // Boxed as the supervisor is: the path is most of the program.
         heading_path: Option<Box<acsm_core::path::PlannedPath>>,
-        approach: Option<Pose>,
-        /// The move to the path's start is under way: `lssint` starts once it is done (a
-        /// KAREL `MOVE TO` before the program's loop).
-        approaching: bool,
+        approach: Approach,
     },
+}
+
+/// Modes 1 and 3: the ICU end, planned from what the VSS saw of the road — or, when that
+/// makes no path, why the run ends before the robot starts.
+fn plan_from_vss(
+    crack: &Crack,
+    marks: &[acsm_lss::world::Mark],
+    cfg: &SimConfig,
+    seed: u64,
+    recorder: &mut dyn Recorder,
+) -> Result<IcuSim, EndReason> {
+    let tiles = crate::vss::observe_on_road(crack, marks, &cfg.vss, seed);
+    recorder.tiles(0.0, &tiles);
+    IcuSim::plan(&tiles, cfg).map_err(|e| {
+        let why = EndReason::NoPath(e.to_string());
+        recorder.event(0.0, &why.to_string());
+        why
+    })
+}
+
+/// The report's Mode 3 program before `lssint` runs: the move to the ICU path's start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Approach {
+    /// Not yet issued.
+    To(Pose),
+    /// Issued: `lssint` starts once the robot is there (a KAREL `MOVE TO` before the loop).
+    Moving,
+    Done,
 }
 
 impl Program {
@@ -249,14 +274,10 @@ impl Program {
                     recorder.state(0.0, mode, &t);
                     None
                 } else {
-                    let tiles = crate::vss::observe_on_road(crack, marks, &cfg.vss, seed);
-                    recorder.tiles(0.0, &tiles);
-                    let icu = match IcuSim::plan(&tiles, cfg) {
+                    let icu = match plan_from_vss(crack, marks, cfg, seed, recorder) {
                         Ok(icu) => icu,
                         // What the VSS saw made no path: the robot never starts.
-                        Err(e) => {
-                            let why = EndReason::NoPath(e.to_string());
-                            recorder.event(0.0, &why.to_string());
+                        Err(why) => {
                             return Ok((Program::Supervised { sup, icu: None }, Some(why)));
                         }
                     };
@@ -272,45 +293,26 @@ impl Program {
                 Ok((Program::Supervised { sup, icu }, None))
             }
             LawKind::ReportGmf | LawKind::ReportAdept => {
-                let law = ReportLaw::new(cfg.law.report(), start.heading_rad.to_degrees());
+                let report = |heading_rad: f64, heading_path, approach| Program::Report {
+                    law: ReportLaw::new(cfg.law.report(), heading_rad.to_degrees()),
+                    heading_path,
+                    approach,
+                };
                 match mode {
-                    Mode::Lss => Ok((
-                        Program::Report {
-                            law,
-                            heading_path: None,
-                            approach: None,
-                            approaching: false,
-                        },
-                        None,
-                    )),
+                    Mode::Lss => Ok((report(start.heading_rad, None, Approach::Done), None)),
                     Mode::LssWithVssDirection => {
-                        let tiles = crate::vss::observe_on_road(crack, marks, &cfg.vss, seed);
-                        recorder.tiles(0.0, &tiles);
-                        let first = match IcuSim::plan(&tiles, cfg) {
+                        let first = match plan_from_vss(crack, marks, cfg, seed, recorder) {
                             Ok(icu) => icu.icu.initial_path(),
-                            Err(e) => {
-                                let why = EndReason::NoPath(e.to_string());
-                                recorder.event(0.0, &why.to_string());
-                                let program = Program::Report {
-                                    law,
-                                    heading_path: None,
-                                    approach: None,
-                                    approaching: false,
-                                };
+                            Err(why) => {
+                                let program = report(start.heading_rad, None, Approach::Done);
                                 return Ok((program, Some(why)));
                             }
                         };
                         recorder.icu(0.0, IcuMessage::Path(&first));
                         let path = acsm_core::path::PlannedPath::new(&first)?;
                         let at = path.start();
-                        let law = ReportLaw::new(cfg.law.report(), at.heading_rad.to_degrees());
                         Ok((
-                            Program::Report {
-                                law,
-                                heading_path: Some(Box::new(path)),
-                                approach: Some(at),
-                                approaching: false,
-                            },
+                            report(at.heading_rad, Some(Box::new(path)), Approach::To(at)),
                             None,
                         ))
                     }
@@ -371,11 +373,7 @@ impl Program {
             Program::Supervised { sup, .. } => {
                 sup.following() || sup.state() == State::Ended(End::EndOfCrack)
             }
-            Program::Report {
-                approach,
-                approaching,
-                ..
-            } => approach.is_none() && !approaching,
+            Program::Report { approach, .. } => *approach == Approach::Done,
         }
     }
 }
@@ -445,7 +443,8 @@ pub fn run_on_road(
     let mut lss = LssPc::new(cfg, seed, marks)?;
     let (mut program, unplanned) = Program::new(crack, marks, cfg, seed, &start, recorder)?;
     if let Program::Report {
-        approach: Some(_), ..
+        approach: Approach::To(_),
+        ..
     } = &program
     {
         plant.begin_path();
@@ -988,17 +987,15 @@ fn decide(
             law,
             heading_path,
             approach,
-            approaching,
         } => {
-            if let Some(at) = approach.take() {
-                *approaching = true;
-                return Decision::Move(at, "to the path's start");
-            }
-            if *approaching {
-                if !plant.idle() {
-                    return Decision::Wait;
+            match *approach {
+                Approach::To(at) => {
+                    *approach = Approach::Moving;
+                    return Decision::Move(at, "to the path's start");
                 }
-                *approaching = false;
+                Approach::Moving if !plant.idle() => return Decision::Wait,
+                Approach::Moving => *approach = Approach::Done,
+                Approach::Done => {}
             }
             // §3.3.3: the GMF program sees the saturated, filtered value while the crack is
             // out of view, never "no crack found".
