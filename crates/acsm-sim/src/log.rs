@@ -581,9 +581,10 @@ impl McapRecorder {
 
     /// `/tool/pose` and `/tool/trail` alone: a pose with no ground truth beside it (the
     /// controller's view of the robot).
-    pub fn pose(&mut self, t_s: f64, p: &Pose) {
+    /// True when it was written (one each [`POSE_PERIOD_S`]).
+    pub fn pose(&mut self, t_s: f64, p: &Pose) -> bool {
         if t_s - self.last_pose_s < POSE_PERIOD_S - 1e-9 {
-            return;
+            return false;
         }
         self.last_pose_s = t_s;
         self.trail(t_s, p);
@@ -596,6 +597,7 @@ impl McapRecorder {
                 pose: messages::PoseMsg::of(p),
             },
         );
+        true
     }
 
     /// `/lss/points`: point i of n at `(i/(n−1) − ½)·fov` along the scan line's normal, the
@@ -799,20 +801,10 @@ impl Recorder for McapRecorder {
         );
     }
     fn plant(&mut self, t_s: f64, p: &Pose, true_offset_mm: f64) {
-        if t_s - self.last_pose_s < POSE_PERIOD_S - 1e-9 {
+        // The truth beside each pose written.
+        if !self.pose(t_s, p) {
             return;
         }
-        self.last_pose_s = t_s;
-        self.trail(t_s, p);
-        self.write(
-            "/tool/pose",
-            t_s,
-            &messages::PoseInFrame {
-                timestamp: messages::Time::at(t_s),
-                frame_id: "world".into(),
-                pose: messages::PoseMsg::of(p),
-            },
-        );
         self.write(
             "/tool/true_offset",
             t_s,
