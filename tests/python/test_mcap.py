@@ -4,6 +4,7 @@ import json
 import math
 import pathlib
 import subprocess
+import pytest
 
 from mcap.reader import make_reader
 
@@ -94,12 +95,16 @@ def test_bad_crack_file_names_the_line(tmp_path):
     assert "line 3" in r.stderr and "not a number" in r.stderr
 
 
-def test_a_mode_1_log_holds_every_transition_and_icu_message(tmp_path):
+@pytest.mark.parametrize("follow_on", [True, False])
+def test_a_mode_1_log_holds_every_transition_and_icu_message(tmp_path, follow_on):
     """SPEC §2.3 (ICU messages, mode/state): a Mode 1 run with a 3 in VOC error logs the
     supervisor's transitions on /rps/state, chained, and both directions of the ICU link on
-    /icu, with the paths the RPS received."""
-    log, summ = tmp_path / "m1.mcap", tmp_path / "s.json"
-    subprocess.run([str(BIN), "sim", "--allow-incomplete", "--scenario", "voc-3in", "--mode", "1", "--mcap", str(log), "--summary-json", str(summ)], check=True)
+    /icu, with the paths the RPS received — following on from its own corrections (the
+    default, issue #12) and waiting for the ICU's as App. G does."""
+    log, summ, cfg = tmp_path / "m1.mcap", tmp_path / "s.json", tmp_path / "c.toml"
+    cfg.write_text(f"[supervisor]\nfollow_on_correction = {str(follow_on).lower()}\n")
+    subprocess.run([str(BIN), "sim", "--allow-incomplete", "--scenario", "voc-3in", "--mode", "1", "--config", str(cfg),
+                    "--mcap", str(log), "--summary-json", str(summ)], check=True)
     s = json.loads(summ.read_text())
     states, icu = [], []
     with open(log, "rb") as f:
@@ -109,7 +114,10 @@ def test_a_mode_1_log_holds_every_transition_and_icu_message(tmp_path):
     assert states[0]["from"] == "awaiting_path" and all(d["mode"] == 1 for d in states)
     for a, b in zip(states, states[1:]):
         assert a["to"] == b["from"], (a, b)
-    assert {"searching", "centring", "awaiting_update", "following"} <= {d["to"] for d in states}
+    visited = {d["to"] for d in states}
+    assert {"searching", "centring", "following"} <= visited
+    # Waiting, each correction is awaited; following on, none is.
+    assert ("awaiting_update" in visited) != follow_on, visited
     paths = [d for d in icu if d["direction"] == "to_rps"]
     assert len(paths) == s["paths_received"] and all(len(p["path"]) == p["points"] > 1 for p in paths)
     sent = [d["kind"] for d in icu if d["direction"] == "to_icu"]

@@ -162,6 +162,50 @@ impl PlannedPath {
         Ok(p)
     }
 
+    /// This path with `tool` as its first point, where the tool stands behind the path's
+    /// start along x (a path of `CAPACITY` points loses its last). After centring, the tool
+    /// stands on the crack with the crack point just reported straight ahead at the scan
+    /// line: the corrected path begins there, and the tool walks the lead-in along the
+    /// crack instead of jumping to the reported point unfollowed (issue #12).
+    pub fn led_in_from(&self, tool: &Pose) -> Result<Self, PathError> {
+        if self.len == 0 || tool.x_mm > self.x[0] as f64 - 1.0 {
+            return Ok(self.clone());
+        }
+        let mut p = Self::default();
+        p.push(Waypoint {
+            x_mm: tool.x_mm,
+            y_mm: tool.y_mm,
+            heading_rad: self.heading[0] as f64,
+        })?;
+        for i in 0..self.len.min(CAPACITY - 1) {
+            p.push(self.waypoint(i))?;
+        }
+        Ok(p)
+    }
+
+    /// This path behind `previous`'s part that lies before its start along x: the ICU's
+    /// answer to a `crack_pos` runs from the reported point on, and replaces what the tool
+    /// follows from there; what lies behind it (the lead-in the tool is walking) stays.
+    /// The farthest-back points go first if the two exceed `CAPACITY`.
+    pub fn spliced_after(&self, previous: &Self) -> Result<Self, PathError> {
+        if self.len == 0 {
+            return Ok(self.clone());
+        }
+        let start = self.x[0] as f64 - 1.0;
+        let behind = (0..previous.len)
+            .filter(|&i| (previous.x[i] as f64) < start)
+            .count();
+        let keep = behind.min(CAPACITY.saturating_sub(self.len));
+        let mut p = Self::default();
+        for i in behind - keep..behind {
+            p.push(previous.waypoint(i))?;
+        }
+        for i in 0..self.len.min(CAPACITY - keep) {
+            p.push(self.waypoint(i))?;
+        }
+        Ok(p)
+    }
+
     /// Appends a waypoint (within capacity, finite, monotonic in x).
     fn push(&mut self, w: Waypoint) -> Result<(), PathError> {
         let i = self.len;
@@ -416,6 +460,39 @@ mod tests {
             let (near, _) = path.locate_near(p, hint);
             proptest::prop_assert_eq!(full, near);
         }
+    }
+
+    #[test]
+    fn a_correction_is_led_in_from_the_tool_and_spliced_behind_the_icus_answer() {
+        let path = |pts: &[(f64, f64)]| {
+            PlannedPath::new(&pts.iter().map(|&(x, y)| w(x, y, 0.0)).collect::<Vec<_>>()).unwrap()
+        };
+        let xs = |p: &PlannedPath| (0..p.len()).map(|i| p.waypoint(i).x_mm).collect::<Vec<_>>();
+        // The crack point 50 mm ahead of the tool, 30 mm left of the path.
+        let planned = path(&[(0.0, 0.0), (100.0, 0.0), (200.0, 0.0)]);
+        let corrected = planned.corrected_at(Point::new(150.0, 30.0)).unwrap();
+        let led = corrected.led_in_from(&Pose::new(100.0, 25.0, 0.0)).unwrap();
+        assert_eq!(xs(&led), [100.0, 150.0, 200.0]);
+        assert_eq!(led.start().position(), Point::new(100.0, 25.0));
+        assert_eq!(led.end(), Point::new(200.0, 30.0));
+        // A tool at or past the path's start adds nothing.
+        assert_eq!(
+            xs(&corrected.led_in_from(&Pose::new(150.0, 30.0, 0.0)).unwrap()),
+            [150.0, 200.0]
+        );
+        // The ICU's answer from the reported point on keeps the lead-in behind it.
+        let icu = path(&[(150.0, 30.0), (200.0, 31.0)]);
+        let spliced = icu.spliced_after(&led).unwrap();
+        assert_eq!(xs(&spliced), [100.0, 150.0, 200.0]);
+        assert_eq!(spliced.end(), Point::new(200.0, 31.0));
+        // Nothing behind: the answer as it is; too many: the farthest back go first.
+        assert_eq!(xs(&icu.spliced_after(&icu).unwrap()), [150.0, 200.0]);
+        let long: Vec<(f64, f64)> = (0..CAPACITY).map(|k| (k as f64, 0.0)).collect();
+        let tail = path(&[(110.0, 0.0), (120.0, 0.0)]);
+        let s = tail.spliced_after(&path(&long)).unwrap();
+        assert_eq!(s.len(), CAPACITY);
+        assert_eq!(xs(&s)[..2], [2.0, 3.0]);
+        assert_eq!(xs(&s)[CAPACITY - 2..], [110.0, 120.0]);
     }
 
     #[test]

@@ -119,6 +119,9 @@ pub enum Reason {
     CrackInView,
     /// The scan line is past the path's end: nothing to verify, the tool finishes the path.
     ScanLinePastEnd,
+    /// Modes 1 and 3: the crack left the scan line near the path's end while centring; the
+    /// tool finishes at the crack's end (§4.8.8 (5)).
+    CrackEnded,
     NoCrackAtStart,
     CrackLost,
     OffsetTooLarge,
@@ -139,6 +142,7 @@ impl Reason {
             Reason::AtStart => "at the start",
             Reason::CrackInView => "crack in view",
             Reason::ScanLinePastEnd => "the scan line is past the path's end",
+            Reason::CrackEnded => "the crack ended under the scan line",
             Reason::NoCrackAtStart => "no crack at the start",
             Reason::CrackLost => "crack lost",
             Reason::OffsetTooLarge => "offset beyond the maximum",
@@ -400,6 +404,12 @@ enum Phase {
     AwaitingUpdate {
         report: Option<Point>,
     },
+    /// On the way to the crack's end: the move onto the last crack point seen is issued,
+    /// `then` the one along the crack to its end; the job ends on the cycle after (the
+    /// offsets of both count as following's).
+    Finishing {
+        then: Option<Pose>,
+    },
     Ended(End),
 }
 
@@ -409,7 +419,7 @@ impl Phase {
             Phase::AwaitingPath => State::AwaitingPath,
             Phase::ToStart { .. } => State::ToStart,
             Phase::Verifying { .. } => State::Verifying,
-            Phase::Following { .. } => State::Following,
+            Phase::Following { .. } | Phase::Finishing { .. } => State::Following,
             Phase::Searching(_) => State::Searching,
             Phase::Centring { .. } => State::Centring,
             Phase::AwaitingUpdate { .. } => State::AwaitingUpdate,
@@ -534,7 +544,10 @@ impl Supervisor {
 
     /// Following the crack (the state in which the offsets count, SPEC §2.2).
     pub fn following(&self) -> bool {
-        matches!(self.phase, Phase::Following { .. })
+        matches!(
+            self.phase,
+            Phase::Following { .. } | Phase::Finishing { .. }
+        )
     }
 
     fn go(&mut self, to: Phase, reason: Reason) -> Transition {
@@ -582,7 +595,7 @@ impl Supervisor {
     /// `max_offset_mm` away answers an older report: it is kept, and the wait goes on.
     pub fn path_received(&mut self, points: &[Waypoint]) -> Result<PathUse, PathError> {
         let path = PlannedPath::new(points)?;
-        self.path = path;
+        let previous = core::mem::replace(&mut self.path, path);
         self.paths += 1;
         if let Phase::Following { reported, .. } = &mut self.phase
             && self.cfg.mode == Mode::LssWithVssDirection
@@ -595,13 +608,18 @@ impl Supervisor {
         // already acted on, and arrives a second or two later, into whatever the job is
         // doing by then (a search, a start): it replaces the path and interrupts nothing —
         // taken as a new start it had sent the robot back to a report long passed.
-        if self.cfg.mode == Mode::LssWithVssDirection
+        if self.cfg.mode != Mode::Lss
             && self.cfg.follow_on_correction
             && !matches!(
                 self.phase,
                 Phase::AwaitingPath | Phase::AwaitingUpdate { .. } | Phase::Ended(_)
             )
         {
+            // The controller's own correction began at the tool (`led_in_from`); the ICU's
+            // begins at the reported point: keep what lies behind it, the lead-in the tool
+            // may be walking (a path of the reported point alone, at the crack's end, had
+            // left nothing to walk).
+            self.path = self.path.spliced_after(&previous)?;
             return Ok(PathUse::Updated);
         }
         if let Phase::AwaitingUpdate { report: Some(p) } = self.phase
@@ -734,6 +752,14 @@ impl Supervisor {
                 }
             }
             Phase::Following { .. } => self.follow(c, offset),
+            Phase::Finishing { then: Some(end) } => {
+                self.phase = Phase::Finishing { then: None };
+                Step {
+                    detail: Detail::PastThePath,
+                    ..Step::of(Command::Move(end))
+                }
+            }
+            Phase::Finishing { then: None } => self.end_of_crack(c),
             Phase::Searching(hunt) => self.searching(c, hunt, offset),
             Phase::Centring { steps, misses, .. } => self.centring(c, steps, misses, offset),
         }

@@ -23,6 +23,26 @@ impl Supervisor {
         s
     }
 
+    /// Following on (Modes 1 and 3, `follow_on_correction`): the path corrected at `crack`
+    /// and led in from the tool, and the `crack_pos` report to send; `None` (the path as it
+    /// was) when not following on or where that path cannot be made.
+    pub(super) fn correct_path(&mut self, c: &Cycle, crack: Point) -> Option<Signal> {
+        if self.cfg.mode == Mode::Lss || !self.cfg.follow_on_correction {
+            return None;
+        }
+        self.path = self
+            .path
+            .corrected_at(crack)
+            .and_then(|p| p.led_in_from(&c.from))
+            .ok()?;
+        self.hint_tool = 0;
+        self.hint_crack = 0;
+        Some(Signal {
+            kind: SignalKind::CrackPosition,
+            at: Pose::new(crack.x, crack.y, c.sensed_at.heading_rad),
+        })
+    }
+
     /// The next centring move, after `steps` of them and `misses` readings without a crack.
     pub(super) fn centre_move(
         &mut self,
@@ -31,11 +51,15 @@ impl Supervisor {
         misses: u32,
         offset_mm: f64,
     ) -> Step {
+        let crack = c.sensed_at.at(self.cfg.tracker.lookahead_mm, offset_mm);
         self.phase = Phase::Centring {
-            crack: c.sensed_at.at(self.cfg.tracker.lookahead_mm, offset_mm),
+            crack,
             steps: steps + 1,
             misses,
         };
+        // The newest crack point seen (where the job finishes if the crack ends here).
+        self.last_crack = Some(crack);
+        self.first_empty_scan = None;
         let from = c.from;
         let p = from.position() + from.normal() * (self.cfg.centre_gain * offset_mm);
         Step {
@@ -61,25 +85,23 @@ impl Supervisor {
         match offset {
             Some(o) if o.abs() <= self.cfg.centre_tolerance_mm => {
                 let crack = c.sensed_at.at(self.cfg.tracker.lookahead_mm, o);
+                // Modes 1 and 3 following on (issue #12; App. G waits for the ICU's path,
+                // 1–2 s at 4800 baud): the supervisor makes the ICU's correction itself,
+                // led in from the tool, which stands at rest on the crack with the crack
+                // point straight ahead at the scan line — so it follows from here, with no
+                // move to a start and no second look.
+                if let Some(report) = self.correct_path(c, crack) {
+                    let t = self.go(Phase::FOLLOWING, Reason::Centred);
+                    self.start_following(&c.from);
+                    let mut s = self.follow(c, Some(o));
+                    s.transition = s.transition.or(Some(t));
+                    s.signal = s.signal.or(Some(report));
+                    return s;
+                }
                 let signal = Some(Signal {
                     kind: SignalKind::CrackPosition,
                     at: Pose::new(crack.x, crack.y, c.sensed_at.heading_rad),
                 });
-                // Mode 3 takes its position from the LSS: it makes the ICU's correction
-                // itself and follows on while the corrected path comes down the line
-                // (issue #12; App. G waits for it, 1–2 s at 4800 baud).
-                if self.cfg.mode == Mode::LssWithVssDirection && self.cfg.follow_on_correction {
-                    if let Ok(p) = self.path.corrected_at(crack) {
-                        self.path = p;
-                        let t = self.go(Phase::ToStart { start: None }, Reason::Centred);
-                        return Step {
-                            command: Command::Wait,
-                            signal,
-                            transition: Some(t),
-                            detail: Detail::None,
-                        };
-                    }
-                }
                 let t = self.go(
                     Phase::AwaitingUpdate {
                         report: Some(crack),
@@ -101,6 +123,19 @@ impl Supervisor {
                     *m = misses;
                 }
                 if misses >= self.cfg.verify_readings {
+                    let scan = c.sensed_at.at(self.cfg.tracker.lookahead_mm, 0.0);
+                    let empty = *self.first_empty_scan.get_or_insert(scan);
+                    // The path's end within a lookahead of the tool: the scan line is past
+                    // it, and the pending moves carried it past the crack's end (§4.8.8
+                    // (5)). Finish there; elsewhere the corner sweep tells a turn, a gap
+                    // and an end apart.
+                    if let Some(last) = self.last_crack
+                        && (c.from.position() - self.path.end()).norm()
+                            < self.cfg.tracker.lookahead_mm
+                    {
+                        let end = follow::crack_end(last, empty, &c.from);
+                        return self.finish_at(c, last, end, Reason::CrackEnded);
+                    }
                     self.begin_search(c, Reason::CentringFailed)
                 } else {
                     Step::of(Command::Wait)

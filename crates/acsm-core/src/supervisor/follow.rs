@@ -149,6 +149,53 @@ impl Supervisor {
         }
     }
 
+    /// Modes 1 and 3: the crack ended under the scan line; finish at its end. That lies
+    /// between the last crack point seen and the scan line of the first profile without
+    /// it (33 Hz at 350 mm/s: 10 mm apart); `offset`, this cycle's reading, may be that
+    /// first profile (the path's end is checked before the reading is). Ahead of the tool
+    /// along its heading, not along the path: past the path's end (a VOC error along the
+    /// crack puts it short) every point projects onto that end, and the tool stopped
+    /// there, 15–20 mm short of the crack's.
+    pub(super) fn finish_in_view(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
+        let empty = self.first_empty_scan.take().or_else(|| {
+            offset
+                .is_none()
+                .then(|| c.sensed_at.at(self.cfg.tracker.lookahead_mm, 0.0))
+        });
+        match self.last_crack.take() {
+            Some(last) => {
+                let end = empty.map_or(last, |q| crack_end(last, q, &c.from));
+                self.finish_at(c, last, end, Reason::EndOfPath)
+            }
+            None => self.end_of_crack(c),
+        }
+    }
+
+    /// The job's last moves: onto `last`, the last crack point the LSS saw, if it lies
+    /// ahead of the tool (after a corner sweep the tool stands on it), then on along the
+    /// path's direction to `end` if that lies beyond it; then `end_crack`.
+    pub(super) fn finish_at(&mut self, c: &Cycle, last: Point, end: Point, reason: Reason) -> Step {
+        let heading = self.path.direction_at_x(last.x);
+        let along = Pose::new(last.x, last.y, heading).tangent();
+        let ahead = |p: Point| (p - c.from.position()).dot(&c.from.tangent()) > 2.0;
+        let to_end = ((end - last).dot(&along) > 2.0 && ahead(end))
+            .then(|| Pose::new(end.x, end.y, heading));
+        let (first, then) = if ahead(last) {
+            (Some(Pose::new(last.x, last.y, heading)), to_end)
+        } else {
+            (to_end, None)
+        };
+        let Some(first) = first else {
+            return self.end_of_crack(c);
+        };
+        let tr = self.go(Phase::Finishing { then }, reason);
+        Step {
+            transition: (tr.from != tr.to).then_some(tr),
+            detail: Detail::PastThePath,
+            ..Step::of(Command::Move(first))
+        }
+    }
+
     /// Mode 2: the path-memory tracker.
     /// The way the job runs along the slide (world x, App. F): the sense in which the
     /// path's start (taught or planned) heads.
@@ -215,7 +262,7 @@ impl Supervisor {
     /// Modes 1 and 3: walk the path; Mode 3 shifts it by the deviation the LSS measured.
     pub(super) fn follow_path(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
         let cfg = self.cfg;
-        let (here, seg) = self.path.locate_near(c.from.position(), self.hint_tool);
+        let (mut here, seg) = self.path.locate_near(c.from.position(), self.hint_tool);
         self.hint_tool = seg;
         // §4.8.8 (5): the last point of the path reached (it was the last target).
         if here.arc_mm >= self.path.length_mm() - 0.5 {
@@ -229,27 +276,9 @@ impl Supervisor {
                     s.detail = Detail::PastThePath;
                     return s;
                 }
-                // The crack ended under the scan line: finish at the last crack point seen
-                // if it lies ahead (the lead sensor saw it before the tool got there) —
-                // ahead of the tool along its heading, not along the path: past the path's
-                // end (a VOC error along the crack puts it short) every point projects onto
-                // that end, and the tool stopped there, 15–20 mm short of the crack's.
-                // The crack's end lies between the last crack point seen and the scan line
-                // of the first profile without it (33 Hz at 350 mm/s: 10 mm apart): the
-                // midpoint is the best guess, and the tool had stopped at the first, 15 mm
-                // short of the end now and then (`rough-voc` Mode 3).
-                let end = match (self.last_crack.take(), self.first_empty_scan.take()) {
-                    (Some(p), Some(q)) => Some((p + q) * 0.5),
-                    (p, _) => p,
-                };
-                if let Some(p) = end {
-                    if (p - c.from.position()).dot(&c.from.tangent()) > 2.0 {
-                        return Step {
-                            detail: Detail::PastThePath,
-                            ..Step::of(Command::Move(Pose::new(p.x, p.y, c.from.heading_rad)))
-                        };
-                    }
-                }
+                // The crack ended under the scan line (the lead sensor saw its end before
+                // the tool got there): finish at it.
+                return self.finish_in_view(c, offset);
             }
             return self.end_of_crack(c);
         }
@@ -265,7 +294,14 @@ impl Supervisor {
                 self.hint_crack = seg;
                 if cfg.mode == Mode::PathVerified {
                     if at.lateral_mm.abs() > cfg.max_offset_mm {
-                        return self.begin_centring(c, o, Reason::OffsetTooLarge);
+                        // Following on (issue #12): the correction the ICU will make, made
+                        // here at once and reported (`correct_path`); App. G stops, centres
+                        // and waits 1–2 s for the ICU's.
+                        let Some(report) = self.correct_path(c, crack) else {
+                            return self.begin_centring(c, o, Reason::OffsetTooLarge);
+                        };
+                        here = self.path.locate(c.from.position());
+                        signal = Some(report);
                     }
                 } else {
                     self.remember(at.arc_mm, at.lateral_mm, crack);
@@ -291,7 +327,7 @@ impl Supervisor {
                 self.coast_mm += cfg.tracker.step_mm;
                 if self.coast_mm > cfg.tracker.max_coast_mm {
                     if self.near_end(&c.from, &c.sensed_at, true) {
-                        return self.end_of_crack(c);
+                        return self.finish_in_view(c, None);
                     }
                     return self.begin_search(c, Reason::CrackLost);
                 }
@@ -318,4 +354,13 @@ impl Supervisor {
             },
         }
     }
+}
+
+/// Where a crack ends that the LSS last saw at `last` and no longer saw with the scan line
+/// at `empty`: halfway between the two along the tool's heading, on the crack's line (not
+/// halfway to the scan line's centre, which lies off the crack by the offset, up to the
+/// view's half width: the tool finished 9–12 mm beside the crack's end).
+pub(super) fn crack_end(last: Point, empty: Point, tool: &Pose) -> Point {
+    let t = tool.tangent();
+    last + t * (0.5 * (empty - last).dot(&t)).max(0.0)
 }

@@ -17,7 +17,12 @@ impl Supervisor {
             Mode::Lss => self.tracker.newest(),
             _ => self.last_crack,
         };
-        let mut s = match corner.filter(|_| self.cfg.corner_sweep && reason == Reason::CrackLost) {
+        // Modes 1 and 3 also sweep when centring lost the crack: it was seen a moment ago
+        // at the scan line, and a crack that turned or ended there is found or ruled out
+        // at that corner.
+        let sweeps = reason == Reason::CrackLost
+            || (reason == Reason::CentringFailed && self.cfg.mode != Mode::Lss);
+        let mut s = match corner.filter(|_| self.cfg.corner_sweep && sweeps) {
             Some(p) => {
                 // Back toward the corner, no farther than the slide allows.
                 let back = c.from.position() - p;
@@ -82,6 +87,23 @@ impl Supervisor {
         w.k += 1;
         if w.k as f64 * step > most + 1e-9 {
             if w.second {
+                // Modes 1 and 3 near the path's end: the crack ended under the scan line
+                // (§4.8.8 (5)) — the sweep at the last crack point seen found no turn. Its
+                // end lies between that point and the scan line of the first profile
+                // without it: finish there. The job used to search sideways and end in
+                // `no_crack` 15–100 mm short of the end: the pending moves had carried the
+                // scan line, 50 mm ahead of the tool, past it (`rough-voc` Mode 1, 30 of
+                // 200 development seeds).
+                if self.cfg.mode != Mode::Lss
+                    && let Some(last) = self.last_crack
+                    && self.near_end(&c.from, &c.sensed_at, true)
+                {
+                    let end = self.first_empty_scan.map_or(last, |q| {
+                        let along = Pose::new(last.x, last.y, self.path.direction_at_x(last.x));
+                        follow::crack_end(last, q, &along)
+                    });
+                    return self.finish_at(c, last, end, Reason::CrackEnded);
+                }
                 return self.lateral_search(c, w.resume);
             }
             w.second = true;

@@ -165,52 +165,59 @@ fn correcting_icu(
 
 #[test]
 fn mode_1_with_a_3_in_path_error_searches_centres_reports_and_follows_the_corrected_path() {
-    let world = World::line(76.2);
-    let mut sup = Supervisor::new(cfg(Mode::PathVerified));
-    sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
-    let mut path_y = 0.0;
-    let log = run(
-        &mut sup,
-        &world,
-        Pose::new(0.0, -100.0, 0.0),
-        2000,
-        correcting_icu(&mut path_y),
-    );
-    assert_eq!(sup.state(), State::Ended(End::EndOfCrack));
-    assert_eq!(
-        log.kinds(),
-        [
-            SignalKind::BeginSearch,
-            SignalKind::BeginCentre,
-            SignalKind::CrackPosition,
-            SignalKind::EndCrack
-        ]
-    );
-    assert_eq!(
-        log.reasons(),
-        [
+    // Waiting for the ICU's corrected path (App. G) and following on from its own.
+    for follow_on in [false, true] {
+        let world = World::line(76.2);
+        let mut sup = Supervisor::new(SupervisorConfig {
+            follow_on_correction: follow_on,
+            ..cfg(Mode::PathVerified)
+        });
+        sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
+        let mut path_y = 0.0;
+        let log = run(
+            &mut sup,
+            &world,
+            Pose::new(0.0, -100.0, 0.0),
+            2000,
+            correcting_icu(&mut path_y),
+        );
+        assert_eq!(sup.state(), State::Ended(End::EndOfCrack));
+        assert_eq!(
+            log.kinds(),
+            [
+                SignalKind::BeginSearch,
+                SignalKind::BeginCentre,
+                SignalKind::CrackPosition,
+                SignalKind::EndCrack
+            ]
+        );
+        let mut reasons = std::vec![
             Reason::AtStart,
             Reason::NoCrackAtStart,
             Reason::Found,
             Reason::Centred,
+        ];
+        if !follow_on {
             // The corrected path arrives (its transition is path_received's), then:
-            Reason::AtStart,
-            Reason::CrackInView,
-            Reason::EndOfPath,
-        ]
-    );
-    // The search went left (the crack is at +76 mm) and stayed within 10 steps of 10 mm.
-    let searched = log.searched();
-    assert!(!searched.is_empty());
-    assert!(searched.iter().all(|p| p.y_mm.abs() <= 100.0 + 1e-9));
-    // The reported crack position is on the crack, and the corrected path put the tool there.
-    assert!((path_y - 76.2).abs() < 2.0, "reported y {path_y}");
-    assert!(
-        log.following_error.iter().all(|&e| e < 2.5),
-        "{:?}",
-        log.following_error
-    );
-    assert!(log.targets.last().unwrap().x_mm > 1000.0 - 16.0);
+            reasons.extend([Reason::AtStart, Reason::CrackInView]);
+        }
+        // Following on, it follows from where it centred: the tool stands on the crack.
+        reasons.push(Reason::EndOfPath);
+        assert_eq!(log.reasons(), reasons, "follow on {follow_on}");
+        // The search went left (the crack is at +76 mm) and stayed within 10 steps of 10 mm.
+        let searched = log.searched();
+        assert!(!searched.is_empty());
+        assert!(searched.iter().all(|p| p.y_mm.abs() <= 100.0 + 1e-9));
+        // The reported crack position is on the crack, and the corrected path put the tool
+        // there.
+        assert!((path_y - 76.2).abs() < 2.0, "reported y {path_y}");
+        assert!(
+            log.following_error.iter().all(|&e| e < 2.5),
+            "{:?}",
+            log.following_error
+        );
+        assert!(log.targets.last().unwrap().x_mm > 1000.0 - 16.0);
+    }
 }
 
 #[test]
@@ -283,36 +290,60 @@ fn a_refused_search_point_turns_the_search_to_the_other_side() {
 }
 
 #[test]
-fn mode_1_centres_and_asks_for_a_new_path_when_the_offset_passes_the_maximum() {
-    // The crack drifts away from the planned path: 1 in every 500 mm.
+fn mode_1_corrects_its_path_when_the_offset_passes_the_maximum() {
+    // The crack drifts away from the planned path: 1 in every 500 mm. Waiting for the ICU
+    // (App. G), Mode 1 centres and asks for a new path each time the offset passes the
+    // maximum; following on (issue #12) it makes the ICU's correction itself without
+    // stopping and reports where the crack is all the same.
     let world = World {
         crack: std::vec![Point::new(-100.0, -5.08), Point::new(1200.0, 61.0)],
     };
-    let mut sup = Supervisor::new(cfg(Mode::PathVerified));
-    sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
-    let log = run(
-        &mut sup,
-        &world,
-        Pose::new(0.0, 0.0, 0.0),
-        3000,
-        |sig, _| {
-            (sig.kind == SignalKind::CrackPosition).then(|| {
-                // The ICU shifts its straight path to pass through the reported point.
-                path_along(sig.at.y_mm, sig.at.x_mm, 1000.0)
-            })
-        },
-    );
-    assert_eq!(sup.state(), State::Ended(End::EndOfCrack));
-    let corrections = log
-        .reasons()
-        .iter()
-        .filter(|r| **r == Reason::OffsetTooLarge)
-        .count();
-    assert!(corrections >= 1, "{:?}", log.reasons());
-    assert_eq!(sup.searches, 0);
-    // Between corrections the open-loop error stays under the maximum plus a step's drift.
-    let worst = log.following_error.iter().fold(0.0f64, |a, &b| a.max(b));
-    assert!(worst < 20.0 + 2.0, "worst {worst}");
+    for follow_on in [false, true] {
+        let mut sup = Supervisor::new(SupervisorConfig {
+            follow_on_correction: follow_on,
+            ..cfg(Mode::PathVerified)
+        });
+        sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
+        let log = run(
+            &mut sup,
+            &world,
+            Pose::new(0.0, 0.0, 0.0),
+            3000,
+            |sig, _| {
+                (sig.kind == SignalKind::CrackPosition).then(|| {
+                    // The ICU shifts its straight path to pass through the reported point.
+                    path_along(sig.at.y_mm, sig.at.x_mm, 1000.0)
+                })
+            },
+        );
+        assert_eq!(
+            sup.state(),
+            State::Ended(End::EndOfCrack),
+            "{:?}",
+            log.reasons()
+        );
+        let corrections = log
+            .reasons()
+            .iter()
+            .filter(|r| **r == Reason::OffsetTooLarge)
+            .count();
+        let reports = log
+            .kinds()
+            .iter()
+            .filter(|k| **k == SignalKind::CrackPosition)
+            .count();
+        assert!(reports >= 1, "{:?}", log.kinds());
+        if follow_on {
+            assert_eq!((corrections, sup.centrings), (0, 0), "{:?}", log.reasons());
+        } else {
+            assert!(corrections >= 1, "{:?}", log.reasons());
+        }
+        assert_eq!(sup.searches, 0);
+        // Between corrections the open-loop error stays under the maximum plus a step's
+        // drift.
+        let worst = log.following_error.iter().fold(0.0f64, |a, &b| a.max(b));
+        assert!(worst < 20.0 + 2.0, "follow on {follow_on}: worst {worst}");
+    }
 }
 
 #[test]

@@ -204,6 +204,36 @@ fn mode_1_with_a_3_inch_voc_offset_finds_the_crack_and_follows_it() {
     assert_eq!(s.mode, 1);
 }
 
+/// Issue #12: development seeds of `rough-voc` that Mode 1 lost before it followed on and
+/// finished at the crack's end — each ended in `no_crack` or short of the end, where the
+/// pending moves had carried the scan line past the crack's end, or waited 1–2 s for
+/// each correction (105 mm/s over 200 seeds). Following on, all are followed to the end;
+/// waiting for the ICU as App. G does, those that ended under the scan line are too.
+#[test]
+fn mode_1_follows_on_and_finishes_at_the_cracks_end() {
+    let mut speeds = Vec::new();
+    for seed in [2, 7, 12, 15, 16, 38, 65, 163] {
+        let s = go_mode("rough-voc", 1, seed, &mut NoRecorder).summary;
+        assert!(s.completed, "seed {seed}: {s:?}");
+        speeds.push(s.mean_speed_mm_s);
+    }
+    let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
+    assert!(mean > 200.0, "{speeds:?}");
+    let mut base = SimConfig::default();
+    base.supervisor.follow_on_correction = false;
+    for seed in [7, 16, 38, 65] {
+        let spec = crate::sweep::RunSpec {
+            scenario: "rough-voc",
+            seed,
+            mode: Some(1),
+            base: &base,
+        };
+        let (crack, cfg) = spec.prepare().unwrap();
+        let s = run(&crack, &cfg, seed, &mut NoRecorder).unwrap().summary;
+        assert!(s.completed, "waiting, seed {seed}: {s:?}");
+    }
+}
+
 /// Issue #5, done when: a false crack ends in no_crack after a bounded search that stays
 /// inside the workspace — in every mode.
 #[test]
@@ -317,7 +347,8 @@ fn a_crack_leaving_the_view_at_a_sharp_turn_is_found_again() {
 fn every_transition_is_logged_in_order() {
     let mut cap = Capture::default();
     go_mode("voc-4in", 1, 1, &mut cap);
-    assert!(cap.states.len() >= 6);
+    // Start, verify, search, centre, follow (on from the centring: issue #12).
+    assert!(cap.states.len() >= 5, "{:?}", cap.states);
     for w in cap.states.windows(2) {
         assert_eq!(w[0].1, w[1].0, "{:?}", cap.states);
     }
