@@ -3,14 +3,17 @@
 //!
 //! ```text
 //!  AwaitingPath ─path─▶ ToStart ─arrived─▶ Verifying ─crack in view─▶ Following ─end─▶ Ended(EndOfCrack)
-//!        ▲                 ▲                  │ no crack                 │ lost / max offset
-//!        │ teach (Mode 2)  │ updated path     ▼                          ▼
+//!        ▲                 ▲                  │ no crack     ▲ centred,    │ lost     ▲ crack ended
+//!        │ teach (Mode 2)  │ updated path     ▼              │ following on ▼          │ (Finishing)
 //!        └──────────▶ AwaitingUpdate ◀─ Centring ◀──found── Searching ─nothing─▶ no_crack
 //! ```
 //!
 //! * **Mode 1** (§4.8.4): the tool walks the ICU's path open-loop; the LSS only verifies.
-//!   No crack for `max_coast_mm`, or an offset beyond `max_offset_mm` (§4.8.8 (a)), stops
-//!   the walk: search if needed, centre, report `crack_pos`, wait for the corrected path.
+//!   No crack for `max_coast_mm` stops the walk: search, centre, report `crack_pos`. An
+//!   offset beyond `max_offset_mm` (§4.8.8 (a)) is reported too. With
+//!   `follow_on_correction` (issue #12) the supervisor makes the ICU's correction itself
+//!   and follows on, without stopping on the offset; without it (App. G) it centres on the
+//!   offset and waits for the corrected path.
 //! * **Mode 2** (§4.8.5): the LSS gives position and orientation — the [`PathTracker`]. The
 //!   manual override is [`Supervisor::teach`]: a start taught by pendant and no ICU path.
 //!   A found crack is reported, but nothing waits for the ICU.
