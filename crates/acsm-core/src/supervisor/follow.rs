@@ -326,7 +326,13 @@ impl Supervisor {
                 }
                 self.coast_mm += cfg.tracker.step_mm;
                 if self.coast_mm > cfg.tracker.max_coast_mm {
-                    if self.near_end(&c.from, &c.sensed_at, true) {
+                    // The scan line past the path's end: the crack ended under it. Short of
+                    // it, the corner sweep tells a turn from an end (and finishes if nothing
+                    // turns near the end).
+                    let scan = c.sensed_at.at(cfg.tracker.lookahead_mm, 0.0);
+                    if self.near_end(&c.from, &c.sensed_at, true)
+                        && self.path.locate(scan).arc_mm >= self.path.length_mm()
+                    {
                         return self.finish_in_view(c, None);
                     }
                     return self.begin_search(c, Reason::CrackLost);

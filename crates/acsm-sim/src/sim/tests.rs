@@ -210,7 +210,7 @@ fn mode_1_with_a_3_inch_voc_offset_finds_the_crack_and_follows_it() {
 /// each correction (105 mm/s over 200 seeds). Following on, all are followed to the end;
 /// waiting for the ICU as App. G does, those that ended under the scan line are too.
 #[test]
-fn mode_1_follows_on_and_finishes_at_the_cracks_end() {
+fn modes_1_and_3_follow_on_and_finish_at_the_cracks_end() {
     let mut speeds = Vec::new();
     for seed in [2, 7, 12, 15, 16, 38, 65, 163] {
         let s = go_mode("rough-voc", 1, seed, &mut NoRecorder).summary;
@@ -219,6 +219,14 @@ fn mode_1_follows_on_and_finishes_at_the_cracks_end() {
     }
     let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
     assert!(mean > 200.0, "{speeds:?}");
+    // Mode 3 at the end: seed 62's crack turns 60° 60 mm before its end, where the VSS path
+    // still runs straight on; the coast past the corner used to finish the job there. The
+    // corner sweep finds the turn; seeds 2, 24 and 47 had ended short at a path's end before
+    // this work.
+    for seed in [2, 24, 47, 62] {
+        let s = go_mode("rough-voc", 3, seed, &mut NoRecorder).summary;
+        assert!(s.completed, "Mode 3, seed {seed}: {s:?}");
+    }
     let mut base = SimConfig::default();
     base.supervisor.follow_on_correction = false;
     for seed in [7, 16, 38, 65] {
