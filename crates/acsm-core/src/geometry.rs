@@ -43,9 +43,21 @@ impl Pose {
     pub fn normal(&self) -> Point {
         Point::new(-libm::sin(self.heading_rad), libm::cos(self.heading_rad))
     }
+    /// The task frame (t̂, n̂) from one sine and one cosine (on the Cortex-M4F each is a
+    /// software f64 call of ~1 000 instructions, issue #15).
+    pub fn frame(&self) -> (Point, Point) {
+        let (s, c) = (libm::sin(self.heading_rad), libm::cos(self.heading_rad));
+        (Point::new(c, s), Point::new(-s, c))
+    }
     /// The point `ahead_mm` along t̂ and `left_mm` along n̂ from this pose.
     pub fn at(&self, ahead_mm: f64, left_mm: f64) -> Point {
-        self.position() + self.tangent() * ahead_mm + self.normal() * left_mm
+        let (t, n) = self.frame();
+        self.at_in(t, n, ahead_mm, left_mm)
+    }
+    /// [`Self::at`] in a frame already taken ([`Self::frame`]): the same sums in the same
+    /// order, so the same bits.
+    pub fn at_in(&self, t: Point, n: Point, ahead_mm: f64, left_mm: f64) -> Point {
+        self.position() + t * ahead_mm + n * left_mm
     }
 }
 
@@ -76,5 +88,26 @@ mod tests {
         let q = Pose::new(1.0, 2.0, core::f64::consts::FRAC_PI_2);
         let a = q.at(10.0, 5.0);
         assert!((a.x - (1.0 - 5.0)).abs() < 1e-12 && (a.y - 12.0).abs() < 1e-12);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config { cases: 2000, rng_seed: proptest::test_runner::RngSeed::Fixed(0xF4A3E), ..proptest::test_runner::Config::default() })]
+        /// One sine and cosine give the same frame and points, to the bit, as a sine and a
+        /// cosine for each (issue #15 took the duplicates out of the cycle); and a wrapped
+        /// heading's |φ| ≤ π/2 is its cos φ ≥ 0 (the job's direction, without the cosine).
+        #[test]
+        fn one_frame_gives_the_same_bits(
+            x in -2000.0f64..2000.0, y in -2000.0f64..2000.0, h in -10.0f64..10.0,
+            ahead in -100.0f64..100.0, left in -100.0f64..100.0,
+        ) {
+            let p = Pose::new(x, y, h);
+            let (t, n) = p.frame();
+            proptest::prop_assert_eq!((t, n), (p.tangent(), p.normal()));
+            let expected = p.position() + p.tangent() * ahead + p.normal() * left;
+            proptest::prop_assert_eq!(p.at(ahead, left), expected);
+            proptest::prop_assert_eq!(p.at_in(t, n, ahead, left), expected);
+            let w = crate::angle::wrap_rad(h);
+            proptest::prop_assert_eq!(w.abs() <= core::f64::consts::FRAC_PI_2, libm::cos(w) >= 0.0);
+        }
     }
 }

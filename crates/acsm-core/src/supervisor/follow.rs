@@ -68,11 +68,12 @@ impl Supervisor {
             return Gate::Take(None);
         };
         let ahead = self.cfg.tracker.lookahead_mm;
+        let (t, n) = c.sensed_at.frame();
         let here = GateRef {
-            crack: c.sensed_at.at(ahead, o),
-            scan: c.sensed_at.at(ahead, 0.0),
+            crack: c.sensed_at.at_in(t, n, ahead, o),
+            scan: c.sensed_at.at_in(t, n, ahead, 0.0),
             // Until the crack has run a millimetre, it runs the way the tool heads.
-            along: c.sensed_at.tangent(),
+            along: t,
         };
         let Some(g) = self.gate else {
             self.gate = Some(here);
@@ -196,11 +197,12 @@ impl Supervisor {
         }
     }
 
-    /// Mode 2: the path-memory tracker.
     /// The way the job runs along the slide (world x, App. F): the sense in which the
     /// path's start (taught or planned) heads.
     pub(super) fn job_direction(&self) -> Point {
-        let forward = libm::cos(self.path.start().heading_rad) >= 0.0;
+        // cos φ ≥ 0 for the wrapped heading, without the cosine (a software f64 call on the
+        // Cortex-M4F, several a cycle: issue #15).
+        let forward = self.path.start().heading_rad.abs() <= core::f64::consts::FRAC_PI_2;
         Point::new(if forward { 1.0 } else { -1.0 }, 0.0)
     }
 
@@ -222,6 +224,7 @@ impl Supervisor {
         Pose::new(p.x, p.y, target.heading_rad)
     }
 
+    /// Mode 2: the path-memory tracker.
     pub(super) fn follow_lss(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
         let mut s = self.tracker.step(&c.sensed_at, offset, &c.from);
         s.target = self.not_behind(s.target);
