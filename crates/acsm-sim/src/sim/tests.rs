@@ -221,8 +221,8 @@ fn modes_1_and_3_follow_on_and_finish_at_the_cracks_end() {
     assert!(mean > 200.0, "{speeds:?}");
     // Mode 3 at the end: seed 62's crack turns 60° 60 mm before its end, where the VSS path
     // still runs straight on; the coast past the corner used to finish the job there. The
-    // corner sweep finds the turn; seeds 2, 24 and 47 had ended short at a path's end before
-    // this work.
+    // corner sweep finds the turn; seeds 2, 24 and 47 ended short at a path's end in the
+    // first versions of this work.
     for seed in [2, 24, 47, 62] {
         let s = go_mode("rough-voc", 3, seed, &mut NoRecorder).summary;
         assert!(s.completed, "Mode 3, seed {seed}: {s:?}");
