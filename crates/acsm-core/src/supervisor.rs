@@ -122,8 +122,9 @@ pub enum Reason {
     CrackInView,
     /// The scan line is past the path's end: nothing to verify, the tool finishes the path.
     ScanLinePastEnd,
-    /// Modes 1 and 3: the crack left the scan line near the path's end while centring; the
-    /// tool finishes at the crack's end (§4.8.8 (5)).
+    /// Modes 1 and 3: the crack left the scan line near the path's end (while centring, or
+    /// the corner sweep found no turn there); the tool finishes at the crack's end (§4.8.8
+    /// (5)).
     CrackEnded,
     NoCrackAtStart,
     CrackLost,

@@ -133,7 +133,7 @@ impl Supervisor {
                         && (c.from.position() - self.path.end()).norm()
                             < self.cfg.tracker.lookahead_mm
                     {
-                        let end = follow::crack_end(last, empty, &c.from);
+                        let end = follow::crack_end(last, Some(empty), &c.from);
                         return self.finish_at(c, last, end, Reason::CrackEnded);
                     }
                     self.begin_search(c, Reason::CentringFailed)

@@ -165,7 +165,7 @@ impl Supervisor {
         });
         match self.last_crack.take() {
             Some(last) => {
-                let end = empty.map_or(last, |q| crack_end(last, q, &c.from));
+                let end = crack_end(last, empty, &c.from);
                 self.finish_at(c, last, end, Reason::EndOfPath)
             }
             None => self.end_of_crack(c),
@@ -366,10 +366,12 @@ impl Supervisor {
 }
 
 /// Where a crack ends that the LSS last saw at `last` and no longer saw with the scan line
-/// at `empty`: halfway between the two along the tool's heading, on the crack's line (not
-/// halfway to the scan line's centre, which lies off the crack by the offset, up to the
-/// view's half width: the tool finished 9–12 mm beside the crack's end).
-pub(super) fn crack_end(last: Point, empty: Point, tool: &Pose) -> Point {
-    let t = tool.tangent();
+/// at `empty` (if a profile without it was taken): halfway between the two along `along`'s
+/// heading, on the crack's line (not halfway to the scan line's centre, which lies off the
+/// crack by the offset, up to the view's half width: the tool finished 9–12 mm beside the
+/// crack's end).
+pub(super) fn crack_end(last: Point, empty: Option<Point>, along: &Pose) -> Point {
+    let Some(empty) = empty else { return last };
+    let t = along.tangent();
     last + t * (0.5 * (empty - last).dot(&t)).max(0.0)
 }

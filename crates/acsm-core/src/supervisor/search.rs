@@ -98,10 +98,9 @@ impl Supervisor {
                     && let Some(last) = self.last_crack
                     && self.near_end(&c.from, &c.sensed_at, true)
                 {
-                    let end = self.first_empty_scan.map_or(last, |q| {
-                        let along = Pose::new(last.x, last.y, self.path.direction_at_x(last.x));
-                        follow::crack_end(last, q, &along)
-                    });
+                    // Along the crack's direction there, not the tool's (turned by the sweep).
+                    let along = Pose::new(last.x, last.y, self.path.direction_at_x(last.x));
+                    let end = follow::crack_end(last, self.first_empty_scan, &along);
                     return self.finish_at(c, last, end, Reason::CrackEnded);
                 }
                 return self.lateral_search(c, w.resume);
