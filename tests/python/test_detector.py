@@ -48,6 +48,8 @@ def test_the_sign_of_the_offset_follows_the_side():
         {"min_depth_sigma": float("nan")},
         {"min_score": -1.0},
         {"spike_points": 9},
+        {"min_floor_margin": -0.1},
+        {"min_floor_margin": float("nan")},
         {"method": "hough"},
     ],
 )
@@ -68,3 +70,24 @@ def test_two_adjacent_outliers_are_not_a_crack():
     h[300], h[301] = -4.5, -5.5
     c = acsm.detect_crack(h, SPACING)
     assert c is not None and abs(c["offset_mm"] + 20.0) < 0.2
+
+
+@pytest.mark.parametrize(
+    "stones, gap", [((-6.0, 6.0), 0.0), ((-3.0, 16.0, 24.0, 36.0), 6.5)]
+)
+def test_a_gap_between_stones_is_no_crack_unless_the_floor_test_is_off(stones, gap):
+    # Rounded stones 3 mm high and 10-12 mm wide on a flat binder (seen on the left): by
+    # shape the gap between two of them is a crack; its floor is the binder.
+    x = (np.arange(512) - 255.5) * SPACING
+    h = np.zeros(512)
+    for centre in stones:
+        u = (x - centre) / (5.0 if gap == 0.0 else 6.0)
+        h = np.maximum(h, 3.0 * np.sqrt(np.clip(1.0 - u * u, 0.0, None)))
+    h += np.random.default_rng(7).normal(0.0, 0.05, 512)
+    assert acsm.detect_crack(h, SPACING) is None
+    off = acsm.detect_crack(h, SPACING, min_floor_margin=0.0)
+    assert off is not None and abs(off["offset_mm"] - gap) < 3.0
+    # The same gap cut 3 mm below the binder is a crack.
+    h[np.abs(x - gap) < 2.0] = -3.0
+    c = acsm.detect_crack(h, SPACING)
+    assert c is not None and abs(c["offset_mm"] - gap) < 1.0

@@ -29,8 +29,12 @@
 //!    crosses halfway down the notch's mean (walking out across floor bumps of 2 points),
 //!    placed on the undespiked profile; its floor must lie `min_depth_rms` RMS heights of the
 //!    road beside it (about a line on each side) and `min_depth_mm` below that road (a sealed
-//!    crack's smooth band is level with the road; a hollow between stones is shallow), and
-//!    its width at half depth within `min_width_mm..max_width_mm`;
+//!    crack's smooth band is level with the road; a hollow between stones is shallow), its
+//!    deepest point below the road's floor — the level only the deepest 5 % of the rest of
+//!    the profile reach — by `min_floor_margin` of the road's 5–95 % spread (a gap between
+//!    two stones of a coarse texture reaches only the binder the texture shows elsewhere;
+//!    a crack is cut below it: see `below_the_floor`), and its width at half depth within
+//!    `min_width_mm..max_width_mm`;
 //! 6. its centre is the midpoint of the two crossings, interpolated between points: exact for
 //!    any symmetric cross-section, and on a vertical wall as sharp as the sampling.
 //!
@@ -103,6 +107,12 @@ pub struct DetectorConfig {
     pub min_score: f64,
     /// ... and at least this deep in millimetres (the sensor's resolution).
     pub min_depth_mm: f64,
+    /// Groove method: the crack's deepest point lies below the road's floor — the level
+    /// only the deepest 5 % of the rest of the profile reach — by at least this share of the
+    /// road's spread (its 5–95 % range). A gap between two stones of a coarse texture
+    /// reaches down to the binder, which the texture shows elsewhere too; a crack is cut
+    /// below it. 0 turns the test off.
+    pub min_floor_margin: f64,
     /// Width at half depth, least and most (the most also sets the top-hat's element).
     pub min_width_mm: f64,
     pub max_width_mm: f64,
@@ -121,6 +131,7 @@ impl Default for DetectorConfig {
             min_depth_rms: 2.0,
             min_score: 2.5,
             min_depth_mm: 0.3,
+            min_floor_margin: 0.2,
             min_width_mm: 0.25,
             max_width_mm: 40.0,
             spike_points: 4,
@@ -153,6 +164,13 @@ impl DetectorConfig {
         ranged("min_depth_rms", self.min_depth_rms, 0.0, 100.0, "0 to 100")?;
         ranged("min_score", self.min_score, 0.0, 1000.0, "0 to 1000")?;
         ranged("min_depth_mm", self.min_depth_mm, 0.0, 100.0, "0 to 100 mm")?;
+        ranged(
+            "min_floor_margin",
+            self.min_floor_margin,
+            0.0,
+            10.0,
+            "0 to 10",
+        )?;
         ranged(
             "min_width_mm",
             self.min_width_mm,
@@ -408,18 +426,18 @@ const LANES: usize = 8;
 
 /// Calibration of [`confidence`]: (score, share of readings at that score that were the
 /// crack), measured by `cargo run --release -p acsm-lss --example detector_families -- 400 1
-/// --calibrate` over every family of `acsm_lss::families` (seeds 1–400; 8 265 readings),
-/// pooled to be monotone; checked on seeds 1001–1200 in `docs/results.md`.
+/// --calibrate` over every family of `acsm_lss::families` (seeds 1–400; 8 497 readings, with
+/// the floor test), pooled to be monotone; checked on seeds 1001–1200 in `docs/results.md`.
 pub const CALIBRATION: [(f64, f64); 9] = [
-    (2.5, 0.475),
-    (3.0, 0.726),
-    (3.5, 0.795),
-    (4.0, 0.851),
-    (5.0, 0.903),
-    (6.0, 0.938),
-    (8.0, 0.981),
-    (12.0, 0.986),
-    (20.0, 0.994),
+    (2.5, 0.725),
+    (3.0, 0.876),
+    (3.5, 0.938),
+    (4.0, 0.938),
+    (5.0, 0.968),
+    (6.0, 0.986),
+    (8.0, 0.995),
+    (12.0, 0.995),
+    (20.0, 0.997),
 ];
 
 /// The probability that a reading of this `score` is the crack: [`CALIBRATION`]
@@ -526,7 +544,16 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     // valleys. A step is a jump of the opening between blocks of 16 points of more than 1 mm
     // and 6 times the mean jump.
     opening(q, r, o);
-    if let Some(slope) = tilt_without_step(o) {
+    // A step for the floor test is a change of level that persists: the road's mean on
+    // either side of it differs by half the jump (a coarse texture's stone has a jump as
+    // sharp at its edge, but the binder again beyond it).
+    let jump = step_in(o);
+    let step = jump.filter(|&(s, top)| {
+        libm::fabsf(window_mean(&o[..s]) as f32 - window_mean(&o[s..]) as f32) > 0.5 * top
+    });
+    let mut tilt = 0f32;
+    if let Some(slope) = tilt_without_step(o, jump.is_some()) {
+        tilt = slope;
         let mid = (n - 1) as f32 * 0.5;
         for (i, (v, w)) in q.iter_mut().zip(orig.iter_mut()).enumerate() {
             let t = slope * (i as f32 - mid);
@@ -795,7 +822,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
             break;
         }
         if nt.side != Side::Inner {
-            match cut_by_the_view(cfg, q, o, orig, nt, spacing_mm) {
+            match cut_by_the_view(cfg, q, o, orig, nt, spacing_mm, step, tilt, &mut dec) {
                 Some(c) => return Detection::Crack(c),
                 None => continue,
             }
@@ -907,6 +934,9 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         if !(floor - road >= cfg.min_depth_mm && floor - road >= cfg.min_depth_rms * rms) {
             continue;
         }
+        if !below_the_floor(cfg, q, o, lo, hi, step, tilt, &mut dec) {
+            continue;
+        }
 
         let depth = deepest as f64 - road;
         let centre = 0.5 * (left + right);
@@ -920,6 +950,220 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         });
     }
     Detection::NoCrack(NoCrack::NoEdgePair)
+}
+
+/// Points of road the floor test needs on a side to judge from it.
+const FLOOR_ROAD: usize = 32;
+/// Bins of the floor test's histograms (their quantiles are good to a 128th of the range).
+const FLOOR_BINS: usize = 128;
+/// The floor's quantile: the depression only the deepest 5 % of the road reach.
+const FLOOR_SHARE: f32 = 0.05;
+
+/// The floor test of `min_floor_margin` ([`DetectorConfig`]): is the deepest point of the
+/// crack between `lo` and `hi` (on the despiked depression q + o) below the floor of the
+/// road beside it — the level only the road's deepest 5 % reach — by that share of the
+/// road's 5–95 % spread? The road is the profile without the crack's centre ± its width,
+/// on the crack's side of a `step` (a pothole's edge). A coarse texture (open-graded, chip
+/// seal) is stones on a binder floor: a gap between two stones is a notch as deep as a
+/// crack's walls are high, but its floor is the binder that the texture shows on either
+/// side of it; a crack is cut below it (issue #16). On a dense texture the deepest 5 % lie
+/// about 1.6 RMS below the mean, and a crack 3 RMS deep clears them by 1.4 RMS, 0.4 of the
+/// 5–95 % spread.
+///
+/// A step counts only if it stands twice the relief of the road on either side (a stone's
+/// edge is as sharp). Where `tilt` (per point) levelled the profile, the test takes the
+/// frame — levelled, or as it lay — whose floor is the more level from one side of the
+/// crack to the other (with road on one side only: levelled if the tilt across the profile
+/// exceeds the road's 5–95 % spread): a roll tilts the binder as much as the tops, but the
+/// tilt fitted to a coarse texture's tops is often only its stones' heights, and levelling
+/// by it would lift a gap's floor off the binder beside it. `scratch` holds the road's
+/// values. Fixed work: a few passes over at most the profile, no sort. The reasons and
+/// figures: `docs/design.md`, "Below the road's floor".
+#[allow(clippy::too_many_arguments)]
+fn below_the_floor(
+    cfg: &DetectorConfig,
+    q: &[f32],
+    o: &[f32],
+    lo: usize,
+    hi: usize,
+    step: Option<(usize, f32)>,
+    tilt: f32,
+    scratch: &mut [f32],
+) -> bool {
+    let margin = cfg.min_floor_margin as f32;
+    if !(margin > 0.0) {
+        return true;
+    }
+    let n = q.len();
+    let half = (hi - lo) / 2 + 1;
+    let (ex_lo, ex_hi) = (lo.saturating_sub(half), (hi + half + 1).min(n));
+    let (mut a, mut b) = (0, n);
+    if let Some((s, jump)) = step {
+        // The step lies within a block of `s`: a block's guard keeps the other level out.
+        let (own, other) = if lo + hi < 2 * s {
+            (
+                (0, s.saturating_sub(STEP_BLOCK)),
+                ((s + STEP_BLOCK).min(n), n),
+            )
+        } else {
+            (
+                ((s + STEP_BLOCK).min(n), n),
+                (0, s.saturating_sub(STEP_BLOCK)),
+            )
+        };
+        let own_road = [
+            own.0..ex_lo.clamp(own.0, own.1),
+            ex_hi.clamp(own.0, own.1)..own.1,
+        ];
+        let kept = own_road[0].len() + own_road[1].len();
+        // A road's step (a pothole's edge) stands far above the relief of the road on
+        // either side of it; a coarse texture's stone has an edge as sharp, but is no
+        // higher than the texture's relief, and the whole road judges.
+        let mut relief = 0f32;
+        for part in [own_road, [other.0..other.1, 0..0]] {
+            if part[0].len() + part[1].len() >= FLOOR_ROAD {
+                let (m, min, max) = road_values(q, o, part, 0.0, scratch);
+                let (tops, floor) = quantiles(&scratch[..m], min, max);
+                relief = relief.max(floor - tops);
+            }
+        }
+        if jump > 2.0 * relief {
+            if kept < FLOOR_ROAD {
+                // The crack's own level is too short to judge from (between a pothole's
+                // edge and the end of the view): no judgement.
+                return true;
+            }
+            (a, b) = own;
+        }
+    }
+    let road = [a..ex_lo.clamp(a, b), ex_hi.clamp(a, b)..b];
+    if road[0].len() + road[1].len() < FLOOR_ROAD {
+        // Too little road to judge from.
+        return true;
+    }
+    let deepest_levelled = (lo..=hi)
+        .map(|i| q[i] + o[i])
+        .fold(f32::NEG_INFINITY, f32::max);
+    // Without a tilt the levelled frame is the only one and its spread is not needed.
+    let (clears, spread) = clears_the_floor(
+        q,
+        o,
+        road.clone(),
+        0.0,
+        deepest_levelled,
+        margin,
+        tilt == 0.0,
+        scratch,
+    );
+    // The tilt fitted to the tops of a coarse texture is often its stones' heights, not the
+    // road's: the floor is judged as it lies unless the tilt exceeds the road's own relief
+    // (a roll, a cross slope).
+    if tilt == 0.0 {
+        return clears;
+    }
+    // With road on both sides of the crack, the frame whose floor is the more level from one
+    // side to the other: a roll tilts the binder as much as the tops, a coarse texture's
+    // stones tilt only the tops. With one side only, the tilt levels the floor if it exceeds
+    // the road's own relief.
+    let levelled_frame = if road[0].len() >= FLOOR_ROAD && road[1].len() >= FLOOR_ROAD {
+        let side_floor = |r: core::ops::Range<usize>, t: f32, scratch: &mut [f32]| {
+            let (m, min, max) = road_values(q, o, [r, 0..0], t, scratch);
+            quantiles(&scratch[..m], min, max).1
+        };
+        let level = |t: f32, scratch: &mut [f32]| {
+            libm::fabsf(
+                side_floor(road[0].clone(), t, scratch) - side_floor(road[1].clone(), t, scratch),
+            )
+        };
+        level(0.0, scratch) < level(tilt, scratch)
+    } else {
+        libm::fabsf(tilt) * n as f32 > spread
+    };
+    if levelled_frame {
+        return clears;
+    }
+    let mid = (n - 1) as f32 * 0.5;
+    let deepest = (lo..=hi)
+        .map(|i| q[i] + o[i] + tilt * (i as f32 - mid))
+        .fold(f32::NEG_INFINITY, f32::max);
+    clears_the_floor(q, o, road, tilt, deepest, margin, true, scratch).0
+}
+
+/// The depression q + o over the two ranges of `road` (with `tilt` per point put back about
+/// the middle), every point or every second one when there are more than 256, copied into
+/// `scratch`: how many, their least and their greatest.
+fn road_values(
+    q: &[f32],
+    o: &[f32],
+    road: [core::ops::Range<usize>; 2],
+    tilt: f32,
+    scratch: &mut [f32],
+) -> (usize, f32, f32) {
+    let total = road[0].len() + road[1].len();
+    let stride = if total > 256 { 2 } else { 1 };
+    let mid = (q.len() - 1) as f32 * 0.5;
+    let (mut m, mut min, mut max) = (0, f32::INFINITY, f32::NEG_INFINITY);
+    for r in road {
+        for i in r.step_by(stride) {
+            let x = q[i] + o[i] + tilt * (i as f32 - mid);
+            scratch[m] = x;
+            m += 1;
+            min = if x < min { x } else { min };
+            max = if x > max { x } else { max };
+        }
+    }
+    (m, min, max)
+}
+
+/// The [`FLOOR_SHARE`] and 1 − [`FLOOR_SHARE`] quantiles of `v` (within `min..=max`), from a
+/// histogram of [`FLOOR_BINS`] over that range, interpolated in the bin.
+fn quantiles(v: &[f32], min: f32, max: f32) -> (f32, f32) {
+    if !(max > min) {
+        return (min, max);
+    }
+    let mut bins = [0u16; FLOOR_BINS];
+    let scale = FLOOR_BINS as f32 / (max - min);
+    for &x in v {
+        let k = ((x - min) * scale) as usize;
+        bins[k.min(FLOOR_BINS - 1)] += 1;
+    }
+    let at = |share: f32| {
+        let target = share * v.len() as f32;
+        let mut below = 0f32;
+        for (k, &c) in bins.iter().enumerate() {
+            let c = c as f32;
+            if below + c >= target && c > 0.0 {
+                return min + (k as f32 + (target - below) / c) / scale;
+            }
+            below += c;
+        }
+        max
+    };
+    (at(FLOOR_SHARE), at(1.0 - FLOOR_SHARE))
+}
+
+/// The floor test in one frame: the crack's `deepest` point against the road's values, and
+/// the road's 5–95 % spread. With `quick`, a crack below the road's deepest point by the
+/// margin of its whole range passes without the histogram (the floor lies above that point
+/// and the spread within the range: the same answer, and the common case's cost one pass;
+/// the spread is then not known and given as 0).
+#[allow(clippy::too_many_arguments)]
+fn clears_the_floor(
+    q: &[f32],
+    o: &[f32],
+    road: [core::ops::Range<usize>; 2],
+    tilt: f32,
+    deepest: f32,
+    margin: f32,
+    quick: bool,
+    scratch: &mut [f32],
+) -> (bool, f32) {
+    let (m, min, max) = road_values(q, o, road, tilt, scratch);
+    if quick && deepest - max >= margin * (max - min) {
+        return (true, 0.0);
+    }
+    let (tops, floor) = quantiles(&scratch[..m], min, max);
+    (deepest - floor >= margin * (floor - tops), floor - tops)
 }
 
 /// The mean of a window (in f32: no f64 unit on the target, issue #15).
@@ -947,6 +1191,7 @@ fn deepest_in(q: &[f32], c_lo: usize, c_hi: usize) -> (usize, f32) {
 /// and its offset the middle of the part in view. That is at most half a width short of the
 /// crack's centre, and on the right side: at a sharp turn the tracker turns towards it
 /// instead of losing the crack (§4.7.4) or taking a texture valley elsewhere for it.
+#[allow(clippy::too_many_arguments)]
 fn cut_by_the_view(
     cfg: &DetectorConfig,
     q: &[f32],
@@ -954,6 +1199,9 @@ fn cut_by_the_view(
     orig: &[f32],
     nt: &Notch,
     spacing_mm: f64,
+    step: Option<(usize, f32)>,
+    tilt: f32,
+    scratch: &mut [f32],
 ) -> Option<CrackReading> {
     let n = q.len();
     let first = nt.side == Side::First;
@@ -1051,6 +1299,9 @@ fn cut_by_the_view(
     if !(depth >= 2.0 * cfg.min_depth_mm && depth >= 2.0 * cfg.min_depth_rms * rms) {
         return None;
     }
+    if !below_the_floor(cfg, q, o, lo, hi, step, tilt, scratch) {
+        return None;
+    }
     let deepest = (lo.max(1)..=hi.min(n - 2))
         .map(|i| median3(orig[i - 1], orig[i], orig[i + 1]))
         .fold(f32::NEG_INFINITY, f32::max);
@@ -1094,13 +1345,15 @@ fn arg_max(v: &[f32]) -> (f32, usize) {
     (best, at)
 }
 
-/// The least-squares slope (per point) of `v` when it tilts by more than 1 mm over the
-/// profile (below that no crack's fill is short by more than half a millimetre) and has no
-/// step (see `groove`), else None.
-fn tilt_without_step(v: &[f32]) -> Option<f32> {
-    const B: usize = 16;
-    let n = v.len();
-    let nb = n / B;
+/// Blocks of the step test ([`step_in`]).
+const STEP_BLOCK: usize = 16;
+
+/// Where the road `v` (an opening) steps — a pothole's edge, a paint stripe: a jump of its
+/// mean between two blocks of [`STEP_BLOCK`] points of more than 1 mm and 6 times the mean
+/// jump — as the first point after the step and the jump, else None.
+fn step_in(v: &[f32]) -> Option<(usize, f32)> {
+    const B: usize = STEP_BLOCK;
+    let nb = v.len() / B;
     if nb < 3 {
         return None;
     }
@@ -1108,13 +1361,23 @@ fn tilt_without_step(v: &[f32]) -> Option<f32> {
     for (m, c) in means.iter_mut().zip(v.chunks_exact(B)) {
         *m = c.iter().sum::<f32>() * (1.0 / B as f32);
     }
-    let (mut sum, mut top) = (0f32, 0f32);
+    let (mut sum, mut top, mut at) = (0f32, 0f32, 0usize);
     for k in 0..nb - 1 {
         let jump = (means[k + 1] - means[k]).abs();
         sum += jump;
-        top = top.max(jump);
+        if jump > top {
+            (top, at) = (jump, k);
+        }
     }
-    if top > 1.0 && top > 6.0 * sum / (nb - 1) as f32 {
+    (top > 1.0 && top > 6.0 * sum / (nb - 1) as f32).then_some(((at + 1) * B, top))
+}
+
+/// The least-squares slope (per point) of `v` when it tilts by more than 1 mm over the
+/// profile (below that no crack's fill is short by more than half a millimetre) and has no
+/// step (see `groove`), else None.
+fn tilt_without_step(v: &[f32], step: bool) -> Option<f32> {
+    let n = v.len();
+    if n / STEP_BLOCK < 3 || step {
         return None;
     }
     let mid = (n - 1) as f32 * 0.5;

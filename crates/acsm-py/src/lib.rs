@@ -181,7 +181,8 @@ fn sosfilt_zi<'py>(
 /// no crack. Conventions in `acsm_core::detector` (and the `.pyi`).
 #[pyfunction]
 #[pyo3(signature = (heights, spacing_mm, method=None, edge_factor=None, min_depth_sigma=None,
-    min_score=None, min_depth_mm=None, min_width_mm=None, max_width_mm=None, spike_points=None))]
+    min_score=None, min_depth_mm=None, min_width_mm=None, max_width_mm=None, spike_points=None,
+    min_floor_margin=None))]
 #[allow(clippy::too_many_arguments)]
 fn detect_crack<'py>(
     py: Python<'py>,
@@ -195,6 +196,7 @@ fn detect_crack<'py>(
     min_width_mm: Option<f64>,
     max_width_mm: Option<f64>,
     spike_points: Option<u32>,
+    min_floor_margin: Option<f64>,
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
     let h: Vec<f32> = heights
         .as_slice()
@@ -222,6 +224,7 @@ fn detect_crack<'py>(
         (&mut cfg.min_depth_mm, min_depth_mm),
         (&mut cfg.min_width_mm, min_width_mm),
         (&mut cfg.max_width_mm, max_width_mm),
+        (&mut cfg.min_floor_margin, min_floor_margin),
     ] {
         if let Some(v) = v {
             *slot = v;

@@ -307,6 +307,13 @@ impl SimConfig {
             ("scan.spike_mm", sc.spike_mm, 0.0, 100.0, "0 to 100 mm"),
             ("detector.min_score", d.min_score, 0.0, 1000.0, "0 to 1000"),
             (
+                "detector.min_floor_margin",
+                d.min_floor_margin,
+                0.0,
+                10.0,
+                "0 to 10",
+            ),
+            (
                 "detector.min_depth_rms",
                 d.min_depth_rms,
                 0.0,

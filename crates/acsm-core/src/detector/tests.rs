@@ -42,6 +42,7 @@ const GRADIENT: DetectorConfig = DetectorConfig {
     min_depth_rms: 2.0,
     min_score: 2.5,
     min_depth_mm: 0.3,
+    min_floor_margin: 0.2,
     min_width_mm: 0.25,
     max_width_mm: 40.0,
     spike_points: 2,
@@ -685,4 +686,136 @@ fn a_crack_cut_by_the_view_is_read_at_its_end() {
     eprintln!("{found} of {cases} found, {wrong} read elsewhere");
     assert!(found >= cases * 95 / 100, "{found} of {cases}");
     assert!(wrong <= cases / 100, "{wrong} read elsewhere");
+}
+
+/// A coarse surface written here, not by the emulator: rounded stones 5–12 mm wide and
+/// 1.5–4 mm high on a flat binder, gaps of 1–15 mm between them, 0.05 mm sensor noise, and a
+/// roll of up to ±1°. Its gaps are notches as deep as a crack's walls are high.
+fn stones_on_binder(rng: &mut Rng) -> Vec<f32> {
+    let n = 512;
+    let roll = (2.0 * rng.uniform() - 1.0) * 1f64.to_radians().tan();
+    let mut h = vec![0f64; n];
+    let x = |i: usize| (i as f64 - (n - 1) as f64 / 2.0) * SPACING;
+    let mut at = -40.0 + 10.0 * rng.uniform();
+    while at < 40.0 {
+        let (w, top) = (5.0 + 7.0 * rng.uniform(), 1.5 + 2.5 * rng.uniform());
+        for (i, v) in h.iter_mut().enumerate() {
+            let u = (x(i) - at - 0.5 * w) / (0.5 * w);
+            if u.abs() < 1.0 {
+                *v = v.max(top * (1.0 - u * u).sqrt());
+            }
+        }
+        at += w + 1.0 + 14.0 * rng.uniform();
+    }
+    h.iter()
+        .enumerate()
+        .map(|(i, &v)| (v + roll * x(i) + 0.05 * rng.gauss()) as f32)
+        .collect()
+}
+
+/// Issue #16's coarse textures: a gap between two stones reaches only the binder, which the
+/// texture shows elsewhere; a crack is cut below it. With the floor test (default) almost no
+/// crack-free profile reads a crack, without it (`min_floor_margin = 0`) many do (0 and 43
+/// of 400); a crack cut 2.5–6 mm below the binder, 3–12 mm wide, a V or a box, is found as
+/// often as without the test.
+#[test]
+fn gaps_between_stones_are_not_cracks_but_cracks_below_the_binder_are() {
+    let mut rng = Rng(0x57_0E5);
+    let off = DetectorConfig {
+        min_floor_margin: 0.0,
+        ..DetectorConfig::default()
+    };
+    let (mut with, mut without) = (0, 0);
+    let cases = 400;
+    for _ in 0..cases {
+        let h = stones_on_binder(&mut rng);
+        with += detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+            .is_some() as usize;
+        without += detect(&off, &h, SPACING).unwrap().crack().is_some() as usize;
+    }
+    eprintln!(
+        "crack-free stones: {with} of {cases} read a crack, {without} without the floor test"
+    );
+    assert!(with * 100 <= cases, "{with} of {cases} false cracks");
+    assert!(
+        without >= 5 * with.max(2),
+        "the test is no test: {without} without it"
+    );
+
+    let (mut found, mut found_off) = (0, 0);
+    for k in 0..cases {
+        let mut h = stones_on_binder(&mut rng);
+        let (w, d) = (3.0 + 9.0 * rng.uniform(), 2.5 + 3.5 * rng.uniform());
+        let centre = (2.0 * rng.uniform() - 1.0) * (30.0 - w);
+        let n = h.len();
+        for (i, v) in h.iter_mut().enumerate() {
+            let u = ((i as f64 - (n - 1) as f64 / 2.0) * SPACING - centre) / (0.5 * w);
+            if u.abs() < 1.0 {
+                // Cut from the binder's level down, whatever stood there.
+                let floor = if k % 2 == 0 { -d * (1.0 - u.abs()) } else { -d };
+                *v = (*v).min(floor as f32 + 0.05 * rng.gauss() as f32);
+            }
+        }
+        if let Some(c) = detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            found += ((c.offset_mm - centre).abs() <= (0.5 * w).max(1.5)) as usize;
+        }
+        if let Some(c) = detect(&off, &h, SPACING).unwrap().crack() {
+            found_off += ((c.offset_mm - centre).abs() <= (0.5 * w).max(1.5)) as usize;
+        }
+    }
+    eprintln!(
+        "cracks below the binder: {found} of {cases} found, {found_off} without the floor test"
+    );
+    // On this texture the detector itself is weak (about half are read within tolerance,
+    // `docs/results.md`); the floor test must not make it weaker.
+    assert!(
+        found + cases / 100 >= found_off,
+        "{found} of {cases} cracks found, {found_off} without the floor test"
+    );
+}
+
+/// A crack between a pothole's edge and the end of the view, on the high side: the floor
+/// test does not judge it from the low road beyond the step (judged so, 63 of these 100
+/// are found against 90 without the test, and 9 of 400 `pothole-step` profiles were lost).
+#[test]
+fn a_crack_between_a_pothole_edge_and_the_end_of_the_view_is_found() {
+    let mut rng = Rng(0xB07);
+    let (mut found, mut found_off) = (0, 0);
+    for _ in 0..100 {
+        let mut h = surface(&base(0.2 + 0.2 * rng.uniform()), &mut rng);
+        let step_at = 15.0 + 5.0 * rng.uniform();
+        let drop = 5.0 + 5.0 * rng.uniform();
+        let n = h.len();
+        for (i, v) in h.iter_mut().enumerate() {
+            if (i as f64 - (n - 1) as f64 / 2.0) * SPACING < step_at {
+                *v -= drop as f32;
+            }
+        }
+        let (w, d) = (3.0 + 5.0 * rng.uniform(), 2.0 + 4.0 * rng.uniform());
+        let centre = 0.5 * (step_at + 37.5);
+        cut_crack(&mut h, SPACING, centre, w.min(37.5 - step_at - 6.0), d);
+        if let Some(c) = detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            found += ((c.offset_mm - centre).abs() <= 1.5_f64.max(0.5 * w)) as usize;
+        }
+        let off = DetectorConfig {
+            min_floor_margin: 0.0,
+            ..DetectorConfig::default()
+        };
+        if let Some(c) = detect(&off, &h, SPACING).unwrap().crack() {
+            found_off += ((c.offset_mm - centre).abs() <= 1.5_f64.max(0.5 * w)) as usize;
+        }
+    }
+    eprintln!("beside a pothole's edge: {found} of 100, {found_off} without the floor test");
+    assert!(
+        found + 1 >= found_off,
+        "{found} of 100 cracks beside a pothole's edge found, {found_off} without the floor test"
+    );
 }

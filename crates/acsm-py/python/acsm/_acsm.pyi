@@ -93,6 +93,7 @@ def detect_crack(
     min_width_mm: Optional[float] = None,
     max_width_mm: Optional[float] = None,
     spike_points: Optional[int] = None,
+    min_floor_margin: Optional[float] = None,
 ) -> Optional[Crack]:
     """The LSS crack detector on one profile; None for no crack.
 
@@ -104,7 +105,11 @@ def detect_crack(
     morphological top-hat and a multi-scale notch, issue #16), "gradient" (per-point edges,
     before issue #16) and "report" (§3.2's rule as written). Every parameter is checked:
     ValueError names the one out of range. Runs of up to `spike_points` (default 4) points
-    are spikes: a crack must be wider (0.73 mm at 512 points over 75 mm).
+    are spikes: a crack must be wider (0.73 mm at 512 points over 75 mm). A groove reading's
+    deepest point lies below the road's floor — the level only the deepest 5 % of the rest of
+    the profile reach — by `min_floor_margin` (default 0.2, 0 = off) of the road's 5–95 %
+    height range: a gap between two stones of a coarse texture reaches only the binder that
+    the texture shows elsewhere.
     """
 
 class ReportLaw:
