@@ -25,15 +25,17 @@
 //!    notches on this profile (their spread, away from what stands out, and the next best
 //!    valley): texture is deep only over its correlation length, a crack over its whole
 //!    width, so the averaging sets the two apart where a test of the deepest point cannot;
-//! 5. the strongest notch scoring at least `min_score` is examined: its walls are where T
-//!    crosses halfway down the notch's mean (walking out across floor bumps of 2 points),
-//!    placed on the undespiked profile; its floor must lie `min_depth_rms` RMS heights of the
-//!    road beside it (about a line on each side) and `min_depth_mm` below that road (a sealed
-//!    crack's smooth band is level with the road; a hollow between stones is shallow), its
-//!    deepest point below the road's floor — the level only the deepest 5 % of the rest of
-//!    the profile reach — by `min_floor_margin` of the road's 5–95 % spread (a gap between
-//!    two stones of a coarse texture reaches only the binder the texture shows elsewhere;
-//!    a crack is cut below it: see `below_the_floor`), and its width at half depth within
+//! 5. the strongest notch scoring at least `min_score` (or 0.8 of it if its floor lies
+//!    four times as far below the road's floor as the floor test below asks) is
+//!    examined: its walls are where T crosses halfway down the notch's mean (walking
+//!    out across floor bumps of 2 points), placed on the undespiked profile; its floor
+//!    must lie `min_depth_rms` RMS heights of the road beside it (about a line on each
+//!    side) and `min_depth_mm` below that road (a sealed crack's smooth band is level
+//!    with the road; a hollow between stones is shallow), its deepest point below the
+//!    road's floor — the level only the deepest 5 % of the rest of the profile reach —
+//!    by `min_floor_margin` of the road's 5–95 % spread (a gap between two stones of a
+//!    coarse texture reaches only the binder the texture shows elsewhere; a crack is
+//!    cut below it: see `below_the_floor`), and its width at half depth within
 //!    `min_width_mm..max_width_mm`;
 //! 6. its centre is the midpoint of the two crossings, interpolated between points: exact for
 //!    any symmetric cross-section, and on a vertical wall as sharp as the sampling.
@@ -818,10 +820,20 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     // floor's from its centre, and the crack's walls where the depression crosses halfway
     // between them, found at full resolution outward from the deepest point of the centre.
     for nt in notches.iter() {
-        if !(nt.z as f64 >= cfg.min_score) {
+        if !(nt.z as f64 >= DEEP_SCORE_SHARE * cfg.min_score) {
+            break;
+        }
+        // Under `min_score` (down to DEEP_SCORE_SHARE of it) a notch is read only if its
+        // floor lies deep below the road's, and never against an end of the view.
+        // (Without the floor test, `min_floor_margin = 0`, there is no such evidence.)
+        let weak = !(nt.z as f64 >= cfg.min_score);
+        if weak && !(cfg.min_floor_margin > 0.0) {
             break;
         }
         if nt.side != Side::Inner {
+            if weak {
+                continue;
+            }
             match cut_by_the_view(cfg, q, o, orig, nt, spacing_mm, step, tilt, &mut dec) {
                 Some(c) => return Detection::Crack(c),
                 None => continue,
@@ -934,7 +946,8 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         if !(floor - road >= cfg.min_depth_mm && floor - road >= cfg.min_depth_rms * rms) {
             continue;
         }
-        if !below_the_floor(cfg, q, o, lo, hi, step, tilt, &mut dec) {
+        let times = if weak { DEEP_FLOOR } else { 1.0 };
+        if !below_the_floor(cfg, q, o, lo, hi, step, tilt, times, &mut dec) {
             continue;
         }
 
@@ -944,7 +957,11 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
             offset_mm: (centre - (n - 1) as f64 * 0.5) * spacing_mm,
             width_mm,
             depth_mm: depth,
-            confidence: confidence(nt.z as f64),
+            confidence: if weak {
+                DEEP_CONFIDENCE
+            } else {
+                confidence(nt.z as f64)
+            },
             score: nt.z as f64,
             roughness_mm: rms,
         });
@@ -952,6 +969,16 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     Detection::NoCrack(NoCrack::NoEdgePair)
 }
 
+/// A notch scoring less than `min_score` but at least this share of it is still read when
+/// its floor lies [`DEEP_FLOOR`] times `min_floor_margin` below the road's floor: evidence
+/// of its own, which a texture's valley seldom gives (issue #16: shallow V grooves on dense
+/// texture score 1–2.5, their notch's mean shared with the texture's valleys of that width).
+/// Chosen on development seeds 1–400 among 0.7–0.9 and 2–5 (`docs/results.md`).
+const DEEP_SCORE_SHARE: f64 = 0.8;
+const DEEP_FLOOR: f32 = 4.0;
+/// The confidence of such a reading: 150 of the 160 read on the development seeds were the
+/// crack, at every score between (`--calibrate` of `detector_families` checks it).
+const DEEP_CONFIDENCE: f64 = 0.94;
 /// Points of road the floor test needs on a side to judge from it.
 const FLOOR_ROAD: usize = 32;
 /// Bins of the floor test's histograms (their quantiles are good to a 128th of the range).
@@ -988,9 +1015,10 @@ fn below_the_floor(
     hi: usize,
     step: Option<(usize, f32)>,
     tilt: f32,
+    times: f32,
     scratch: &mut [f32],
 ) -> bool {
-    let margin = cfg.min_floor_margin as f32;
+    let margin = cfg.min_floor_margin as f32 * times;
     if !(margin > 0.0) {
         return true;
     }
@@ -1299,7 +1327,7 @@ fn cut_by_the_view(
     if !(depth >= 2.0 * cfg.min_depth_mm && depth >= 2.0 * cfg.min_depth_rms * rms) {
         return None;
     }
-    if !below_the_floor(cfg, q, o, lo, hi, step, tilt, scratch) {
+    if !below_the_floor(cfg, q, o, lo, hi, step, tilt, 1.0, scratch) {
         return None;
     }
     let deepest = (lo.max(1)..=hi.min(n - 2))

@@ -716,8 +716,8 @@ fn stones_on_binder(rng: &mut Rng) -> Vec<f32> {
 /// Issue #16's coarse textures: a gap between two stones reaches only the binder, which the
 /// texture shows elsewhere; a crack is cut below it. With the floor test (default) almost no
 /// crack-free profile reads a crack, without it (`min_floor_margin = 0`) many do (0 and 43
-/// of 400); a crack cut 2.5–6 mm below the binder, 3–12 mm wide, a V or a box, is found as
-/// often as without the test.
+/// of 400); of cracks cut 2.5–6 mm below the binder, 3–12 mm wide, V or box, 299 of 400 are
+/// found, 183 without the test (the notches it lets read below `min_score`).
 #[test]
 fn gaps_between_stones_are_not_cracks_but_cracks_below_the_binder_are() {
     let mut rng = Rng(0x57_0E5);
