@@ -17,7 +17,7 @@ fn main() {
         .get(2)
         .map(|p| std::io::BufWriter::new(std::fs::File::create(p).expect("raw file")));
     println!(
-        "family,seed,outcome,offset,width,depth,score,confidence,roughness,t_offset,t_width,t_depth,t_rms"
+        "family,seed,outcome,offset,width,depth,score,confidence,roughness,t_offset,t_width,t_depth,t_rms,section"
     );
     for fam in FAMILIES.iter() {
         for seed in first..first + count {
@@ -40,7 +40,7 @@ fn main() {
             let c = d.crack();
             let t = case.truth;
             println!(
-                "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{:?}",
                 fam.name,
                 seed,
                 tag,
@@ -54,6 +54,7 @@ fn main() {
                 t.map_or(f64::NAN, |t| t.width_mm),
                 t.map_or(f64::NAN, |t| t.depth_mm),
                 case.scan.roughness_mm,
+                case.scan.section,
             );
         }
     }
