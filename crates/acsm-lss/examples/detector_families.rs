@@ -9,7 +9,8 @@
 //! `--scores` the quantiles of the score of right and wrong readings per family.
 
 use acsm_core::detector::{DetectorConfig, Method};
-use acsm_lss::families::{FAMILIES, Figures, Kind, evaluate};
+use acsm_lss::emulator::Section;
+use acsm_lss::families::{FAMILIES, Family, Figures, Kind, evaluate};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -81,6 +82,19 @@ fn main() {
             errors,
             wrong
         );
+    }
+    // The first goal is of V and U grooves (slope ≥ 0.2, depth ≥ 3× the texture's
+    // RMS, as every crack family makes them) on every texture: the families with a random
+    // section, split by it.
+    println!("\n| texture (family) | V grooves | U grooves |\n|---|---|---|");
+    for name in ["dense", "open-graded", "chip-seal"] {
+        let fam = Family::by_name(name).expect("a family");
+        let cfg = DetectorConfig::default();
+        let rate = |section: Section| {
+            let f = evaluate(fam, &cfg, first, profiles, |c| c.scan.section == section);
+            format!("{:.1} % of {}", 100.0 * f.hit_rate(), f.profiles)
+        };
+        println!("| {name} | {} | {} |", rate(Section::V), rate(Section::U));
     }
     if args.iter().any(|a| a == "--scores") {
         // Score quantiles of the groove detector's readings: the crack's, and the others'.
