@@ -1083,9 +1083,6 @@ fn below_the_floor(
         tilt == 0.0,
         scratch,
     );
-    // The tilt fitted to the tops of a coarse texture is often its stones' heights, not the
-    // road's: the floor is judged as it lies unless the tilt exceeds the road's own relief
-    // (a roll, a cross slope).
     if tilt == 0.0 {
         return clears;
     }
