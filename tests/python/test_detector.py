@@ -73,15 +73,16 @@ def test_two_adjacent_outliers_are_not_a_crack():
 
 
 @pytest.mark.parametrize(
-    "stones, gap", [((-6.0, 6.0), 0.0), ((-3.0, 16.0, 24.0, 36.0), 6.5)]
+    "stones, radius, gap",
+    [((-6.0, 6.0), 5.0, 0.0), ((-3.0, 16.0, 24.0, 36.0), 6.0, 6.5)],
 )
-def test_a_gap_between_stones_is_no_crack_unless_the_floor_test_is_off(stones, gap):
+def test_a_gap_between_stones_is_no_crack_unless_the_floor_test_is_off(stones, radius, gap):
     # Rounded stones 3 mm high and 10-12 mm wide on a flat binder (seen on the left): by
     # shape the gap between two of them is a crack; its floor is the binder.
     x = (np.arange(512) - 255.5) * SPACING
     h = np.zeros(512)
     for centre in stones:
-        u = (x - centre) / (5.0 if gap == 0.0 else 6.0)
+        u = (x - centre) / radius
         h = np.maximum(h, 3.0 * np.sqrt(np.clip(1.0 - u * u, 0.0, None)))
     h += np.random.default_rng(7).normal(0.0, 0.05, 512)
     assert acsm.detect_crack(h, SPACING) is None

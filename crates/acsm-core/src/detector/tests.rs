@@ -771,8 +771,7 @@ fn gaps_between_stones_are_not_cracks_but_cracks_below_the_binder_are() {
     eprintln!(
         "cracks below the binder: {found} of {cases} found, {found_off} without the floor test"
     );
-    // On this texture the detector itself is weak (about half are read within tolerance,
-    // `docs/results.md`); the floor test must not make it weaker.
+    // The floor test (and the deep notches it admits) must not cost this texture's cracks.
     assert!(
         found + cases / 100 >= found_off,
         "{found} of {cases} cracks found, {found_off} without the floor test"
@@ -785,6 +784,10 @@ fn gaps_between_stones_are_not_cracks_but_cracks_below_the_binder_are() {
 #[test]
 fn a_crack_between_a_pothole_edge_and_the_end_of_the_view_is_found() {
     let mut rng = Rng(0xB07);
+    let off = DetectorConfig {
+        min_floor_margin: 0.0,
+        ..DetectorConfig::default()
+    };
     let (mut found, mut found_off) = (0, 0);
     for _ in 0..100 {
         let mut h = surface(&base(0.2 + 0.2 * rng.uniform()), &mut rng);
@@ -805,10 +808,6 @@ fn a_crack_between_a_pothole_edge_and_the_end_of_the_view_is_found() {
         {
             found += ((c.offset_mm - centre).abs() <= 1.5_f64.max(0.5 * w)) as usize;
         }
-        let off = DetectorConfig {
-            min_floor_margin: 0.0,
-            ..DetectorConfig::default()
-        };
         if let Some(c) = detect(&off, &h, SPACING).unwrap().crack() {
             found_off += ((c.offset_mm - centre).abs() <= 1.5_f64.max(0.5 * w)) as usize;
         }
