@@ -91,7 +91,10 @@ impl Dialect {
 /// and no reading is ever used; a reply out of turn can only be used if it is between two
 /// and three timeouts old and an on-time probation reply came before it, and the
 /// controller's silence budget (`link.max_lss_timeouts` timeouts without a usable reading,
-/// in `acsm-rps`) ends the run first in every other case.
+/// in `acsm-rps`) ends the run first in every other case. That bound rests on the line
+/// keeping its bytes in order, as a serial line does: an LSS that let a later reply
+/// overtake an earlier one (a sender with two queues) could land a reply of any age alone in
+/// a window, and no rule on timing can tell it from the right one.
 #[derive(Clone, Debug)]
 pub struct ControllerLink {
     dialect: Dialect,
@@ -597,6 +600,9 @@ mod tests {
 
     /// A reading the controller end used: when it asked, and the request the byte truly
     /// answered (`None`: it was noise).
+    /// One byte's time on the line at 4800 baud (10 bits: 2.08 ms), whole ms.
+    const BYTE_MS: u64 = 2;
+
     #[derive(Debug)]
     struct Used {
         asked_at: u64,
@@ -607,9 +613,11 @@ mod tests {
     /// A model LSS PC on a line that delays its bytes and adds noise, against the controller
     /// end run as `acsm follow` runs it (ask whenever allowed, look every ms). The LSS scans
     /// every 30 ms and answers the latest request it has (a pending flag, §3.3.2) 7 ms after
-    /// a scan; its k-th byte reaches the controller `late(k)` ms after that; `noise(t)`
-    /// bytes of noise arrive at t. Returns the readings used and when the silence budget
-    /// ran out, if it did (the run stops there, as the controller does).
+    /// a scan; its k-th byte reaches the controller `late(k)` ms after that, but never
+    /// before the byte sent ahead of it has (a serial line is first in, first out: one
+    /// byte, 10 bits at 4800 baud, takes 2 ms); `noise(t)` bytes of noise arrive at t.
+    /// Returns the readings used and when the silence budget ran out, if it did (the run
+    /// stops there, as the controller does).
     fn bench(
         ms_total: u64,
         mut late: impl FnMut(u64) -> u64,
@@ -622,10 +630,13 @@ mod tests {
         let mut held = None;
         let mut used = std::vec::Vec::new();
         let mut k = 0;
+        let mut last_reply_at = 0;
         for now in 0..ms_total {
             if now % 30 == 0 {
                 if let Some(req) = pending.take() {
-                    line.push((now + 7 + late(k), 0x10, Some(req)));
+                    let at = (now + 7 + late(k)).max(last_reply_at + BYTE_MS);
+                    line.push((at, 0x10, Some(req)));
+                    last_reply_at = at;
                     k += 1;
                 }
             }
