@@ -316,6 +316,12 @@ pub struct SupervisorConfig {
     /// turn let through (2.0: 63°); `inf` turns the gate off.
     pub plausible_jump_mm: f64,
     pub plausible_slope: f64,
+    /// Modes 1 and 3, following on with the LSS alone past the ICU path's end: when the
+    /// crack is lost there it ended, and the tool goes on to its end — halfway from the
+    /// last crack point seen to the scan line of the first profile without it — before
+    /// `end_crack`. Off, the job ends where the tool stands, which a coast shorter than the
+    /// lookahead leaves short of the end by the difference.
+    pub finish_at_crack_end: bool,
 }
 
 impl Default for SupervisorConfig {
@@ -338,6 +344,7 @@ impl Default for SupervisorConfig {
             max_backtrack_mm: 25.0,
             plausible_jump_mm: 6.0,
             plausible_slope: 2.0,
+            finish_at_crack_end: true,
         }
     }
 }
@@ -455,6 +462,8 @@ pub struct Supervisor {
     tracker: PathTracker,
     /// Following cycles in a row without progress along the job.
     stalled: u32,
+    /// How far along the job the tool had got when it last made progress (see `follow`).
+    stall_mark: Option<f64>,
     /// The farthest following target along the job (see `not_behind`).
     furthest: Option<f64>,
     /// The farthest target of any kind along the job since the slide's path began (see
@@ -495,6 +504,7 @@ impl Supervisor {
             path: PlannedPath::default(),
             tracker: PathTracker::new(cfg.tracker, &Pose::default()),
             stalled: 0,
+            stall_mark: None,
             furthest: None,
             slide_furthest: None,
             hint_tool: 0,
@@ -567,6 +577,7 @@ impl Supervisor {
             self.gate = None;
             self.gate_candidate = None;
             self.gate_refused = 0;
+            self.stall_mark = None;
         }
         self.phase = to;
         t

@@ -208,6 +208,7 @@ impl RpsConfig {
             corner_sweep: s.corner_sweep,
             plausible_jump_mm: s.plausible_jump_mm,
             plausible_slope: s.plausible_slope,
+            finish_at_crack_end: s.finish_at_crack_end,
             max_backtrack_mm: (self.limits.monotonic_tolerance_mm - 5.0).max(0.0),
         })
     }
@@ -586,6 +587,9 @@ pub struct SupervisorSection {
     /// reading taken; farther is no crack (issue #11; `docs/design.md`).
     pub plausible_jump_mm: f64,
     pub plausible_slope: f64,
+    /// Modes 1 and 3 following past the path's end with the LSS alone: when the crack is
+    /// lost there, go on to where it ended (true), or end where the tool stands.
+    pub finish_at_crack_end: bool,
 }
 
 impl Default for SupervisorSection {
@@ -604,6 +608,7 @@ impl Default for SupervisorSection {
             corner_sweep: d.corner_sweep,
             plausible_jump_mm: d.plausible_jump_mm,
             plausible_slope: d.plausible_slope,
+            finish_at_crack_end: d.finish_at_crack_end,
         }
     }
 }

@@ -24,6 +24,7 @@ impl Supervisor {
         self.gate = None;
         self.gate_candidate = None;
         self.gate_refused = 0;
+        self.stall_mark = None;
     }
 
     pub(super) fn follow(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
@@ -226,17 +227,38 @@ impl Supervisor {
 
     /// Mode 2: the path-memory tracker.
     pub(super) fn follow_lss(&mut self, c: &Cycle, offset: Option<f64>) -> Step {
+        if self.past_end() {
+            // Where the crack was last seen and the scan line of the first profile without
+            // it: its end lies between (see `finish_at_crack_end`).
+            let look = self.cfg.tracker.lookahead_mm;
+            match offset.filter(|o| o.abs() < self.cfg.tracker.saturation_mm) {
+                Some(o) => {
+                    self.last_crack = Some(c.sensed_at.at(look, o));
+                    self.first_empty_scan = None;
+                }
+                None if self.last_crack.is_some() && self.first_empty_scan.is_none() => {
+                    self.first_empty_scan = Some(c.sensed_at.at(look, 0.0));
+                }
+                None => {}
+            }
+        }
         let mut s = self.tracker.step(&c.sensed_at, offset, &c.from);
         s.target = self.not_behind(s.target);
         // Held back for several cycles without turning: the tracker is misled; search.
-        let progress = (s.target.position() - c.from.position()).dot(&self.job_direction());
+        // Progress is net, from where the tool last got on: targets that go to and fro
+        // between two points (a tracker caught in a limit cycle) make none, and a move
+        // forward followed by one back must not reset the count.
+        let along = s.target.position().dot(&self.job_direction());
+        let mark = *self
+            .stall_mark
+            .get_or_insert(c.from.position().dot(&self.job_direction()));
         let turning = matches!(s.state, TrackState::Turning { .. });
-        self.stalled = if progress < 0.1 * self.cfg.tracker.step_mm && !turning && !self.past_end()
-        {
-            self.stalled + 1
+        if along - mark >= 0.1 * self.cfg.tracker.step_mm || turning || self.past_end() {
+            self.stalled = 0;
+            self.stall_mark = Some(along.max(mark));
         } else {
-            0
-        };
+            self.stalled += 1;
+        }
         if self.stalled >= STALL_CYCLES {
             self.stalled = 0;
             self.last_offset_mm = self.tracker.last_offset_mm();
@@ -244,6 +266,12 @@ impl Supervisor {
         }
         let lost = s.state == TrackState::Lost;
         let past_end = self.past_end();
+        if past_end && lost && self.cfg.finish_at_crack_end {
+            // Past the path's end the LSS alone shows where the crack ends.
+            if let Some(end) = self.lss_crack_end(c.from.position(), &c.from) {
+                return self.finish_lss(end, Reason::CrackEnded);
+            }
+        }
         if (past_end && lost) || (!past_end && self.near_end(&c.from, &c.sensed_at, lost)) {
             return self.end_of_crack(c);
         }
@@ -259,6 +287,27 @@ impl Supervisor {
         Step {
             detail,
             ..Step::of(Command::Move(s.target))
+        }
+    }
+
+    /// Following with the LSS alone: where the crack ended, if that lies ahead of `from` —
+    /// halfway from the last crack point seen to the scan line of the first profile without
+    /// it, measured along `sensing`'s heading (the scan lines lie across it), headed the way
+    /// the crack ran.
+    pub(super) fn lss_crack_end(&self, from: Point, sensing: &Pose) -> Option<Pose> {
+        let last = self.last_crack?;
+        let end = crack_end(last, self.first_empty_scan, sensing);
+        let heading = self.tracker.direction_rad();
+        ((end - from).dot(&self.job_direction()) > 2.0).then(|| Pose::new(end.x, end.y, heading))
+    }
+
+    /// The move to the crack's end `end`, then the end of the job.
+    pub(super) fn finish_lss(&mut self, end: Pose, reason: Reason) -> Step {
+        let t = self.go(Phase::Finishing { then: None }, reason);
+        Step {
+            transition: Some(t),
+            detail: Detail::PastThePath,
+            ..Step::of(Command::Move(end))
         }
     }
 
@@ -328,7 +377,14 @@ impl Supervisor {
                     self.first_empty_scan = Some(c.sensed_at.at(cfg.tracker.lookahead_mm, 0.0));
                 }
                 self.coast_mm += cfg.tracker.step_mm;
-                if self.coast_mm > cfg.tracker.max_coast_mm {
+                // Within a lookahead and a coast of the path's end the walk goes on to it:
+                // there the path is what knows where the crack ends (the VSS saw it), and
+                // a crack that turned out of view near its end is not seen again from the
+                // corner — the scan line sweeps a circle a lookahead round it, and the
+                // rest lies inside.
+                let left = self.path.length_mm() - here.arc_mm;
+                let near_the_end = left <= cfg.tracker.lookahead_mm + cfg.tracker.max_coast_mm;
+                if self.coast_mm > cfg.tracker.max_coast_mm && !near_the_end {
                     // The scan line past the path's end: the crack ended under it. Short of
                     // it, the corner sweep tells a turn from an end (and finishes if nothing
                     // turns near the end).

@@ -742,3 +742,90 @@ fn three_implausible_readings_in_a_row_are_a_gap() {
     );
     assert!(log.following_error.iter().all(|&e| e < 0.5));
 }
+
+/// Waypoints every 10 mm along a polyline, headed along it (a VSS path that saw the crack
+/// as it is).
+fn path_on(crack: &[Point]) -> Vec<Waypoint> {
+    let mut out = Vec::new();
+    for w in crack.windows(2) {
+        let d = w[1] - w[0];
+        let n = (d.norm() / 10.0).ceil() as usize;
+        for k in 0..n {
+            let p = w[0] + d * (k as f64 / n as f64);
+            out.push(Waypoint {
+                x_mm: p.x,
+                y_mm: p.y,
+                heading_rad: libm::atan2(d.y, d.x),
+            });
+        }
+    }
+    let (a, b) = (crack[crack.len() - 2], crack[crack.len() - 1]);
+    out.push(Waypoint {
+        x_mm: b.x,
+        y_mm: b.y,
+        heading_rad: libm::atan2(b.y - a.y, b.x - a.x),
+    });
+    out
+}
+
+/// Near the path's end a crack that turns out of view is not looked for from the corner —
+/// the rest of it lies inside the circle the sweep's scan line draws round the corner, a
+/// lookahead out, and is never seen — the walk goes on along the path, which saw the turn,
+/// to its end. Here the crack turns 60° 30 mm before its end; Modes 1 and 3 finish within
+/// a few mm of that end, with no search.
+#[test]
+fn near_the_paths_end_a_crack_that_turns_out_of_view_is_finished_along_the_path() {
+    let t = 60f64.to_radians();
+    let corner = Point::new(560.0, 0.0);
+    let end = corner + Point::new(libm::cos(t), libm::sin(t)) * 30.0;
+    let world = World {
+        crack: std::vec![Point::new(-200.0, 0.0), corner, end],
+    };
+    for coast in [40.0, 60.0] {
+        for mode in [Mode::PathVerified, Mode::LssWithVssDirection] {
+            let mut c = cfg(mode);
+            c.tracker.max_coast_mm = coast;
+            let mut sup = Supervisor::new(c);
+            sup.path_received(&path_on(&[Point::new(0.0, 0.0), corner, end]))
+                .unwrap();
+            let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 3000, |_, _| {
+                None
+            });
+            assert_eq!(sup.state(), State::Ended(End::EndOfCrack), "{mode:?}");
+            assert_eq!(sup.searches, 0, "{mode:?}: {:?}", log.reasons());
+            let last = log.targets.last().unwrap().position();
+            assert!(
+                (last - end).norm() < 5.0,
+                "{mode:?}, coast {coast}: {last:?} against {end:?}"
+            );
+        }
+    }
+}
+
+/// Past the path's end the LSS alone shows where the crack ends, and the tool goes on to
+/// it — halfway between the last crack point seen and the first empty scan — whatever the
+/// coast: a coast shorter than the lookahead used to leave it short by the difference.
+#[test]
+fn past_the_paths_end_the_tool_finishes_at_the_cracks_end_whatever_the_coast() {
+    let world = World {
+        crack: std::vec![Point::new(-200.0, 0.0), Point::new(1000.0, 0.0)],
+    };
+    for coast in [30.0, 60.0] {
+        for mode in [Mode::PathVerified, Mode::LssWithVssDirection] {
+            let mut c = cfg(mode);
+            c.tracker.max_coast_mm = coast;
+            let mut sup = Supervisor::new(c);
+            sup.path_received(&path_along(0.0, 0.0, 700.0)).unwrap();
+            let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 3000, |_, _| {
+                None
+            });
+            assert_eq!(sup.state(), State::Ended(End::EndOfCrack), "{mode:?}");
+            let last = log.targets.last().unwrap();
+            // Scans 14 mm apart: the end is known to 7 mm.
+            assert!(
+                last.x_mm > 1000.0 - 8.0 && last.x_mm < 1000.0 + 15.0,
+                "{mode:?}, coast {coast}: {last:?}"
+            );
+        }
+    }
+}

@@ -547,3 +547,21 @@ fn the_reports_mode_3_follows_with_the_vss_heading() {
         Err(SimError::ReportLawMode(1))
     ));
 }
+
+/// A tracker caught in a limit cycle — its targets going to and fro between two points a
+/// few mm apart, each cycle a little progress forward or back — is stalled, and searches
+/// (recorded: `rough` seed 70, Mode 2, a 35 mm coast; the sweep put the tool on the crack
+/// beyond a kink and the targets alternated between (254, −116) and (256, −118) mm until the
+/// 16 s timeout). The stall count now measures net progress along the job.
+#[test]
+fn a_tracker_going_to_and_fro_is_stalled_not_left_to_time_out() {
+    let (crack, _) = scenario::build("rough", 70).unwrap();
+    let mut cfg = SimConfig::default()
+        .with_toml("[law]\nmax_coast_mm = 35\n")
+        .unwrap();
+    scenario::configure("rough", 70, &mut cfg);
+    let out = run(&crack, &cfg, 70, &mut NoRecorder).unwrap();
+    let s = &out.summary;
+    assert!(!matches!(s.end, EndReason::Timeout), "{s:?}");
+    assert!(s.followed_mm > 0.9 * s.crack_length_mm, "{s:?}");
+}
