@@ -771,9 +771,11 @@ fn gaps_between_stones_are_not_cracks_but_cracks_below_the_binder_are() {
     eprintln!(
         "cracks below the binder: {found} of {cases} found, {found_off} without the floor test"
     );
-    // The floor test (and the deep notches it admits) must not cost this texture's cracks.
+    // The floor test and the deep notches it admits find this texture's cracks: most of
+    // them (299 of 400 when written), and a fifth of the cases more than without the test
+    // (183), where the stones' gaps compete with them.
     assert!(
-        found + cases / 100 >= found_off,
+        found * 10 >= cases * 7 && found >= found_off + cases / 5,
         "{found} of {cases} cracks found, {found_off} without the floor test"
     );
 }
