@@ -136,6 +136,8 @@ pub enum Reason {
     SearchedBothSides,
     SearchLimit,
     EndOfPath,
+    /// The corner sweep found no turn: the coast's second stage (`coast_after_sweep_mm`).
+    NoTurnAtCorner,
 }
 
 impl Reason {
@@ -156,6 +158,7 @@ impl Reason {
             Reason::SearchedBothSides => "searched both sides",
             Reason::SearchLimit => "too many searches",
             Reason::EndOfPath => "last point reached",
+            Reason::NoTurnAtCorner => "no turn at the corner: coasting on",
         }
     }
 }
@@ -322,6 +325,13 @@ pub struct SupervisorConfig {
     /// `end_crack`. Off, the job ends where the tool stands, which a coast shorter than the
     /// lookahead leaves short of the end by the difference.
     pub finish_at_crack_end: bool,
+    /// A coast in two stages: after a corner sweep that found no turn, coast on this much
+    /// farther (Mode 2 along the crack's last line, Modes 1 and 3 along the path) before the
+    /// lateral search (mm; 0: none). With the first stage (`max_coast_mm`, 40 mm) shorter
+    /// than the lookahead, the tool never runs past the last crack point seen before the
+    /// sweep has looked for a turn there, and a gap longer than it is still crossed
+    /// (`docs/design.md`, "The coast in two stages").
+    pub coast_after_sweep_mm: f64,
 }
 
 impl Default for SupervisorConfig {
@@ -345,6 +355,7 @@ impl Default for SupervisorConfig {
             plausible_jump_mm: 6.0,
             plausible_slope: 2.0,
             finish_at_crack_end: true,
+            coast_after_sweep_mm: 30.0,
         }
     }
 }
@@ -366,6 +377,9 @@ struct Sweep {
 
 /// Following cycles without progress before the supervisor searches.
 const STALL_CYCLES: u32 = 6;
+
+/// Most cycles the coast after a sweep waits at its end for the tool.
+const SETTLE_CYCLES: u32 = 100;
 
 /// Mode 3's memory: where the scan line crossed the crack, as (arc along the path, lateral
 /// deviation), oldest first, plus the world point to re-locate on a new path.
@@ -462,6 +476,10 @@ pub struct Supervisor {
     tracker: PathTracker,
     /// Following cycles in a row without progress along the job.
     stalled: u32,
+    /// Mode 2: the coast after a corner sweep is under way (the next loss searches sideways).
+    coasting_on: bool,
+    /// Cycles waited at that coast's end for the tool to reach its last setpoint.
+    settle: u32,
     /// How far along the job the tool had got when it last made progress (see `follow`).
     stall_mark: Option<f64>,
     /// The farthest following target along the job (see `not_behind`).
@@ -504,6 +522,8 @@ impl Supervisor {
             path: PlannedPath::default(),
             tracker: PathTracker::new(cfg.tracker, &Pose::default()),
             stalled: 0,
+            coasting_on: false,
+            settle: 0,
             stall_mark: None,
             furthest: None,
             slide_furthest: None,

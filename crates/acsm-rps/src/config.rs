@@ -209,6 +209,7 @@ impl RpsConfig {
             plausible_jump_mm: s.plausible_jump_mm,
             plausible_slope: s.plausible_slope,
             finish_at_crack_end: s.finish_at_crack_end,
+            coast_after_sweep_mm: self.law.coast_after_sweep_mm,
             max_backtrack_mm: (self.limits.monotonic_tolerance_mm - 5.0).max(0.0),
         })
     }
@@ -245,6 +246,13 @@ impl RpsConfig {
                 0.0,
                 1000.0,
                 "0 to 1000 mm",
+            ),
+            (
+                "law.coast_after_sweep_mm",
+                w.coast_after_sweep_mm,
+                0.0,
+                1000.0,
+                "0 (none) to 1000 mm",
             ),
             (
                 "law.max_turn_per_step_deg",
@@ -465,6 +473,9 @@ pub struct LawConfig {
     pub step_mm: f64,
     pub fit_span_mm: f64,
     pub max_coast_mm: f64,
+    /// After a corner sweep that found no turn, coast on this much farther (mm; 0: none)
+    /// before the lateral search: a coast in two stages, the sweep between (`docs/design.md`).
+    pub coast_after_sweep_mm: f64,
     pub max_turn_per_step_deg: f64,
     /// Tracker: a newest segment this far (deg) off the fitted direction is a kink.
     pub kink_deg: f64,
@@ -500,6 +511,7 @@ impl Default for LawConfig {
             step_mm: t.step_mm,
             fit_span_mm: t.fit_span_mm,
             max_coast_mm: t.max_coast_mm,
+            coast_after_sweep_mm: SupervisorConfig::default().coast_after_sweep_mm,
             max_turn_per_step_deg: t.max_turn_per_step_deg,
             kink_deg: t.kink_deg,
             turn_slowdown: t.turn_slowdown,

@@ -71,7 +71,7 @@ impl Default for TrackerConfig {
             lookahead_mm: 50.0,
             step_mm: 14.0,
             fit_span_mm: 20.0,
-            max_coast_mm: 60.0,
+            max_coast_mm: 40.0,
             min_point_spacing_mm: 2.0,
             max_turn_per_step_deg: 25.0,
             saturation_mm: 36.0,
@@ -153,6 +153,13 @@ impl PathTracker {
 
     pub fn config(&self) -> &TrackerConfig {
         &self.cfg
+    }
+
+    /// Lets a coast that ended go on for `extra_mm` more along the extension (after a
+    /// corner sweep found no turn: the crack may run on beyond a gap).
+    pub fn coast_on(&mut self, extra_mm: f64) {
+        self.coast_mm = (self.cfg.max_coast_mm - extra_mm).max(0.0);
+        self.turning = None;
     }
 
     /// Forgets the sensed crack (after a search has re-centred the tool, say).

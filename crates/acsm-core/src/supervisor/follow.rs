@@ -242,6 +242,9 @@ impl Supervisor {
                 None => {}
             }
         }
+        if offset.is_some() {
+            self.coasting_on = false;
+        }
         let mut s = self.tracker.step(&c.sensed_at, offset, &c.from);
         s.target = self.not_behind(s.target);
         // Held back for several cycles without turning: the tracker is misled; search.
@@ -280,6 +283,20 @@ impl Supervisor {
             TrackState::Coasting { .. } => Detail::Coasting,
             TrackState::Turning { .. } => Detail::Turning,
             TrackState::Lost => {
+                // The coast after a sweep starts from rest: its setpoints run ahead of the
+                // tool, so the scan line has not yet looked where they lead. Let the tool
+                // get there first (a bounded wait).
+                if self.coasting_on
+                    && self.settle < SETTLE_CYCLES
+                    && (c.pose.position() - c.from.position()).norm() > self.cfg.tracker.step_mm
+                {
+                    self.settle += 1;
+                    return Step {
+                        detail: Detail::Coasting,
+                        ..Step::of(Command::Wait)
+                    };
+                }
+                self.settle = 0;
                 self.last_offset_mm = self.tracker.last_offset_mm();
                 return self.begin_search(c, Reason::CrackLost);
             }
@@ -338,6 +355,7 @@ impl Supervisor {
         match offset {
             Some(o) => {
                 self.coast_mm = 0.0;
+                self.coasting_on = false;
                 self.last_offset_mm = o;
                 let crack = c.sensed_at.at(cfg.tracker.lookahead_mm, o);
                 self.last_crack = Some(crack);
@@ -383,7 +401,8 @@ impl Supervisor {
                 // corner — the scan line sweeps a circle a lookahead round it, and the
                 // rest lies inside.
                 let left = self.path.length_mm() - here.arc_mm;
-                let near_the_end = left <= cfg.tracker.lookahead_mm + cfg.tracker.max_coast_mm;
+                let reach = cfg.tracker.max_coast_mm + cfg.coast_after_sweep_mm;
+                let near_the_end = left <= cfg.tracker.lookahead_mm + reach;
                 if self.coast_mm > cfg.tracker.max_coast_mm && !near_the_end {
                     // The scan line past the path's end: the crack ended under it. Short of
                     // it, the corner sweep tells a turn from an end (and finishes if nothing

@@ -6,6 +6,17 @@ use super::*;
 
 impl Supervisor {
     pub(super) fn begin_search(&mut self, c: &Cycle, reason: Reason) -> Step {
+        // The end of the coast's second stage continues the search the sweep began: the
+        // lateral search, with no new count or `beg_srch`.
+        if reason == Reason::CrackLost && core::mem::take(&mut self.coasting_on) {
+            let mut s = self.lateral_search(c, c.from);
+            s.transition = s.transition.or(Some(Transition {
+                from: State::Following,
+                to: State::Searching,
+                reason,
+            }));
+            return s;
+        }
         self.lost_events += 1;
         if self.cfg.mode == Mode::Lss && self.searches >= self.cfg.max_searches {
             return self.no_crack(c, Reason::SearchLimit);
@@ -102,6 +113,35 @@ impl Supervisor {
                     let along = Pose::new(last.x, last.y, self.path.direction_at_x(last.x));
                     let end = follow::crack_end(last, self.first_empty_scan, &along);
                     return self.finish_at(c, last, end, Reason::CrackEnded);
+                }
+                // Modes 1 and 3 short of the end: walk on along the path as the coast did.
+                if self.cfg.mode != Mode::Lss && self.cfg.coast_after_sweep_mm > 0.0 {
+                    self.coasting_on = true;
+                    self.coast_mm =
+                        (self.cfg.tracker.max_coast_mm - self.cfg.coast_after_sweep_mm).max(0.0);
+                    let t = self.go(Phase::FOLLOWING, Reason::NoTurnAtCorner);
+                    return Step {
+                        transition: Some(t),
+                        detail: Detail::Coasting,
+                        ..Step::of(Command::Wait)
+                    };
+                }
+                // Mode 2: no turn at the corner; the crack may run on beyond a gap longer
+                // than the coast — coast on along its line, then search sideways.
+                if self.cfg.mode == Mode::Lss
+                    && self.cfg.coast_after_sweep_mm > 0.0
+                    && self.tracker.newest().is_some()
+                {
+                    self.coasting_on = true;
+                    self.tracker.coast_on(self.cfg.coast_after_sweep_mm);
+                    let on = Pose::new(w.centre.x_mm, w.centre.y_mm, self.tracker.direction_rad());
+                    let t = self.go(Phase::FOLLOWING, Reason::NoTurnAtCorner);
+                    let s = self.tracker.step(&on, None, &on);
+                    return Step {
+                        transition: Some(t),
+                        detail: Detail::Coasting,
+                        ..Step::of(Command::Move(s.target))
+                    };
                 }
                 return self.lateral_search(c, w.resume);
             }

@@ -202,7 +202,9 @@ fn mode_1_with_a_3_in_path_error_searches_centres_reports_and_follows_the_correc
             reasons.extend([Reason::AtStart, Reason::CrackInView]);
         }
         // Following on, it follows from where it centred: the tool stands on the crack.
-        reasons.push(Reason::EndOfPath);
+        // The crack runs on 200 mm past the path's end: the LSS follows it there, and the
+        // tool finishes at its end.
+        reasons.extend([Reason::CrackEnded, Reason::EndOfPath]);
         assert_eq!(log.reasons(), reasons, "follow on {follow_on}");
         // The search went left (the crack is at +76 mm) and stayed within 10 steps of 10 mm.
         let searched = log.searched();
@@ -216,7 +218,7 @@ fn mode_1_with_a_3_in_path_error_searches_centres_reports_and_follows_the_correc
             "{:?}",
             log.following_error
         );
-        assert!(log.targets.last().unwrap().x_mm > 1000.0 - 16.0);
+        assert!(log.targets.last().unwrap().x_mm > 1200.0 - 10.0);
     }
 }
 
@@ -828,4 +830,44 @@ fn past_the_paths_end_the_tool_finishes_at_the_cracks_end_whatever_the_coast() {
             );
         }
     }
+}
+
+/// The coast in two stages (`coast_after_sweep_mm`): a 40 mm coast, the corner sweep, then
+/// 30 mm more along the crack's line. A straight crack with a 62 mm gap is lost; the sweep
+/// from the last crack point sees 50 mm ahead — still inside the gap — and finds nothing;
+/// the second stage carries the scan line past the gap and the crack is followed to its
+/// end. With the first stage alone the lateral search finds nothing and the job ends
+/// there, 300 mm short.
+#[test]
+fn a_coast_in_two_stages_crosses_a_gap_longer_than_the_first() {
+    let world = World {
+        crack: std::vec![
+            Point::new(-200.0, 0.0),
+            Point::new(300.0, 0.0),
+            Point::new(f64::NAN, f64::NAN),
+            Point::new(362.0, 0.0),
+            Point::new(700.0, 0.0),
+        ],
+    };
+    let follow = |after: f64| {
+        let mut c = cfg(Mode::Lss);
+        c.tracker.max_coast_mm = 40.0;
+        c.coast_after_sweep_mm = after;
+        let mut sup = Supervisor::new(c);
+        sup.teach(&Pose::new(0.0, 0.0, 0.0));
+        let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 400, |_, _| None);
+        let furthest = log.targets.iter().map(|p| p.x_mm).fold(0.0, f64::max);
+        (sup.searches, furthest, log)
+    };
+    let (_, furthest, log) = follow(30.0);
+    // Across the gap after one sweep (the second stage is no search), on to the end.
+    assert_eq!(
+        log.reasons()[..2],
+        [Reason::CrackLost, Reason::NoTurnAtCorner],
+        "{:?}",
+        log.reasons()
+    );
+    assert!(furthest > 650.0, "{furthest}: {:?}", log.reasons());
+    let (_, furthest_one_stage, _) = follow(0.0);
+    assert!(furthest_one_stage < 400.0, "{furthest_one_stage}");
 }
