@@ -598,6 +598,9 @@ impl Supervisor {
             self.gate_candidate = None;
             self.gate_refused = 0;
             self.stall_mark = None;
+            // A coast's second stage belongs to the spell of following it began.
+            self.coasting_on = false;
+            self.settle = 0;
         }
         self.phase = to;
         t

@@ -116,10 +116,10 @@ impl Supervisor {
                 }
                 // Modes 1 and 3 short of the end: walk on along the path as the coast did.
                 if self.cfg.mode != Mode::Lss && self.cfg.coast_after_sweep_mm > 0.0 {
+                    let t = self.go(Phase::FOLLOWING, Reason::NoTurnAtCorner);
                     self.coasting_on = true;
                     self.coast_mm =
                         (self.cfg.tracker.max_coast_mm - self.cfg.coast_after_sweep_mm).max(0.0);
-                    let t = self.go(Phase::FOLLOWING, Reason::NoTurnAtCorner);
                     return Step {
                         transition: Some(t),
                         detail: Detail::Coasting,
@@ -132,10 +132,10 @@ impl Supervisor {
                     && self.cfg.coast_after_sweep_mm > 0.0
                     && self.tracker.newest().is_some()
                 {
+                    let t = self.go(Phase::FOLLOWING, Reason::NoTurnAtCorner);
                     self.coasting_on = true;
                     self.tracker.coast_on(self.cfg.coast_after_sweep_mm);
                     let on = Pose::new(w.centre.x_mm, w.centre.y_mm, self.tracker.direction_rad());
-                    let t = self.go(Phase::FOLLOWING, Reason::NoTurnAtCorner);
                     let s = self.tracker.step(&on, None, &on);
                     return Step {
                         transition: Some(t),
