@@ -462,7 +462,10 @@ fn a_false_crack_over_serial_links_ends_in_no_crack() {
 }
 
 /// Issue #5 over the serial links: Mode 3 (the LSS for position, the VSS direction for
-/// orientation) crosses the 20 and 40 mm gaps and follows the crack to its end.
+/// orientation) crosses the 20 and 40 mm gaps and follows the crack to its end. The coast's
+/// first stage is 40 mm (issue #12): the 40 mm gap may be looked across by one corner sweep
+/// (one `beg_srch`, 1 run in 10 over the ptys, where the readings' timing varies), never
+/// more.
 #[test]
 fn mode_3_crosses_the_gaps_over_serial_links() {
     let _one = one_at_a_time();
@@ -475,8 +478,8 @@ fn mode_3_crosses_the_gaps_over_serial_links() {
     );
     assert_eq!(r.codes.last(), Some(&32), "{:?}", r.codes);
     assert!(
-        !r.codes.contains(&2),
-        "crossed without a search: {:?}",
+        r.codes.iter().filter(|&&c| c == 2).count() <= 1,
+        "crossed with at most one search: {:?}",
         r.codes
     );
     assert_eq!(r.rig["completed"], true, "{}", r.rig);
