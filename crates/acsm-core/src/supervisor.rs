@@ -9,7 +9,8 @@
 //! ```
 //!
 //! * **Mode 1** (§4.8.4): the tool walks the ICU's path open-loop; the LSS only verifies.
-//!   No crack for `max_coast_mm` stops the walk: search, centre, report `crack_pos`. An
+//!   No crack for `max_coast_mm` (then the corner sweep, and `coast_after_sweep_mm` more)
+//!   stops the walk: search, centre, report `crack_pos`. An
 //!   offset beyond `max_offset_mm` (§4.8.8 (a)) is reported too. With
 //!   `follow_on_correction` (issue #12) the supervisor makes the ICU's correction itself
 //!   and follows on, without stopping on the offset; without it (App. G) it centres on the
