@@ -60,8 +60,18 @@ impl Supervisor {
         // The newest crack point seen (where the job finishes if the crack ends here).
         self.last_crack = Some(crack);
         self.first_empty_scan = None;
+        // Onto the crack point seen, across the heading of the last target (where the
+        // move starts): the offset itself is across the scan line of the pose the profile
+        // was taken at. A search that finds the crack on the move has sent the robot on a
+        // step since (`rough-voc` Mode 3 seed 1: 10 mm on, so centring by the offset from
+        // the target overshot by 10 mm and took a second move); while following, the
+        // profile's pose lags the target along the crack, and the point seen lies across
+        // the target's scan line as across its own. At rest on the target the two are one.
         let from = c.from;
-        let p = from.position() + from.normal() * (self.cfg.centre_gain * offset_mm);
+        let (t, n) = from.frame();
+        let scan = from.at_in(t, n, self.cfg.tracker.lookahead_mm, 0.0);
+        let lateral_mm = (crack - scan).dot(&n);
+        let p = from.position() + n * (self.cfg.centre_gain * lateral_mm);
         Step {
             detail: Detail::Centring,
             ..Step::of(Command::Move(Pose::new(p.x, p.y, from.heading_rad)))

@@ -871,3 +871,50 @@ fn a_coast_in_two_stages_crosses_a_gap_longer_than_the_first() {
     let (_, furthest_one_stage, _) = follow(0.0);
     assert!(furthest_one_stage < 400.0, "{furthest_one_stage}");
 }
+
+/// The centring moves from where the profile that found the crack was taken. A lateral
+/// search issues its next step each profile, so the reading that finds the crack was taken
+/// a step before the last target: centred from the target, the move overshot by that step
+/// and took a second one (`rough-voc` Mode 3 seed 1: 10 mm over, two centring moves).
+#[test]
+fn a_crack_found_on_the_move_is_centred_from_where_it_was_seen() {
+    let world = World::line(60.0);
+    let mut sup = Supervisor::new(cfg(Mode::LssWithVssDirection));
+    sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
+    let lookahead = sup.config().tracker.lookahead_mm;
+    let start = Pose::new(0.0, 0.0, 0.0);
+    // Each profile is taken where the robot was a cycle ago (the LSS's latency).
+    let (mut sensed, mut from) = (start, start);
+    let mut centring_moves = Vec::new();
+    let mut found_at = None;
+    for _ in 0..200 {
+        let c = Cycle {
+            sensed_at: sensed,
+            offset_mm: world.read(&sensed, lookahead),
+            from,
+            pose: from,
+            moves_pending: 0,
+        };
+        let s = sup.step(&c);
+        if s.transition.is_some_and(|t| t.reason == Reason::Found) {
+            found_at = Some((sensed, from));
+        }
+        sensed = from;
+        if let Command::Move(p) = s.command {
+            if s.detail == Detail::Centring {
+                centring_moves.push(p);
+            }
+            from = p;
+        }
+        if sup.following() {
+            break;
+        }
+    }
+    let (seen, target) = found_at.expect("the search found the crack");
+    // The search had gone on a step past where the crack came into view.
+    assert!(target.y_mm > seen.y_mm + 5.0, "{seen:?} {target:?}");
+    // One move, onto the crack (the scan line's centre on it), then following.
+    assert_eq!(centring_moves.len(), 1, "{centring_moves:?}");
+    assert!((centring_moves[0].y_mm - 60.0).abs() < 1e-6, "{centring_moves:?}");
+    assert!(sup.following(), "{:?}", sup.state());
+}

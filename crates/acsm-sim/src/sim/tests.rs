@@ -229,13 +229,16 @@ fn modes_1_and_3_follow_on_and_finish_at_the_cracks_end() {
     }
     // Seeds 2 and 24 kink within a lookahead of their ends, where the VSS path ends short:
     // the last piece lies inside the corner sweep's blind circle, and the coast in two
-    // stages (which stops before running past a corner) finishes the job 20 and 41 mm short
+    // stages (which stops before running past a corner) finished the job 20 and 41 mm short
     // of the end — the cost of the two stages (`docs/design.md`); the single 60 mm coast
-    // reached those ends by running straight on past the kink.
+    // reached those ends by running straight on past the kink. Since the centring moves
+    // from where the crack was seen, seed 2 reaches its end (a different history: one
+    // centring move fewer at the start); either way, within 45 mm of it.
     for seed in [2, 24] {
         let s = go_mode("rough-voc", 3, seed, &mut NoRecorder).summary;
         assert!(
-            matches!(s.end, EndReason::EndOfPath) && s.followed_mm > s.crack_length_mm - 45.0,
+            matches!(s.end, EndReason::EndOfPath | EndReason::EndOfCrack)
+                && s.followed_mm > s.crack_length_mm - 45.0,
             "Mode 3, seed {seed}: {s:?}"
         );
     }
