@@ -708,10 +708,28 @@ impl Supervisor {
         Pose::new(q.x, q.y, p.heading_rad)
     }
 
+    /// The side the crack left the view by, from a saturated reading (§3.3.3, App. G).
+    fn saw_at_edge(&mut self, offset_mm: f64) {
+        if !offset_mm.is_finite() {
+            return;
+        }
+        match self.cfg.mode {
+            Mode::Lss => self.tracker.saw_at_edge(offset_mm),
+            _ if self.past_end() => self.tracker.saw_at_edge(offset_mm),
+            _ => self.last_offset_mm = offset_mm,
+        }
+    }
+
     fn step_phase(&mut self, c: &Cycle) -> Step {
         let offset = c
             .offset_mm
             .filter(|o| o.abs() < self.cfg.tracker.saturation_mm);
+        // A saturated reading is no crack point, but it says which side the crack left by.
+        if let Some(o) = c.offset_mm.filter(|o| o.abs() >= self.cfg.tracker.saturation_mm)
+            && matches!(self.phase, Phase::Following { .. })
+        {
+            self.saw_at_edge(o);
+        }
         match self.phase {
             Phase::AwaitingPath | Phase::AwaitingUpdate { .. } => Step::of(Command::Wait),
             Phase::Ended(_) => Step::of(Command::Hold),

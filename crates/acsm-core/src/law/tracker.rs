@@ -127,6 +127,8 @@ pub struct PathTracker {
     last_offset_mm: f64,
     /// While turning to find the crack: the signed turn so far (rad).
     turning: Option<f64>,
+    /// A saturated reading since the last crack point ([`Self::saw_at_edge`]).
+    edge_mm: Option<f64>,
 }
 
 /// The unit vector at `rad`.
@@ -148,6 +150,7 @@ impl PathTracker {
             last_advance_mm: 0.0,
             last_offset_mm: 0.0,
             turning: None,
+            edge_mm: None,
         }
     }
 
@@ -186,6 +189,21 @@ impl PathTracker {
         self.last_offset_mm
     }
 
+    /// A reading at or beyond saturation (the crack at the edge of the view, §3.3.3): not a
+    /// crack point, but the side the crack is leaving by — App. G takes a search's first
+    /// side from the saturated error's sign. Call it before [`Self::step`] with no crack:
+    /// that step coasts as for any empty reading (the crack is often back in view at the
+    /// next profile: turning in place at once cost `rough` on the physical scan 198 → 197),
+    /// and a crack then lost is swept for on this side first. At 2 MPH a 45–60° kink moves
+    /// the crack from the centre to the edge between two profiles 27 mm apart (`rough` seed
+    /// 1002 on the 4 ms stream: 0.5 mm, then −37.3 mm; the sweep turned the other way and
+    /// followed a texture mark 85 mm off).
+    pub fn saw_at_edge(&mut self, offset_mm: f64) {
+        if offset_mm.is_finite() && self.len > 0 && self.turning.is_none() {
+            self.edge_mm = Some(offset_mm);
+        }
+    }
+
     /// The crack's direction as sensed (rad): the direction the extension past the newest
     /// point runs in.
     pub fn direction_rad(&self) -> f64 {
@@ -219,6 +237,7 @@ impl PathTracker {
                 self.coast_mm = 0.0;
                 self.last_offset_mm = o;
                 self.turning = None;
+                self.edge_mm = None;
                 self.update_extension();
             }
             None => {
@@ -259,6 +278,9 @@ impl PathTracker {
                 } else {
                     cfg.step_mm
                 };
+                if let Some(edge) = self.edge_mm.take() {
+                    self.last_offset_mm = edge;
+                }
             }
         }
         if self.coast_mm > cfg.max_coast_mm {
@@ -639,6 +661,42 @@ mod tests {
             assert!(n < 20);
         }
         assert_eq!(n, (cfg.recover_max_deg / cfg.recover_turn_deg) as usize);
+    }
+
+    /// A saturated reading (the crack at the view's edge, not a crack point) is coasted
+    /// through like an empty one, but it is the side a crack then lost went to (App. G's
+    /// first search side); a crack point after it forgets it.
+    #[test]
+    fn a_saturated_reading_is_no_crack_point_but_the_side_the_crack_left_by() {
+        let cfg = TrackerConfig::default();
+        let follow = |edge: Option<f64>, then: usize| {
+            let mut tr = PathTracker::new(cfg, &Pose::new(0.0, 0.0, 0.0));
+            let mut pose = Pose::new(0.0, 0.0, 0.0);
+            for o in [0.0, 0.0, 1.5] {
+                pose = tr.step(&pose, Some(o), &pose).target;
+            }
+            if let Some(e) = edge {
+                tr.saw_at_edge(e);
+            }
+            let s = tr.step(&pose, None, &pose);
+            // More profiles without the crack: the coast goes on, the side stays.
+            let mut p = s.target;
+            for _ in 0..then {
+                p = tr.step(&p, None, &p).target;
+            }
+            (s.state, tr.newest(), tr.last_offset_mm())
+        };
+        let (state, newest, side) = follow(Some(-37.3), 0);
+        // Coasting, not turning in place (the crack is often back at the next profile).
+        assert!(matches!(state, TrackState::Coasting { .. }), "{state:?}");
+        assert_eq!(side, -37.3);
+        assert_eq!(follow(Some(-37.3), 2).2, -37.3);
+        // The crack point memory is the same as without the reading, whose side was the
+        // last crack point's.
+        assert_eq!(newest, follow(None, 0).1);
+        assert_eq!(follow(None, 2).2, 1.5);
+        // Garbage is not a side.
+        assert_eq!(follow(Some(f64::NAN), 0).2, 1.5);
     }
 
     #[test]

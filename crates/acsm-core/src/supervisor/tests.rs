@@ -918,3 +918,52 @@ fn a_crack_found_on_the_move_is_centred_from_where_it_was_seen() {
     assert!((centring_moves[0].y_mm - 60.0).abs() < 1e-6, "{centring_moves:?}");
     assert!(sup.following(), "{:?}", sup.state());
 }
+
+/// App. G: the first side of a search is the saturated error's sign. A kink taken fast
+/// moves the crack from the centre of the view to its edge between two profiles; that
+/// reading is no crack point, but the corner sweep turns toward it first — before, it
+/// turned the way of the last crack point's offset (here +0), away from the crack.
+#[test]
+fn the_corner_sweep_turns_first_toward_the_side_a_saturated_reading_showed() {
+    let a = (-60f64).to_radians();
+    let world = World {
+        crack: std::vec![
+            Point::new(-200.0, 0.0),
+            Point::new(300.0, 0.0),
+            Point::new(300.0 + 400.0 * a.cos(), 400.0 * a.sin()),
+        ],
+    };
+    let mut sup = Supervisor::new(cfg(Mode::Lss));
+    sup.teach(&Pose::new(0.0, 0.0, 0.0));
+    // The crack at the centre, then at the edge (−37 mm: saturated), then out of view for
+    // the next few profiles (the tool has run on past the kink), then as the world has it.
+    let mut edge_at = None;
+    let log = run_reading(
+        &mut sup,
+        &world,
+        Pose::new(0.0, 0.0, 0.0),
+        200,
+        |_, _| None,
+        |k, r| match (edge_at, r) {
+            (None, Some(o)) if o.abs() < 1.0 => Some(0.0),
+            (None, _) => {
+                edge_at = Some(k);
+                Some(-37.0)
+            }
+            (Some(e), _) if k < e + 4 => None,
+            (_, r) => r,
+        },
+    );
+    let sweep: Vec<f64> = log
+        .steps
+        .iter()
+        .filter_map(|(_, s)| match s.command {
+            Command::Move(p) if s.detail == Detail::Searching => Some(p.heading_rad),
+            _ => None,
+        })
+        .collect();
+    assert!(sweep.len() >= 2, "{:?}", log.reasons());
+    // Its first move is to the corner at the crack's heading (0), then it turns right.
+    assert!(sweep[1] < sweep[0] - 1e-6, "{sweep:?}");
+    assert!(log.reasons().contains(&Reason::Found), "{:?}", log.reasons());
+}
