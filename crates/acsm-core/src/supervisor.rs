@@ -366,7 +366,16 @@ impl Default for SupervisorConfig {
 /// and turns there, `recover_turn_deg` at a time up to `recover_max_deg`, first toward the
 /// side the crack was last seen on, then the other; the scan line, which leads the tool,
 /// sweeps an arc that crosses a crack leaving the corner at any angle. Then the lateral
-/// search of App. G from where the crack was lost.
+/// search of App. G from where the crack was lost. A crack is found when two headings in a
+/// row see it where one straight crack from the corner could be (within the plausibility
+/// gate's bound): a crack leaving the corner stays in view over five or six headings, while
+/// a texture mark is one profile's (`rough` seed 24: the sweep took a mark 40 mm beside the
+/// crack for it and lost the job). Each heading is judged by a profile
+/// taken there: the wrist turns at `rotation_deg_s` (300°/s), slower than a step a profile
+/// (12° in 30 ms is 400°/s), and the swing from one side to the other takes a third of a
+/// second — judged by whatever profile came next, the sweep on the 4 ms stream finished its
+/// second side before the tool had turned back to the first heading (`rough` seed 1027 at
+/// 2 MPH: a 60° kink to the right never looked at, the crack lost).
 #[derive(Clone, Copy, Debug)]
 struct Sweep {
     centre: Pose,
@@ -374,6 +383,28 @@ struct Sweep {
     k: u32,
     second: bool,
     resume: Pose,
+    /// Cycles waited for a profile at the present heading (bounded by `SETTLE_CYCLES`).
+    waited: u32,
+    /// A crack point seen at the last heading, to be seen again at this one.
+    candidate: Option<Point>,
+    /// Begun by a crack lost while following (not by a centring that lost it): only then
+    /// may the coast go on along the crack's line or the path after an empty sweep.
+    after_loss: bool,
+}
+
+impl Sweep {
+    /// The pose this step of the sweep commands.
+    fn pose(&self, step_rad: f64) -> Pose {
+        let h = crate::angle::wrap_rad(self.centre.heading_rad + self.side * step_rad * self.k as f64);
+        Pose::new(self.centre.x_mm, self.centre.y_mm, h)
+    }
+
+    /// Whether a profile taken at `sensed_at` looked where this step puts the scan line:
+    /// its centre within half a step's arc of the intended one.
+    fn looked(&self, sensed_at: &Pose, step_rad: f64, lookahead_mm: f64) -> bool {
+        let want = self.pose(step_rad).at(lookahead_mm, 0.0);
+        (sensed_at.at(lookahead_mm, 0.0) - want).norm() <= 0.5 * step_rad * lookahead_mm
+    }
 }
 
 /// Following cycles without progress before the supervisor searches.

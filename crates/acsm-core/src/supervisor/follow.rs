@@ -98,7 +98,10 @@ impl Supervisor {
             }
         };
         let d = off(&here);
-        let turn = floor + slope * (here.scan - g.scan).norm();
+        // Travel along the crack's line, not the scan line's whole path: a corner sweep
+        // swings the scan line 100 mm round the corner without taking it a millimetre
+        // further along the crack.
+        let turn = floor + slope * (here.scan - g.scan).dot(&g.along).abs();
         let candidate = self.gate_candidate.take();
         if d.abs() <= turn {
             self.gate = Some(taken(&g, &here));

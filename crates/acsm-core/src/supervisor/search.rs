@@ -61,6 +61,9 @@ impl Supervisor {
                     k: 0,
                     second: false,
                     resume: c.from,
+                    waited: 0,
+                    candidate: None,
+                    after_loss: reason == Reason::CrackLost,
                 };
                 self.phase = Phase::Searching(Hunt::Corner(sweep));
                 Step {
@@ -96,6 +99,7 @@ impl Supervisor {
         let step = self.cfg.tracker.recover_turn_deg.to_radians();
         let most = self.cfg.tracker.recover_max_deg.to_radians();
         w.k += 1;
+        w.waited = 0;
         if w.k as f64 * step > most + 1e-9 {
             if w.second {
                 // Modes 1 and 3 near the path's end: the crack ended under the scan line
@@ -115,8 +119,12 @@ impl Supervisor {
                     return self.finish_at(c, last, end, Reason::CrackEnded);
                 }
                 // Modes 1 and 3 short of the end: walk on along the path as the coast did.
-                if self.cfg.mode != Mode::Lss && self.cfg.coast_after_sweep_mm > 0.0 {
-                    let t = self.go(Phase::FOLLOWING, Reason::NoTurnAtCorner);
+                // (Not after a centring that lost the crack: the tool has not followed
+                // it there, and the path may lie beside it by the VSS's error — walking
+                // it as following ran the tool up to 80 mm off, `rough-voc` Mode 3 on the
+                // physical scan.)
+                if self.cfg.mode != Mode::Lss && self.cfg.coast_after_sweep_mm > 0.0 && w.after_loss {
+                    let t = self.coast_on_after_sweep();
                     self.coasting_on = true;
                     self.coast_mm =
                         (self.cfg.tracker.max_coast_mm - self.cfg.coast_after_sweep_mm).max(0.0);
@@ -130,9 +138,10 @@ impl Supervisor {
                 // than the coast — coast on along its line, then search sideways.
                 if self.cfg.mode == Mode::Lss
                     && self.cfg.coast_after_sweep_mm > 0.0
+                    && w.after_loss
                     && self.tracker.newest().is_some()
                 {
-                    let t = self.go(Phase::FOLLOWING, Reason::NoTurnAtCorner);
+                    let t = self.coast_on_after_sweep();
                     self.coasting_on = true;
                     self.tracker.coast_on(self.cfg.coast_after_sweep_mm);
                     let on = Pose::new(w.centre.x_mm, w.centre.y_mm, self.tracker.direction_rad());
@@ -150,11 +159,22 @@ impl Supervisor {
             w.k = 1;
         }
         self.phase = Phase::Searching(Hunt::Corner(w));
-        let h = crate::angle::wrap_rad(w.centre.heading_rad + w.side * step * w.k as f64);
         Step {
             detail: Detail::Searching,
-            ..Step::of(Command::Move(Pose::new(w.centre.x_mm, w.centre.y_mm, h)))
+            ..Step::of(Command::Move(w.pose(step)))
         }
+    }
+
+    /// Back to following for the coast's second stage: the same spell of following as the
+    /// one that lost the crack, so its readings are judged by the plausibility gate against
+    /// that crack's line (a fresh gate took the first reading on trust: a false crack 54 mm
+    /// beside the end of a crack that ended, taken while the wrist swung back from the
+    /// sweep).
+    fn coast_on_after_sweep(&mut self) -> Transition {
+        let gate = (self.gate, self.gate_candidate, self.gate_refused);
+        let t = self.go(Phase::FOLLOWING, Reason::NoTurnAtCorner);
+        (self.gate, self.gate_candidate, self.gate_refused) = gate;
+        t
     }
 
     pub(super) fn searching(&mut self, c: &Cycle, hunt: Hunt, offset: Option<f64>) -> Step {
@@ -162,17 +182,81 @@ impl Supervisor {
             Hunt::Corner(w) => {
                 // A crack running back against the way the tool came cannot be followed
                 // (paths are monotonic, App. F): sweep on.
+                let step = self.cfg.tracker.recover_turn_deg.to_radians();
+                let look = self.cfg.tracker.lookahead_mm;
+                let looked = w.looked(&c.sensed_at, step, look);
+                let wait = |me: &mut Self, mut w: Sweep| {
+                    w.waited += 1;
+                    me.phase = Phase::Searching(Hunt::Corner(w));
+                    Step {
+                        detail: Detail::Searching,
+                        ..Step::of(Command::Wait)
+                    }
+                };
                 match offset {
-                    Some(o) if c.sensed_at.tangent().dot(&self.job_direction()) > 0.1 => self
-                        .search_outcome(
-                            c,
-                            SearchStep::Found {
-                                at: c.sensed_at,
-                                offset_mm: o,
-                            },
-                            Some(w),
-                        ),
-                    _ => self.sweep_step(c, w),
+                    Some(o) if c.sensed_at.tangent().dot(&self.job_direction()) > 0.1 => {
+                        let seen = c.sensed_at.at(look, o);
+                        match w.candidate {
+                            // Seen again from this heading, where the first sighting's
+                            // crack runs on: found.
+                            Some(first)
+                                if looked
+                                    && (seen - first).norm()
+                                        <= self.cfg.plausible_jump_mm
+                                            + self.cfg.plausible_slope * step * look =>
+                            {
+                                self.search_outcome(
+                                    c,
+                                    SearchStep::Found {
+                                        at: c.sensed_at,
+                                        offset_mm: o,
+                                    },
+                                    Some(w),
+                                )
+                            }
+                            // At the sweep's first heading (on the way back to the corner
+                            // too), on the crack's own line within the gate's jump of it:
+                            // the crack running on past a gap, where the plausibility gate
+                            // would have taken it while following.
+                            None if w.k == 0
+                                && !w.second
+                                && crate::angle::wrap_rad(
+                                    c.sensed_at.heading_rad - w.centre.heading_rad,
+                                )
+                                .abs()
+                                    <= 0.5 * step
+                                && o.abs() <= self.cfg.plausible_jump_mm =>
+                            {
+                                self.search_outcome(
+                                    c,
+                                    SearchStep::Found {
+                                        at: c.sensed_at,
+                                        offset_mm: o,
+                                    },
+                                    Some(w),
+                                )
+                            }
+                            // The profile of the first sighting's heading, or one on the
+                            // way to the next: wait for a look from the next heading.
+                            Some(_) if !looked && w.waited < SETTLE_CYCLES => wait(self, w),
+                            // A first sighting (or one the last did not confirm): look
+                            // again from the next heading.
+                            _ => {
+                                let mut w = w;
+                                w.candidate = Some(seen);
+                                self.sweep_step(c, w)
+                            }
+                        }
+                    }
+                    _ => {
+                        // No crack, but was the scan line where this step puts it?
+                        if !looked && w.waited < SETTLE_CYCLES {
+                            return wait(self, w);
+                        }
+                        let mut w = w;
+                        w.candidate = None;
+                        self.sweep_step(c, w)
+                    }
                 }
             }
             Hunt::Lateral(mut search) => {

@@ -967,3 +967,168 @@ fn the_corner_sweep_turns_first_toward_the_side_a_saturated_reading_showed() {
     assert!(sweep[1] < sweep[0] - 1e-6, "{sweep:?}");
     assert!(log.reasons().contains(&Reason::Found), "{:?}", log.reasons());
 }
+
+/// As [`run`], with a wrist that turns at most `deg_per_cycle` toward the commanded heading
+/// each cycle (the position is reached at once): a move is pending until the heading is.
+fn run_with_wrist(
+    sup: &mut Supervisor,
+    world: &World,
+    mut pose: Pose,
+    cycles: usize,
+    deg_per_cycle: f64,
+) -> Log {
+    let mut log = Log::default();
+    let mut target = pose;
+    let lookahead = sup.config().tracker.lookahead_mm;
+    let most = deg_per_cycle.to_radians();
+    for _ in 0..cycles {
+        let turn = crate::angle::wrap_rad(target.heading_rad - pose.heading_rad);
+        pose = Pose::new(
+            target.x_mm,
+            target.y_mm,
+            pose.heading_rad + turn.clamp(-most, most),
+        );
+        let pending = (turn.abs() > most) as u32;
+        let c = Cycle {
+            sensed_at: pose,
+            offset_mm: world.read(&pose, lookahead),
+            from: target,
+            pose,
+            moves_pending: pending,
+        };
+        let s = sup.step(&c);
+        if sup.following() {
+            log.following_error.push(world.distance(pose.position()));
+        }
+        log.steps.push((sup.state(), s));
+        match s.command {
+            Command::Move(p) => {
+                log.targets.push(p);
+                target = p;
+            }
+            Command::Wait => {}
+            Command::Hold => break,
+        }
+    }
+    log
+}
+
+/// The corner sweep judges each heading by a profile taken there. With a wrist slower than a
+/// sweep step a profile (300°/s against 12° in 30 ms on the 4 ms stream), a sweep that
+/// stepped on every profile finished its second side before the tool had swung back from
+/// the first (`rough` seed 1027 at 2 MPH): a crack that turned to that side was never
+/// looked at. Here the crack goes on at −70° beyond a gap at the corner, and the sweep
+/// turns left first (the last offsets were on the centre line).
+#[test]
+fn the_corner_sweep_waits_for_the_wrist_and_finds_a_turn_on_its_second_side() {
+    let a = (-70f64).to_radians();
+    let dir = Point::new(a.cos(), a.sin());
+    let corner = Point::new(300.0, 0.0);
+    let world = World {
+        crack: std::vec![
+            Point::new(-200.0, 0.0),
+            corner,
+            Point::new(f64::NAN, f64::NAN),
+            corner + dir * 45.0,
+            corner + dir * 400.0,
+        ],
+    };
+    let mut sup = Supervisor::new(cfg(Mode::Lss));
+    sup.teach(&Pose::new(0.0, 0.0, 0.0));
+    let log = run_with_wrist(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 400, 5.0);
+    let reasons = log.reasons();
+    assert!(reasons.contains(&Reason::Found), "{reasons:?}");
+    // Found by the sweep, then followed down the turned crack to its end.
+    let lowest = log.targets.iter().map(|p| p.y_mm).fold(0.0, f64::min);
+    assert!(lowest < -300.0, "{lowest}: {reasons:?}");
+}
+
+/// A mark seen at one heading of the sweep is not a crack: a crack leaving the corner stays
+/// in view over several headings. The sweep took a texture mark 40 mm beside the crack for
+/// it (`rough` seed 24) and lost the job.
+#[test]
+fn the_corner_sweep_takes_a_crack_seen_from_two_headings_not_a_mark_seen_from_one() {
+    let a = (-70f64).to_radians();
+    let dir = Point::new(a.cos(), a.sin());
+    let corner = Point::new(300.0, 0.0);
+    let world = World {
+        crack: std::vec![
+            Point::new(-200.0, 0.0),
+            corner,
+            Point::new(f64::NAN, f64::NAN),
+            corner + dir * 45.0,
+            corner + dir * 400.0,
+        ],
+    };
+    // The sweep turns left first, where there is no crack; with `mark`, the first profile
+    // it takes turned 20° or more left shows a mark 10 mm left of the scan line's centre.
+    let follow = |mark: bool| {
+        let mut marked = false;
+        let mut sup = Supervisor::new(cfg(Mode::Lss));
+        sup.teach(&Pose::new(0.0, 0.0, 0.0));
+        let look = sup.config().tracker.lookahead_mm;
+        let mut pose = Pose::new(0.0, 0.0, 0.0);
+        let mut log = Log::default();
+        for _ in 0..400 {
+            let mut reading = world.read(&pose, look);
+            if mark && !marked && sup.state() == State::Searching && pose.heading_rad > 0.34 {
+                reading = Some(10.0);
+                marked = true;
+            }
+            let c = Cycle {
+                sensed_at: pose,
+                offset_mm: reading,
+                from: pose,
+                pose,
+                moves_pending: 0,
+            };
+            let s = sup.step(&c);
+            log.steps.push((sup.state(), s));
+            match s.command {
+                Command::Move(p) => {
+                    log.targets.push(p);
+                    pose = p;
+                }
+                Command::Wait => {}
+                Command::Hold => break,
+            }
+        }
+        assert_eq!(marked, mark);
+        log
+    };
+    let clean = follow(false);
+    let marked = follow(true);
+    // The mark changes nothing: the same search, the same crack found and followed.
+    assert_eq!(marked.reasons(), clean.reasons());
+    assert_eq!(marked.targets.len(), clean.targets.len());
+    let lowest = marked.targets.iter().map(|p| p.y_mm).fold(0.0, f64::min);
+    assert!(lowest < -300.0, "{lowest}: {:?}", marked.reasons());
+}
+
+/// A centring that loses the crack sweeps the corner (Modes 1 and 3), but an empty sweep
+/// there goes on to the lateral search: the coast on along the path is for a crack lost
+/// while following, not for one the tool never got onto — walking the path, which may lie
+/// beside the crack by the VSS's error, counted as following up to 80 mm off it.
+#[test]
+fn after_a_centring_that_lost_the_crack_an_empty_sweep_searches_sideways() {
+    for mode in [Mode::PathVerified, Mode::LssWithVssDirection] {
+        let world = World { crack: Vec::new() };
+        let mut sup = Supervisor::new(cfg(mode));
+        sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
+        // The first reading at the start shows a crack 25 mm off (beyond the 20 mm the
+        // job accepts: centre on it), then none: a mark, or a crack that ends there.
+        let log = run_reading(
+            &mut sup,
+            &world,
+            Pose::new(0.0, 0.0, 0.0),
+            600,
+            |_, _| None,
+            |k, r| if k <= 2 { Some(25.0) } else { r },
+        );
+        let reasons = log.reasons();
+        assert!(reasons.contains(&Reason::CentringFailed), "{mode:?}: {reasons:?}");
+        assert!(!reasons.contains(&Reason::NoTurnAtCorner), "{mode:?}: {reasons:?}");
+        assert_eq!(reasons.last(), Some(&Reason::SearchedBothSides), "{mode:?}: {reasons:?}");
+        assert!(log.following_error.is_empty(), "{mode:?}: followed nothing");
+    }
+}
