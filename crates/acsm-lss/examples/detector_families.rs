@@ -38,10 +38,18 @@ fn main() {
         all.extend(&figs[0].readings);
         let crack_free = matches!(
             fam.kind,
-            Kind::NoCrack(_) | Kind::TwoOutliers | Kind::Sealed
+            Kind::NoCrack(_) | Kind::NoCrackDenseGraded | Kind::TwoOutliers | Kind::Sealed
         );
         let cell = |f: &Figures| {
-            if crack_free {
+            if crack_free && fam.kind == Kind::TwoOutliers {
+                format!(
+                    "{:.1} % false ({} ≥ 0.5); the pair's: {} ({} ≥ 0.5)",
+                    100.0 * f.false_rate(),
+                    f.confident_false,
+                    f.outlier_false,
+                    f.confident_outlier_false
+                )
+            } else if crack_free {
                 format!(
                     "{:.1} % false ({} ≥ 0.5)",
                     100.0 * f.false_rate(),

@@ -38,6 +38,9 @@ pub enum Kind {
     Coarse(TextureKind),
     /// No crack in view, on a texture.
     NoCrack(TextureKind),
+    /// No crack in view, on the dense-graded texture of the crack families (correlation
+    /// 2–8 mm: longer than `none-dense`'s 1–5 mm, so its valleys are wider).
+    NoCrackDenseGraded,
     /// No crack; two adjacent outliers 4–6 mm down (a dirt speck, a multipath pair).
     TwoOutliers,
     /// A sealed crack: a smooth band flush with the road.
@@ -165,6 +168,10 @@ pub const FAMILIES: &[Family] = &[
         kind: Kind::NoCrack(TextureKind::Dense),
     },
     Family {
+        name: "none-dense-graded",
+        kind: Kind::NoCrackDenseGraded,
+    },
+    Family {
         name: "none-open-graded",
         kind: Kind::NoCrack(TextureKind::OpenGraded),
     },
@@ -215,6 +222,9 @@ pub struct Case {
     /// None: no crack in view (any reading is a false crack).
     pub truth: Option<Truth>,
     pub scan: ScanConfig,
+    /// `two-outliers`: the same profile before the pair of outliers was put in, to tell a
+    /// false crack the pair makes from one the texture makes on its own.
+    pub without_outliers: Option<Vec<f32>>,
 }
 
 fn between(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
@@ -310,7 +320,7 @@ impl Family {
                 d = 5.0;
                 in_view = false;
             }
-            Kind::TwoOutliers => {
+            Kind::TwoOutliers | Kind::NoCrackDenseGraded => {
                 dense(&mut scan, &mut rng);
                 w = 6.0;
                 d = 5.0;
@@ -371,7 +381,9 @@ impl Family {
         let mut lss = LssEmulator::new(scan, seed);
         let mut heights_mm = vec![0f32; scan.points];
         lss.scan(&crack, &tool, &mut heights_mm);
+        let mut without_outliers = None;
         if self.kind == Kind::TwoOutliers {
+            without_outliers = Some(heights_mm.clone());
             let i = 40 + (rng.next_u64() % (scan.points as u64 - 80)) as usize;
             heights_mm[i] -= between(&mut rng, 4.0, 6.0) as f32;
             heights_mm[i + 1] -= between(&mut rng, 4.0, 6.0) as f32;
@@ -388,11 +400,14 @@ impl Family {
             spacing_mm: scan.spacing_mm(),
             truth,
             scan,
+            without_outliers,
         }
     }
 }
 
-/// Dense-graded asphalt: RMS 0.2–0.4 mm, correlation 1–5 mm, 0.02–0.05 mm noise.
+/// Dense-graded asphalt: RMS 0.2–0.4 mm, correlation 2–8 mm, 0.02–0.05 mm noise (the
+/// texture of every crack family on dense asphalt and of `two-outliers`; `none-dense` draws
+/// RMS 0.05–0.4 mm and correlation 1–5 mm).
 fn dense(scan: &mut ScanConfig, rng: &mut Rng) {
     scan.texture = TextureKind::Dense;
     scan.roughness_mm = between(rng, 0.2, 0.4);
@@ -499,6 +514,11 @@ pub struct Figures {
     pub false_cracks: usize,
     /// False cracks with confidence ≥ 0.5.
     pub confident_false: usize,
+    /// `two-outliers`: false cracks the pair of outliers made — the profile without them
+    /// reads none there (no crack, or one farther than max(w/2, 1.5 mm) away) — and those of
+    /// them with confidence ≥ 0.5.
+    pub outlier_false: usize,
+    pub confident_outlier_false: usize,
     /// Offset errors of the hits (mm), sorted.
     pub errors_mm: Vec<f64>,
     /// (score, confidence, was the crack) of every reading.
@@ -559,8 +579,18 @@ pub fn evaluate(
             Outcome::Missed => f.missed += 1,
             Outcome::False => {
                 f.false_cracks += 1;
-                if d.crack().is_some_and(|c| c.confidence >= 0.5) {
-                    f.confident_false += 1;
+                let confident = d.crack().is_some_and(|c| c.confidence >= 0.5);
+                f.confident_false += confident as usize;
+                if let (Some(clean), Some(c)) = (&case.without_outliers, d.crack()) {
+                    let alone = detect(cfg, clean, case.spacing_mm)
+                        .expect("families make valid profiles");
+                    let same = alone.crack().is_some_and(|a| {
+                        (a.offset_mm - c.offset_mm).abs() <= (0.5 * c.width_mm).max(1.5)
+                    });
+                    if !same {
+                        f.outlier_false += 1;
+                        f.confident_outlier_false += confident as usize;
+                    }
                 }
             }
             Outcome::Clear => {}

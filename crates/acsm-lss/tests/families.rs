@@ -91,13 +91,16 @@ fn look_alikes_beside_the_crack_are_not_taken_for_it() {
 }
 
 /// No crack in view: on dense-graded and value-noise texture at most 1 %; on the coarse
-/// textures (open-graded, chip seal, RMS 0.8–1.5 mm) and over a sealed crack the goal of
-/// 1 % is not met (issue #16 stays open on it): these bounds hold what it does.
+/// textures (open-graded, chip seal, RMS 0.8–1.5 mm), on the dense-graded texture of the
+/// crack families (correlation 2–8 mm: 2.5–3 % false on three seed sets, its own valleys
+/// 3–17 mm wide and 0.5–1.3 mm deep) and over a sealed crack the goal of 1 % is not met
+/// (issue #16 stays open on it): these bounds hold what it does.
 #[test]
 fn crack_free_profiles_are_mostly_no_crack() {
     for (name, most) in [
         ("none-value", 0.01),
         ("none-dense", 0.01),
+        ("none-dense-graded", 0.04),
         ("two-outliers", 0.04),
         ("none-open-graded", 0.10),
         ("none-chip-seal", 0.20),
@@ -106,4 +109,21 @@ fn crack_free_profiles_are_mostly_no_crack() {
         let f = run(name, |_| true);
         assert!(f.false_rate() <= most, "{name}: {:.3}", f.false_rate());
     }
+}
+
+/// Issue #16: no false crack with confidence ≥ 0.5 from two-point outliers. The family's
+/// false cracks are its texture's (the same on the profile without the pair); the pair
+/// itself makes none — while the gradient method, on the same profiles, reads the pair as a
+/// crack nearly every time (the test can tell).
+#[test]
+fn two_adjacent_outliers_make_no_false_crack() {
+    let f = run("two-outliers", |_| true);
+    assert_eq!((f.outlier_false, f.confident_outlier_false), (0, 0), "{f:?}");
+    let fam = Family::by_name("two-outliers").unwrap();
+    let gradient = DetectorConfig {
+        method: acsm_core::detector::Method::Gradient,
+        ..DetectorConfig::default()
+    };
+    let g = evaluate(fam, &gradient, FIRST, PROFILES, |_| true);
+    assert!(g.confident_outlier_false >= PROFILES * 9 / 10, "{g:?}");
 }
