@@ -973,9 +973,21 @@ fn the_corner_sweep_turns_first_toward_the_side_a_saturated_reading_showed() {
 fn run_with_wrist(
     sup: &mut Supervisor,
     world: &World,
+    pose: Pose,
+    cycles: usize,
+    deg_per_cycle: f64,
+) -> Log {
+    run_with_wrist_reading(sup, world, pose, cycles, deg_per_cycle, |_, _, r| r)
+}
+
+/// As [`run_with_wrist`], with each reading passed through `line(state, pose, reading)`.
+fn run_with_wrist_reading(
+    sup: &mut Supervisor,
+    world: &World,
     mut pose: Pose,
     cycles: usize,
     deg_per_cycle: f64,
+    mut line: impl FnMut(State, &Pose, Option<f64>) -> Option<f64>,
 ) -> Log {
     let mut log = Log::default();
     let mut target = pose;
@@ -991,7 +1003,7 @@ fn run_with_wrist(
         let pending = (turn.abs() > most) as u32;
         let c = Cycle {
             sensed_at: pose,
-            offset_mm: world.read(&pose, lookahead),
+            offset_mm: line(sup.state(), &pose, world.read(&pose, lookahead)),
             from: target,
             pose,
             moves_pending: pending,
@@ -1013,6 +1025,25 @@ fn run_with_wrist(
     log
 }
 
+impl World {
+    /// A crack along y = 0 to x = 300 that goes on at −70° beyond a 45 mm gap at the corner:
+    /// going straight, the scan line never sees the piece after the gap.
+    fn turning_beyond_a_gap() -> Self {
+        let a = (-70f64).to_radians();
+        let dir = Point::new(a.cos(), a.sin());
+        let corner = Point::new(300.0, 0.0);
+        Self {
+            crack: std::vec![
+                Point::new(-200.0, 0.0),
+                corner,
+                Point::new(f64::NAN, f64::NAN),
+                corner + dir * 45.0,
+                corner + dir * 400.0,
+            ],
+        }
+    }
+}
+
 /// The corner sweep judges each heading by a profile taken there. With a wrist slower than a
 /// sweep step a profile (300°/s against 12° in 30 ms on the 4 ms stream), a sweep that
 /// stepped on every profile finished its second side before the tool had swung back from
@@ -1021,18 +1052,7 @@ fn run_with_wrist(
 /// turns left first (the last offsets were on the centre line).
 #[test]
 fn the_corner_sweep_waits_for_the_wrist_and_finds_a_turn_on_its_second_side() {
-    let a = (-70f64).to_radians();
-    let dir = Point::new(a.cos(), a.sin());
-    let corner = Point::new(300.0, 0.0);
-    let world = World {
-        crack: std::vec![
-            Point::new(-200.0, 0.0),
-            corner,
-            Point::new(f64::NAN, f64::NAN),
-            corner + dir * 45.0,
-            corner + dir * 400.0,
-        ],
-    };
+    let world = World::turning_beyond_a_gap();
     let mut sup = Supervisor::new(cfg(Mode::Lss));
     sup.teach(&Pose::new(0.0, 0.0, 0.0));
     let log = run_with_wrist(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 400, 5.0);
@@ -1048,51 +1068,27 @@ fn the_corner_sweep_waits_for_the_wrist_and_finds_a_turn_on_its_second_side() {
 /// it (`rough` seed 24) and lost the job.
 #[test]
 fn the_corner_sweep_takes_a_crack_seen_from_two_headings_not_a_mark_seen_from_one() {
-    let a = (-70f64).to_radians();
-    let dir = Point::new(a.cos(), a.sin());
-    let corner = Point::new(300.0, 0.0);
-    let world = World {
-        crack: std::vec![
-            Point::new(-200.0, 0.0),
-            corner,
-            Point::new(f64::NAN, f64::NAN),
-            corner + dir * 45.0,
-            corner + dir * 400.0,
-        ],
-    };
+    let world = World::turning_beyond_a_gap();
     // The sweep turns left first, where there is no crack; with `mark`, the first profile
     // it takes turned 20° or more left shows a mark 10 mm left of the scan line's centre.
     let follow = |mark: bool| {
-        let mut marked = false;
         let mut sup = Supervisor::new(cfg(Mode::Lss));
         sup.teach(&Pose::new(0.0, 0.0, 0.0));
-        let look = sup.config().tracker.lookahead_mm;
-        let mut pose = Pose::new(0.0, 0.0, 0.0);
-        let mut log = Log::default();
-        for _ in 0..400 {
-            let mut reading = world.read(&pose, look);
-            if mark && !marked && sup.state() == State::Searching && pose.heading_rad > 0.34 {
-                reading = Some(10.0);
-                marked = true;
-            }
-            let c = Cycle {
-                sensed_at: pose,
-                offset_mm: reading,
-                from: pose,
-                pose,
-                moves_pending: 0,
-            };
-            let s = sup.step(&c);
-            log.steps.push((sup.state(), s));
-            match s.command {
-                Command::Move(p) => {
-                    log.targets.push(p);
-                    pose = p;
+        let mut marked = false;
+        let log = run_with_wrist_reading(
+            &mut sup,
+            &world,
+            Pose::new(0.0, 0.0, 0.0),
+            400,
+            360.0,
+            |state, pose, r| {
+                if mark && !marked && state == State::Searching && pose.heading_rad > 0.34 {
+                    marked = true;
+                    return Some(10.0);
                 }
-                Command::Wait => {}
-                Command::Hold => break,
-            }
-        }
+                r
+            },
+        );
         assert_eq!(marked, mark);
         log
     };
