@@ -395,7 +395,8 @@ struct Sweep {
 impl Sweep {
     /// The pose this step of the sweep commands.
     fn pose(&self, step_rad: f64) -> Pose {
-        let h = crate::angle::wrap_rad(self.centre.heading_rad + self.side * step_rad * self.k as f64);
+        let h =
+            crate::angle::wrap_rad(self.centre.heading_rad + self.side * step_rad * self.k as f64);
         Pose::new(self.centre.x_mm, self.centre.y_mm, h)
     }
 
@@ -756,7 +757,9 @@ impl Supervisor {
             .offset_mm
             .filter(|o| o.abs() < self.cfg.tracker.saturation_mm);
         // A saturated reading is no crack point, but it says which side the crack left by.
-        if let Some(o) = c.offset_mm.filter(|o| o.abs() >= self.cfg.tracker.saturation_mm)
+        if let Some(o) = c
+            .offset_mm
+            .filter(|o| o.abs() >= self.cfg.tracker.saturation_mm)
             && matches!(self.phase, Phase::Following { .. })
         {
             self.saw_at_edge(o);

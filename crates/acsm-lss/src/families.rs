@@ -582,8 +582,8 @@ pub fn evaluate(
                 let confident = d.crack().is_some_and(|c| c.confidence >= 0.5);
                 f.confident_false += confident as usize;
                 if let (Some(clean), Some(c)) = (&case.without_outliers, d.crack()) {
-                    let alone = detect(cfg, clean, case.spacing_mm)
-                        .expect("families make valid profiles");
+                    let alone =
+                        detect(cfg, clean, case.spacing_mm).expect("families make valid profiles");
                     let same = alone.crack().is_some_and(|a| {
                         (a.offset_mm - c.offset_mm).abs() <= (0.5 * c.width_mm).max(1.5)
                     });

@@ -118,7 +118,11 @@ fn crack_free_profiles_are_mostly_no_crack() {
 #[test]
 fn two_adjacent_outliers_make_no_false_crack() {
     let f = run("two-outliers", |_| true);
-    assert_eq!((f.outlier_false, f.confident_outlier_false), (0, 0), "{f:?}");
+    assert_eq!(
+        (f.outlier_false, f.confident_outlier_false),
+        (0, 0),
+        "{f:?}"
+    );
     let fam = Family::by_name("two-outliers").unwrap();
     let gradient = DetectorConfig {
         method: acsm_core::detector::Method::Gradient,

@@ -123,7 +123,8 @@ impl Supervisor {
                 // it there, and the path may lie beside it by the VSS's error — walking
                 // it as following ran the tool up to 80 mm off, `rough-voc` Mode 3 on the
                 // physical scan.)
-                if self.cfg.mode != Mode::Lss && self.cfg.coast_after_sweep_mm > 0.0 && w.after_loss {
+                if self.cfg.mode != Mode::Lss && self.cfg.coast_after_sweep_mm > 0.0 && w.after_loss
+                {
                     let t = self.coast_on_after_sweep();
                     self.coasting_on = true;
                     self.coast_mm =
@@ -196,46 +197,35 @@ impl Supervisor {
                 match offset {
                     Some(o) if c.sensed_at.tangent().dot(&self.job_direction()) > 0.1 => {
                         let seen = c.sensed_at.at(look, o);
+                        // Seen again from this heading, where the first sighting's crack
+                        // runs on: found.
+                        let confirmed = w.candidate.is_some_and(|first| {
+                            looked
+                                && (seen - first).norm()
+                                    <= self.cfg.plausible_jump_mm
+                                        + self.cfg.plausible_slope * step * look
+                        });
+                        // At the sweep's first heading (on the way back to the corner too),
+                        // on the crack's own line within the gate's jump of it: the crack
+                        // running on past a gap, where the plausibility gate would have
+                        // taken it while following.
+                        let straight_on = w.candidate.is_none()
+                            && w.k == 0
+                            && !w.second
+                            && crate::angle::wrap_rad(
+                                c.sensed_at.heading_rad - w.centre.heading_rad,
+                            )
+                            .abs()
+                                <= 0.5 * step
+                            && o.abs() <= self.cfg.plausible_jump_mm;
+                        if confirmed || straight_on {
+                            let found = SearchStep::Found {
+                                at: c.sensed_at,
+                                offset_mm: o,
+                            };
+                            return self.search_outcome(c, found, Some(w));
+                        }
                         match w.candidate {
-                            // Seen again from this heading, where the first sighting's
-                            // crack runs on: found.
-                            Some(first)
-                                if looked
-                                    && (seen - first).norm()
-                                        <= self.cfg.plausible_jump_mm
-                                            + self.cfg.plausible_slope * step * look =>
-                            {
-                                self.search_outcome(
-                                    c,
-                                    SearchStep::Found {
-                                        at: c.sensed_at,
-                                        offset_mm: o,
-                                    },
-                                    Some(w),
-                                )
-                            }
-                            // At the sweep's first heading (on the way back to the corner
-                            // too), on the crack's own line within the gate's jump of it:
-                            // the crack running on past a gap, where the plausibility gate
-                            // would have taken it while following.
-                            None if w.k == 0
-                                && !w.second
-                                && crate::angle::wrap_rad(
-                                    c.sensed_at.heading_rad - w.centre.heading_rad,
-                                )
-                                .abs()
-                                    <= 0.5 * step
-                                && o.abs() <= self.cfg.plausible_jump_mm =>
-                            {
-                                self.search_outcome(
-                                    c,
-                                    SearchStep::Found {
-                                        at: c.sensed_at,
-                                        offset_mm: o,
-                                    },
-                                    Some(w),
-                                )
-                            }
                             // The profile of the first sighting's heading, or one on the
                             // way to the next: wait for a look from the next heading.
                             Some(_) if !looked && w.waited < SETTLE_CYCLES => wait(self, w),

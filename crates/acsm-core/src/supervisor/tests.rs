@@ -915,7 +915,10 @@ fn a_crack_found_on_the_move_is_centred_from_where_it_was_seen() {
     assert!(target.y_mm > seen.y_mm + 5.0, "{seen:?} {target:?}");
     // One move, onto the crack (the scan line's centre on it), then following.
     assert_eq!(centring_moves.len(), 1, "{centring_moves:?}");
-    assert!((centring_moves[0].y_mm - 60.0).abs() < 1e-6, "{centring_moves:?}");
+    assert!(
+        (centring_moves[0].y_mm - 60.0).abs() < 1e-6,
+        "{centring_moves:?}"
+    );
     assert!(sup.following(), "{:?}", sup.state());
 }
 
@@ -965,7 +968,11 @@ fn the_corner_sweep_turns_first_toward_the_side_a_saturated_reading_showed() {
     assert!(sweep.len() >= 2, "{:?}", log.reasons());
     // Its first move is to the corner at the crack's heading (0), then it turns right.
     assert!(sweep[1] < sweep[0] - 1e-6, "{sweep:?}");
-    assert!(log.reasons().contains(&Reason::Found), "{:?}", log.reasons());
+    assert!(
+        log.reasons().contains(&Reason::Found),
+        "{:?}",
+        log.reasons()
+    );
 }
 
 /// As [`run`], with a wrist that turns at most `deg_per_cycle` toward the commanded heading
@@ -1122,9 +1129,19 @@ fn after_a_centring_that_lost_the_crack_an_empty_sweep_searches_sideways() {
             |k, r| if k <= 2 { Some(25.0) } else { r },
         );
         let reasons = log.reasons();
-        assert!(reasons.contains(&Reason::CentringFailed), "{mode:?}: {reasons:?}");
-        assert!(!reasons.contains(&Reason::NoTurnAtCorner), "{mode:?}: {reasons:?}");
-        assert_eq!(reasons.last(), Some(&Reason::SearchedBothSides), "{mode:?}: {reasons:?}");
+        assert!(
+            reasons.contains(&Reason::CentringFailed),
+            "{mode:?}: {reasons:?}"
+        );
+        assert!(
+            !reasons.contains(&Reason::NoTurnAtCorner),
+            "{mode:?}: {reasons:?}"
+        );
+        assert_eq!(
+            reasons.last(),
+            Some(&Reason::SearchedBothSides),
+            "{mode:?}: {reasons:?}"
+        );
         assert!(log.following_error.is_empty(), "{mode:?}: followed nothing");
     }
 }
