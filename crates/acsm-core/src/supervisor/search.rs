@@ -328,6 +328,23 @@ impl Supervisor {
                         sensed_at: at,
                         ..*c
                     };
+                    // Mode 3 found by the corner sweep (seen from two headings, or straight
+                    // on): follow from here, on the path corrected at the crack point and
+                    // led in from the tool — its position loop closes on the LSS, so the
+                    // stop to centre and look again at rest buys it nothing the sweep's
+                    // second look has not. Mode 1 walks the corrected path open loop and
+                    // centres first (without it: held out 199 → 198, worst 61 → 100 mm).
+                    if by_sweep.is_some() && self.cfg.mode == Mode::LssWithVssDirection {
+                        let crack = at.at(self.cfg.tracker.lookahead_mm, offset_mm);
+                        if let Some(report) = self.correct_path(&cyc, crack) {
+                            let t = self.go(Phase::FOLLOWING, Reason::Found);
+                            self.start_following(&c.from);
+                            let mut s = self.follow(&cyc, Some(offset_mm));
+                            s.transition = s.transition.or(Some(t));
+                            s.signal = s.signal.or(Some(report));
+                            return s;
+                        }
+                    }
                     self.begin_centring(&cyc, offset_mm, Reason::Found)
                 }
             }

@@ -1145,3 +1145,41 @@ fn after_a_centring_that_lost_the_crack_an_empty_sweep_searches_sideways() {
         assert!(log.following_error.is_empty(), "{mode:?}: followed nothing");
     }
 }
+
+/// Mode 3 follows on from a crack the corner sweep found (seen from two headings) without
+/// stopping to centre: its position loop closes on the LSS. Mode 1, which walks the
+/// corrected path open loop, centres first.
+#[test]
+fn mode_3_follows_on_from_a_crack_the_sweep_found_and_mode_1_centres_first() {
+    let a = 60f64.to_radians();
+    let corner = Point::new(400.0, 0.0);
+    let world = World {
+        crack: std::vec![
+            Point::new(-200.0, 0.0),
+            corner,
+            corner + Point::new(a.cos(), a.sin()) * 400.0
+        ],
+    };
+    for (mode, after) in [
+        (Mode::LssWithVssDirection, State::Following),
+        (Mode::PathVerified, State::Centring),
+    ] {
+        let mut sup = Supervisor::new(cfg(mode));
+        // The VSS missed the turn: its path runs straight on.
+        sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
+        let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 400, |_, _| None);
+        let found = log
+            .steps
+            .iter()
+            .find(|(_, s)| s.transition.is_some_and(|t| t.reason == Reason::Found))
+            .unwrap_or_else(|| panic!("{mode:?}: {:?}", log.reasons()));
+        assert_eq!(found.1.transition.unwrap().to, after, "{mode:?}");
+        // Found at the corner by the sweep, on the turned crack.
+        let at = found.1.signal.map(|s| s.at);
+        if mode == Mode::LssWithVssDirection {
+            let p = at.expect("the crack's position reported");
+            assert!(world.distance(p.position()) < 2.0, "{p:?}");
+            assert!(p.y_mm > 20.0, "{p:?}");
+        }
+    }
+}
