@@ -411,7 +411,8 @@ impl Sweep {
 /// Following cycles without progress before the supervisor searches.
 const STALL_CYCLES: u32 = 6;
 
-/// Most cycles the coast after a sweep waits at its end for the tool.
+/// Most cycles the supervisor waits for the tool: at the end of the coast after a sweep,
+/// and at each heading of the corner sweep for a profile taken there.
 const SETTLE_CYCLES: u32 = 100;
 
 /// Mode 3's memory: where the scan line crossed the crack, as (arc along the path, lateral

@@ -43,6 +43,25 @@ impl Supervisor {
         })
     }
 
+    /// Following on (Modes 1 and 3) from the crack point `crack`, seen at offset `offset_mm`
+    /// in `c`'s profile: the path corrected there and led in from the tool ([`Self::correct_path`]),
+    /// the `crack_pos` report sent, following from this cycle. `None` when not following on.
+    pub(super) fn follow_on_from(
+        &mut self,
+        c: &Cycle,
+        crack: Point,
+        offset_mm: f64,
+        reason: Reason,
+    ) -> Option<Step> {
+        let report = self.correct_path(c, crack)?;
+        let t = self.go(Phase::FOLLOWING, reason);
+        self.start_following(&c.from);
+        let mut s = self.follow(c, Some(offset_mm));
+        s.transition = s.transition.or(Some(t));
+        s.signal = s.signal.or(Some(report));
+        Some(s)
+    }
+
     /// The next centring move, after `steps` of them and `misses` readings without a crack.
     pub(super) fn centre_move(
         &mut self,
@@ -100,12 +119,7 @@ impl Supervisor {
                 // led in from the tool, which stands at rest on the crack with the crack
                 // point straight ahead at the scan line — so it follows from here, with no
                 // move to a start and no second look.
-                if let Some(report) = self.correct_path(c, crack) {
-                    let t = self.go(Phase::FOLLOWING, Reason::Centred);
-                    self.start_following(&c.from);
-                    let mut s = self.follow(c, Some(o));
-                    s.transition = s.transition.or(Some(t));
-                    s.signal = s.signal.or(Some(report));
+                if let Some(s) = self.follow_on_from(c, crack, o, Reason::Centred) {
                     return s;
                 }
                 let signal = Some(Signal {

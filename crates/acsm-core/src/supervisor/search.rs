@@ -336,12 +336,8 @@ impl Supervisor {
                     // centres first (without it: held out 199 → 198, worst 61 → 100 mm).
                     if by_sweep.is_some() && self.cfg.mode == Mode::LssWithVssDirection {
                         let crack = at.at(self.cfg.tracker.lookahead_mm, offset_mm);
-                        if let Some(report) = self.correct_path(&cyc, crack) {
-                            let t = self.go(Phase::FOLLOWING, Reason::Found);
-                            self.start_following(&c.from);
-                            let mut s = self.follow(&cyc, Some(offset_mm));
-                            s.transition = s.transition.or(Some(t));
-                            s.signal = s.signal.or(Some(report));
+                        if let Some(s) = self.follow_on_from(&cyc, crack, offset_mm, Reason::Found)
+                        {
                             return s;
                         }
                     }
