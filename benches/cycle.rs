@@ -2,7 +2,7 @@
 //! detect → filter → tracker law → slide/IK; `profile_floor`: one pass that only reads the
 //! same profile (the memory floor).
 
-use acsm_core::detector::{DetectorConfig, Method, detect};
+use acsm_core::detector::{DetectorConfig, Method, Scratch, detect_with};
 use acsm_core::filter::{LowpassSpec, SosState, design};
 use acsm_core::geometry::Pose;
 use acsm_core::kinematics::{Scara, SlideLimits, SlideSolver};
@@ -55,12 +55,14 @@ fn benches(c: &mut Criterion) {
     let det = DetectorConfig::default();
     let sos = design(&LowpassSpec::default()).unwrap();
     let mut g = c.benchmark_group("stage");
+    // The detector in working arrays kept from call to call, as the LSS pipeline runs it.
+    let mut scratch = Scratch::new();
     g.bench_function("detect", |b| {
-        b.iter(|| detect(&det, black_box(&prof), spacing))
+        b.iter(|| detect_with(&mut scratch, &det, black_box(&prof), spacing))
     });
     let white = white_profile();
     g.bench_function("detect_white_noise", |b| {
-        b.iter(|| detect(&det, black_box(&white), spacing))
+        b.iter(|| detect_with(&mut scratch, &det, black_box(&white), spacing))
     });
     // The detector it replaced (issue #16), in the same run.
     let gradient = DetectorConfig {
@@ -68,7 +70,7 @@ fn benches(c: &mut Criterion) {
         ..det
     };
     g.bench_function("detect_gradient", |b| {
-        b.iter(|| detect(&gradient, black_box(&prof), spacing))
+        b.iter(|| detect_with(&mut scratch, &gradient, black_box(&prof), spacing))
     });
     let mut st = SosState::new();
     g.bench_function("filter", |b| {
@@ -170,7 +172,7 @@ fn benches(c: &mut Criterion) {
         let mut k = 0u32;
         g.bench_function(name, |b| {
             b.iter(|| {
-                let d = detect(&det, black_box(&prof), spacing).unwrap();
+                let d = detect_with(&mut scratch, &det, black_box(&prof), spacing).unwrap();
                 let raw = d.crack().map(|c| c.offset_mm);
                 let f = raw.map(|o| sos.process(&mut st, o));
                 let from = Pose::new(0.0, 0.0, 0.0);

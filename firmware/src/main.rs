@@ -18,7 +18,7 @@
 
 use acsm_core::cycle::Stage;
 use acsm_core::cycle::fixture::{NAMES, OUTPUTS, Reader, Record, control_cycle, differ, flatten};
-use acsm_core::detector::{DetectorConfig, MAX_POINTS, Method, detect};
+use acsm_core::detector::{DetectorConfig, MAX_POINTS, Method, Scratch, detect_with};
 use acsm_core::path::{CAPACITY, Waypoint};
 use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
@@ -111,6 +111,8 @@ fn main() -> ! {
         heading_rad: 0.0,
     }; CAPACITY];
     let det = DetectorConfig::default();
+    // The detector's working arrays, kept as the pipeline keeps its own.
+    let mut scratch = Scratch::new();
     let gradient = DetectorConfig {
         method: Method::Gradient,
         ..det
@@ -173,11 +175,11 @@ fn main() -> ! {
                     // The detector alone (it keeps no state), and one plain pass over the
                     // profile: the floor a cycle is measured against.
                     let d0 = now();
-                    let d = detect(&det, h, r.spacing_mm);
+                    let d = detect_with(&mut scratch, &det, h, r.spacing_mm);
                     let d1 = now();
                     let sum = h.iter().fold(0f32, |a, &v| a + v);
                     let f1 = now();
-                    let g = detect(&gradient, h, r.spacing_mm);
+                    let g = detect_with(&mut scratch, &gradient, h, r.spacing_mm);
                     let g1 = now();
                     let _ = core::hint::black_box((d, sum, g));
                     let k = costs.n;

@@ -69,7 +69,7 @@
 
 use core::fmt;
 
-/// Longest profile the detector takes (scratch lives on the stack).
+/// Longest profile the detector takes (its working arrays, [`Scratch`], are sized for it).
 pub const MAX_POINTS: usize = 1024;
 /// Shortest profile worth analysing.
 pub const MIN_POINTS: usize = 16;
@@ -281,9 +281,79 @@ const SECOND_OPINION: f64 = 4.0;
 /// of two heights finite in `f32` (issue #16: 1e37 beside ±inf hung the old edge walk).
 pub const MAX_HEIGHT_MM: f32 = 1.0e4;
 
+/// The detector's working arrays, sized for [`MAX_POINTS`] (about 26 KiB), kept by a caller
+/// that runs it every cycle ([`crate::pipeline::LssPipeline`]) and passed to
+/// [`detect_with`]. On the stack they were zeroed on every call — arrays twice the length of
+/// a 512-point profile, 7 % of the detector's instructions on the Cortex-M4F (issue #15) —
+/// and what the detector writes before it reads does not need it: no value is carried from
+/// one profile to the next (a test runs it on a scratch full of NaN and of another
+/// profile's values).
+#[derive(Clone)]
+pub struct Scratch {
+    /// The bridged heights, then the groove method's depression.
+    h: [f32; MAX_POINTS],
+    work: Work,
+}
+
+/// The groove method's arrays besides the depression (see [`Scratch`]).
+#[derive(Clone)]
+struct Work {
+    orig: [f32; MAX_POINTS],
+    a: [f32; MAX_POINTS],
+    o: [f32; MAX_POINTS],
+    cum: [f32; MAX_POINTS + 1],
+    dec: [f32; MAX_POINTS + 1],
+    every4: [f32; MAX_POINTS / 4],
+    coarse: Coarse,
+}
+
+/// The opening's arrays on its grid of blocks ([`opening`]).
+type Coarse = [[f32; COARSE]; 4];
+const COARSE: usize = MAX_POINTS.div_ceil(BLOCK);
+
+impl Scratch {
+    pub const fn new() -> Self {
+        Self {
+            h: [0.0; MAX_POINTS],
+            work: Work {
+                orig: [0.0; MAX_POINTS],
+                a: [0.0; MAX_POINTS],
+                o: [0.0; MAX_POINTS],
+                cum: [0.0; MAX_POINTS + 1],
+                dec: [0.0; MAX_POINTS + 1],
+                every4: [0.0; MAX_POINTS / 4],
+                coarse: [[0.0; COARSE]; 4],
+            },
+        }
+    }
+}
+
+impl Default for Scratch {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl fmt::Debug for Scratch {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Scratch")
+    }
+}
+
 /// Analyses one height profile (`heights_mm[i]` in mm, up positive, NaN = dropped point)
-/// sampled every `spacing_mm` along the scan line, with the method `cfg.method`.
+/// sampled every `spacing_mm` along the scan line, with the method `cfg.method`. Its
+/// working arrays are on the stack; [`detect_with`] takes them from the caller.
 pub fn detect(
+    cfg: &DetectorConfig,
+    heights_mm: &[f32],
+    spacing_mm: f64,
+) -> Result<Detection, ProfileError> {
+    detect_with(&mut Scratch::new(), cfg, heights_mm, spacing_mm)
+}
+
+/// [`detect`] in the caller's working arrays: the same answer whatever they hold.
+pub fn detect_with(
+    scratch: &mut Scratch,
     cfg: &DetectorConfig,
     heights_mm: &[f32],
     spacing_mm: f64,
@@ -300,7 +370,7 @@ pub fn detect(
         return Err(ProfileError::Spacing(spacing_mm));
     }
     cfg.check()?;
-    let mut h = [0f32; MAX_POINTS];
+    let Scratch { h, work } = scratch;
     let h = &mut h[..n];
     let valid = bridge(heights_mm, h);
     let needed = n.div_ceil(2);
@@ -319,7 +389,7 @@ pub fn detect(
             // edges still see. So when the groove method finds nothing, the gradient method
             // looks at the same profile, despiked the same way (its own median takes only
             // single points).
-            let found = groove(cfg, h, spacing_mm);
+            let found = groove(cfg, h, work, spacing_mm);
             // A weak reading (a score under SECOND_OPINION, a confidence under 0.85) gets a
             // second opinion too: a texture valley that just passes can stand beside a real
             // crack too near the end for a notch (seen over the serial rig at a 45° turn: a
@@ -328,19 +398,18 @@ pub fn detect(
                 return Ok(found);
             }
             // The profile again as the groove method was given it (it worked in place):
-            // bridged afresh only when a second opinion is wanted, not copied every time.
-            let mut copy = [0f32; MAX_POINTS];
-            let copy = &mut copy[..n];
+            // bridged afresh only when a second opinion is wanted, not copied every time
+            // (into the groove method's arrays: it is done with them).
+            let copy = &mut work.orig[..n];
             bridge(heights_mm, copy);
             // Pairs of outliers out (its own median takes single points): an opening and a
             // closing of 3 points.
-            let mut a = [0f32; MAX_POINTS];
-            let a = &mut a[..n];
+            let a = &mut work.a[..n];
             extreme::<false>(copy, 1, a);
             extreme::<true>(a, 1, copy);
             extreme::<true>(copy, 1, a);
             extreme::<false>(a, 1, copy);
-            let other = gradient::detect(cfg, copy, spacing_mm);
+            let other = gradient::detect(cfg, copy, &mut work.o, spacing_mm);
             let half_fov = 0.5 * (n - 1) as f64 * spacing_mm;
             let near_end = |e: &CrackReading| {
                 e.confidence >= 0.5 && e.offset_mm.abs() + 1.5 * e.width_mm + 2.0 >= half_fov
@@ -362,7 +431,7 @@ pub fn detect(
                 _ => found,
             }
         }
-        Method::Gradient => gradient::detect(cfg, h, spacing_mm),
+        Method::Gradient => gradient::detect(cfg, h, &mut work.o, spacing_mm),
         Method::Report => report::detect(cfg, h, spacing_mm),
     })
 }
@@ -503,8 +572,17 @@ struct Notch {
 const BORDER_PENALTY: f32 = 2.0;
 
 /// The groove detector, steps 2–6 of the module docs, on a bridged profile `h`.
-fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
+fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64) -> Detection {
     let n = h.len();
+    let Work {
+        orig,
+        a,
+        o,
+        cum,
+        dec,
+        every4,
+        coarse,
+    } = work;
     // The depression q = −h (a crack is positive). No baseline is taken out: the top-hat
     // below ignores a tilt, a roll, a range offset and a step as they are, where a fitted
     // polynomial cannot follow a step and bends the road beside it into valleys.
@@ -514,20 +592,23 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     let q = h;
     // The depression before despiking: the walls are placed on it (the despiking's element
     // rounds a wall's corner where the texture beside it has a bump).
-    let mut orig = [0f32; MAX_POINTS];
     let orig = &mut orig[..n];
     orig.copy_from_slice(q);
 
     // Spikes: an opening removes runs narrower than its element standing up, a closing those
     // standing down. The element is 2r+1 points, so runs of up to 2r points go.
-    let mut a = [0f32; MAX_POINTS];
     let a = &mut a[..n];
     let rs = cfg.spike_points.div_ceil(2) as usize;
     if rs > 0 {
+        // The opening's dilation and the closing's follow each other: together they are one
+        // dilation over twice the reach (windows of windows, each clipped to the profile,
+        // are the wider window clipped), a pass fewer (issue #15). The same values: the
+        // extreme of a set does not depend on how it is grouped. (`o`, the top-hat's
+        // opening below, is free until then.)
+        let o = &mut o[..n];
         extreme::<false>(q, rs, a);
-        extreme::<true>(a, rs, q);
-        extreme::<true>(q, rs, a);
-        extreme::<false>(a, rs, q);
+        extreme::<true>(a, 2 * rs, o);
+        extreme::<false>(o, rs, q);
     }
 
     // 3. The top-hat: q less its opening with an element wider than the widest crack — the
@@ -535,7 +616,6 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     // tops and a tilt or a step is no valley. (T ≥ 0 exactly: see [`opening`].)
     // The opening stays: q + opening is the depression itself, for the crack's depth below
     // the road beside it.
-    let mut o = [0f32; MAX_POINTS];
     let o = &mut o[..n];
     let r = libm::ceil(cfg.max_width_mm / (2.0 * spacing_mm)).min(n as f64) as usize + 1;
     // A flat element is not tilt-blind: on a road tilted by more than a crack's depth across
@@ -545,7 +625,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     // pothole's edge, a paint stripe): a line through a step bends the road beside it into
     // valleys. A step is a jump of the opening between blocks of 16 points of more than 1 mm
     // and 6 times the mean jump.
-    opening(q, r, o);
+    opening(q, r, o, coarse);
     // A step for the floor test is a change of level that persists: the road's mean on
     // either side of it differs by half the jump (a coarse texture's stone has a jump as
     // sharp at its edge, but the binder again beyond it).
@@ -562,7 +642,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
             *v -= t;
             *w -= t;
         }
-        opening(q, r, o);
+        opening(q, r, o, coarse);
     }
     for (v, &ov) in q.iter_mut().zip(o.iter()) {
         *v -= ov;
@@ -589,7 +669,6 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     // road those answers would swamp the texture's.
     // (On every 4th point: the background's mean and spread need no more, and the five
     // passes cost a quarter.)
-    let mut every4 = [0f32; MAX_POINTS / 4];
     let m4 = n / 4;
     for (e, c) in every4.iter_mut().zip(q.chunks_exact(4)) {
         *e = c[0];
@@ -626,7 +705,6 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
 
     // Prefix sums of q (f32: q is small, a crack's area at most 10⁴ mm·points, so a window's
     // mean is good to 10⁻³ mm), in `a`, one longer than the profile.
-    let mut cum = [0f32; MAX_POINTS + 1];
     let cum = &mut cum[..n + 1];
     // Over pairs first (half the chain of dependent additions), then the odd entries.
     let mut acc = 0f32;
@@ -647,8 +725,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
     let mut spread_before = 0f32;
     let mut mean_before = 0f32;
     let mut block = 1usize;
-    // Every stride-th prefix sum of a level (see below).
-    let mut dec = [0f32; MAX_POINTS + 1];
+    // `dec`: every stride-th prefix sum of a level (see below).
     // Each level's responses, notch k starting at point k·stride, in the despiking's scratch
     // (a plain array, so that the passes over it run in lanes).
     let resp = a;
@@ -667,9 +744,11 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
         let rs = &mut resp[..len];
         let (c0, c1) = (&cum[..], &cum[f..]);
         let (c2, c3) = (&cum[f + w..], &cum[span..]);
-        let notch = |a: f32, b: f32, c: f32, d: f32| {
-            (c - b) * inv_w - pick::<true>((b - a) * inv_f, (d - c) * inv_f)
-        };
+        // The deeper flank's sum, then its mean: a product by a positive number rounds
+        // monotonically, so the mean of the larger sum is the larger mean, to the bit (one
+        // multiplication a notch fewer than comparing the means, issue #15).
+        let notch =
+            |a: f32, b: f32, c: f32, d: f32| (c - b) * inv_w - pick::<true>(b - a, d - c) * inv_f;
         if stride == 1 {
             // Contiguous: in lanes.
             for (r, (((&a, &b), &c), &d)) in rs.iter_mut().zip(c0.iter().zip(c1).zip(c2).zip(c3)) {
@@ -834,7 +913,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
             if weak {
                 continue;
             }
-            match cut_by_the_view(cfg, q, o, orig, nt, spacing_mm, step, tilt, &mut dec) {
+            match cut_by_the_view(cfg, q, o, orig, nt, spacing_mm, step, tilt, dec) {
                 Some(c) => return Detection::Crack(c),
                 None => continue,
             }
@@ -947,7 +1026,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
             continue;
         }
         let times = if weak { DEEP_FLOOR } else { 1.0 };
-        if !below_the_floor(cfg, q, o, lo, hi, step, tilt, times, &mut dec) {
+        if !below_the_floor(cfg, q, o, lo, hi, step, tilt, times, dec) {
             continue;
         }
 
@@ -1572,6 +1651,9 @@ fn extreme<const MAX: bool>(src: &[f32], r: usize, out: &mut [f32]) {
     if r == 2 && n >= 5 {
         return extreme5::<MAX>(src, out);
     }
+    if r == 4 && n >= 9 {
+        return extreme9::<MAX>(src, out);
+    }
     // One pass per offset of the window, each over the whole profile in lanes.
     out.copy_from_slice(src);
     for d in 1..=r.min(n - 1) {
@@ -1605,6 +1687,41 @@ fn extreme5<const MAX: bool>(x: &[f32], out: &mut [f32]) {
     out[n - 1] = p(p(x[n - 3], x[n - 2]), x[n - 1]);
 }
 
+/// [`extreme`] over 9 points (the despiking's two dilations in one, `spike_points` 3 or 4),
+/// in one pass: the window `i−4..=i+4` is the quad `i−4..=i−1`, the quad `i..=i+3` and the
+/// point `i+4`, each quad the extreme of two pairs taken once — 4 comparisons a point
+/// against the 6 of two 5-point passes. The 8 points within 4 of an end take their clipped
+/// windows directly.
+fn extreme9<const MAX: bool>(x: &[f32], out: &mut [f32]) {
+    let n = x.len();
+    let p = pick::<MAX>;
+    let direct = |i: usize| {
+        let w = &x[i.saturating_sub(4)..(i + 5).min(n)];
+        w.iter().fold(w[0], |a, &v| p(a, v))
+    };
+    for i in (0..4).chain(n - 4..n) {
+        out[i] = direct(i);
+    }
+    let pair = |j: usize| p(x[j], x[j + 1]);
+    // quads[k] is the quad starting at i − 4 + k; p2 the pairs starting at i and i + 1.
+    let quads = [
+        p(pair(0), pair(2)),
+        p(pair(1), pair(3)),
+        p(pair(2), pair(4)),
+        p(pair(3), pair(5)),
+    ];
+    let [mut q0, mut q1, mut q2, mut q3] = quads;
+    let (mut p2, mut p3) = (pair(4), pair(5));
+    // w = x[i + 2..=i + 4].
+    for (o, w) in out[4..n - 4].iter_mut().zip(x[6..].windows(3)) {
+        let ahead = p(w[0], w[1]);
+        let quad = p(p2, ahead);
+        *o = p(p(q0, quad), w[2]);
+        (q0, q1, q2, q3) = (q1, q2, q3, quad);
+        (p2, p3) = (p3, ahead);
+    }
+}
+
 /// Points per block of the coarse grid the wide opening runs on.
 const BLOCK: usize = 4;
 
@@ -1614,11 +1731,10 @@ const BLOCK: usize = 4;
 /// lesser of its own and its blocks' — so `q − out ≥ 0` exactly. The element is wider than
 /// `r` by at most two blocks (1.2 mm against 40): what a valley is does not change, and a
 /// quarter of the points carry the sequential passes.
-fn opening(q: &[f32], r: usize, out: &mut [f32]) {
-    const COARSE: usize = MAX_POINTS.div_ceil(BLOCK);
+fn opening(q: &[f32], r: usize, out: &mut [f32], coarse: &mut Coarse) {
     let n = q.len();
     let nb = n.div_ceil(BLOCK);
-    let mut m = [0f32; COARSE];
+    let [m, fwd, bwd, e] = coarse;
     let whole = n / BLOCK;
     for (mk, c) in m[..whole].iter_mut().zip(q.chunks_exact(BLOCK)) {
         *mk = pick::<false>(pick::<false>(c[0], c[1]), pick::<false>(c[2], c[3]));
@@ -1627,14 +1743,13 @@ fn opening(q: &[f32], r: usize, out: &mut [f32]) {
         let c = &q[whole * BLOCK..];
         m[whole] = c.iter().fold(c[0], |a, &v| pick::<false>(a, v));
     }
-    let (mut fwd, mut bwd, mut e) = ([0f32; COARSE], [0f32; COARSE], [0f32; COARSE]);
     let rb = r.div_ceil(BLOCK);
     window::<false>(&m[..nb], rb, &mut fwd[..nb], &mut bwd[..nb], &mut e[..nb]);
     window::<true>(&e[..nb], rb, &mut fwd[..nb], &mut bwd[..nb], &mut m[..nb]);
     // Each block takes the highest opening of itself and its neighbours: a step inside a
     // block lies below its own block's value (the block's minimum came from the low side)
     // and would read as a one-block valley; its neighbour on the high side holds it.
-    let near = &mut e;
+    let near = e;
     for k in 0..nb {
         let lo = if k > 0 { m[k - 1] } else { m[k] };
         let hi = if k + 1 < nb { m[k + 1] } else { m[k] };

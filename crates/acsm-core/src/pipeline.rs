@@ -6,7 +6,9 @@
 //! the filter like any other — a saturated analog sensor, which tells the controller more
 //! than "no crack found".
 
-use crate::detector::{CrackReading, Detection, DetectorConfig, ProfileError, detect};
+use crate::detector::{
+    CrackReading, Detection, DetectorConfig, ProfileError, Scratch, detect_with,
+};
 use crate::filter::{DesignError, LowpassSpec, Sos, SosState, design};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,6 +55,9 @@ pub struct LssPipeline {
     last_side: f64,
     since: u32,
     latest: Option<LssReading>,
+    /// The detector's working arrays, kept from profile to profile so that none is zeroed
+    /// on each (issue #15); they carry nothing from one to the next.
+    scratch: Scratch,
 }
 
 impl LssPipeline {
@@ -68,6 +73,7 @@ impl LssPipeline {
             last_side: 1.0,
             since: u32::MAX,
             latest: None,
+            scratch: Scratch::new(),
         })
     }
 
@@ -77,7 +83,12 @@ impl LssPipeline {
         heights_mm: &[f32],
         spacing_mm: f64,
     ) -> Result<LssReading, ProfileError> {
-        let d = detect(&self.cfg.detector, heights_mm, spacing_mm)?;
+        let d = detect_with(
+            &mut self.scratch,
+            &self.cfg.detector,
+            heights_mm,
+            spacing_mm,
+        )?;
         let (value, raw) = match d {
             Detection::Crack(c) => {
                 self.last_side = if c.offset_mm >= 0.0 { 1.0 } else { -1.0 };

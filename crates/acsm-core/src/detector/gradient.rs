@@ -19,12 +19,17 @@
 
 use super::{CrackReading, Detection, DetectorConfig, MAX_POINTS, NoCrack, lane_sums, median3};
 
-/// Analyses a bridged profile `h` (every value finite; the buffer is reused as scratch).
-pub(super) fn detect(cfg: &DetectorConfig, h: &mut [f32], spacing_mm: f64) -> Detection {
+/// Analyses a bridged profile `h` (every value finite; the buffer is reused as scratch, and
+/// `scratch`, at least as long, takes the despiked profile).
+pub(super) fn detect(
+    cfg: &DetectorConfig,
+    h: &mut [f32],
+    scratch: &mut [f32],
+    spacing_mm: f64,
+) -> Detection {
     let n = h.len();
     // 2. Remove single-point spikes: 3-point median.
-    let mut r = [0f32; MAX_POINTS];
-    let r = &mut r[..n];
+    let r = &mut scratch[..n];
     r[0] = h[0];
     r[n - 1] = h[n - 1];
     for i in 1..n - 1 {

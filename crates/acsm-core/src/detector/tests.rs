@@ -400,6 +400,111 @@ fn windows_match_brute_force() {
             assert_eq!(direct, out, "5-point window, n {n}, max {max}");
         }
     }
+    // The one-pass 9-point window, and the despiking's two dilations that it replaces: two
+    // windows of reach r, each clipped to the profile, are one of reach 2r (issue #15).
+    for n in 9..60 {
+        let src: Vec<f32> = (0..n).map(|_| (rng.gauss() * 3.0) as f32).collect();
+        let (mut f, mut b, mut out, mut direct) =
+            (vec![0f32; n], vec![0f32; n], vec![0f32; n], vec![0f32; n]);
+        let mut twice = vec![0f32; n];
+        super::extreme::<true>(&src, 4, &mut direct);
+        super::window::<true>(&src, 4, &mut f, &mut b, &mut out);
+        assert_eq!(direct, out, "9-point window, n {n}");
+        for r in 1..=4 {
+            super::extreme::<true>(&src, r, &mut out);
+            super::extreme::<true>(&out, r, &mut twice);
+            super::extreme::<true>(&src, 2 * r, &mut direct);
+            assert_eq!(twice, direct, "two dilations of reach {r}, n {n}");
+            super::extreme::<false>(&src, r, &mut out);
+            super::extreme::<false>(&out, r, &mut twice);
+            super::extreme::<false>(&src, 2 * r, &mut direct);
+            assert_eq!(twice, direct, "two erosions of reach {r}, n {n}");
+        }
+    }
+}
+
+/// The working arrays carry nothing from one profile to the next: a scratch full of NaN,
+/// of huge values or of the last profile's work gives every method the answer a fresh one
+/// gives, to the bit (issue #15: the pipeline keeps one instead of zeroing arrays a cycle).
+#[test]
+fn the_detectors_scratch_holds_nothing_over() {
+    let mut rng = Rng(1515);
+    let mut kept = Scratch::new();
+    let mut cracks = 0;
+    for k in 0..120 {
+        let mut s = base(0.05 + 0.3 * rng.uniform());
+        s.n = 16 + (rng.uniform() * 1000.0) as usize;
+        s.tilt = 0.02 * (rng.uniform() - 0.5);
+        let mut h = surface(&s, &mut rng);
+        let half = 0.5 * (s.n - 1) as f64 * s.spacing;
+        if k % 3 != 0 {
+            let w = 0.5 + 8.0 * rng.uniform();
+            cut_crack(
+                &mut h,
+                s.spacing,
+                (rng.uniform() - 0.5) * (2.0 * half - w),
+                w,
+                1.0 + 4.0 * rng.uniform(),
+            );
+        }
+        if k % 5 == 0 {
+            h[s.n / 3] = f32::NAN;
+            h[s.n / 2] -= 6.0;
+        }
+        let mut garbage = Scratch::new();
+        let fill = if k % 2 == 0 { f32::NAN } else { 3.0e38 };
+        garbage.h.fill(fill);
+        let Work {
+            orig,
+            a,
+            o,
+            cum,
+            dec,
+            every4,
+            coarse,
+        } = &mut garbage.work;
+        for v in [
+            &mut orig[..],
+            &mut a[..],
+            &mut o[..],
+            &mut cum[..],
+            &mut dec[..],
+            &mut every4[..],
+        ] {
+            v.fill(fill);
+        }
+        for c in coarse.iter_mut() {
+            c.fill(-fill);
+        }
+        for method in [Method::Groove, Method::Gradient, Method::Report] {
+            let cfg = DetectorConfig {
+                method,
+                ..DetectorConfig::default()
+            };
+            let fresh = detect(&cfg, &h, s.spacing).unwrap();
+            cracks += fresh.crack().is_some() as u32;
+            let bits = |d: &Detection| {
+                d.crack().map(|c| {
+                    [
+                        c.offset_mm,
+                        c.width_mm,
+                        c.depth_mm,
+                        c.confidence,
+                        c.score,
+                        c.roughness_mm,
+                    ]
+                    .map(f64::to_bits)
+                })
+            };
+            for scratch in [&mut garbage, &mut kept] {
+                let again = detect_with(scratch, &cfg, &h, s.spacing).unwrap();
+                assert_eq!(bits(&again), bits(&fresh), "profile {k}, {method:?}");
+                assert_eq!(again.crack().is_some(), fresh.crack().is_some());
+            }
+        }
+    }
+    // Most of the 80 cracks, by each method: the readings compared are not all "none".
+    assert!(cracks > 150, "{cracks} readings of 360");
 }
 
 /// A crack ≥ 3 spacings wide and 6–30 RMS roughnesses deep, with road beside it (the
