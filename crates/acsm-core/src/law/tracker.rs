@@ -131,6 +131,15 @@ pub struct PathTracker {
     edge_mm: Option<f64>,
 }
 
+/// [`PathTracker::near_segments`]: how much farther than the nearest, in `f32`, a segment
+/// may seem and still be looked at exactly (mm). In `f32` a coordinate under
+/// [`F32_TRUSTED_MM`] is good to 2.4 × 10⁻⁴ mm and a distance to a few times that; the
+/// margin is a hundred times it.
+const NEAR_MARGIN_MM: f32 = 0.05;
+/// Coordinates (mm) up to which the `f32` distances are trusted: twice the slide's length
+/// and the arm's reach together.
+const F32_TRUSTED_MM: f64 = 4096.0;
+
 /// The unit vector at `rad`.
 fn unit(rad: f64) -> Point {
     Point::new(libm::cos(rad), libm::sin(rad))
@@ -384,7 +393,6 @@ impl PathTracker {
         if self.len == 0 {
             return (usize::MAX, p);
         }
-        let mut best = (f64::INFINITY, 0usize, p);
         let mut start = self.len.saturating_sub(16);
         // The window reaches back to the tool: when the tool moves slowly (paced turns) the
         // points arrive densely and the newest 16 can all lie ahead of it; projected onto
@@ -418,7 +426,17 @@ impl PathTracker {
                 return (usize::MAX - 1, p);
             }
         }
+        self.nearest_of(p, start, self.near_segments(p, start))
+    }
+
+    /// The exact projection over the segments `start..len` in `mask` (bit k: segment k), in
+    /// order — the nearest, later ones winning ties.
+    fn nearest_of(&self, p: Point, start: usize, mask: u32) -> (usize, Point) {
+        let mut best = (f64::INFINITY, 0usize, p);
         for k in start..self.len {
+            if mask & (1 << k) == 0 {
+                continue;
+            }
             let a = self.point(k);
             let (q, on_ray) = if k + 1 < self.len {
                 let b = self.point(k + 1);
@@ -436,6 +454,56 @@ impl PathTracker {
             }
         }
         (best.1, best.2)
+    }
+
+    /// The segments `start..len` that can be the nearest to `p`, as a mask for
+    /// [`Self::nearest_of`]: those whose distance, taken in `f32` on the FPU, lies within
+    /// [`NEAR_MARGIN_MM`] of the least. The exact pass in `f64` then looks at those alone,
+    /// and finds what it finds over all of them: in `f32` a distance in the workspace is
+    /// good to a few thousandths of a millimetre, so the nearest segment and every segment
+    /// within the ties' 10⁻⁶ mm of it are in the mask, and a segment farther off can win no
+    /// comparison against them, before or after (issue #15: the projection was a third of
+    /// the supervisor's step on the Cortex-M4F, 16 segments of software `f64` a cycle).
+    /// Coordinates beyond [`F32_TRUSTED_MM`] take every segment.
+    fn near_segments(&self, p: Point, start: usize) -> u32 {
+        let all = (start..self.len).fold(0u32, |m, k| m | 1 << k);
+        let trusted = |v: Point| v.x.abs() < F32_TRUSTED_MM && v.y.abs() < F32_TRUSTED_MM;
+        if !trusted(p) {
+            return all;
+        }
+        let (px, py) = (p.x as f32, p.y as f32);
+        let mut dist = [f32::INFINITY; CAPACITY];
+        let mut least = f32::INFINITY;
+        for k in start..self.len {
+            let a = self.point(k);
+            let (ax, ay) = (a.x as f32, a.y as f32);
+            let (qx, qy) = if k + 1 < self.len {
+                let b = self.point(k + 1);
+                if !trusted(a) || !trusted(b) {
+                    return all;
+                }
+                let (abx, aby) = (b.x as f32 - ax, b.y as f32 - ay);
+                let t = (((px - ax) * abx + (py - ay) * aby) / (abx * abx + aby * aby).max(1e-12))
+                    .clamp(0.0, 1.0);
+                (ax + abx * t, ay + aby * t)
+            } else {
+                if !trusted(a) {
+                    return all;
+                }
+                let e = self.extension();
+                let (ex, ey) = (e.x as f32, e.y as f32);
+                let s = ((px - ax) * ex + (py - ay) * ey).max(0.0);
+                (ax + ex * s, ay + ey * s)
+            };
+            let d = libm::sqrtf((px - qx) * (px - qx) + (py - qy) * (py - qy));
+            if !d.is_finite() {
+                return all;
+            }
+            dist[k] = d;
+            least = least.min(d);
+        }
+        let limit = least + NEAR_MARGIN_MM;
+        (start..self.len).fold(0u32, |m, k| if dist[k] <= limit { m | 1 << k } else { m })
     }
 
     fn extension(&self) -> Point {
@@ -475,6 +543,56 @@ impl PathTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 4000, ..ProptestConfig::default() })]
+        /// The projection over the segments the `f32` pass keeps is the projection over all
+        /// of them, to the bit (issue #15): on memories of random walks — wrapped, with
+        /// repeated points (zero-length segments), steps down to 10⁻⁴ mm, anywhere in the
+        /// workspace and beyond the coordinates `f32` is trusted at — and the tool anywhere
+        /// near them, including on the bisector of two segments (a tie).
+        #[test]
+        fn the_f32_prefilter_keeps_the_nearest_segment(
+            origin in (-1500.0f64..1500.0, -800.0f64..800.0),
+            far in prop::bool::weighted(0.05),
+            steps in prop::collection::vec((0.0f64..25.0, -1.2f64..1.2, prop::bool::weighted(0.1), prop::bool::weighted(0.1)), 1..48),
+            heading in -3.2f64..3.2,
+            tool in (-40.0f64..40.0, -40.0f64..40.0),
+            pick in 0usize..48,
+            tie in prop::bool::weighted(0.2),
+        ) {
+            let mut t = PathTracker::new(TrackerConfig::default(), &Pose::new(0.0, 0.0, heading));
+            let mut at = Point::new(origin.0, origin.1) * if far { 5.0 } else { 1.0 };
+            let mut dir = heading;
+            for &(len, turn, repeat, tiny) in &steps {
+                dir += turn * 0.5;
+                let l = if repeat { 0.0 } else if tiny { 1e-4 } else { len };
+                at += unit(dir) * l;
+                t.push(at);
+            }
+            t.extension_rad = dir;
+            t.extension_dir = unit(dir);
+            let k = pick % t.len;
+            let p = if tie && k + 2 < t.len {
+                // Equidistant from segments k and k + 1 (on their corner's bisector).
+                let (a, b, c) = (t.point(k), t.point(k + 1), t.point(k + 2));
+                let (u, v) = ((a - b).normalize(), (c - b).normalize());
+                let bis = u + v;
+                if bis.norm() > 1e-6 { b + bis.normalize() * tool.0.abs() } else { b }
+            } else {
+                t.point(k) + Point::new(tool.0, tool.1)
+            };
+            for start in [0, t.len.saturating_sub(16), t.len - 1] {
+                let all = (start..t.len).fold(0u32, |m, k| m | 1 << k);
+                let (s_all, q_all) = t.nearest_of(p, start, all);
+                let (s_near, q_near) = t.nearest_of(p, start, t.near_segments(p, start));
+                prop_assert_eq!(s_all, s_near, "segment, start {}", start);
+                prop_assert_eq!(q_all.x.to_bits(), q_near.x.to_bits());
+                prop_assert_eq!(q_all.y.to_bits(), q_near.y.to_bits());
+            }
+        }
+    }
 
     /// Offset of the crack polyline `crack` along the scan line of the sensor at `pose`.
     fn sense(crack: &[Point], pose: &Pose, lookahead: f64) -> Option<f64> {
