@@ -540,6 +540,11 @@ pub struct Supervisor {
     gate_candidate: Option<GateRef>,
     /// Readings in a row the gate turned away.
     gate_refused: u8,
+    /// The task frame of the last pose a profile was taken at, with its heading's bits: the
+    /// plausibility gate and the tracker both place this cycle's crack point in it, and on
+    /// the Cortex-M4F each sine and cosine in `f64` is a software call of about 1 800
+    /// instructions (issue #15). The same heading gives the same frame to the bit.
+    sensed_frame: (u64, Point, Point),
     /// Readings the gate turned away.
     pub implausible: u32,
     pub searches: u32,
@@ -549,6 +554,16 @@ pub struct Supervisor {
 }
 
 impl Supervisor {
+    /// [`Pose::frame`] of `sensed_at`, once a heading ([`Self::sensed_frame`]).
+    pub(super) fn frame_at(&mut self, sensed_at: &Pose) -> (Point, Point) {
+        let key = sensed_at.heading_rad.to_bits();
+        if self.sensed_frame.0 != key {
+            let (t, n) = sensed_at.frame();
+            self.sensed_frame = (key, t, n);
+        }
+        (self.sensed_frame.1, self.sensed_frame.2)
+    }
+
     pub fn new(cfg: SupervisorConfig) -> Self {
         Self {
             cfg,
@@ -566,6 +581,7 @@ impl Supervisor {
             gate: None,
             gate_candidate: None,
             gate_refused: 0,
+            sensed_frame: (f64::NAN.to_bits(), Point::zeros(), Point::zeros()),
             implausible: 0,
             memory: [Deviation {
                 arc_mm: 0.0,

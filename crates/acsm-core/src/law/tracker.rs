@@ -233,10 +233,23 @@ impl PathTracker {
     /// reading (`None` = no crack), `from` the last commanded target (where the next move
     /// starts). Returns the next target.
     pub fn step(&mut self, sensed_at: &Pose, offset_mm: Option<f64>, from: &Pose) -> TrackerStep {
+        self.step_in(sensed_at, None, offset_mm, from)
+    }
+
+    /// [`Self::step`] with `sensed_at`'s task frame ([`Pose::frame`]) if the caller has it
+    /// (a sine and a cosine fewer a cycle; the same bits).
+    pub fn step_in(
+        &mut self,
+        sensed_at: &Pose,
+        frame: Option<(Point, Point)>,
+        offset_mm: Option<f64>,
+        from: &Pose,
+    ) -> TrackerStep {
         let cfg = self.cfg;
         match offset_mm.filter(|o| o.abs() < cfg.saturation_mm) {
             Some(o) => {
-                let c = sensed_at.at(cfg.lookahead_mm, o);
+                let (t, n) = frame.unwrap_or_else(|| sensed_at.frame());
+                let c = sensed_at.at_in(t, n, cfg.lookahead_mm, o);
                 if self
                     .newest()
                     .is_none_or(|n| (c - n).norm() >= cfg.min_point_spacing_mm)

@@ -69,7 +69,7 @@ impl Supervisor {
             return Gate::Take(None);
         };
         let ahead = self.cfg.tracker.lookahead_mm;
-        let (t, n) = c.sensed_at.frame();
+        let (t, n) = self.frame_at(&c.sensed_at);
         let here = GateRef {
             crack: c.sensed_at.at_in(t, n, ahead, o),
             scan: c.sensed_at.at_in(t, n, ahead, 0.0),
@@ -236,7 +236,8 @@ impl Supervisor {
             let look = self.cfg.tracker.lookahead_mm;
             match offset.filter(|o| o.abs() < self.cfg.tracker.saturation_mm) {
                 Some(o) => {
-                    self.last_crack = Some(c.sensed_at.at(look, o));
+                    let (t, n) = self.frame_at(&c.sensed_at);
+                    self.last_crack = Some(c.sensed_at.at_in(t, n, look, o));
                     self.first_empty_scan = None;
                 }
                 None if self.last_crack.is_some() && self.first_empty_scan.is_none() => {
@@ -248,7 +249,8 @@ impl Supervisor {
         if offset.is_some() {
             self.coasting_on = false;
         }
-        let mut s = self.tracker.step(&c.sensed_at, offset, &c.from);
+        let frame = offset.map(|_| self.frame_at(&c.sensed_at));
+        let mut s = self.tracker.step_in(&c.sensed_at, frame, offset, &c.from);
         s.target = self.not_behind(s.target);
         // Held back for several cycles without turning: the tracker is misled; search.
         // Progress is net, from where the tool last got on: targets that go to and fro

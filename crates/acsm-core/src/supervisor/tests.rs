@@ -527,6 +527,21 @@ fn mode_2_with_an_icu_path_signals_end_crack_at_its_end() {
     assert!((log.targets.last().unwrap().x_mm - 600.0).abs() < 20.0);
 }
 
+/// The sensed pose's frame is kept a heading (issue #15), and a new heading is a new frame:
+/// every heading asked in turn — repeated, alternated, ±0 — gets [`Pose::frame`]'s bits.
+#[test]
+fn the_kept_task_frame_is_the_frame_of_the_heading_asked() {
+    let mut sup = Supervisor::new(SupervisorConfig::default());
+    for h in [0.3, 0.3, -1.2, 0.3, 0.0, -0.0, 2.9, 2.9, -3.1, 0.3] {
+        let pose = Pose::new(10.0, -5.0, h);
+        let (t, n) = sup.frame_at(&pose);
+        let (t0, n0) = pose.frame();
+        for (a, b) in [(t.x, t0.x), (t.y, t0.y), (n.x, n0.x), (n.y, n0.y)] {
+            assert_eq!(a.to_bits(), b.to_bits(), "heading {h}");
+        }
+    }
+}
+
 #[test]
 fn the_supervisor_is_small_and_fixed_size() {
     assert!(
