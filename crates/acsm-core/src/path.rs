@@ -14,6 +14,13 @@ use crate::geometry::{Point, Pose};
 /// The most waypoints one download carries (NUMPOINTS is two ASCII digits, App. G).
 pub const CAPACITY: usize = 99;
 
+/// [`PlannedPath::near_segments`]: how much farther than the nearest, in `f32`, a segment
+/// may seem and still be looked at exactly (mm): a hundred times what an `f32` distance
+/// errs by at coordinates under [`F32_TRUSTED_MM`].
+const NEAR_MARGIN_MM: f32 = 0.05;
+/// Coordinates (mm) up to which `f32` distances are trusted.
+const F32_TRUSTED_MM: f64 = 4096.0;
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Waypoint {
     pub x_mm: f64,
@@ -308,10 +315,18 @@ impl PlannedPath {
     /// The nearest of segments `lo..=hi` (the first and the last of the path extended):
     /// (distance, arc, lateral) and its index.
     fn nearest_in(&self, p: Point, lo: usize, hi: usize) -> ((f64, f64, f64), usize) {
+        self.nearest_of(p, lo, hi, self.near_segments(p, lo, hi))
+    }
+
+    /// [`Self::nearest_in`] over the segments in `mask` (bit k: segment k) alone, in order.
+    fn nearest_of(&self, p: Point, lo: usize, hi: usize, mask: u128) -> ((f64, f64, f64), usize) {
         let last = self.len - 2;
         let mut best = (f64::INFINITY, 0.0, 0.0);
         let mut at = lo;
         for k in lo..=hi {
+            if mask & (1 << k) == 0 {
+                continue;
+            }
             let a = self.point(k);
             let d = self.point(k + 1) - a;
             let l = d.norm();
@@ -335,6 +350,51 @@ impl PlannedPath {
             }
         }
         (best, at)
+    }
+
+    /// The segments of `lo..=hi` that can be the nearest to `p`, for [`Self::nearest_of`]:
+    /// those whose distance in `f32` (the path's own precision, on the Cortex-M4F's FPU)
+    /// lies within [`NEAR_MARGIN_MM`] of the least, and those shorter than 10⁻⁶ mm, which the
+    /// exact pass may skip and so may not set the least. The exact pass in `f64` finds over
+    /// them what it finds over all: the first segment at the least distance, where an `f32`
+    /// distance errs by thousandths of a millimetre (issue #15: over the whole path, 99
+    /// segments of software `f64`, the walk was the supervisor's largest step in Modes 1
+    /// and 3). `p` beyond [`F32_TRUSTED_MM`] takes every segment.
+    fn near_segments(&self, p: Point, lo: usize, hi: usize) -> u128 {
+        let all = (lo..=hi).fold(0u128, |m, k| m | 1 << k);
+        if !(p.x.abs() < F32_TRUSTED_MM && p.y.abs() < F32_TRUSTED_MM) {
+            return all;
+        }
+        let last = self.len - 2;
+        let (px, py) = (p.x as f32, p.y as f32);
+        let mut dist = [f32::INFINITY; CAPACITY];
+        let mut tiny = 0u128;
+        let mut least = f32::INFINITY;
+        for k in lo..=hi {
+            let (ax, ay) = (self.x[k], self.y[k]);
+            let (dx, dy) = (self.x[k + 1] - ax, self.y[k + 1] - ay);
+            let l2 = dx * dx + dy * dy;
+            if !(l2 >= 1e-12) {
+                tiny |= 1 << k;
+                continue;
+            }
+            let mut s = ((px - ax) * dx + (py - ay) * dy) / l2;
+            if k > 0 {
+                s = s.max(0.0);
+            }
+            if k < last {
+                s = s.min(1.0);
+            }
+            let (ex, ey) = (px - (ax + dx * s), py - (ay + dy * s));
+            let d = libm::sqrtf(ex * ex + ey * ey);
+            if !d.is_finite() {
+                return all;
+            }
+            dist[k] = d;
+            least = least.min(d);
+        }
+        let limit = least + NEAR_MARGIN_MM;
+        (lo..=hi).fold(tiny, |m, k| if dist[k] <= limit { m | 1 << k } else { m })
     }
 
     /// The nearest point of the polyline to `p`: its arc length and `p`'s signed lateral
@@ -403,6 +463,7 @@ impl PlannedPath {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prop_assume;
 
     fn w(x: f64, y: f64, deg: f64) -> Waypoint {
         Waypoint {
@@ -460,6 +521,69 @@ mod tests {
             let (near, _) = path.locate_near(p, hint);
             proptest::prop_assert_eq!(full, near);
         }
+
+        /// The exact pass over the segments the `f32` pass keeps answers as over all of them,
+        /// to the bit (issue #15): on paths with repeated waypoints and segments down to
+        /// 10⁻⁷ mm (which the exact pass skips below 10⁻⁹), over windows and the whole path,
+        /// at points on and off it, beyond its ends, equidistant from two segments, and
+        /// beyond the coordinates `f32` is trusted at.
+        #[test]
+        fn the_f32_prefilter_keeps_the_nearest_path_segment(
+            steps in proptest::collection::vec((0.0f64..40.0, -30.0f64..30.0, 0u8..10), 1..110),
+            origin in -1200.0f64..1200.0,
+            px in -150.0f64..1500.0, py in -400.0f64..400.0,
+            window in (0usize..100, 0usize..12),
+            snap in proptest::bool::weighted(0.3),
+            far in proptest::bool::weighted(0.05),
+        ) {
+            let (mut x, mut y) = (origin, 0.0);
+            let pts: Vec<Waypoint> = core::iter::once((0.0, 0.0, 9)).chain(steps.iter().copied()).map(|(dx, dy, kind)| {
+                // Repeated waypoints and tiny steps as well as whole ones.
+                let (dx, dy) = match kind { 0 => (0.0, 0.0), 1 => (1e-7, 0.0), 2 => (dx * 1e-3, dy * 1e-3), _ => (dx, dy) };
+                x += dx;
+                y += dy;
+                w(x, y, 0.0)
+            }).collect();
+            let path = PlannedPath::new(&pts[..pts.len().min(CAPACITY)]).unwrap();
+            prop_assume!(path.len() >= 2);
+            let last = path.len() - 2;
+            let mut p = Point::new(origin + px, py) * if far { 5.0 } else { 1.0 };
+            if snap {
+                // On a waypoint's normal bisector: as near to two segments.
+                let k = window.0 % path.len();
+                p = path.point(k) + Point::new(0.0, py.signum() * 3.0);
+            }
+            let lo = window.0.min(last);
+            let hi = (lo + window.1).min(last);
+            for (a, b) in [(0, last), (lo, hi)] {
+                let every = (a..=b).fold(0u128, |m, k| m | 1 << k);
+                let (e, ke) = path.nearest_of(p, a, b, every);
+                let (f, kf) = path.nearest_in(p, a, b);
+                proptest::prop_assert_eq!(ke, kf);
+                proptest::prop_assert_eq!([e.0.to_bits(), e.1.to_bits(), e.2.to_bits()], [f.0.to_bits(), f.1.to_bits(), f.2.to_bits()]);
+            }
+        }
+    }
+
+    /// A segment too short for the `f32` pass (10⁻⁷ mm) that is the nearest: kept for the
+    /// exact pass, which finds it (a step up at x = 10 mm, the point above it).
+    #[test]
+    fn the_f32_prefilter_keeps_a_tiny_nearest_segment() {
+        let path = PlannedPath::new(&[
+            w(0.0, 0.0, 0.0),
+            w(10.0, 0.0, 0.0),
+            w(10.0, 1e-7, 90.0),
+            w(20.0, -10.0, -45.0),
+        ])
+        .unwrap();
+        let p = Point::new(10.0, 5.0);
+        let every = (0..=2).fold(0u128, |m, k| m | 1 << k);
+        assert_eq!(path.nearest_of(p, 0, 2, every).1, 1);
+        assert_eq!(path.nearest_in(p, 0, 2).1, 1);
+        assert_eq!(
+            path.nearest_in(p, 0, 2).0.0.to_bits(),
+            path.nearest_of(p, 0, 2, every).0.0.to_bits()
+        );
     }
 
     #[test]
