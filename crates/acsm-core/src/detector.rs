@@ -47,9 +47,11 @@
 //!
 //! Every loop runs over the points a fixed number of times: the work never depends on the
 //! values (issue #16: a value-driven walk once hung on 1e37 and ±inf; the walks here are
-//! bounded by the profile). Nothing allocates; scratch lives on the stack: up to ten
-//! profiles of [`MAX_POINTS`] `f32` with the second look and the coarse grid's arrays,
-//! about 45 KB at the worst (a budget issue #15 will weigh on the Cortex-M4F).
+//! bounded by the profile). Nothing allocates: the working arrays, six profiles of
+//! [`MAX_POINTS`] `f32` and the coarse grid's (26 KiB, [`Scratch`]), are the caller's —
+//! kept by the LSS pipeline from profile to profile, on the stack for [`detect`] — and a
+//! few KiB more live on the stack (the floor test's histogram, the step test's block
+//! means, the notches, the gradient method's fit points).
 //!
 //! The conventions, for every caller (the `.pyi` repeats them):
 //! - heights in mm, **up positive** (a crack is lower than the road), NaN = dropped point;
