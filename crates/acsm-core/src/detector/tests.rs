@@ -454,26 +454,18 @@ fn the_detectors_scratch_holds_nothing_over() {
         let mut garbage = Scratch::new();
         let fill = if k % 2 == 0 { f32::NAN } else { 3.0e38 };
         garbage.h.fill(fill);
-        let Work {
-            orig,
-            a,
-            o,
-            cum,
-            dec,
-            every4,
-            coarse,
-        } = &mut garbage.work;
+        let w = &mut garbage.work;
         for v in [
-            &mut orig[..],
-            &mut a[..],
-            &mut o[..],
-            &mut cum[..],
-            &mut dec[..],
-            &mut every4[..],
+            &mut w.orig[..],
+            &mut w.a[..],
+            &mut w.o[..],
+            &mut w.cum[..],
+            &mut w.dec[..],
+            &mut w.every4[..],
         ] {
             v.fill(fill);
         }
-        for c in coarse.iter_mut() {
+        for c in w.coarse.iter_mut() {
             c.fill(-fill);
         }
         for method in [Method::Groove, Method::Gradient, Method::Report] {
