@@ -440,8 +440,11 @@ pub fn detect_with(
 
 #[inline]
 fn usable(v: f32) -> bool {
-    // NaN fails the comparison too.
-    v.abs() <= MAX_HEIGHT_MM
+    // |v| ≤ MAX_HEIGHT_MM on the bits: non-negative floats order as their bit patterns, and
+    // NaN and ±inf lie above every finite value — the same answer as the comparison, in
+    // integer instructions (on the Cortex-M4F a float comparison is three, with the flag
+    // transfer; issue #15).
+    v.to_bits() & 0x7FFF_FFFF <= MAX_HEIGHT_MM.to_bits()
 }
 
 /// Copies `heights` into `h`, bridging every dropped or unusable point linearly between its
@@ -1491,9 +1494,15 @@ fn tilt_without_step(v: &[f32], step: bool) -> Option<f32> {
     // 10⁴ mm keeps the slope good to 10⁻⁸.
     const L: usize = 8;
     let mut lanes = [0f32; L];
-    for (c, chunk) in v.chunks(L).enumerate() {
+    // x = i − mid, stepped by L a chunk: every x is a multiple of ½ under 2¹¹, so the sums
+    // are exact and equal the conversion of each index.
+    let mut x: [f32; L] = core::array::from_fn(|j| j as f32 - mid);
+    for chunk in v.chunks(L) {
         for (j, &y) in chunk.iter().enumerate() {
-            lanes[j] += ((c * L + j) as f32 - mid) * y;
+            lanes[j] += x[j] * y;
+        }
+        for xj in x.iter_mut() {
+            *xj += L as f32;
         }
     }
     let sxy =
