@@ -1714,14 +1714,13 @@ fn extreme9<const MAX: bool>(x: &[f32], out: &mut [f32]) {
         out[i] = direct(i);
     }
     let pair = |j: usize| p(x[j], x[j + 1]);
-    // quads[k] is the quad starting at i − 4 + k; p2 the pairs starting at i and i + 1.
-    let quads = [
+    // q0..q3: the quads starting at i − 4 … i − 1; p2, p3 the pairs starting at i, i + 1.
+    let (mut q0, mut q1, mut q2, mut q3) = (
         p(pair(0), pair(2)),
         p(pair(1), pair(3)),
         p(pair(2), pair(4)),
         p(pair(3), pair(5)),
-    ];
-    let [mut q0, mut q1, mut q2, mut q3] = quads;
+    );
     let (mut p2, mut p3) = (pair(4), pair(5));
     // w = x[i + 2..=i + 4].
     for (o, w) in out[4..n - 4].iter_mut().zip(x[6..].windows(3)) {

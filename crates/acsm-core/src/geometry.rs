@@ -111,3 +111,41 @@ mod tests {
         }
     }
 }
+
+/// The `f32` pass of the nearest-segment searches (the tracker's crack memory, the ICU's
+/// path; issue #15, `docs/design.md`, "f32 to choose, f64 to answer"): how much farther
+/// than the nearest a segment may seem in `f32` and still be looked at exactly (mm). In
+/// `f32` a coordinate under [`F32_TRUSTED_MM`] is good to 2.4 × 10⁻⁴ mm and a distance to a
+/// few times that; the margin is a hundred times it.
+pub(crate) const NEAR_MARGIN_MM: f32 = 0.05;
+/// Coordinates (mm) up to which the `f32` distances are trusted: twice the slide's length
+/// and the arm's reach together.
+pub(crate) const F32_TRUSTED_MM: f64 = 4096.0;
+
+/// Whether `v` lies where [`segment_distance_f32`] is trusted.
+pub(crate) fn f32_trusted(v: Point) -> bool {
+    v.x.abs() < F32_TRUSTED_MM && v.y.abs() < F32_TRUSTED_MM
+}
+
+/// The distance in `f32` from `p` to the point `a + d·s` nearest it, `s = (p − a)·d / l2`
+/// (`l2`: `|d|²`, or 1 for a unit `d`), held at or above 0 when `from_start` and at or
+/// below 1 when `to_end` (a segment; without either bound the line runs on past that end).
+#[inline]
+pub(crate) fn segment_distance_f32(
+    p: (f32, f32),
+    a: (f32, f32),
+    d: (f32, f32),
+    l2: f32,
+    from_start: bool,
+    to_end: bool,
+) -> f32 {
+    let mut s = ((p.0 - a.0) * d.0 + (p.1 - a.1) * d.1) / l2;
+    if from_start {
+        s = s.max(0.0);
+    }
+    if to_end {
+        s = s.min(1.0);
+    }
+    let (ex, ey) = (p.0 - (a.0 + d.0 * s), p.1 - (a.1 + d.1 * s));
+    libm::sqrtf(ex * ex + ey * ey)
+}

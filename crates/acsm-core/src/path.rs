@@ -9,17 +9,10 @@
 //! controller's whole state stays small.
 
 use crate::angle::wrap_rad;
-use crate::geometry::{Point, Pose};
+use crate::geometry::{NEAR_MARGIN_MM, Point, Pose, f32_trusted, segment_distance_f32};
 
 /// The most waypoints one download carries (NUMPOINTS is two ASCII digits, App. G).
 pub const CAPACITY: usize = 99;
-
-/// [`PlannedPath::near_segments`]: how much farther than the nearest, in `f32`, a segment
-/// may seem and still be looked at exactly (mm): a hundred times what an `f32` distance
-/// errs by at coordinates under [`F32_TRUSTED_MM`].
-const NEAR_MARGIN_MM: f32 = 0.05;
-/// Coordinates (mm) up to which `f32` distances are trusted.
-const F32_TRUSTED_MM: f64 = 4096.0;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Waypoint {
@@ -359,10 +352,11 @@ impl PlannedPath {
     /// them what it finds over all: the first segment at the least distance, where an `f32`
     /// distance errs by thousandths of a millimetre (issue #15: over the whole path, 99
     /// segments of software `f64`, the walk was the supervisor's largest step in Modes 1
-    /// and 3). `p` beyond [`F32_TRUSTED_MM`] takes every segment.
+    /// and 3). `p` beyond [`F32_TRUSTED_MM`](crate::geometry::F32_TRUSTED_MM) takes every
+    /// segment.
     fn near_segments(&self, p: Point, lo: usize, hi: usize) -> u128 {
         let all = (lo..=hi).fold(0u128, |m, k| m | 1 << k);
-        if !(p.x.abs() < F32_TRUSTED_MM && p.y.abs() < F32_TRUSTED_MM) {
+        if !f32_trusted(p) {
             return all;
         }
         let last = self.len - 2;
@@ -378,15 +372,8 @@ impl PlannedPath {
                 tiny |= 1 << k;
                 continue;
             }
-            let mut s = ((px - ax) * dx + (py - ay) * dy) / l2;
-            if k > 0 {
-                s = s.max(0.0);
-            }
-            if k < last {
-                s = s.min(1.0);
-            }
-            let (ex, ey) = (px - (ax + dx * s), py - (ay + dy * s));
-            let d = libm::sqrtf(ex * ex + ey * ey);
+            // The first and last segments run on past the path's ends.
+            let d = segment_distance_f32((px, py), (ax, ay), (dx, dy), l2, k > 0, k < last);
             if !d.is_finite() {
                 return all;
             }

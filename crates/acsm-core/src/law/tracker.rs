@@ -24,7 +24,7 @@
 
 use super::line_fit::fit_direction;
 use crate::angle::wrap_rad;
-use crate::geometry::{Point, Pose};
+use crate::geometry::{NEAR_MARGIN_MM, Point, Pose, f32_trusted, segment_distance_f32};
 
 /// Crack points remembered.
 pub const CAPACITY: usize = 32;
@@ -130,15 +130,6 @@ pub struct PathTracker {
     /// A saturated reading since the last crack point ([`Self::saw_at_edge`]).
     edge_mm: Option<f64>,
 }
-
-/// [`PathTracker::near_segments`]: how much farther than the nearest, in `f32`, a segment
-/// may seem and still be looked at exactly (mm). In `f32` a coordinate under
-/// [`F32_TRUSTED_MM`] is good to 2.4 × 10⁻⁴ mm and a distance to a few times that; the
-/// margin is a hundred times it.
-const NEAR_MARGIN_MM: f32 = 0.05;
-/// Coordinates (mm) up to which the `f32` distances are trusted: twice the slide's length
-/// and the arm's reach together.
-const F32_TRUSTED_MM: f64 = 4096.0;
 
 /// The unit vector at `rad`.
 fn unit(rad: f64) -> Point {
@@ -477,38 +468,35 @@ impl PathTracker {
     /// within the ties' 10⁻⁶ mm of it are in the mask, and a segment farther off can win no
     /// comparison against them, before or after (issue #15: the projection was a third of
     /// the supervisor's step on the Cortex-M4F, 16 segments of software `f64` a cycle).
-    /// Coordinates beyond [`F32_TRUSTED_MM`] take every segment.
+    /// Coordinates beyond [`F32_TRUSTED_MM`](crate::geometry::F32_TRUSTED_MM) take every
+    /// segment.
     fn near_segments(&self, p: Point, start: usize) -> u32 {
         let all = (start..self.len).fold(0u32, |m, k| m | 1 << k);
-        let trusted = |v: Point| v.x.abs() < F32_TRUSTED_MM && v.y.abs() < F32_TRUSTED_MM;
-        if !trusted(p) {
+        if !f32_trusted(p) {
             return all;
         }
-        let (px, py) = (p.x as f32, p.y as f32);
+        let f = |v: Point| (v.x as f32, v.y as f32);
+        let pf = f(p);
         let mut dist = [f32::INFINITY; CAPACITY];
         let mut least = f32::INFINITY;
         for k in start..self.len {
             let a = self.point(k);
-            let (ax, ay) = (a.x as f32, a.y as f32);
-            let (qx, qy) = if k + 1 < self.len {
+            let af = f(a);
+            let d = if k + 1 < self.len {
                 let b = self.point(k + 1);
-                if !trusted(a) || !trusted(b) {
+                if !f32_trusted(a) || !f32_trusted(b) {
                     return all;
                 }
-                let (abx, aby) = (b.x as f32 - ax, b.y as f32 - ay);
-                let t = (((px - ax) * abx + (py - ay) * aby) / (abx * abx + aby * aby).max(1e-12))
-                    .clamp(0.0, 1.0);
-                (ax + abx * t, ay + aby * t)
+                let ab = (b.x as f32 - af.0, b.y as f32 - af.1);
+                let l2 = (ab.0 * ab.0 + ab.1 * ab.1).max(1e-12);
+                segment_distance_f32(pf, af, ab, l2, true, true)
             } else {
-                if !trusted(a) {
+                // The extension ray from the newest point (a unit direction).
+                if !f32_trusted(a) {
                     return all;
                 }
-                let e = self.extension();
-                let (ex, ey) = (e.x as f32, e.y as f32);
-                let s = ((px - ax) * ex + (py - ay) * ey).max(0.0);
-                (ax + ex * s, ay + ey * s)
+                segment_distance_f32(pf, af, f(self.extension()), 1.0, true, false)
             };
-            let d = libm::sqrtf((px - qx) * (px - qx) + (py - qy) * (py - qy));
             if !d.is_finite() {
                 return all;
             }
