@@ -543,6 +543,16 @@ const FLANK: usize = 2;
 /// every level's spread (a valley of texture rarely is; a crack on a smooth road always).
 const STANDS_OUT: f32 = 5.0;
 
+/// Blocks of the test for smooth stretches ([`sample_off_smooth`]): 32 points, 4.7 mm of a
+/// 75 mm view — within a band of sealant (5–30 mm wide) and shorter than the texture's
+/// correlation length is long.
+const SMOOTH_BLOCK: usize = 32;
+/// A block whose spread is under this share of the median block's is smooth: a sealant band
+/// (a tenth of the texture's relief and the sensor's noise) lies well under it, the texture
+/// well over (0.2–0.5 read 32–21 false `sealed` cracks of 400 against 41, the crack families
+/// within a profile or two either way; dev seeds 1–400).
+const SMOOTH: f32 = 0.3;
+
 /// Notches a level needs, away from its best, to measure its own spread.
 const RELIABLE: usize = 16;
 
@@ -674,10 +684,13 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // road those answers would swamp the texture's.
     // (On every 4th point: the background's mean and spread need no more, and the five
     // passes cost a quarter.)
-    let m4 = n / 4;
-    for (e, c) in every4.iter_mut().zip(q.chunks_exact(4)) {
-        *e = c[0];
-    }
+    // Stretches smoother than the texture are left out (a sealed crack's band, §2.1's
+    // look-alike): the spread is the texture's, and a band of sealant, flat in the top-hat,
+    // would shrink it until the texture's own deepest valley stood out of it (issue #16:
+    // on the development seeds 1–400 the `sealed` family read 41 false cracks, 12 with no
+    // region let stand out, 23 with the band's own points — known from the emulator — left
+    // out here, and 25 with the smooth blocks this finds; held out 1001–1200 16 → 7).
+    let m4 = sample_off_smooth(q, every4);
     let sample = &every4[..m4];
     let (mean, _) = clipped(sample, f32::INFINITY);
     let (mut mu, mut sd) = clipped(sample, mean);
@@ -1571,6 +1584,47 @@ fn line_sse(q: &[f32], o: &[f32], range: core::ops::Range<usize>) -> (f64, usize
         syy
     };
     (sse.max(0.0) as f64, k)
+}
+
+/// Every 4th point of the top-hat `q` into `out`, but for those in blocks of
+/// [`SMOOTH_BLOCK`] points whose spread is under [`SMOOTH`] of the median block's; returns
+/// how many were taken. A profile of fewer than three blocks is taken whole, and so is one
+/// whose median block is flat (a quantised smooth road: nothing is smoother than it).
+fn sample_off_smooth(q: &[f32], out: &mut [f32]) -> usize {
+    const MAX_BLOCKS: usize = MAX_POINTS / SMOOTH_BLOCK;
+    let blocks = q.len() / SMOOTH_BLOCK;
+    let mut variance = [0f32; MAX_BLOCKS];
+    for (v, c) in variance.iter_mut().zip(q.chunks_exact(SMOOTH_BLOCK)) {
+        let (s1, s2) = lane_sums(c);
+        let mean = s1 / SMOOTH_BLOCK as f32;
+        *v = (s2 / SMOOTH_BLOCK as f32 - mean * mean).max(0.0);
+    }
+    // The median by an insertion sort of at most 32 values (finite: the top-hat of bridged
+    // heights under 10⁴ mm). A flat median (a quantised smooth road) leaves nothing smoother
+    // than it.
+    let mut sorted = variance;
+    let sorted = &mut sorted[..blocks];
+    for k in 1..sorted.len() {
+        let mut j = k;
+        while j > 0 && sorted[j - 1] > sorted[j] {
+            sorted.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let smooth_below = if blocks >= 3 {
+        SMOOTH * SMOOTH * sorted[blocks / 2]
+    } else {
+        0.0
+    };
+    let mut m = 0;
+    for (k, c) in q.chunks_exact(4).enumerate() {
+        let b = k * 4 / SMOOTH_BLOCK;
+        if b >= blocks || !(variance[b] < smooth_below) {
+            out[m] = c[0];
+            m += 1;
+        }
+    }
+    m
 }
 
 /// Mean and standard deviation of the values of `v` below `below`, in eight lanes.

@@ -104,7 +104,7 @@ fn crack_free_profiles_are_mostly_no_crack() {
         ("two-outliers", 0.04),
         ("none-open-graded", 0.10),
         ("none-chip-seal", 0.20),
-        ("sealed", 0.15),
+        ("sealed", 0.09),
     ] {
         let f = run(name, |_| true);
         assert!(f.false_rate() <= most, "{name}: {:.3}", f.false_rate());

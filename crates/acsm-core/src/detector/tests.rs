@@ -917,3 +917,46 @@ fn a_crack_between_a_pothole_edge_and_the_end_of_the_view_is_found() {
         "{found} of 100 cracks beside a pothole's edge found, {found_off} without the floor test"
     );
 }
+
+/// Issue #16, the sealed crack: the background's sample leaves out the blocks of a band
+/// smoother than the texture around it, and only those; a smooth road with a crack (nothing
+/// smoother than its median block) and a profile of fewer than three blocks are taken whole.
+#[test]
+fn a_smooth_band_is_left_out_of_the_background_and_nothing_else() {
+    let mut rng = Rng(16);
+    let texture = surface(
+        &Surface {
+            corr_mm: 0.5,
+            ..base(0.3)
+        },
+        &mut rng,
+    );
+    let mut out = [0f32; MAX_POINTS / 4];
+    // The texture alone: every 4th point.
+    assert_eq!(sample_off_smooth(&texture, &mut out), 128);
+    assert!(
+        out[..128]
+            .iter()
+            .zip(texture.iter().step_by(4))
+            .all(|(a, b)| a == b)
+    );
+    // A band over points 150..330: blocks 5..=9 lie wholly in it (160..320); the blocks it
+    // only enters keep their texture's spread and stay.
+    let mut banded = texture.clone();
+    for (i, v) in banded.iter_mut().enumerate().take(330).skip(150) {
+        *v = 0.4 + 0.001 * (i % 3) as f32;
+    }
+    let m = sample_off_smooth(&banded, &mut out);
+    assert_eq!(m, 128 - 5 * 8);
+    let kept: Vec<f32> = (0..128)
+        .filter(|&k| !(40..80).contains(&k))
+        .map(|k| banded[4 * k])
+        .collect();
+    assert_eq!(&out[..m], &kept[..]);
+    // A smooth road (a quantised flat line) with a crack: nothing is left out.
+    let mut road = vec![0f32; 512];
+    cut_crack(&mut road, SPACING, 5.0, 6.0, 3.0);
+    assert_eq!(sample_off_smooth(&road, &mut out), 128);
+    // Two blocks: too few to tell smooth from usual.
+    assert_eq!(sample_off_smooth(&banded[150..214], &mut out), 16);
+}
