@@ -917,12 +917,15 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // floor's from its centre, and the crack's walls where the depression crosses halfway
     // between them, found at full resolution outward from the deepest point of the centre.
     for nt in notches.iter() {
-        if !(nt.z as f64 >= DEEP_SCORE_SHARE * cfg.min_score) {
+        if !(nt.z as f64 >= BINDER_SCORE_SHARE * cfg.min_score) {
             break;
         }
         // Under `min_score` (down to DEEP_SCORE_SHARE of it) a notch is read only if its
-        // floor lies deep below the road's, and never against an end of the view.
+        // floor lies deep below the road's, and never against an end of the view; under
+        // that (down to BINDER_SCORE_SHARE) only on a binder floor, cut below it.
         // (Without the floor test, `min_floor_margin = 0`, there is no such evidence.)
+        let on_binder = !(nt.z as f64 >= DEEP_SCORE_SHARE * cfg.min_score);
+
         let weak = !(nt.z as f64 >= cfg.min_score);
         if weak && !(cfg.min_floor_margin > 0.0) {
             break;
@@ -1043,8 +1046,22 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         if !(floor - road >= cfg.min_depth_mm && floor - road >= cfg.min_depth_rms * rms) {
             continue;
         }
-        let times = if weak { DEEP_FLOOR } else { 1.0 };
+        let times = if on_binder {
+            BINDER_FLOOR
+        } else if weak {
+            DEEP_FLOOR
+        } else {
+            1.0
+        };
         if !below_the_floor(cfg, q, o, lo, hi, step, tilt, times, dec) {
+            continue;
+        }
+        // The binder in either frame: levelled, or as the road lay (a tilt fitted to the
+        // stones' tops is not the binder's).
+        if on_binder
+            && !binder_beside(q, o, lo, hi, 0.0, dec)
+            && !(tilt != 0.0 && binder_beside(q, o, lo, hi, tilt, dec))
+        {
             continue;
         }
 
@@ -1076,6 +1093,92 @@ const DEEP_FLOOR: f32 = 4.0;
 /// The confidence of such a reading: 150 of the 160 read on the development seeds were the
 /// crack, at every score between (`--calibrate` of `detector_families` checks it).
 const DEEP_CONFIDENCE: f64 = 0.94;
+/// On a road with a binder floor ([`binder_floor`]) a notch scoring less still — down to
+/// this share of `min_score` — is read when its floor lies [`BINDER_FLOOR`] times
+/// `min_floor_margin` below the binder's: stones on a binder (open-graded, chip seal) give
+/// every gap between two stones a notch as deep as a crack's, which scores a V groove of
+/// their width at 0.5–2, but the gaps' floors are the binder and a crack is cut below it
+/// (issue #16). Dense textures have no such floor (below). On the development seeds 1–400,
+/// 38 of the 38 readings this adds were the crack, so they take the deep notch's
+/// confidence; open-graded 93.2 → 97.2 %, chip seal 93.2 → 96.5 %, no false reading more.
+const BINDER_SCORE_SHARE: f64 = 0.2;
+const BINDER_FLOOR: f32 = 3.0;
+/// A binder floor: at least [`BINDER_GAPS`] runs of [`BINDER_RUN`] points or more of the
+/// road below its [`BINDER_LEVEL`] quantile of depression (the gaps), whose deepest points
+/// lie within [`BINDER_FLAT`] of the road's 5–95 % spread of each other (the binder, one
+/// level across them). Measured on the crack-free families of the development seeds
+/// (whole profiles): 80–93 % of the open-graded and chip-seal profiles have one, 0.2–1.0 %
+/// of the dense ones (value noise, dense and dense-graded texture, a sealed band), whose
+/// valleys' bottoms lie at random depths.
+const BINDER_LEVEL: f32 = 0.8;
+const BINDER_RUN: usize = 4;
+const BINDER_GAPS: usize = 4;
+const BINDER_FLAT: f32 = 0.1;
+
+/// Does the road beside the crack between `lo` and `hi` (the profile without the crack's
+/// centre ± its width, as the floor test takes it) lie on a binder floor ([`BINDER_FLAT`]),
+/// in the frame `tilt` (per point, put back about the middle) gives? `scratch` holds the
+/// road's values.
+fn binder_beside(
+    q: &[f32],
+    o: &[f32],
+    lo: usize,
+    hi: usize,
+    tilt: f32,
+    scratch: &mut [f32],
+) -> bool {
+    let n = q.len();
+    let half = (hi - lo) / 2 + 1;
+    let (ex_lo, ex_hi) = (lo.saturating_sub(half), (hi + half + 1).min(n));
+    ex_lo + (n - ex_hi) >= FLOOR_ROAD && binder_floor(q, o, [0..ex_lo, ex_hi..n], tilt, scratch)
+}
+
+/// Is the depression q + o over `road` (in the frame of `tilt`) a binder floor: at least
+/// [`BINDER_GAPS`] gaps whose deepest points lie within [`BINDER_FLAT`] of the spread of
+/// each other?
+fn binder_floor(
+    q: &[f32],
+    o: &[f32],
+    road: [core::ops::Range<usize>; 2],
+    tilt: f32,
+    scratch: &mut [f32],
+) -> bool {
+    let (m, min, max) = road_values(q, o, road.clone(), tilt, scratch);
+    let [tops, gaps, floor] = quantiles_at(
+        &scratch[..m],
+        min,
+        max,
+        [FLOOR_SHARE, BINDER_LEVEL, 1.0 - FLOOR_SHARE],
+    );
+    // Each gap's deepest point; the shallowest and the deepest of them.
+    let mid = (q.len() - 1) as f32 * 0.5;
+    let (mut runs, mut lowest, mut highest) = (0, f32::INFINITY, f32::NEG_INFINITY);
+    for r in road {
+        let (mut len, mut deepest) = (0, f32::NEG_INFINITY);
+        // One past the road's end closes its last run.
+        for i in r.start..=r.end {
+            let x = if i < r.end {
+                q[i] + o[i] + tilt * (i as f32 - mid)
+            } else {
+                f32::NEG_INFINITY
+            };
+            if x >= gaps {
+                len += 1;
+                deepest = deepest.max(x);
+                continue;
+            }
+            if len >= BINDER_RUN {
+                runs += 1;
+                lowest = lowest.min(deepest);
+                highest = highest.max(deepest);
+            }
+            len = 0;
+            deepest = f32::NEG_INFINITY;
+        }
+    }
+    runs >= BINDER_GAPS && highest - lowest < BINDER_FLAT * (floor - tops)
+}
+
 /// Points of road the floor test needs on a side to judge from it.
 const FLOOR_ROAD: usize = 32;
 /// Bins of the floor test's histograms (their quantiles are good to a 128th of the range).
@@ -1237,11 +1340,17 @@ fn road_values(
     (m, min, max)
 }
 
-/// The [`FLOOR_SHARE`] and 1 − [`FLOOR_SHARE`] quantiles of `v` (within `min..=max`), from a
-/// histogram of [`FLOOR_BINS`] over that range, interpolated in the bin.
+/// The [`FLOOR_SHARE`] and 1 − [`FLOOR_SHARE`] quantiles of `v` (within `min..=max`).
 fn quantiles(v: &[f32], min: f32, max: f32) -> (f32, f32) {
+    let [tops, floor] = quantiles_at(v, min, max, [FLOOR_SHARE, 1.0 - FLOOR_SHARE]);
+    (tops, floor)
+}
+
+/// The quantiles `shares` of `v` (within `min..=max`), from a histogram of [`FLOOR_BINS`]
+/// over that range, interpolated in the bin.
+fn quantiles_at<const K: usize>(v: &[f32], min: f32, max: f32, shares: [f32; K]) -> [f32; K] {
     if !(max > min) {
-        return (min, max);
+        return shares.map(|s| if s < 0.5 { min } else { max });
     }
     let mut bins = [0u16; FLOOR_BINS];
     let scale = FLOOR_BINS as f32 / (max - min);
@@ -1249,7 +1358,7 @@ fn quantiles(v: &[f32], min: f32, max: f32) -> (f32, f32) {
         let k = ((x - min) * scale) as usize;
         bins[k.min(FLOOR_BINS - 1)] += 1;
     }
-    let at = |share: f32| {
+    shares.map(|share| {
         let target = share * v.len() as f32;
         let mut below = 0f32;
         for (k, &c) in bins.iter().enumerate() {
@@ -1260,8 +1369,7 @@ fn quantiles(v: &[f32], min: f32, max: f32) -> (f32, f32) {
             below += c;
         }
         max
-    };
-    (at(FLOOR_SHARE), at(1.0 - FLOOR_SHARE))
+    })
 }
 
 /// The floor test in one frame: the crack's `deepest` point against the road's values, and

@@ -29,7 +29,8 @@ fn main() {
                     .truth
                     .map(|t| (t.offset_mm, t.width_mm, t.depth_mm, t.roughness_mm));
                 println!(
-                    "seed {seed} {o:?} truth {t:.2?} loose {:?}",
+                    "seed {seed} {:?} {o:?} truth {t:.2?} loose {:?}",
+                    case.scan.section,
                     l.crack().map(|c| (
                         c.offset_mm,
                         c.width_mm,

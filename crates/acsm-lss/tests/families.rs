@@ -50,6 +50,17 @@ fn sloped_and_rounded_grooves_are_found() {
     }
 }
 
+/// Cracks on the coarse textures (stones on a binder, RMS 0.8–1.5 mm), where a gap between
+/// two stones is a notch as deep as a crack's: the binder floor's notches (issue #16,
+/// session 15) took these seeds from 91.0 and 94.0 % to 94.0 and 96.0 %.
+#[test]
+fn cracks_on_coarse_textures_are_found() {
+    for (name, least) in [("open-graded", 0.92), ("chip-seal", 0.94)] {
+        let f = run(name, |_| true);
+        assert!(f.hit_rate() >= least, "{name}: {:.3}", f.hit_rate());
+    }
+}
+
 /// Each sensor effect alone, and each with probability ½.
 #[test]
 fn sensor_effects_are_survived() {

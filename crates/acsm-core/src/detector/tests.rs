@@ -789,8 +789,13 @@ fn a_crack_cut_by_the_view_is_read_at_its_end() {
 /// 1.5–4 mm high on a flat binder, gaps of 1–15 mm between them, 0.05 mm sensor noise, and a
 /// roll of up to ±1°. Its gaps are notches as deep as a crack's walls are high.
 fn stones_on_binder(rng: &mut Rng) -> Vec<f32> {
+    stones_rolled(rng, 1.0)
+}
+
+/// Stones on a binder, the road rolled by up to `max_roll_deg`.
+fn stones_rolled(rng: &mut Rng, max_roll_deg: f64) -> Vec<f32> {
     let n = 512;
-    let roll = (2.0 * rng.uniform() - 1.0) * 1f64.to_radians().tan();
+    let roll = (2.0 * rng.uniform() - 1.0) * max_roll_deg.to_radians().tan();
     let mut h = vec![0f64; n];
     let x = |i: usize| (i as f64 - (n - 1) as f64 / 2.0) * SPACING;
     let mut at = -40.0 + 10.0 * rng.uniform();
@@ -869,12 +874,47 @@ fn gaps_between_stones_are_not_cracks_but_cracks_below_the_binder_are() {
         "cracks below the binder: {found} of {cases} found, {found_off} without the floor test"
     );
     // The floor test and the deep notches it admits find this texture's cracks: most of
-    // them (299 of 400 when written), and a fifth of the cases more than without the test
-    // (183), where the stones' gaps compete with them.
+    // them, and a fifth of the cases more than without the test, where the stones' gaps
+    // compete with them. On a binder floor the notches scoring down to a fifth of
+    // `min_score` are read when cut below it: 321 of 400 (305 without them; 299 and 183
+    // before session 15 left smooth stretches out of the background's spread).
     assert!(
-        found * 10 >= cases * 7 && found >= found_off + cases / 5,
+        found * 100 >= cases * 79 && found >= found_off + cases / 5,
         "{found} of {cases} cracks found, {found_off} without the floor test"
     );
+}
+
+/// Issue #16: a binder floor — several gaps whose deepest points lie at one level — is what
+/// stones on a binder show and a dense texture's valleys, at random depths, do not: of 400
+/// profiles of each (levelled: the detector takes the frame the road lay in and the one its
+/// tilt levels), more than half of the stones (230: five or so stones in the view leave
+/// few gaps, and the test asks for four) and at most 2 % of the dense textures (AR(1), RMS
+/// 0.2–0.4 mm, correlation 2–8 mm, the families' dense-graded range; none) have one.
+#[test]
+fn a_binder_floor_is_told_from_a_dense_texture() {
+    let mut rng = Rng(0xB1DE);
+    let mut scratch = [0f32; MAX_POINTS + 1];
+    let zero = [0f32; 512];
+    let binder = |h: &[f32], scratch: &mut [f32]| {
+        let q: Vec<f32> = h.iter().map(|v| -v).collect();
+        binder_floor(&q, &zero, [0..q.len(), 0..0], 0.0, scratch)
+    };
+    let cases = 400;
+    let stones = (0..cases)
+        .filter(|_| binder(&stones_rolled(&mut rng, 0.0), &mut scratch))
+        .count();
+    let dense = (0..cases)
+        .filter(|_| {
+            let s = Surface {
+                corr_mm: 2.0 + 6.0 * rng.uniform(),
+                ..base(0.2 + 0.2 * rng.uniform())
+            };
+            binder(&surface(&s, &mut rng), &mut scratch)
+        })
+        .count();
+    eprintln!("binder floors: stones {stones} of {cases}, dense texture {dense} of {cases}");
+    assert!(stones * 2 > cases, "{stones} of {cases} stones");
+    assert!(dense * 50 <= cases, "{dense} of {cases} dense textures");
 }
 
 /// A crack between a pothole's edge and the end of the view, on the high side: the floor
