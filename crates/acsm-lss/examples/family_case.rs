@@ -1,5 +1,6 @@
 //! One profile of a family, its truth and every method's reading (for looking at a miss).
 //!   cargo run --release -p acsm-lss --example family_case -- FAMILY SEED [--dump]
+//!   cargo run --release -p acsm-lss --example family_case -- FAMILY misses COUNT [FIRST_SEED]
 use acsm_core::detector::{DetectorConfig, Method, detect};
 use acsm_lss::families::{Family, score};
 
@@ -9,6 +10,7 @@ fn main() {
     if args[1] == "misses" {
         // Every groove miss of the first N seeds, with what a loose detector reads there.
         let n: u64 = args[2].parse().expect("count");
+        let first: u64 = args.get(3).map_or(1, |a| a.parse().expect("first seed"));
         let strict = DetectorConfig::default();
         let loose = DetectorConfig {
             min_score: 0.0,
@@ -16,7 +18,7 @@ fn main() {
             min_depth_mm: 0.0,
             ..strict
         };
-        for seed in 1..=n {
+        for seed in first..first + n {
             let case = fam.case(seed);
             let d = detect(&strict, &case.heights_mm, case.spacing_mm).unwrap();
             let o = score(&case, &d);
