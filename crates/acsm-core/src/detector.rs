@@ -544,8 +544,8 @@ const FLANK: usize = 2;
 const STANDS_OUT: f32 = 5.0;
 
 /// Blocks of the test for smooth stretches ([`sample_off_smooth`]): 32 points, 4.7 mm of a
-/// 75 mm view — within a band of sealant (5–30 mm wide) and shorter than the texture's
-/// correlation length is long.
+/// 75 mm view — narrower than most bands of sealant (5–30 mm) and about as long as the
+/// dense texture's correlation length (2–8 mm), over which its spread shows.
 const SMOOTH_BLOCK: usize = 32;
 /// A block whose spread is under this share of the median block's is smooth: a sealant band
 /// (a tenth of the texture's relief and the sensor's noise) lies well under it, the texture
