@@ -11,6 +11,8 @@ use acsm_core::law::{Orientation, ReportGains, SearchConfig, TrackerConfig};
 use acsm_core::supervisor::{Mode, SupervisorConfig};
 use serde::{Deserialize, Serialize};
 
+pub use crate::workspace::Workspace;
+
 /// Everything the controller program needs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -75,65 +77,12 @@ impl Default for MotionLimits {
 impl MotionLimits {
     /// The controller's model of the robot: the GMF A-510 arm on the slide.
     pub fn workspace(&self) -> Workspace {
-        Workspace {
-            solver: acsm_core::kinematics::SlideSolver::new(
-                acsm_core::kinematics::Scara::default(),
-                acsm_core::kinematics::SlideLimits {
-                    min_mm: self.slide_min_mm,
-                    max_mm: self.slide_max_mm,
-                    arc_radius_mm: self.arc_radius_mm,
-                    monotonic_tolerance_mm: self.monotonic_tolerance_mm,
-                },
-            ),
-        }
-    }
-}
-
-/// Where the robot can put the tool: a point is in the workspace if the arm reaches it
-/// with the slide at its best position (App. F `startslide`), heading included.
-#[derive(Clone, Copy, Debug)]
-pub struct Workspace {
-    solver: acsm_core::kinematics::SlideSolver,
-}
-
-impl Workspace {
-    /// `Ok` if the tool can be put at `(x, y)` heading `heading_rad`; else why not.
-    pub fn reaches(
-        &self,
-        x_mm: f64,
-        y_mm: f64,
-        heading_rad: f64,
-    ) -> Result<(), acsm_core::kinematics::SlideError> {
-        if !(x_mm.is_finite() && y_mm.is_finite() && heading_rad.is_finite()) {
-            return Err(acsm_core::kinematics::SlideError::Unreachable {
-                x_mm,
-                y_mm,
-                why: acsm_core::kinematics::KinematicsError::NotFinite,
-            });
-        }
-        let mut s = self.solver;
-        s.start(x_mm, y_mm, heading_rad).map(|_| ())
-    }
-
-    /// Starts the model of the robot's own solver where the robot is (App. F `startslide`).
-    pub fn begin(&mut self, x_mm: f64, y_mm: f64, heading_rad: f64) {
-        let _ = self.solver.start(x_mm, y_mm, heading_rad);
-    }
-
-    /// Whether the robot will take `(x, y, heading)` as its next target: solved from the
-    /// slide position of the last target admitted, monotonic along the slide (App. F) — the
-    /// robot's own check, made before the move is commanded. Admitted, it becomes the last.
-    pub fn admit(
-        &mut self,
-        x_mm: f64,
-        y_mm: f64,
-        heading_rad: f64,
-    ) -> Result<(), acsm_core::kinematics::SlideError> {
-        self.reaches(x_mm, y_mm, heading_rad)?;
-        let mut trial = self.solver;
-        trial.step(x_mm, y_mm, heading_rad)?;
-        self.solver = trial;
-        Ok(())
+        Workspace::new(acsm_core::kinematics::SlideLimits {
+            min_mm: self.slide_min_mm,
+            max_mm: self.slide_max_mm,
+            arc_radius_mm: self.arc_radius_mm,
+            monotonic_tolerance_mm: self.monotonic_tolerance_mm,
+        })
     }
 }
 
@@ -642,6 +591,33 @@ mod tests {
         c.link.path_timeout_s = -1.0;
         assert_eq!(c.check().unwrap_err().key, "link.path_timeout_s");
         assert!(RpsConfig::default().supervisor_config().is_ok());
+    }
+
+    /// A board's controller, with no configuration file, runs what `acsm follow` runs with
+    /// none: the same supervisor in every mode, the same link timing, the same workspace.
+    #[test]
+    fn the_plain_defaults_are_the_configurations_defaults() {
+        for mode in [1u8, 2, 3] {
+            let mut c = RpsConfig::default();
+            c.supervisor.mode = mode;
+            assert_eq!(
+                c.supervisor_config().unwrap(),
+                crate::defaults::supervisor(
+                    acsm_core::supervisor::Mode::from_number(mode).unwrap()
+                )
+            );
+        }
+        let c = RpsConfig::default();
+        assert_eq!(c.link.lss_timing(), crate::defaults::link_timing());
+        assert_eq!(
+            c.link.path_timeout_s,
+            crate::defaults::PATH_TIMEOUT.as_secs_f64()
+        );
+        assert_eq!(c.mount.fov_mm, crate::defaults::FOV_MM);
+        assert_eq!(
+            c.limits.workspace().limits(),
+            crate::workspace::default_limits()
+        );
     }
 
     #[test]

@@ -29,6 +29,7 @@ use crate::signals::{
     INTERNAL_FAULT, LSS_NOISY, LSS_SILENT, OUT_OF_RANGE, PATH_OUT_OF_REACH, PORT_CLOSED,
     status_kind,
 };
+use crate::workspace::path_in_workspace;
 use acsm_core::geometry::Pose;
 use acsm_core::path::Waypoint;
 use acsm_core::supervisor::{Command as Next, Cycle, End, PathUse, State, Supervisor, Transition};
@@ -327,7 +328,7 @@ fn take(
     report: &mut FollowReport,
     log: &mut dyn FollowSink,
 ) -> Result<bool, FollowError> {
-    if let Err((k, why)) = path_in_workspace(cfg, p) {
+    if let Err((k, why)) = path_in_workspace(&cfg.limits.workspace(), p) {
         report.path_errors += 1;
         report.paths_refused += 1;
         log.line(&format!(
@@ -345,36 +346,6 @@ fn take(
     write_all(icu, &[PATH_ACK])?;
     accept(sup, p, report, log);
     Ok(true)
-}
-
-/// The first point of `p` outside the workspace, or going back along x by more than the
-/// slide's tolerance, with why.
-fn path_in_workspace(cfg: &RpsConfig, p: &[PathPoint]) -> Result<(), (usize, String)> {
-    let ws = cfg.limits.workspace();
-    let tol = cfg.limits.monotonic_tolerance_mm;
-    let way = match (p.first(), p.last()) {
-        (Some(a), Some(b)) if b.x_mm != a.x_mm => (b.x_mm - a.x_mm).signum() as f64,
-        _ => 0.0,
-    };
-    let mut furthest = f64::NEG_INFINITY;
-    for (k, q) in p.iter().enumerate() {
-        let w = Waypoint::from_wire(q.x_mm, q.y_mm, q.phi_deg);
-        ws.reaches(w.x_mm, w.y_mm, w.heading_rad)
-            .map_err(|e| (k, e.to_string()))?;
-        let along = w.x_mm * way;
-        if along < furthest - tol {
-            return Err((
-                k,
-                format!(
-                    "x = {} mm goes back {:.0} mm along the slide (tolerance {tol} mm, App. F)",
-                    q.x_mm,
-                    furthest - along
-                ),
-            ));
-        }
-        furthest = furthest.max(along);
-    }
-    Ok(())
 }
 
 /// Gives a checked download to the supervisor and logs what it did with it.

@@ -10,8 +10,21 @@
 //! It may import the core and the protocols (`acsm-core`, `acsm-karel`), never the
 //! simulator, the sensor emulator, the log writer or a CLI crate.
 
+//!
+//! Without its `std` feature it is what a board needs of it: [`signals`], [`workspace`] and
+//! [`defaults`]
+//! (no_std with `alloc`), which `firmware/src/bin/controller.rs` runs the same loop with.
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
+
+#[cfg(feature = "std")]
 pub mod config;
+pub mod defaults;
+#[cfg(feature = "std")]
 pub mod follow;
 pub mod signals;
+pub mod workspace;
 
+#[cfg(feature = "std")]
 pub use config::RpsConfig;

@@ -21,14 +21,16 @@
 extern crate alloc;
 
 use acsm_core::geometry::Pose;
-use acsm_core::kinematics::{Scara, SlideLimits, SlideSolver};
 use acsm_core::path::Waypoint;
-use acsm_core::supervisor::{
-    Command as Next, Cycle, End, Mode, SignalKind, State, Supervisor, SupervisorConfig,
-};
+use acsm_core::supervisor::{Command as Next, Cycle, End, Mode, State, Supervisor};
 use acsm_karel::icu::{PATH_ACK, PathDecoder, PathEvent, PathPoint, StatusFrame, StatusKind};
-use acsm_karel::lss::{ControllerLink, Dialect, LinkEvent, LinkTiming, LssReading};
+use acsm_karel::lss::{ControllerLink, Dialect, LinkEvent, LssReading};
 use acsm_karel::motion::{Command, LineDecoder, Reply};
+use acsm_rps::defaults::{PATH_TIMEOUT, link_timing, supervisor};
+use acsm_rps::signals::{
+    LSS_NOISY, LSS_SILENT, OUT_OF_RANGE, PATH_OUT_OF_REACH, PORT_CLOSED, status_kind,
+};
+use acsm_rps::workspace::{Workspace, default_limits, path_in_workspace};
 use alloc::vec::Vec;
 use core::sync::atomic::{AtomicU32, Ordering};
 use core::time::Duration;
@@ -44,20 +46,6 @@ use panic_semihosting as _;
 static HEAP: Heap = Heap::empty();
 const HEAP_BYTES: usize = 64 * 1024;
 
-/// The ICU codes of `crates/acsm-rps/src/signals.rs`.
-const LSS_SILENT: u16 = 1001;
-const OUT_OF_RANGE: u16 = 1003;
-const LSS_NOISY: u16 = 1004;
-const PATH_OUT_OF_REACH: u16 = 1006;
-const ROBOT_SILENT: u16 = 1002;
-
-/// The controller's links' timing: `acsm follow`'s defaults (`LinkConfig`).
-const TIMING: LinkTiming = LinkTiming {
-    timeout: Duration::from_millis(100),
-    quiet: Duration::from_millis(100),
-    guard: Duration::from_millis(3),
-    silence: Duration::from_millis(300),
-};
 /// The control mode (§4.8), chosen when the firmware is built: `ACSM_MODE=1|2|3` (default
 /// 2, the supervisor's default).
 const MODE: Mode = match option_env!("ACSM_MODE") {
@@ -65,8 +53,6 @@ const MODE: Mode = match option_env!("ACSM_MODE") {
     Some(m) if m.len() == 1 && m.as_bytes()[0] == b'3' => Mode::LssWithVssDirection,
     _ => Mode::Lss,
 };
-/// No path from the ICU within this long: stop.
-const PATH_TIMEOUT: Duration = Duration::from_secs(30);
 /// The robot answers every command within this long.
 const REPLY_TIMEOUT: Duration = Duration::from_millis(500);
 
@@ -236,64 +222,14 @@ fn status(icu: &Uart, kind: StatusKind, p: &Pose) {
     icu.write_all(&f.encode());
 }
 
-fn status_kind(k: SignalKind) -> StatusKind {
-    match k {
-        SignalKind::BeginSearch => StatusKind::BeginSearch,
-        SignalKind::BeginCentre => StatusKind::BeginCenter,
-        SignalKind::NoCrack => StatusKind::NoCrack,
-        SignalKind::CrackPosition => StatusKind::CrackPosition,
-        SignalKind::EndCrack => StatusKind::EndCrack,
-    }
-}
-
-/// `acsm follow`'s defaults where they are the controller's own, not the core's
-/// (`crates/acsm-rps/src/config.rs`): a target may go back 30 mm along the slide (the
-/// slide's tolerance, `MotionLimits`), and the LSS saturates 1 mm inside its 75 mm view.
-const MONOTONIC_TOLERANCE_MM: f64 = 30.0;
-const SATURATION_MM: f64 = 75.0 / 2.0 - 1.0;
-
-fn limits() -> SlideLimits {
-    SlideLimits {
-        monotonic_tolerance_mm: MONOTONIC_TOLERANCE_MM,
-        ..SlideLimits::default()
-    }
-}
-
-fn solver() -> SlideSolver {
-    SlideSolver::new(Scara::default(), limits())
-}
-
-/// Every point of a download reachable, the path monotonic in x within the slide's
-/// tolerance (App. F): the index of the first that is not.
-fn path_in_workspace(p: &[PathPoint]) -> Result<(), usize> {
-    let limits = limits();
-    let way = match (p.first(), p.last()) {
-        (Some(a), Some(b)) if b.x_mm != a.x_mm => (b.x_mm - a.x_mm).signum() as f64,
-        _ => 0.0,
-    };
-    let mut furthest = f64::NEG_INFINITY;
-    for (k, q) in p.iter().enumerate() {
-        let w = Waypoint::from_wire(q.x_mm, q.y_mm, q.phi_deg);
-        let mut s = solver();
-        if s.start(w.x_mm, w.y_mm, w.heading_rad).is_err() {
-            return Err(k);
-        }
-        let along = w.x_mm * way;
-        if along < furthest - limits.monotonic_tolerance_mm {
-            return Err(k);
-        }
-        furthest = furthest.max(along);
-    }
-    Ok(())
-}
-
 /// Takes a checked download (acknowledged) or refuses it (status code 1006 at the point).
 fn take(icu: &Uart, sup: &mut Supervisor, p: &[PathPoint]) -> bool {
-    if let Err(k) = path_in_workspace(p) {
+    if let Err((k, why)) = path_in_workspace(&Workspace::new(default_limits()), p) {
         hprintln!(
-            "m4f controller: a path of {} points refused at point {}",
+            "m4f controller: ICU path of {} points refused, not acknowledged: point {}: {}",
             p.len(),
-            k
+            k,
+            why
         );
         let at = Pose::new(
             p[k].x_mm as f64,
@@ -371,15 +307,8 @@ fn main() -> ! {
         u.init();
     }
     let mut report = Report::default();
-    let defaults = SupervisorConfig::default();
-    let mut sup = Supervisor::new(SupervisorConfig {
-        mode: MODE,
-        tracker: acsm_core::law::tracker::TrackerConfig {
-            saturation_mm: SATURATION_MM,
-            ..defaults.tracker
-        },
-        ..defaults
-    });
+    // `acsm follow`'s defaults (a host test holds them equal to its configuration's).
+    let mut sup = Supervisor::new(supervisor(MODE));
     let mut paths = PathDecoder::default();
 
     // 1. The first path (App. G `icu_points`).
@@ -409,7 +338,9 @@ fn main() -> ! {
                 Fault::LssSilent { dropped: 0 } => LSS_SILENT,
                 Fault::LssSilent { .. } => LSS_NOISY,
                 Fault::Refused => OUT_OF_RANGE,
-                Fault::RobotSilent => ROBOT_SILENT,
+                // The robot's link gave no answer: as `acsm follow` reports a port that
+                // failed under it.
+                Fault::RobotSilent => PORT_CLOSED,
             };
             status(&icu, StatusKind::KarelError(code), &at);
             hprintln!(
@@ -451,12 +382,12 @@ fn follow(
     paths: &mut PathDecoder,
     report: &mut Report,
 ) -> Result<&'static str, Fault> {
-    let mut link = ControllerLink::new(Dialect::Gmf, TIMING);
-    let mut workspace = solver();
+    let mut link = ControllerLink::new(Dialect::Gmf, link_timing());
+    let mut workspace = Workspace::new(default_limits());
     let (mut last_target, _) = robot.pose()?;
     // The model of the robot's own solver, from where the robot is: every target is
     // admitted by it before it is commanded.
-    let _ = workspace.start(last_target.x_mm, last_target.y_mm, last_target.heading_rad);
+    workspace.begin(last_target.x_mm, last_target.y_mm, last_target.heading_rad);
     let mut buf = [0u8; 16];
     let t0 = now();
     link.start(since(t0));
@@ -519,18 +450,18 @@ fn follow(
             }
             match step.command {
                 Next::Move(target) => {
-                    let mut trial = workspace;
-                    let admitted = trial
-                        .step(target.x_mm, target.y_mm, target.heading_rad)
-                        .is_ok();
-                    let moved = if admitted {
-                        robot.move_to(&target)
-                    } else {
-                        Err(Fault::Refused)
+                    let before = workspace;
+                    let moved = match workspace.admit(target.x_mm, target.y_mm, target.heading_rad)
+                    {
+                        Ok(()) => robot.move_to(&target),
+                        Err(_) => Err(Fault::Refused),
                     };
+                    if moved.is_err() {
+                        // Not taken: the model stays where the robot is.
+                        workspace = before;
+                    }
                     match moved {
                         Ok(()) => {
-                            workspace = trial;
                             report.moves += 1;
                             last_target = target;
                             status(icu, StatusKind::Update, &target);
