@@ -20,6 +20,7 @@ extern crate alloc;
 
 #[cfg(feature = "std")]
 pub mod config;
+pub mod controller;
 pub mod defaults;
 #[cfg(feature = "std")]
 pub mod follow;
