@@ -8,13 +8,17 @@
 # end_crack and the firmware ended without a fault.
 #
 #   scripts/m4f_rig.sh [SCENARIO] [MODE]     # default: turn25, Mode 2 (the supervisor's default)
+#   M4F_PANIC_AFTER=N scripts/m4f_rig.sh     # a panic after N moves: passes if the robot was
+#                                            # held there, the ICU got 1005 and the firmware
+#                                            # exited non-zero
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scenario="${1:-turn25}"
 mode="${2:-2}"
 command -v qemu-system-arm >/dev/null || { echo "qemu-system-arm is not installed"; exit 2; }
 cargo build --release --quiet --bin acsm
-(cd firmware && ACSM_MODE="$mode" cargo build --release --quiet --bin controller)
+(cd firmware && ACSM_MODE="$mode" ACSM_PANIC_AFTER_MOVES="${M4F_PANIC_AFTER:-}" \
+  cargo build --release --quiet --bin controller)
 acsm=target/release/acsm
 fw=firmware/target/thumbv7em-none-eabihf/release/controller
 out="$(mktemp -d)"
@@ -63,10 +67,19 @@ kill "$qemu" "$rig" 2>/dev/null || true
 wait "$rig" 2>/dev/null || true
 grep -v "char device redirected" "$out/qemu.log" || true
 echo "m4f rig: icu: $(tail -1 "$out/icu.log")"
-python3 - "$out/rig.json" "$icu_status" "$fw_status" <<'PY'
+python3 - "$out/rig.json" "$icu_status" "$fw_status" "$out/icu.jsonl" "${M4F_PANIC_AFTER:-}" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 icu, fw = int(sys.argv[2]), int(sys.argv[3])
+if sys.argv[5]:
+    # The injected panic: held where it happened, the ICU told, a non-zero exit.
+    n = int(sys.argv[5])
+    codes = [json.loads(l)["code"] for l in open(sys.argv[4])]
+    ok = s["moves"] == n and s["holds"] >= 1 and 1005 in codes and fw != 0
+    print(f"m4f rig: a panic after {n} moves: the rig saw {s['moves']} moves and {s['holds']} "
+          f"holds, the ICU's last codes {codes[-3:]}, firmware exit {fw}:",
+          "held and told" if ok else "FAILED")
+    sys.exit(0 if ok else 1)
 print(
     "m4f rig: the rig saw: completed %s, RMS %.2f mm, max %.2f mm, %d moves, %d refused, %.1f s"
     % (s["completed"], s["rms_offset_mm"], s["max_offset_mm"], s["moves"], s["refused"], s["duration_s"])

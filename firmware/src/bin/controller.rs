@@ -5,13 +5,14 @@
 //! `-serial` on the pseudo-terminals of `acsm rig` (arm, slide, crack, LSS) and of an ICU
 //! end, it follows a crack end to end (`scripts/m4f_rig.sh`).
 //!
-//! What it does, as `crates/acsm-rps/src/follow.rs` does it (that is the reference; this is
-//! the same loop on bare metal): wait for a path download (checked against the workspace,
-//! then acknowledged), then read the LSS by its handshake, ask the robot for its pose, step
-//! the supervisor, admit each target to its own workspace model before commanding it, and
-//! send every signal and move to the ICU as status frames. A silent LSS, a refused target or
-//! a robot that does not answer holds the robot and tells the ICU (the same codes). At the
-//! end it prints a summary through semihosting and exits 0, or 1 on a fault.
+//! What it does is `acsm follow`'s loop itself (`acsm_rps::controller`, the one copy): wait for
+//! a path download (checked against the workspace, then acknowledged), then read the LSS by
+//! its handshake, ask the robot for its pose, step the supervisor, admit each target to the
+//! workspace model before commanding it, and send every signal and move to the ICU as status
+//! frames. A silent LSS, a refused target or a robot that does not answer holds the robot
+//! and tells the ICU (the same codes); so does a panic (the panic handler below, where the
+//! host has its unwinding boundary). At the end it prints a summary through semihosting and
+//! exits 0, or 1 on a fault.
 //!
 //! Time is SysTick's: with QEMU running free (no `-icount`) its 25 MHz clock follows the
 //! host's, so the link's timeouts and guard times are the real ones the rig sees.
@@ -34,7 +35,6 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::{debug, hprintln};
 use embedded_alloc::LlffHeap as Heap;
-use panic_semihosting as _;
 
 /// `acsm-karel`'s codecs keep lines and paths on the heap (a few hundred bytes live at a
 /// time).
@@ -49,6 +49,31 @@ const MODE: Mode = match option_env!("ACSM_MODE") {
     Some(m) if m.len() == 1 && m.as_bytes()[0] == b'3' => Mode::LssWithVssDirection,
     _ => Mode::Lss,
 };
+
+/// A panic (a bug) still holds the robot and tells the ICU, as `acsm follow`'s unwinding
+/// boundary does (issue #11): `HOLD` on the motion line and an `INTERNAL_FAULT` status
+/// frame, written without the heap, then the panic's words and a non-zero exit.
+#[panic_handler]
+fn panic(info: &core::panic::PanicInfo) -> ! {
+    Uart::at(MOTION_UART).write_all(b"HOLD\n");
+    let frame = acsm_karel::icu::StatusFrame {
+        kind: acsm_karel::icu::StatusKind::KarelError(acsm_rps::signals::INTERNAL_FAULT),
+        x_mm: 0,
+        y_mm: 0,
+        r_deg: 0,
+    };
+    Uart::at(ICU_UART).write_all(&frame.encode());
+    hprintln!("m4f controller: panic: {}; motion held", info);
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// The board's UARTs the links are on (MPS2 AN386 memory map).
+const ICU_UART: usize = 0x4000_4000;
+const LSS_UART: usize = 0x4000_5000;
+const MOTION_UART: usize = 0x4000_6000;
 
 // ---- Time: SysTick at 1 kHz -------------------------------------------------------------
 
@@ -228,10 +253,10 @@ fn main() -> ! {
     cp.SYST.enable_counter();
 
     let mut links = Uarts {
-        icu: Uart::at(0x4000_4000),
-        lss: Uart::at(0x4000_5000),
+        icu: Uart::at(ICU_UART),
+        lss: Uart::at(LSS_UART),
     };
-    let motion = Uart::at(0x4000_6000);
+    let motion = Uart::at(MOTION_UART);
     for u in [&links.icu, &links.lss, &motion] {
         u.init();
     }
@@ -242,7 +267,8 @@ fn main() -> ! {
         dialect: Dialect::Gmf,
         path_timeout: PATH_TIMEOUT,
         workspace: Workspace::new(default_limits()),
-        panic_after_moves: None,
+        // A test's fault injection (`scripts/m4f_rig.sh` with `M4F_PANIC_AFTER=N`).
+        panic_after_moves: option_env!("ACSM_PANIC_AFTER_MOVES").and_then(|n| n.parse().ok()),
     };
     let mut sup = Supervisor::new(supervisor(MODE));
     let mut paths = PathInbox::default();
