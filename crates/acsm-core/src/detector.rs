@@ -925,7 +925,6 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         // that (down to BINDER_SCORE_SHARE) only on a binder floor, cut below it.
         // (Without the floor test, `min_floor_margin = 0`, there is no such evidence.)
         let on_binder = !(nt.z as f64 >= DEEP_SCORE_SHARE * cfg.min_score);
-
         let weak = !(nt.z as f64 >= cfg.min_score);
         if weak && !(cfg.min_floor_margin > 0.0) {
             break;
@@ -1707,18 +1706,11 @@ fn sample_off_smooth(q: &[f32], out: &mut [f32]) -> usize {
         let mean = s1 / SMOOTH_BLOCK as f32;
         *v = (s2 / SMOOTH_BLOCK as f32 - mean * mean).max(0.0);
     }
-    // The median by an insertion sort of at most 32 values (finite: the top-hat of bridged
-    // heights under 10⁴ mm). A flat median (a quantised smooth road) leaves nothing smoother
-    // than it.
+    // The median of at most 32 values. A flat median (a quantised smooth road) leaves
+    // nothing smoother than it.
     let mut sorted = variance;
     let sorted = &mut sorted[..blocks];
-    for k in 1..sorted.len() {
-        let mut j = k;
-        while j > 0 && sorted[j - 1] > sorted[j] {
-            sorted.swap(j - 1, j);
-            j -= 1;
-        }
-    }
+    sorted.sort_unstable_by(f32::total_cmp);
     let smooth_below = if blocks >= 3 {
         SMOOTH * SMOOTH * sorted[blocks / 2]
     } else {

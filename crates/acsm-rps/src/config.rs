@@ -39,7 +39,7 @@ impl Default for SensorMount {
     fn default() -> Self {
         Self {
             lookahead_mm: 50.0,
-            fov_mm: 75.0,
+            fov_mm: crate::defaults::FOV_MM,
         }
     }
 }
@@ -65,7 +65,7 @@ impl Default for MotionLimits {
     fn default() -> Self {
         let s = acsm_core::kinematics::SlideLimits::default();
         Self {
-            monotonic_tolerance_mm: 30.0,
+            monotonic_tolerance_mm: crate::workspace::MONOTONIC_TOLERANCE_MM,
             end_tolerance_mm: 15.0,
             slide_min_mm: s.min_mm,
             slide_max_mm: s.max_mm,
@@ -120,13 +120,15 @@ impl LinkConfig {
 }
 
 impl Default for LinkConfig {
+    /// `defaults::link_timing()`, written as the file's keys.
     fn default() -> Self {
+        let t = crate::defaults::link_timing();
         Self {
-            lss_timeout_ms: 100,
-            max_lss_timeouts: 3,
-            lss_quiet_ms: 100,
-            lss_guard_ms: 3,
-            path_timeout_s: 30.0,
+            lss_timeout_ms: t.timeout.as_millis() as u64,
+            max_lss_timeouts: (t.silence.as_millis() / t.timeout.as_millis()) as u32,
+            lss_quiet_ms: t.quiet.as_millis() as u64,
+            lss_guard_ms: t.guard.as_millis() as u64,
+            path_timeout_s: crate::defaults::PATH_TIMEOUT.as_secs_f64(),
         }
     }
 }
