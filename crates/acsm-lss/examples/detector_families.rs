@@ -6,7 +6,8 @@
 //!
 //! `--calibrate` prints the share of the groove detector's readings that were the crack, per
 //! band of score, pooled to be monotone: the knots of `acsm_core::detector::CALIBRATION`;
-//! `--scores` the quantiles of the score of right and wrong readings per family.
+//! `--scores` the quantiles of the score of right and wrong readings per family;
+//! `--only=NAME,NAME` restricts the table to those families.
 
 use acsm_core::detector::{DetectorConfig, Method};
 use acsm_lss::emulator::Section;
@@ -18,13 +19,18 @@ fn main() {
     let nums: Vec<u64> = args.iter().filter_map(|a| a.parse().ok()).collect();
     let profiles = *nums.first().unwrap_or(&200) as usize;
     let first = *nums.get(1).unwrap_or(&1);
+    let only: Option<Vec<&str>> = args
+        .iter()
+        .find_map(|a| a.strip_prefix("--only="))
+        .map(|l| l.split(',').collect());
+    let wanted = |name: &str| only.as_ref().is_none_or(|o| o.contains(&name));
     let methods = [Method::Groove, Method::Gradient, Method::Report];
     println!(
         "| family | groove | gradient | §3.2 rule | groove error median / 95th / max (mm) | groove wrong pick |"
     );
     println!("|---|---|---|---|---|---|");
     let mut all: Vec<(f64, f64, bool)> = Vec::new();
-    for fam in FAMILIES {
+    for fam in FAMILIES.iter().filter(|f| wanted(f.name)) {
         let figs: Vec<Figures> = methods
             .iter()
             .map(|&method| {
@@ -95,7 +101,10 @@ fn main() {
     // RMS, as every crack family makes them) on every texture: the families with a random
     // section, split by it.
     println!("\n| texture (family) | V grooves | U grooves |\n|---|---|---|");
-    for name in ["dense", "open-graded", "chip-seal"] {
+    for name in ["dense", "open-graded", "chip-seal", "tined"]
+        .into_iter()
+        .filter(|n| wanted(n))
+    {
         let fam = Family::by_name(name).expect("a family");
         let cfg = DetectorConfig::default();
         let rate = |section: Section| {

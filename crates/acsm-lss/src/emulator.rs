@@ -32,9 +32,17 @@ pub struct ScanConfig {
     pub dropout: f64,
     /// Crack walls slope over this width (mm) on each side; 0 = vertical (`section = "box"`).
     pub wall_mm: f64,
-    /// The road surface model (`"value"`, `"dense"`, `"open-graded"`, `"chip-seal"`).
+    /// The road surface model (`"value"`, `"dense"`, `"open-graded"`, `"chip-seal"`,
+    /// `"tined"`).
     pub texture: crate::texture::TextureKind,
-    /// The crack's cross-section (`"box"`, `"v"`, `"u"`, `"trapezoid"`, `"spalled"`).
+    /// `texture = "tined"`: the grooves' nominal spacing, width and depth (mm) and their
+    /// direction (degrees from the world's +x); see [`crate::texture::Tines`].
+    pub tine_spacing_mm: f64,
+    pub tine_width_mm: f64,
+    pub tine_depth_mm: f64,
+    pub tine_deg: f64,
+    /// The crack's cross-section (`"box"`, `"v"`, `"u"`, `"trapezoid"`, `"spalled"`,
+    /// `"branched"`).
     pub section: Section,
     /// The crack is sealed: a smooth band flush with the road, no depth (a look-alike).
     pub sealed: bool,
@@ -90,6 +98,10 @@ pub enum Section {
     Trapezoid,
     /// A deep core half the width with shallow chipped shoulders (30 % of the depth).
     Spalled,
+    /// Two branches of a fork side by side, each a third of the width with a rounded floor,
+    /// the intact ridge between them at the road's level (where a crack splits, or two
+    /// cracks run together).
+    Branched,
 }
 
 impl Section {
@@ -125,6 +137,15 @@ impl Section {
                     0.3 * depth * (hw - d) / (0.5 * hw)
                 }
             }
+            Self::Branched => {
+                let b = hw / 3.0;
+                let e = (d - 2.0 * b).abs() / b;
+                if e < 1.0 {
+                    depth * (1.0 - e * e).sqrt()
+                } else {
+                    0.0
+                }
+            }
         }
     }
 }
@@ -142,6 +163,10 @@ impl Default for ScanConfig {
             dropout: 0.02,
             wall_mm: 0.3,
             texture: crate::texture::TextureKind::Value,
+            tine_spacing_mm: 19.0,
+            tine_width_mm: 3.0,
+            tine_depth_mm: 3.0,
+            tine_deg: 0.0,
             section: Section::Box,
             sealed: false,
             second_crack_mm: 0.0,
@@ -215,6 +240,12 @@ impl LssEmulator {
             roughness_mm: cfg.roughness_mm,
             correlation_mm: cfg.correlation_mm,
             kind: cfg.texture,
+            tines: crate::texture::Tines {
+                spacing_mm: cfg.tine_spacing_mm,
+                width_mm: cfg.tine_width_mm,
+                depth_mm: cfg.tine_depth_mm,
+                direction_deg: cfg.tine_deg,
+            },
         };
         let mut rng = Rng::new(seed.wrapping_add(1));
         let noise = (0..NOISE_TABLE).map(|_| rng.gauss()).collect();
@@ -567,6 +598,20 @@ fn band_interval(a: Point, b: Point, r: f64, c: Point, n: Point) -> (f64, f64) {
 mod tests {
     use super::*;
     use acsm_core::detector::{DetectorConfig, detect};
+
+    /// A fork's cross-section: two round-floored branches, a third of the width each, the
+    /// ridge between them at the road's level.
+    #[test]
+    fn a_branched_section_is_two_branches_and_a_ridge() {
+        let (hw, depth) = (9.0, 4.0);
+        let at = |d: f64| Section::Branched.depth_at(d, hw, depth, 0.3);
+        assert_eq!(at(0.0), 0.0);
+        assert_eq!(at(2.9), 0.0);
+        assert!((at(6.0) - depth).abs() < 1e-12);
+        assert!(at(4.0) > 0.0 && at(4.0) < depth && (at(4.0) - at(8.0)).abs() < 1e-12);
+        assert_eq!(at(9.0), 0.0);
+        assert_eq!(at(20.0), 0.0);
+    }
 
     /// The analytic band interval agrees with brute force along the line.
     #[test]

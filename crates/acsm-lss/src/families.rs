@@ -36,6 +36,14 @@ pub enum Kind {
     CutByView,
     /// A crack on a coarse texture (RMS 0.8–1.5 mm): open-graded or chip seal.
     Coarse(TextureKind),
+    /// A forked crack ([`Section::Branched`]: two branches side by side, 6–20 mm over both)
+    /// on dense-graded asphalt.
+    Branched,
+    /// A crack on tined concrete: grooves 2.5–3.5 mm wide, 1.5–4 mm deep, every 12–25 mm,
+    /// within 30° of the crack's direction (a crack of a concrete road mostly runs with
+    /// its tining: transverse cracks along transverse tining, longitudinal along
+    /// longitudinal); the crack at least 4 mm wide and twice the grooves' depth.
+    Tined,
     /// No crack in view, on a texture.
     NoCrack(TextureKind),
     /// No crack in view, on the dense-graded texture of the crack families (correlation
@@ -104,6 +112,10 @@ pub const FAMILIES: &[Family] = &[
         kind: Kind::Dense(None, Effect::None),
     },
     Family {
+        name: "branched",
+        kind: Kind::Branched,
+    },
+    Family {
         name: "dense+noise",
         kind: Kind::Dense(None, Effect::Noise),
     },
@@ -160,6 +172,10 @@ pub const FAMILIES: &[Family] = &[
         kind: Kind::Coarse(TextureKind::ChipSeal),
     },
     Family {
+        name: "tined",
+        kind: Kind::Tined,
+    },
+    Family {
         name: "none-value",
         kind: Kind::NoCrack(TextureKind::Value),
     },
@@ -178,6 +194,10 @@ pub const FAMILIES: &[Family] = &[
     Family {
         name: "none-chip-seal",
         kind: Kind::NoCrack(TextureKind::ChipSeal),
+    },
+    Family {
+        name: "none-tined",
+        kind: Kind::NoCrack(TextureKind::Tined),
     },
     Family {
         name: "two-outliers",
@@ -303,6 +323,18 @@ impl Family {
                 w = between(&mut rng, 4.0, 20.0);
                 d = between(&mut rng, (3.0 * scan.roughness_mm).max(0.1 * w), 12.0);
             }
+            Kind::Branched => {
+                dense(&mut scan, &mut rng);
+                scan.section = Section::Branched;
+                w = between(&mut rng, 6.0, 20.0);
+                d = between(&mut rng, (3.0 * scan.roughness_mm).max(0.1 * w), 10.0);
+            }
+            Kind::Tined => {
+                tined(&mut scan, &mut rng);
+                scan.section = any_section(&mut rng);
+                w = between(&mut rng, 4.0, 15.0);
+                d = between(&mut rng, 2.0 * scan.tine_depth_mm, 12.0);
+            }
             Kind::NoCrack(texture) => {
                 scan.texture = texture;
                 match texture {
@@ -310,6 +342,7 @@ impl Family {
                         scan.roughness_mm = between(&mut rng, 0.8, 1.5);
                         scan.correlation_mm = between(&mut rng, 6.0, 14.0);
                     }
+                    TextureKind::Tined => tined(&mut scan, &mut rng),
                     _ => {
                         scan.roughness_mm = between(&mut rng, 0.05, 0.4);
                         scan.correlation_mm = between(&mut rng, 1.0, 5.0);
@@ -413,6 +446,20 @@ fn dense(scan: &mut ScanConfig, rng: &mut Rng) {
     scan.roughness_mm = between(rng, 0.2, 0.4);
     scan.correlation_mm = between(rng, 2.0, 8.0);
     scan.noise_mm = between(rng, 0.02, 0.05);
+}
+
+/// Tined concrete: the mortar's drag texture RMS 0.05–0.2 mm (correlation 1–4 mm) and
+/// grooves 2.5–3.5 mm wide, 1.5–4 mm deep (worn to new), every 12–25 mm, within 30° of the
+/// x axis (the crack's direction, within 25°).
+fn tined(scan: &mut ScanConfig, rng: &mut Rng) {
+    scan.texture = TextureKind::Tined;
+    scan.roughness_mm = between(rng, 0.05, 0.2);
+    scan.correlation_mm = between(rng, 1.0, 4.0);
+    scan.noise_mm = between(rng, 0.02, 0.05);
+    scan.tine_spacing_mm = between(rng, 12.0, 25.0);
+    scan.tine_width_mm = between(rng, 2.5, 3.5);
+    scan.tine_depth_mm = between(rng, 1.5, 4.0);
+    scan.tine_deg = between(rng, -30.0, 30.0);
 }
 
 /// A sensor effect at a strength drawn from the range of real triangulation sensors.

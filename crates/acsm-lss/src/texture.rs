@@ -12,7 +12,14 @@
 //!   height, the voids between them a deep binder floor: a surface skewed downward, whose
 //!   voids are short, deep valleys (what makes open-graded mixes hard for a crack finder);
 //! - [`TextureKind::ChipSeal`]: a chip seal — flat-topped cubical chips packed closer,
-//!   shallow gaps between them, steep chip sides.
+//!   shallow gaps between them, steep chip sides;
+//! - [`TextureKind::Tined`]: tined portland-cement concrete — the dense fractal as the
+//!   mortar's drag texture (`roughness_mm`, `correlation_mm`) and [`Tines`] raked into it:
+//!   grooves about 3 mm wide and 3 mm deep every 12–25 mm (FHWA's tining practice), each
+//!   groove a little off its nominal place, width and depth, its depth varying along it (the
+//!   concrete slumps behind the rake). A scan line across them sees a row of notches as
+//!   narrow and as deep as a fine crack: a crack finder must tell the crack by standing out
+//!   of the row, not by being a notch.
 
 use crate::rng::lattice;
 use serde::{Deserialize, Serialize};
@@ -26,6 +33,7 @@ pub enum TextureKind {
     Dense,
     OpenGraded,
     ChipSeal,
+    Tined,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -34,6 +42,34 @@ pub struct Texture {
     pub roughness_mm: f64,
     pub correlation_mm: f64,
     pub kind: TextureKind,
+    /// The grooves of [`TextureKind::Tined`] (unused by the other models).
+    pub tines: Tines,
+}
+
+/// The tining of a concrete road ([`TextureKind::Tined`]; `[scan] tine_*`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tines {
+    /// Nominal distance between grooves (mm); each groove lies up to 15 % of it off.
+    pub spacing_mm: f64,
+    /// Nominal groove width (mm; ±15 % groove to groove).
+    pub width_mm: f64,
+    /// Nominal groove depth (mm; ±25 % groove to groove, ±15 % along a groove).
+    pub depth_mm: f64,
+    /// The grooves' direction in the world frame, degrees from +x (0: longitudinal tining
+    /// along x).
+    pub direction_deg: f64,
+}
+
+impl Default for Tines {
+    /// FHWA's uniform longitudinal tining: 3 mm by 3 mm every 19 mm.
+    fn default() -> Self {
+        Self {
+            spacing_mm: 19.0,
+            width_mm: 3.0,
+            depth_mm: 3.0,
+            direction_deg: 0.0,
+        }
+    }
 }
 
 /// Octaves of the dense-graded fractal and their amplitudes (wavelength^0.8, halving).
@@ -70,7 +106,39 @@ impl Texture {
             TextureKind::ChipSeal => {
                 self.particles(x_mm, y_mm, true) * self.roughness_mm / CHIP_RMS
             }
+            TextureKind::Tined => self.dense(x_mm, y_mm, cache) - self.tine_cut(x_mm, y_mm),
         }
+    }
+
+    /// How deep the tining's grooves cut at (x, y) (mm, ≥ 0).
+    fn tine_cut(&self, x_mm: f64, y_mm: f64) -> f64 {
+        let t = &self.tines;
+        let (s, c) = t.direction_deg.to_radians().sin_cos();
+        let (across, along) = (c * y_mm - s * x_mm, c * x_mm + s * y_mm);
+        let k = floor(across / t.spacing_mm) as i64;
+        let mut cut: f64 = 0.0;
+        for j in k - 1..=k + 1 {
+            let at = |salt: u64| lattice(self.seed.wrapping_add(salt), j, 0);
+            let centre = (j as f64 + 0.5 + 0.15 * at(0x7101)) * t.spacing_mm;
+            let hw = 0.5 * t.width_mm * (1.0 + 0.15 * at(0x7102));
+            let d = (across - centre).abs();
+            if d >= hw {
+                continue;
+            }
+            let depth = t.depth_mm
+                * (1.0 + 0.25 * at(0x7103))
+                * (1.0
+                    + 0.15
+                        * lattice_noise(
+                            self.seed.wrapping_add(0x7104 ^ ((j as u64) << 20)),
+                            along / 25.0,
+                            0.5,
+                        ));
+            // The groove's edges break as the rake lifts: its walls slope over a quarter of
+            // its half-width.
+            cut = cut.max(depth * ((hw - d) / (0.25 * hw)).min(1.0));
+        }
+        cut
     }
 
     fn dense(&self, x_mm: f64, y_mm: f64, cache: &mut TextureCache) -> f64 {
@@ -218,6 +286,7 @@ mod tests {
             roughness_mm: 0.4,
             correlation_mm: 3.0,
             kind: TextureKind::Value,
+            tines: Default::default(),
         };
         let n = 200_000;
         let mut sum2 = 0.0;
@@ -246,6 +315,7 @@ mod tests {
                 roughness_mm: 0.5,
                 correlation_mm: 6.0,
                 kind,
+                tines: Default::default(),
             };
             let n = 400_000;
             let (mut s1, mut s2) = (0.0, 0.0);
@@ -271,5 +341,59 @@ mod tests {
             assert!((rms - 0.5).abs() < 0.05, "{kind:?}: rms {rms}");
             assert!(mean.abs() < 0.05, "{kind:?}: mean {mean}");
         }
+    }
+
+    /// The tining's grooves lie where FHWA's rake puts them: across 2 m of road one every
+    /// spacing (±15 %), each 0.85–1.15 of the nominal width and 0.64–1.44 of the nominal
+    /// depth, the mortar between them at the dense texture's level.
+    #[test]
+    fn tines_are_grooves_of_their_spacing_width_and_depth() {
+        let tines = Tines {
+            spacing_mm: 19.0,
+            width_mm: 3.0,
+            depth_mm: 3.0,
+            direction_deg: 30.0,
+        };
+        let t = Texture {
+            seed: 9,
+            roughness_mm: 0.1,
+            correlation_mm: 2.0,
+            kind: TextureKind::Tined,
+            tines,
+        };
+        // Across the grooves (their normal at 120°), 0.01 mm steps.
+        let (c, s) = (120f64.to_radians().cos(), 120f64.to_radians().sin());
+        let (mut runs, mut inside, mut start, mut deepest) = (Vec::new(), false, 0.0, 0f64);
+        for k in 0..200_000 {
+            let u = k as f64 * 0.01;
+            let cut = t.tine_cut(u * c, u * s);
+            if cut > 0.0 && !inside {
+                (inside, start, deepest) = (true, u, 0.0);
+            }
+            if inside {
+                deepest = deepest.max(cut);
+                if cut == 0.0 {
+                    inside = false;
+                    runs.push((start, u - start, deepest));
+                }
+            }
+        }
+        assert!((100..=110).contains(&runs.len()), "{} grooves", runs.len());
+        for w in runs.windows(2) {
+            let gap = w[1].0 - w[0].0;
+            assert!((19.0 * 0.65..=19.0 * 1.35).contains(&gap), "spacing {gap}");
+        }
+        for &(_, width, depth) in &runs {
+            assert!((2.5..=3.5).contains(&width), "width {width}");
+            assert!((1.9..=4.4).contains(&depth), "depth {depth}");
+        }
+        // Between the grooves the mortar: the dense texture's own heights.
+        let between = runs[10].0 + runs[10].1 + 4.0;
+        let (x, y) = (between * c, between * s);
+        let dense = Texture {
+            kind: TextureKind::Dense,
+            ..t
+        };
+        assert_eq!(t.height_mm(x, y), dense.height_mm(x, y));
     }
 }

@@ -338,6 +338,7 @@ fn render_strip(
         roughness_mm: cfg.texture_rms_mm,
         correlation_mm: cfg.texture_correlation_mm,
         kind: TextureKind::Dense,
+        tines: Default::default(),
     };
     let patches: Vec<_> = road
         .marks

@@ -282,6 +282,28 @@ impl SimConfig {
             ),
             ("scan.blur_mm", sc.blur_mm, 0.0, 10.0, "0 to 10 mm"),
             (
+                "scan.tine_spacing_mm",
+                sc.tine_spacing_mm,
+                5.0,
+                100.0,
+                "5 to 100 mm",
+            ),
+            (
+                "scan.tine_width_mm",
+                sc.tine_width_mm,
+                0.5,
+                20.0,
+                "0.5 to 20 mm",
+            ),
+            (
+                "scan.tine_depth_mm",
+                sc.tine_depth_mm,
+                0.0,
+                20.0,
+                "0 to 20 mm",
+            ),
+            ("scan.tine_deg", sc.tine_deg, -180.0, 180.0, "−180 to 180°"),
+            (
                 "scan.occlusion_deg",
                 sc.occlusion_deg,
                 -80.0,
