@@ -413,8 +413,26 @@ pub fn detect_with(
             extreme::<false>(a, 1, copy);
             let other = gradient::detect(cfg, copy, &mut work.o, spacing_mm);
             let half_fov = 0.5 * (n - 1) as f64 * spacing_mm;
+            // Not where the groove method's depression (the top-hat, road at 0) has a row
+            // of like notches: the tining of a concrete road, one of whose grooves the
+            // view cuts.
+            let q = &*h;
+            let in_a_row = |e: &CrackReading| {
+                let at = |mm: f64| {
+                    libm::round(mm / spacing_mm + 0.5 * (n - 1) as f64).clamp(0.0, (n - 1) as f64)
+                        as usize
+                };
+                let (lo, hi) = (
+                    at(e.offset_mm - 0.5 * e.width_mm),
+                    at(e.offset_mm + 0.5 * e.width_mm),
+                );
+                let peak = q[lo..=hi].iter().fold(0f32, |a, &v| pick::<true>(a, v));
+                one_of_a_row(q, lo, hi, 0.0, peak, e.width_mm / spacing_mm)
+            };
             let near_end = |e: &CrackReading| {
-                e.confidence >= 0.5 && e.offset_mm.abs() + 1.5 * e.width_mm + 2.0 >= half_fov
+                e.confidence >= 0.5
+                    && e.offset_mm.abs() + 1.5 * e.width_mm + 2.0 >= half_fov
+                    && !in_a_row(e)
             };
             match (found.crack(), other.crack()) {
                 (None, Some(e)) if near_end(e) => other,
@@ -996,6 +1014,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         if width_mm < cfg.min_width_mm || width_mm > cfg.max_width_mm {
             continue;
         }
+        let road_t = road;
         // Depth below the road beside it, in heights (the top-hat measures from the tops of
         // the texture): the floor's mean between the half-depth crossings against the mean
         // of the deeper flank, at least `min_depth_rms` RMS heights of the road and
@@ -1052,7 +1071,9 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         } else {
             1.0
         };
-        if !below_the_floor(cfg, q, o, lo, hi, step, tilt, times, dec) {
+        if !below_the_floor(cfg, q, o, lo, hi, (lo, hi + 1), step, tilt, times, dec)
+            && (weak || !fork_below_the_floor(cfg, q, o, lo, hi, road, peak, step, tilt, dec))
+        {
             continue;
         }
         // The binder in either frame: levelled, or as the road lay (a tilt fitted to the
@@ -1061,6 +1082,11 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             && !binder_beside(q, o, lo, hi, 0.0, dec)
             && !(tilt != 0.0 && binder_beside(q, o, lo, hi, tilt, dec))
         {
+            continue;
+        }
+        // Last, being one of a row (a pass over the profile; the order of the tests does not
+        // change which notch is read).
+        if one_of_a_row(q, lo, hi, road_t, peak, width_mm / spacing_mm) {
             continue;
         }
 
@@ -1178,6 +1204,114 @@ fn binder_floor(
     runs >= BINDER_GAPS && highest - lowest < BINDER_FLAT * (floor - tops)
 }
 
+/// How deep (a share of the crack's deepest point below the road) a fork's other branch
+/// goes, beside the walls found, for the floor test to count it crack, not road.
+const FORK_DEPTH: f64 = 0.7;
+/// ... and how many times `min_floor_margin` the fork then clears the rest of the road by:
+/// the branches of a fork lie far below a texture's floor, a coarse texture's neighbouring
+/// gaps only about at it.
+const FORK_FLOOR: f32 = 5.0;
+
+/// The floor test of a forked crack (`Section::Branched`): the branch beside the one whose
+/// walls `lo..=hi` are is as deep, so the road's floor taken with it in the road is the
+/// crack's own (without this `branched` read 86.5 % on the development seeds 1–400). Beside
+/// each wall, within twice the crack's width, the points nearly as deep as its deepest
+/// ([`FORK_DEPTH`]), if they are at least half as many as the crack's, are crack too; the
+/// whole fork must then clear the rest of the road by [`FORK_FLOOR`] margins. False when
+/// there is no such branch.
+#[allow(clippy::too_many_arguments)]
+fn fork_below_the_floor(
+    cfg: &DetectorConfig,
+    q: &[f32],
+    o: &[f32],
+    lo: usize,
+    hi: usize,
+    road: f64,
+    peak: f32,
+    step: Option<(usize, f32)>,
+    tilt: f32,
+    scratch: &mut [f32],
+) -> bool {
+    let n = q.len();
+    let branch = (road + FORK_DEPTH * (peak as f64 - road)) as f32;
+    let reach = 2 * (hi - lo + 1);
+    let beside = [
+        lo.saturating_sub(reach)..lo,
+        hi + 1..(hi + 1 + reach).min(n),
+    ];
+    let deep = |i: &usize| q[*i] > branch;
+    let wide = |r: &core::ops::Range<usize>| 2 * r.clone().filter(deep).count() > hi - lo;
+    let mut fork = (lo, hi + 1);
+    if wide(&beside[0]) {
+        fork.0 = beside[0].clone().find(deep).unwrap_or(lo);
+    }
+    if wide(&beside[1]) {
+        fork.1 = beside[1].clone().rev().find(deep).map_or(hi + 1, |i| i + 1);
+    }
+    // Judged against at least half the profile: a fork that leaves less road is no test.
+    let width = fork.1 - fork.0 + (hi - lo + 1);
+    fork != (lo, hi + 1)
+        && 2 * width <= n
+        && below_the_floor(cfg, q, o, lo, hi, fork, step, tilt, FORK_FLOOR, scratch)
+}
+
+/// How deep (a share of the crack's depth) another notch of the profile goes to be like it.
+const ROW_DEPTH: f64 = 0.6;
+/// How many like notches besides the crack make a row.
+const ROW_OTHERS: usize = 2;
+
+/// Is the crack between `lo` and `hi` (depth `peak` below the road's `road`, in the
+/// top-hat's units; `width` points wide at half depth) one of a row of like notches — the
+/// grooves raked into concrete (tining, `texture = "tined"`), which a scan line across them
+/// sees as notches as narrow and as deep as a fine crack, every 12–25 mm? Like: another
+/// run of the depression past the crack's half depth, half to twice its width, as deep as
+/// [`ROW_DEPTH`] of it; a row: [`ROW_OTHERS`] of them, and two thirds at least of all the
+/// other runs that deep (a coarse texture's gaps are many and unlike: no row). A second
+/// crack, or a fork's other branch, is one. Runs cut by the view count at the width in
+/// view, and a crack the view cuts (within 2 points of an end) has no widest like notch.
+/// One pass, fixed work. Development seeds 1–400: `none-tined` 17.0 → 3.5 % false (what is
+/// left are views of only two grooves, which no single profile tells from two cracks), and
+/// texture valleys of the dense families a few fewer; `docs/results.md`.
+fn one_of_a_row(q: &[f32], lo: usize, hi: usize, road: f64, peak: f32, width: f64) -> bool {
+    let depth = peak as f64 - road;
+    let half = (road + 0.5 * depth) as f32;
+    let deep = (road + ROW_DEPTH * depth) as f32;
+    // A crack the view cuts is as wide as it is in view or wider.
+    let cut = lo <= 2 || hi + 3 >= q.len();
+    let (narrow, wide) = (0.5 * width, if cut { f64::INFINITY } else { 2.0 * width });
+    // Each like run has a point as deep as `deep`: without two of them besides the crack's
+    // there is no row (a count, in lanes: most readings stop here).
+    let as_deep = |v: &[f32]| v.iter().map(|&x| (x >= deep) as u32).sum::<u32>();
+    if as_deep(q) - as_deep(&q[lo..=hi]) < ROW_OTHERS as u32 {
+        return false;
+    }
+    let (mut others, mut runs) = (0, 0);
+    let n = q.len();
+    let mut i = 0;
+    while i < n {
+        if !(q[i] > half) {
+            i += 1;
+            continue;
+        }
+        // A run past half depth: its extent and deepest value.
+        let (start, mut top) = (i, q[i]);
+        i += 1;
+        while i < n && q[i] > half {
+            top = pick::<true>(top, q[i]);
+            i += 1;
+        }
+        let len = (i - start) as f64;
+        if start <= hi && lo < i {
+            continue;
+        }
+        runs += 1;
+        if top >= deep && len >= narrow && len <= wide {
+            others += 1;
+        }
+    }
+    others >= ROW_OTHERS && 3 * others >= 2 * runs
+}
+
 /// Points of road the floor test needs on a side to judge from it.
 const FLOOR_ROAD: usize = 32;
 /// Bins of the floor test's histograms (their quantiles are good to a 128th of the range).
@@ -1212,6 +1346,7 @@ fn below_the_floor(
     o: &[f32],
     lo: usize,
     hi: usize,
+    notch: (usize, usize),
     step: Option<(usize, f32)>,
     tilt: f32,
     times: f32,
@@ -1223,7 +1358,11 @@ fn below_the_floor(
     }
     let n = q.len();
     let half = (hi - lo) / 2 + 1;
-    let (ex_lo, ex_hi) = (lo.saturating_sub(half), (hi + half + 1).min(n));
+    // Not road: the crack ± half its width, and `notch` (a forked crack's other branch).
+    let (ex_lo, ex_hi) = (
+        lo.saturating_sub(half).min(notch.0),
+        (hi + half + 1).max(notch.1).min(n),
+    );
     let (mut a, mut b) = (0, n);
     if let Some((s, jump)) = step {
         // The step lies within a block of `s`: a block's guard keeps the other level out.
@@ -1528,7 +1667,10 @@ fn cut_by_the_view(
     if !(depth >= 2.0 * cfg.min_depth_mm && depth >= 2.0 * cfg.min_depth_rms * rms) {
         return None;
     }
-    if !below_the_floor(cfg, q, o, lo, hi, step, tilt, 1.0, scratch) {
+    if !below_the_floor(cfg, q, o, lo, hi, (lo, hi + 1), step, tilt, 1.0, scratch) {
+        return None;
+    }
+    if one_of_a_row(q, lo, hi, road, peak, width_mm / spacing_mm) {
         return None;
     }
     let deepest = (lo.max(1)..=hi.min(n - 2))

@@ -61,6 +61,17 @@ fn cracks_on_coarse_textures_are_found() {
     }
 }
 
+/// A forked crack (two branches side by side; each branch's floor test took the other for
+/// road: 84–87 % on three seed sets before, session 16) and cracks on tined concrete, whose
+/// grooves are notches as narrow and deep as a fine crack's.
+#[test]
+fn forks_and_cracks_among_tines_are_found() {
+    for (name, least) in [("branched", 0.95), ("tined", 0.95)] {
+        let f = run(name, |_| true);
+        assert!(f.hit_rate() >= least, "{name}: {:.3}", f.hit_rate());
+    }
+}
+
 /// Each sensor effect alone, and each with probability ½.
 #[test]
 fn sensor_effects_are_survived() {
@@ -116,6 +127,10 @@ fn crack_free_profiles_are_mostly_no_crack() {
         ("none-open-graded", 0.10),
         ("none-chip-seal", 0.20),
         ("sealed", 0.09),
+        // Tining: 9.5–17 % false on three seed sets before a row of like notches was told
+        // from a crack (session 16); what is left are views of two grooves only (spacing
+        // 25 mm or more), which no single profile tells from two cracks.
+        ("none-tined", 0.05),
     ] {
         let f = run(name, |_| true);
         assert!(f.false_rate() <= most, "{name}: {:.3}", f.false_rate());

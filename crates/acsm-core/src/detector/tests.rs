@@ -1000,3 +1000,93 @@ fn a_smooth_band_is_left_out_of_the_background_and_nothing_else() {
     // Two blocks: too few to tell smooth from usual.
     assert_eq!(sample_off_smooth(&banded[150..214], &mut out), 16);
 }
+
+/// A forked crack, written here: two round-floored branches side by side, each a third of
+/// the fork's width, the intact ridge between them, on the AR(1) texture. Each branch is
+/// a notch of its own whose floor test, with the other branch taken for road, failed (the
+/// emulator's `branched` family: 86.5 % before, development seeds); the reading must now
+/// be one of the branches or the fork's middle.
+#[test]
+fn a_forked_crack_is_read_on_a_branch() {
+    let mut rng = Rng(77);
+    let (mut found, cases) = (0, 200);
+    for _ in 0..cases {
+        let sigma = 0.05 + 0.25 * rng.uniform();
+        let width = 9.0 + 12.0 * rng.uniform();
+        let depth = (6.0 * sigma).max(1.5) + 6.0 * rng.uniform();
+        let centre = -15.0 + 30.0 * rng.uniform();
+        let mut h = surface(&base(sigma), &mut rng);
+        let b = width / 6.0;
+        for (i, v) in h.iter_mut().enumerate() {
+            let x = (i as f64 - 255.5) * SPACING - centre;
+            let e = (x.abs() - 2.0 * b).abs() / b;
+            if e < 1.0 && x.abs() < 3.0 * b {
+                *v -= (depth * (1.0 - e * e).sqrt()) as f32;
+            }
+        }
+        match detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            Some(c) if (c.offset_mm - centre).abs() <= 0.5 * width => found += 1,
+            r => eprintln!("fork at {centre:.1} mm ({width:.1} wide, {depth:.1} deep): {r:?}"),
+        }
+    }
+    eprintln!("{found} of {cases} forks read");
+    assert!(found >= cases * 95 / 100, "{found} of {cases}");
+}
+
+/// Tining, written here: grooves 2.5–3.5 mm wide raked every 12–20 mm (at least three in
+/// view) into a smooth mortar, each groove's depth its own (±25 %). No groove is a crack —
+/// each is one of a row of like notches — but a crack twice as deep as the tines, at least
+/// 4 mm wide, among them is read.
+#[test]
+fn tines_are_not_cracks_but_a_crack_among_them_is() {
+    let mut rng = Rng(2024);
+    let (mut false_cracks, mut found, cases) = (0, 0, 200);
+    for k in 0..cases {
+        let mut h = surface(
+            &Surface {
+                corr_mm: 2.0,
+                ..base(0.03 + 0.1 * rng.uniform())
+            },
+            &mut rng,
+        );
+        let spacing = 12.0 + 8.0 * rng.uniform();
+        let tine = 1.5 + 2.5 * rng.uniform();
+        let phase = spacing * rng.uniform();
+        let mut x0 = -37.5 - phase;
+        while x0 < 40.0 {
+            let w = 2.5 + rng.uniform();
+            let d = tine * (0.75 + 0.5 * rng.uniform());
+            cut_crack(&mut h, SPACING, x0, w, d);
+            x0 += spacing;
+        }
+        let with_crack = k % 2 == 1;
+        let (centre, width) = (-25.0 + 50.0 * rng.uniform(), 4.0 + 8.0 * rng.uniform());
+        if with_crack {
+            let depth = 2.0 * tine + (8.0 - tine).max(0.0) * rng.uniform();
+            cut_crack(&mut h, SPACING, centre, width, depth);
+        }
+        let reading = detect(&DetectorConfig::default(), &h, SPACING).unwrap();
+        match (with_crack, reading.crack()) {
+            (false, Some(c)) => {
+                eprintln!("tines every {spacing:.1} mm, {tine:.1} deep: read {c:?}");
+                false_cracks += 1;
+            }
+            (true, Some(c)) if (c.offset_mm - centre).abs() <= 0.5 * width => found += 1,
+            (true, r) => eprintln!("crack at {centre:.1} mm among tines: {r:?}"),
+            _ => {}
+        }
+    }
+    eprintln!(
+        "{false_cracks} of {} rows of tines read a crack; {found} of {} cracks among them found",
+        cases / 2,
+        cases / 2
+    );
+    assert!(
+        false_cracks <= cases / 2 / 50,
+        "{false_cracks} false cracks"
+    );
+    assert!(found >= cases / 2 * 95 / 100, "{found} cracks found");
+}
