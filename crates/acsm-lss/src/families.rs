@@ -44,6 +44,9 @@ pub enum Kind {
     /// its tining: transverse cracks along transverse tining, longitudinal along
     /// longitudinal); the crack at least 4 mm wide and twice the grooves' depth.
     Tined,
+    /// The same crossing the tining at 60–90° (a longitudinal crack through transverse
+    /// tining): the scan line runs along the grooves, in one, beside one or across one.
+    TinedAcross,
     /// No crack in view, on a texture.
     NoCrack(TextureKind),
     /// No crack in view, on the dense-graded texture of the crack families (correlation
@@ -174,6 +177,10 @@ pub const FAMILIES: &[Family] = &[
     Family {
         name: "tined",
         kind: Kind::Tined,
+    },
+    Family {
+        name: "tined-across",
+        kind: Kind::TinedAcross,
     },
     Family {
         name: "none-value",
@@ -329,8 +336,12 @@ impl Family {
                 w = between(&mut rng, 6.0, 20.0);
                 d = between(&mut rng, (3.0 * scan.roughness_mm).max(0.1 * w), 10.0);
             }
-            Kind::Tined => {
+            Kind::Tined | Kind::TinedAcross => {
                 tined(&mut scan, &mut rng);
+                if self.kind == Kind::TinedAcross {
+                    let a = between(&mut rng, 60.0, 90.0);
+                    scan.tine_deg = if rng.uniform() < 0.5 { a } else { -a };
+                }
                 scan.section = any_section(&mut rng);
                 w = between(&mut rng, 4.0, 15.0);
                 d = between(&mut rng, 2.0 * scan.tine_depth_mm, 12.0);
