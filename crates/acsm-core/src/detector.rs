@@ -1690,15 +1690,20 @@ fn cut_by_the_view(
 /// The greatest value of `v` and its first index, in eight lanes.
 fn arg_max(v: &[f32]) -> (f32, usize) {
     const L: usize = 8;
-    let (mut mv, mut mi) = ([f32::NEG_INFINITY; L], [0u32; L]);
+    // The chunk's index as an f32 (exact: at most 128 chunks), so that the index lanes are
+    // as wide as the value lanes and the comparison's mask selects both (as u32 the host's
+    // compiler took each lane's flag through memory into a scalar cmov).
+    let (mut mv, mut mi) = ([f32::NEG_INFINITY; L], [0f32; L]);
     let chunks = v.chunks_exact(L);
     let rest = chunks.remainder();
-    for (c, chunk) in chunks.enumerate() {
+    let mut c = 0f32;
+    for chunk in chunks {
         for j in 0..L {
             let better = chunk[j] > mv[j];
             mv[j] = if better { chunk[j] } else { mv[j] };
-            mi[j] = if better { c as u32 } else { mi[j] };
+            mi[j] = if better { c } else { mi[j] };
         }
+        c += 1.0;
     }
     let (mut best, mut at) = (f32::NEG_INFINITY, 0usize);
     for j in 0..L {
@@ -1793,9 +1798,15 @@ fn lane_sums(v: &[f32]) -> (f32, f32) {
     let (mut s1, mut s2) = ([0f32; L], [0f32; L]);
     let chunks = v.chunks_exact(L);
     let rest = chunks.remainder();
-    for c in chunks {
+    // The two sums in loops of their own: together the host's compiler interleaved them
+    // into scalar products and shuffles (the same sums in the same order either way).
+    for c in v.chunks_exact(L) {
         for j in 0..L {
             s1[j] += c[j];
+        }
+    }
+    for c in chunks {
+        for j in 0..L {
             s2[j] += c[j] * c[j];
         }
     }
