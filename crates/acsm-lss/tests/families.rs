@@ -66,11 +66,7 @@ fn cracks_on_coarse_textures_are_found() {
 /// grooves are notches as narrow and deep as a fine crack's.
 #[test]
 fn forks_and_cracks_among_tines_are_found() {
-    for (name, least) in [
-        ("branched", 0.95),
-        ("tined", 0.95),
-        ("tined-across", 0.95),
-    ] {
+    for (name, least) in [("branched", 0.95), ("tined", 0.95), ("tined-across", 0.95)] {
         let f = run(name, |_| true);
         assert!(f.hit_rate() >= least, "{name}: {:.3}", f.hit_rate());
     }
