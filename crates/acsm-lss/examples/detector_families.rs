@@ -7,11 +7,13 @@
 //! `--calibrate` prints the share of the groove detector's readings that were the crack, per
 //! band of score, pooled to be monotone: the knots of `acsm_core::detector::CALIBRATION`;
 //! `--scores` the quantiles of the score of right and wrong readings per family;
-//! `--only=NAME,NAME` restricts the table to those families.
+//! `--only=NAME,NAME` restricts the table to those families; `--points=N` and `--fov=MM`
+//! sample the scan line as another sensor would (default 512 over 75 mm), `--max-width=MM`
+//! sets the detector's `max_width_mm`.
 
 use acsm_core::detector::{DetectorConfig, Method};
 use acsm_lss::emulator::Section;
-use acsm_lss::families::{FAMILIES, Family, Figures, Kind, evaluate};
+use acsm_lss::families::{FAMILIES, Family, Figures, Kind, Sampling, evaluate_sampled};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -24,6 +26,21 @@ fn main() {
         .find_map(|a| a.strip_prefix("--only="))
         .map(|l| l.split(',').collect());
     let wanted = |name: &str| only.as_ref().is_none_or(|o| o.contains(&name));
+    let option = |key: &str| {
+        args.iter()
+            .find_map(|a| a.strip_prefix(key)?.parse::<f64>().ok())
+    };
+    let sampling = Sampling {
+        points: option("--points=").map_or(512, |p| p as usize),
+        fov_mm: option("--fov=").unwrap_or(75.0),
+    };
+    let evaluate = |fam: &Family,
+                    cfg: &DetectorConfig,
+                    first,
+                    profiles,
+                    keep: &dyn Fn(&acsm_lss::families::Case) -> bool| {
+        evaluate_sampled(fam, cfg, first, profiles, sampling, keep)
+    };
     let methods = [Method::Groove, Method::Gradient, Method::Report];
     println!(
         "| family | groove | gradient | §3.2 rule | groove error median / 95th / max (mm) | groove wrong pick |"
@@ -36,9 +53,11 @@ fn main() {
             .map(|&method| {
                 let cfg = DetectorConfig {
                     method,
+                    max_width_mm: option("--max-width=")
+                        .unwrap_or(DetectorConfig::default().max_width_mm),
                     ..DetectorConfig::default()
                 };
-                evaluate(fam, &cfg, first, profiles, |_| true)
+                evaluate(fam, &cfg, first, profiles, &|_| true)
             })
             .collect();
         all.extend(&figs[0].readings);
@@ -108,7 +127,7 @@ fn main() {
         let fam = Family::by_name(name).expect("a family");
         let cfg = DetectorConfig::default();
         let rate = |section: Section| {
-            let f = evaluate(fam, &cfg, first, profiles, |c| c.scan.section == section);
+            let f = evaluate(fam, &cfg, first, profiles, &|c| c.scan.section == section);
             format!("{:.1} % of {}", 100.0 * f.hit_rate(), f.profiles)
         };
         println!("| {name} | {} | {} |", rate(Section::V), rate(Section::U));
@@ -120,7 +139,7 @@ fn main() {
             ..DetectorConfig::default()
         };
         for fam in FAMILIES {
-            let f = evaluate(fam, &cfg, first, profiles, |_| true);
+            let f = evaluate(fam, &cfg, first, profiles, &|_| true);
             let mut right: Vec<f64> = f.readings.iter().filter(|r| r.2).map(|r| r.0).collect();
             let mut other: Vec<f64> = f.readings.iter().filter(|r| !r.2).map(|r| r.0).collect();
             right.sort_by(f64::total_cmp);

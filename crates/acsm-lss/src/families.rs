@@ -216,6 +216,23 @@ pub const FAMILIES: &[Family] = &[
     },
 ];
 
+/// A sensor's sampling of the scan line: how many points over how wide a view (the MVS-30
+/// of §3.2: 512 over 75 mm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sampling {
+    pub points: usize,
+    pub fov_mm: f64,
+}
+
+impl Default for Sampling {
+    fn default() -> Self {
+        Self {
+            points: 512,
+            fov_mm: 75.0,
+        }
+    }
+}
+
 /// The truth of a profile with a crack in view.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Truth {
@@ -275,6 +292,12 @@ impl Family {
 
     /// The profile of this family for `seed`.
     pub fn case(&self, seed: u64) -> Case {
+        self.case_sampled(seed, Sampling::default())
+    }
+
+    /// The profile of this family for `seed` on another sensor's sampling: the same road
+    /// and crack draws, seen by `sampling.points` over `sampling.fov_mm`.
+    pub fn case_sampled(&self, seed: u64, sampling: Sampling) -> Case {
         let mut rng = Rng::new(seed ^ hash(self.name));
         let mut scan = ScanConfig {
             dropout: 0.0,
@@ -282,6 +305,8 @@ impl Family {
             roughness_mm: 0.02,
             correlation_mm: 3.0,
             wall_mm: 0.3,
+            points: sampling.points,
+            fov_mm: sampling.fov_mm,
             ..ScanConfig::default()
         };
         // The crack: width w (rim to rim) and depth d, defaults of a dense family.
@@ -611,9 +636,21 @@ pub fn evaluate(
     profiles: usize,
     keep: impl Fn(&Case) -> bool,
 ) -> Figures {
+    evaluate_sampled(family, cfg, first_seed, profiles, Sampling::default(), keep)
+}
+
+/// [`evaluate`] on another sensor's sampling ([`Family::case_sampled`]).
+pub fn evaluate_sampled(
+    family: &Family,
+    cfg: &DetectorConfig,
+    first_seed: u64,
+    profiles: usize,
+    sampling: Sampling,
+    keep: impl Fn(&Case) -> bool,
+) -> Figures {
     let mut f = Figures::default();
     for seed in first_seed..first_seed + profiles as u64 {
-        let case = family.case(seed);
+        let case = family.case_sampled(seed, sampling);
         if !keep(&case) {
             continue;
         }

@@ -5,7 +5,7 @@
 //! said (and in `docs/results.md`).
 
 use acsm_core::detector::DetectorConfig;
-use acsm_lss::families::{Family, Figures, evaluate};
+use acsm_lss::families::{Family, Figures, Sampling, evaluate, evaluate_sampled};
 
 const FIRST: u64 = 5001;
 const PROFILES: usize = 200;
@@ -69,6 +69,51 @@ fn forks_and_cracks_among_tines_are_found() {
     for (name, least) in [("branched", 0.95), ("tined", 0.95), ("tined-across", 0.95)] {
         let f = run(name, |_| true);
         assert!(f.hit_rate() >= least, "{name}: {:.3}", f.hit_rate());
+    }
+}
+
+/// Issue #16 found the gradient detector worse the denser a profile was sampled (V grooves
+/// 19, 15, 13 of 50 at 256, 512, 1023 points). The groove detector's rates hold at half and
+/// twice the MVS-30's 512 points over the same 75 mm (measured on these seeds, session 16:
+/// V grooves 96.5 % at both, crack-free dense texture 0 and 1.5 % false).
+#[test]
+fn rates_hold_at_half_and_twice_the_sampling() {
+    for points in [256, 1024] {
+        let sampling = Sampling {
+            points,
+            fov_mm: 75.0,
+        };
+        for (name, least, most_false) in [
+            ("v-dense", 0.92, 0.0),
+            ("u-dense", 0.94, 0.0),
+            ("dense+each-half", 0.90, 0.0),
+            ("second-crack", 0.92, 0.0),
+            ("none-dense", 0.0, 0.03),
+            ("none-dense-graded", 0.0, 0.05),
+        ] {
+            let fam = Family::by_name(name).expect("a family");
+            let f = evaluate_sampled(
+                fam,
+                &DetectorConfig::default(),
+                FIRST,
+                PROFILES,
+                sampling,
+                |_| true,
+            );
+            if least > 0.0 {
+                assert!(
+                    f.hit_rate() >= least,
+                    "{name} at {points}: {:.3}",
+                    f.hit_rate()
+                );
+            } else {
+                assert!(
+                    f.false_rate() <= most_false,
+                    "{name} at {points}: {:.3}",
+                    f.false_rate()
+                );
+            }
+        }
     }
 }
 
