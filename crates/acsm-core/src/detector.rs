@@ -520,17 +520,18 @@ const LANES: usize = 8;
 
 /// Calibration of [`confidence`]: (score, share of readings at that score that were the
 /// crack), measured by `cargo run --release -p acsm-lss --example detector_families -- 400 1
-/// --calibrate` over every family of `acsm_lss::families` (seeds 1–400; 8 497 readings, with
-/// the floor test), pooled to be monotone; checked on seeds 1001–1200 in `docs/results.md`.
+/// --calibrate` over every family of `acsm_lss::families` (seeds 1–400; 9 877 readings,
+/// session 16: with the fork, the row and the unshrunk widest spreads), pooled to be
+/// monotone; checked on seeds 1001–1200 in `docs/results.md`.
 pub const CALIBRATION: [(f64, f64); 9] = [
-    (2.5, 0.725),
-    (3.0, 0.876),
-    (3.5, 0.938),
-    (4.0, 0.938),
-    (5.0, 0.968),
-    (6.0, 0.986),
-    (8.0, 0.995),
-    (12.0, 0.995),
+    (2.5, 0.938),
+    (3.0, 0.977),
+    (3.5, 0.977),
+    (4.0, 0.984),
+    (5.0, 0.984),
+    (6.0, 0.996),
+    (8.0, 0.996),
+    (12.0, 0.996),
     (20.0, 0.997),
 ];
 
@@ -839,10 +840,16 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         let (best, at_k) = arg_max(rs);
         let at = at_k * stride + f;
 
+        // A measured spread is never less than the level below's shrunk as averaging twice
+        // the points shrinks independent texture (by √2): the least a wider notch can vary.
         // A level with fewer than RELIABLE notches clear of what stands out — the widest,
-        // where a 75 mm profile holds only a few — takes the spread of the one below it,
-        // shrunk as averaging twice the points shrinks independent texture (by √2): the
-        // least a wider notch can vary.
+        // where a 75 mm profile holds only a few — takes the spread of the one below it as it
+        // is: pavement texture is self-affine below its aggregate size (the dense-graded
+        // fractal's Hurst exponent 0.8), so a wider notch's spread does not shrink as white
+        // texture's would, and the √2 shrink it took until session 16 read the widest
+        // notches' texture as cracks (development seeds 1–400: `none-dense-graded` 2.2 → 1.0 %
+        // false, `two-outliers` 2.2 → 0.5 %, `sealed` 5.8 → 4.8 %, 7 crack profiles of
+        // 10 000 fewer read; `docs/results.md`).
         // (Never below 10⁻⁴ mm, a tenth of any sensor's resolution: a quantised flat profile
         // has no spread at all.)
         let shrunk = (spread_before * core::f32::consts::FRAC_1_SQRT_2).max(1e-4);
@@ -854,7 +861,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
                 libm::sqrtf((s2 / k - mean * mean).max(0.0)).max(shrunk),
             )
         } else {
-            (mean_before, shrunk)
+            (mean_before, spread_before.max(1e-4))
         };
         mean_before = mean;
         // The next valley of this width, clear of the best: a crack stands out of the
