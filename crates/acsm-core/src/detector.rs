@@ -1329,8 +1329,9 @@ const FLOOR_SHARE: f32 = 0.05;
 /// The floor test of `min_floor_margin` ([`DetectorConfig`]): is the deepest point of the
 /// crack between `lo` and `hi` (on the despiked depression q + o) below the floor of the
 /// road beside it — the level only the road's deepest 5 % reach — by that share of the
-/// road's 5–95 % spread? The road is the profile without the crack's centre ± its width,
-/// on the crack's side of a `step` (a pothole's edge). A coarse texture (open-graded, chip
+/// road's 5–95 % spread? The road is the profile without the crack's centre ± its width
+/// and without `notch` (a fork's other branch, [`fork_below_the_floor`]; `lo..hi + 1`
+/// otherwise), on the crack's side of a `step` (a pothole's edge). A coarse texture (open-graded, chip
 /// seal) is stones on a binder floor: a gap between two stones is a notch as deep as a
 /// crack's walls are high, but its floor is the binder that the texture shows on either
 /// side of it; a crack is cut below it (issue #16). On a dense texture the deepest 5 % lie
