@@ -941,8 +941,22 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // 5–6. The strongest notch that is a crack: the road's level from its deeper flank, the
     // floor's from its centre, and the crack's walls where the depression crosses halfway
     // between them, found at full resolution outward from the deepest point of the centre.
+    // Two cracks in view (issue #16: "picks the larger of two cracks"): the strongest notch
+    // is not always the larger crack — a narrow crack's sharp core can score higher at the
+    // narrowest widths than a wider, spalled one's with its shoulders (`second-crack`, 10 of
+    // 400 development profiles read the second). So after the first reading that passes, the
+    // strong notches clear of it are examined too, and of two cracks the deeper is read
+    // (development, held out, 7001–7400: `second-crack` 96.8 / 97.5 / 97.8 → 99.2 / 99.5 /
+    // 99.5 %, no second crack read; no other family changed but pothole-step, one profile of
+    // 400). Notches on the first reading are that crack again and are skipped before any
+    // work (the median M4F cycle +720 instructions). The first reading that passes, and its
+    // walls' span:
+    let mut first: Option<(CrackReading, usize, usize)> = None;
     for nt in notches.iter() {
         if !(nt.z as f64 >= BINDER_SCORE_SHARE * cfg.min_score) {
+            break;
+        }
+        if first.is_some() && !(nt.z as f64 >= cfg.min_score) {
             break;
         }
         // Under `min_score` (down to DEEP_SCORE_SHARE of it) a notch is read only if its
@@ -958,6 +972,9 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             if weak {
                 continue;
             }
+            if first.is_some() {
+                continue;
+            }
             match cut_by_the_view(cfg, q, o, orig, nt, spacing_mm, step, tilt, dec) {
                 Some(c) => return Detection::Crack(c),
                 None => continue,
@@ -965,6 +982,11 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         }
         let b = nt.block;
         let (c_lo, c_hi) = (nt.centre, nt.centre + NOTCH * b);
+        // After a first reading, only a notch clear of it can be a second crack (the other
+        // widths' notches on the same crack are that crack again).
+        if first.is_some_and(|(_, flo, fhi)| c_lo <= fhi && flo < c_hi) {
+            continue;
+        }
         let road = window_mean(&q[c_lo.saturating_sub(FLANK * b)..c_lo])
             .max(window_mean(&q[c_hi..(c_hi + FLANK * b).min(n)]));
         let floor = window_mean(&q[c_lo..c_hi]);
@@ -1099,7 +1121,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
 
         let depth = deepest as f64 - road;
         let centre = 0.5 * (left + right);
-        return Detection::Crack(CrackReading {
+        let reading = CrackReading {
             offset_mm: (centre - (n - 1) as f64 * 0.5) * spacing_mm,
             width_mm,
             depth_mm: depth,
@@ -1110,9 +1132,25 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             },
             score: nt.z as f64,
             roughness_mm: rms,
-        });
+        };
+        match first {
+            None => first = Some((reading, lo, hi)),
+            Some((f, flo, fhi)) => {
+                if hi < flo || lo > fhi {
+                    // Two cracks: the deeper.
+                    return Detection::Crack(if reading.depth_mm > f.depth_mm {
+                        reading
+                    } else {
+                        f
+                    });
+                }
+            }
+        }
     }
-    Detection::NoCrack(NoCrack::NoEdgePair)
+    match first {
+        Some((f, _, _)) => Detection::Crack(f),
+        None => Detection::NoCrack(NoCrack::NoEdgePair),
+    }
 }
 
 /// A notch scoring less than `min_score` but at least this share of it is still read when

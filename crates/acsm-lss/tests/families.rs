@@ -140,7 +140,8 @@ fn sensor_effects_are_survived() {
 #[test]
 fn look_alikes_beside_the_crack_are_not_taken_for_it() {
     for (name, least) in [
-        ("second-crack", 0.92),
+        // Of two cracks the deeper (session 16: 99.0 %, none read the second, on these seeds).
+        ("second-crack", 0.97),
         ("pothole-step", 0.88),
         ("paint-edge", 0.95),
         ("cut-by-view", 0.88),
@@ -149,7 +150,7 @@ fn look_alikes_beside_the_crack_are_not_taken_for_it() {
         assert!(f.hit_rate() >= least, "{name}: {:.3}", f.hit_rate());
         if name == "second-crack" {
             assert!(
-                f.wrong_second <= 12,
+                f.wrong_second <= 2,
                 "second crack picked {} times",
                 f.wrong_second
             );

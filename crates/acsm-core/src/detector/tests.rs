@@ -1090,3 +1090,61 @@ fn tines_are_not_cracks_but_a_crack_among_them_is() {
     );
     assert!(found >= cases / 2 * 95 / 100, "{found} cracks found");
 }
+
+/// A spalled crack (§2.1's weathered crack): a core half the width at full depth, shoulders
+/// at 30 % of it out to the rims.
+fn cut_spalled(h: &mut [f32], centre_mm: f64, width_mm: f64, depth_mm: f64) {
+    let n = h.len();
+    let hw = 0.5 * width_mm;
+    for (i, v) in h.iter_mut().enumerate() {
+        let d = ((i as f64 - (n - 1) as f64 / 2.0) * SPACING - centre_mm).abs();
+        if d < 0.5 * hw {
+            *v -= depth_mm as f32;
+        } else if d < hw {
+            *v -= (0.3 * depth_mm * (hw - d) / (0.5 * hw)) as f32;
+        }
+    }
+}
+
+/// Of two cracks in view the deeper is read (issue #16: "picks the larger of two cracks"),
+/// whichever notch scores higher. Written here, on the AR(1) texture: a spalled crack 4–7 mm
+/// wide and a narrow one beside it, 0.2–0.4 of its width and 0.3–0.7 of its depth, whose
+/// sharp core can score higher at the narrowest widths than the wide crack's core with its
+/// shoulders (the emulator's `second-crack` family: 10 of 400 read the second). Before session
+/// 16 the strongest notch was read: 138 of 200 here, 62 the narrow one.
+#[test]
+fn of_two_cracks_the_deeper_is_read() {
+    let mut rng = Rng(4242);
+    let (mut deeper, mut other, cases) = (0, 0, 200);
+    for _ in 0..cases {
+        let sigma = 0.05 + 0.2 * rng.uniform();
+        let (w, d) = (
+            4.0 + 3.0 * rng.uniform(),
+            (8.0 * sigma).max(2.5) + 6.0 * rng.uniform(),
+        );
+        let (w2, d2) = (
+            w * (0.2 + 0.2 * rng.uniform()),
+            d * (0.3 + 0.4 * rng.uniform()),
+        );
+        let gap = 0.5 * (w + w2) + 4.0 + 10.0 * rng.uniform();
+        let side = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+        let centre = -side * 0.5 * gap;
+        let mut h = surface(&base(sigma), &mut rng);
+        cut_spalled(&mut h, centre, w, d);
+        cut_spalled(&mut h, centre + side * gap, w2, d2);
+        match detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            Some(c) if (c.offset_mm - centre).abs() <= 0.5 * w => deeper += 1,
+            Some(c) if (c.offset_mm - centre - side * gap).abs() <= 1.5 => {
+                eprintln!("{w:.1} × {d:.1} beside {w2:.1} × {d2:.1}: read the shallower");
+                other += 1;
+            }
+            r => eprintln!("{w:.1} × {d:.1} beside {w2:.1} × {d2:.1}: {r:?}"),
+        }
+    }
+    eprintln!("{deeper} of {cases} read the deeper, {other} the shallower");
+    assert!(deeper >= cases * 97 / 100, "{deeper} of {cases}");
+    assert!(other <= cases / 100, "{other} read the shallower");
+}
