@@ -63,8 +63,19 @@ for _ in $(seq 100); do
   fi
   sleep 0.1
 done
-kill "$qemu" "$rig" 2>/dev/null || true
+kill "$qemu" 2>/dev/null || true
+# The rig ends by itself once QEMU's side of its lines has closed, and writes its summary
+# then: give it the time (killed at once, it had not always written it — a panic ends the
+# firmware within a second of the last move, CI on a 2-core machine, session 16).
+rig_waited=0
+while kill -0 "$rig" 2>/dev/null && (( rig_waited < 100 )); do
+  sleep 0.1
+  rig_waited=$((rig_waited + 1))
+done
+kill -0 "$rig" 2>/dev/null && echo "m4f rig: the rig had not ended 10 s after QEMU: stopped"
+kill "$rig" 2>/dev/null || true
 wait "$rig" 2>/dev/null || true
+[[ -s "$out/rig.json" ]] || { echo "m4f rig: the rig wrote no summary"; cat "$out/rig.log"; exit 1; }
 grep -v "char device redirected" "$out/qemu.log" || true
 echo "m4f rig: icu: $(tail -1 "$out/icu.log")"
 python3 - "$out/rig.json" "$icu_status" "$fw_status" "$out/icu.jsonl" "${M4F_PANIC_AFTER:-}" <<'PY'

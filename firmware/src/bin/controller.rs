@@ -64,6 +64,7 @@ fn panic(info: &core::panic::PanicInfo) -> ! {
     };
     Uart::at(ICU_UART).write_all(&frame.encode());
     hprintln!("m4f controller: panic: {}; motion held", info);
+    linger();
     debug::exit(debug::EXIT_FAILURE);
     loop {
         cortex_m::asm::wfi();
@@ -101,6 +102,20 @@ fn now() -> Duration {
         }
         at(ms, left)
     })
+}
+
+/// A pause before the emulator exits: the last bytes written (the hold, the ICU's fault or
+/// end_crack) are in the pseudo-terminals' buffers, and a reader that has not taken them
+/// when QEMU closes its side loses them (`M4F_PANIC_AFTER=20 scripts/m4f_rig.sh`: the ICU
+/// missed code 1005 once in six, session 16). 300 ms by the board's clock, bounded by a
+/// spin count should the clock not run (a panic inside its interrupt).
+fn linger() {
+    let t0 = now();
+    let mut spins = 0u32;
+    while since(t0) < Duration::from_millis(300) && spins < 50_000_000 {
+        spins += 1;
+        cortex_m::asm::nop();
+    }
 }
 
 /// Time since `t` (never negative).
@@ -310,6 +325,7 @@ fn main() -> ! {
         report.lss_dropped,
         since(t0).as_secs_f64()
     );
+    linger();
     debug::exit(if result.is_ok() {
         debug::EXIT_SUCCESS
     } else {
