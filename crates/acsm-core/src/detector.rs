@@ -1043,7 +1043,9 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         if width_mm < cfg.min_width_mm || width_mm > cfg.max_width_mm {
             continue;
         }
-        let road_t = road;
+        // The road's level in the top-hat (the flank's mean): `road` is taken again below
+        // in heights, and the fork's and the row's tests compare with the top-hat.
+        let road_top_hat = road;
         // Depth below the road beside it, in heights (the top-hat measures from the tops of
         // the texture): the floor's mean between the half-depth crossings against the mean
         // of the deeper flank, at least `min_depth_rms` RMS heights of the road and
@@ -1101,7 +1103,8 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             1.0
         };
         if !below_the_floor(cfg, q, o, lo, hi, (lo, hi + 1), step, tilt, times, dec)
-            && (weak || !fork_below_the_floor(cfg, q, o, lo, hi, road, peak, step, tilt, dec))
+            && (weak
+                || !fork_below_the_floor(cfg, q, o, lo, hi, road_top_hat, peak, step, tilt, dec))
         {
             continue;
         }
@@ -1115,7 +1118,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         }
         // Last, being one of a row (a pass over the profile; the order of the tests does not
         // change which notch is read).
-        if one_of_a_row(q, lo, hi, road_t, peak, width_mm / spacing_mm) {
+        if one_of_a_row(q, lo, hi, road_top_hat, peak, width_mm / spacing_mm) {
             continue;
         }
 
