@@ -445,6 +445,42 @@ impl PlannedPath {
         };
         wrap_rad(h0 + f * wrap_rad(h1 - h0))
     }
+
+    /// The mean of [`Self::direction_at_x`] over world x in `x ± half_mm` (exact: the
+    /// direction is linear in x between waypoints, so each piece is a trapezoid; the
+    /// angles are taken relative to the direction at `x`, the shorter way round). A turn
+    /// of Δ at a waypoint is spread over `2·half_mm` of x: it begins `half_mm` before it.
+    /// At most a walk over the waypoints in the window; `half_mm ≤ 0` is the direction.
+    pub fn mean_direction_over_x(&self, x: f64, half_mm: f64) -> f64 {
+        let centre = self.direction_at_x(x);
+        let n = self.len;
+        if n < 2 || !(half_mm > 0.0) || !x.is_finite() {
+            return centre;
+        }
+        let (lo, hi) = (x - half_mm, x + half_mm);
+        let rel = |v: f64| wrap_rad(v - centre);
+        let (first, last) = (self.x[0] as f64, self.x[n - 1] as f64);
+        let mut area = 0.0;
+        // Before the first waypoint and past the last the direction is constant.
+        if lo < first {
+            area += (first.min(hi) - lo) * rel(self.heading[0] as f64);
+        }
+        if hi > last {
+            area += (hi - last.max(lo)) * rel(self.heading[n - 1] as f64);
+        }
+        let k0 = self.x[1..n].partition_point(|&v| (v as f64) <= lo);
+        for k in k0..n - 1 {
+            let (x0, x1) = (self.x[k] as f64, self.x[k + 1] as f64);
+            if x0 >= hi {
+                break;
+            }
+            let (a, b) = (x0.max(lo), x1.min(hi));
+            if b > a {
+                area += (b - a) * 0.5 * (rel(self.direction_at_x(a)) + rel(self.direction_at_x(b)));
+            }
+        }
+        wrap_rad(centre + area / (hi - lo))
+    }
 }
 
 #[cfg(test)]
@@ -458,6 +494,43 @@ mod tests {
             y_mm: y,
             heading_rad: deg.to_radians(),
         }
+    }
+
+    /// The window's mean against a Riemann sum of the direction (an independent
+    /// reference: the trapezoids are exact for a direction linear between waypoints),
+    /// across the ends, and the shorter way round across ±180°.
+    #[test]
+    fn the_mean_direction_over_x_is_the_directions_average() {
+        let p = PlannedPath::new(&[
+            w(0.0, 0.0, 0.0),
+            w(30.0, 0.0, 10.0),
+            w(45.0, 5.0, 60.0),
+            w(100.0, 40.0, -20.0),
+        ])
+        .unwrap();
+        let riemann = |p: &PlannedPath, x: f64, half: f64| {
+            let n = 20_000;
+            (0..n)
+                .map(|k| {
+                    let v = x - half + 2.0 * half * (k as f64 + 0.5) / n as f64;
+                    wrap_rad(p.direction_at_x(v) - p.direction_at_x(x))
+                })
+                .sum::<f64>()
+                / n as f64
+                + p.direction_at_x(x)
+        };
+        for x in [-50.0, -10.0, 0.0, 12.0, 30.0, 44.0, 70.0, 99.0, 130.0] {
+            for half in [1.0, 10.0, 40.0, 200.0] {
+                let (got, want) = (p.mean_direction_over_x(x, half), riemann(&p, x, half));
+                assert!((got - want).abs() < 1e-5, "x {x} ± {half}: {got} vs {want}");
+            }
+            assert_eq!(p.mean_direction_over_x(x, 0.0), p.direction_at_x(x));
+            assert_eq!(p.mean_direction_over_x(x, f64::NAN), p.direction_at_x(x));
+        }
+        // Headed backwards (−x), through ±180°: the mean stays near 180°, not near 0.
+        let back = PlannedPath::new(&[w(0.0, 0.0, 170.0), w(50.0, 0.0, -170.0)]).unwrap();
+        let m = back.mean_direction_over_x(25.0, 25.0);
+        assert!(wrap_rad(m - core::f64::consts::PI).abs() < 1e-5, "{m}");
     }
 
     #[test]

@@ -333,6 +333,12 @@ pub struct SupervisorConfig {
     /// sweep has looked for a turn there, and a gap longer than it is still crossed
     /// (`docs/design.md`, "The coast in two stages").
     pub coast_after_sweep_mm: f64,
+    /// Modes 1 and 3: each target's heading is the path's direction averaged over x ±
+    /// this (mm), so the wrist turns *before* a turn of the VSS path, spread over twice
+    /// this much travel, instead of at it (issue #12; 0: the direction at the target's x).
+    /// The wrist turns 300°/s, the tool runs 400 mm/s: 0.75° per mm of travel, so a 60°
+    /// turn taken at full speed needs 80 mm — hence 40 (`docs/design.md`, "Pre-turning").
+    pub preturn_mm: f64,
 }
 
 impl Default for SupervisorConfig {
@@ -357,6 +363,7 @@ impl Default for SupervisorConfig {
             plausible_slope: 2.0,
             finish_at_crack_end: true,
             coast_after_sweep_mm: 30.0,
+            preturn_mm: 40.0,
         }
     }
 }
@@ -530,6 +537,9 @@ pub struct Supervisor {
     last_offset_mm: f64,
     /// Modes 1 and 3: the newest crack point the LSS saw.
     last_crack: Option<Point>,
+    /// The newest crack point the LSS saw on the way to the start and at it: the side to
+    /// search first when no crack is in view there (see `begin_search`).
+    seen_on_approach: Option<Point>,
     /// …and where the scan line was at the first profile after it with no crack: the
     /// crack's end lies between the two.
     first_empty_scan: Option<Point>,
@@ -592,6 +602,7 @@ impl Supervisor {
             coast_mm: 0.0,
             last_offset_mm: 0.0,
             last_crack: None,
+            seen_on_approach: None,
             first_empty_scan: None,
             searches: 0,
             lost_events: 0,
@@ -781,6 +792,17 @@ impl Supervisor {
         {
             self.saw_at_edge(o);
         }
+        // On the way to the start the scan line sweeps the road beside it: a crack seen
+        // there says on which side of the start it lies when the start does not show it
+        // (the VSS's error can put the path's start beyond the field of view).
+        if let Some(o) = offset
+            && matches!(
+                self.phase,
+                Phase::ToStart { start: Some(_) } | Phase::Verifying { .. }
+            )
+        {
+            self.seen_on_approach = Some(c.sensed_at.at(self.cfg.tracker.lookahead_mm, o));
+        }
         match self.phase {
             Phase::AwaitingPath | Phase::AwaitingUpdate { .. } => Step::of(Command::Wait),
             Phase::Ended(_) => Step::of(Command::Hold),
@@ -801,11 +823,12 @@ impl Supervisor {
                     let arc = arc.min(self.path.length_mm());
                     let start = if arc > 0.0 {
                         let p = self.path.at_arc(arc);
-                        Pose::new(p.x_mm, p.y_mm, self.path.direction_at_x(p.x_mm))
+                        Pose::new(p.x_mm, p.y_mm, self.heading_at_x(p.x_mm))
                     } else {
                         self.path.start()
                     };
                     self.phase = Phase::ToStart { start: Some(start) };
+                    self.seen_on_approach = None;
                     Step::of(Command::Move(start))
                 }
             }

@@ -161,6 +161,7 @@ impl RpsConfig {
             plausible_slope: s.plausible_slope,
             finish_at_crack_end: s.finish_at_crack_end,
             coast_after_sweep_mm: self.law.coast_after_sweep_mm,
+            preturn_mm: s.preturn_mm,
             max_backtrack_mm: (self.limits.monotonic_tolerance_mm - 5.0).max(0.0),
         })
     }
@@ -318,6 +319,13 @@ impl RpsConfig {
                 0.5,
                 inf,
                 "at least 0.5 mm (inf: no gate)",
+            ),
+            (
+                "supervisor.preturn_mm",
+                s.preturn_mm,
+                0.0,
+                500.0,
+                "0 (the direction at the target) to 500 mm",
             ),
             (
                 "supervisor.plausible_slope",
@@ -553,6 +561,9 @@ pub struct SupervisorSection {
     /// Modes 1 and 3 following past the path's end with the LSS alone: when the crack is
     /// lost there, go on to where it ended (true), or end where the tool stands.
     pub finish_at_crack_end: bool,
+    /// Modes 1 and 3: the path's direction is averaged over x ± this for each target's
+    /// heading, so the wrist turns before a corner (mm; 0: none).
+    pub preturn_mm: f64,
 }
 
 impl Default for SupervisorSection {
@@ -572,6 +583,7 @@ impl Default for SupervisorSection {
             plausible_jump_mm: d.plausible_jump_mm,
             plausible_slope: d.plausible_slope,
             finish_at_crack_end: d.finish_at_crack_end,
+            preturn_mm: d.preturn_mm,
         }
     }
 }

@@ -65,15 +65,40 @@ fn main() {
         ("mode2", "rough", Mode::Lss),
         ("mode3", "rough-voc", Mode::LssWithVssDirection),
     ] {
+        // The replay is open loop: every profile of the run, at the pose it was taken at,
+        // at rest, through the whole cycle — the run's poses, not the replayed commands'.
+        // It follows the crack only while the replayed supervisor decides as the run's did,
+        // and where a decision waits on the robot (a centring at rest) the two can part:
+        // the replay then waits while the recorded tool follows on. So the fixture is the
+        // first seed whose replay follows (20 moves or more): since session 17's start
+        // search, seed 1's replay of Modes 1 and 3 parted at the centring.
+        for seed in 1..=20 {
+            if write_fixture(&out, name, scenario, mode, seed, &base) >= 20 {
+                break;
+            }
+        }
+    }
+}
+
+/// The fixture of one run, written to `out`; returns the moves the replay made.
+fn write_fixture(
+    out: &str,
+    name: &str,
+    scenario: &str,
+    mode: Mode,
+    seed: u64,
+    base: &SimConfig,
+) -> u32 {
+    {
         let spec = RunSpec {
             scenario,
-            seed: 1,
+            seed,
             mode: Some(mode.number()),
-            base: &base,
+            base,
         };
         let (crack, cfg) = spec.prepare().expect("a built-in scenario");
         let mut cap = Capture::default();
-        run(&crack, &cfg, 1, &mut cap).expect("the run");
+        run(&crack, &cfg, seed, &mut cap).expect("the run");
         let spacing = cfg.scan.spacing_mm();
         let points = cfg.scan.points;
 
@@ -117,9 +142,10 @@ fn main() {
         let path = format!("{out}/{name}.bin");
         std::fs::write(&path, &bytes).expect("the fixture");
         println!(
-            "{path}: {scenario} seed 1, Mode {}: {cycles} cycles ({moves} moves), {paths} paths, {} bytes",
+            "{path}: {scenario} seed {seed}, Mode {}: {cycles} cycles ({moves} moves), {paths} paths, {} bytes",
             mode.number(),
             bytes.len()
         );
+        moves
     }
 }

@@ -425,12 +425,12 @@ impl Supervisor {
         let arc = (here.arc_mm + cfg.tracker.step_mm).min(self.path.length_mm());
         let on_path = self.path.at_arc(arc);
         let target = if cfg.mode == Mode::PathVerified {
-            let h = self.path.direction_at_x(on_path.x_mm);
+            let h = self.heading_at_x(on_path.x_mm);
             Pose::new(on_path.x_mm, on_path.y_mm, h)
         } else {
             let e = self.deviation_at(arc);
             let p = on_path.position() + on_path.normal() * e;
-            Pose::new(p.x, p.y, self.path.direction_at_x(p.x))
+            Pose::new(p.x, p.y, self.heading_at_x(p.x))
         };
         Step {
             command: Command::Move(target),

@@ -4,6 +4,13 @@
 use super::*;
 
 impl Supervisor {
+    /// The heading a target of Modes 1 and 3 at world x takes: the path's direction
+    /// averaged over `preturn_mm` either side, so that the wrist's turn at a corner of the
+    /// VSS path begins before it (§4.8.6's orientation from the VSS, pre-turned).
+    pub(super) fn heading_at_x(&self, x: f64) -> f64 {
+        self.path.mean_direction_over_x(x, self.cfg.preturn_mm)
+    }
+
     pub(super) fn remember(&mut self, arc_mm: f64, lateral_mm: f64, world: Point) {
         if self.memory_len > 0 && arc_mm <= self.memory[self.memory_len - 1].arc_mm as f64 + 1.0 {
             // Not ahead of the newest: replace it (the scan line moved back or stood still).

@@ -23,6 +23,15 @@ impl Supervisor {
         }
         self.searches += 1;
         let from = self.phase.state();
+        // No crack at the start, but one seen on the way there: search first on its side
+        // (§4.8.7's rule, the side the crack was last seen on; the lateral search's first
+        // side is the sign of `last_offset_mm`, 0 — the left — when nothing was seen).
+        if reason == Reason::NoCrackAtStart
+            && let Some(p) = self.seen_on_approach
+        {
+            let (_, n) = c.from.frame();
+            self.last_offset_mm = (p - c.from.position()).dot(&n);
+        }
         // A crack lost while following: first the corner sweep from where it was last seen.
         let corner = match self.cfg.mode {
             Mode::Lss => self.tracker.newest(),

@@ -413,12 +413,26 @@ fn mode_3_follows_an_offset_crack_with_the_path_direction() {
     );
     let worst = log.following_error.iter().fold(0.0f64, |a, &b| a.max(b));
     assert!(worst < 1.5, "worst {worst}");
-    // The heading of every following target is the path's direction at its x.
+    // The heading of every following target is the path's direction averaged over its x
+    // ± `preturn_mm` (a Riemann sum of 4 000 samples here), so the turn begins before the
+    // bend: some target short of x = 375 (where the path's heading starts turning) is turned.
+    let half = sup.config().preturn_mm;
+    assert!(half > 0.0);
+    let mut turned_early = false;
     for (_, s) in &log.steps {
         if let (Command::Move(p), Detail::Following) = (s.command, s.detail) {
-            assert!((p.heading_rad - sup.path().direction_at_x(p.x_mm)).abs() < 1e-6);
+            let mean = (0..4000)
+                .map(|k| {
+                    let x = p.x_mm - half + 2.0 * half * (k as f64 + 0.5) / 4000.0;
+                    sup.path().direction_at_x(x)
+                })
+                .sum::<f64>()
+                / 4000.0;
+            assert!((p.heading_rad - mean).abs() < 1e-4, "{p:?} vs {mean}");
+            turned_early |= p.x_mm < 375.0 && p.heading_rad > 1e-3;
         }
     }
+    assert!(turned_early);
 }
 
 #[test]
@@ -1197,4 +1211,60 @@ fn mode_3_follows_on_from_a_crack_the_sweep_found_and_mode_1_centres_first() {
             assert!(p.y_mm > 20.0, "{p:?}");
         }
     }
+}
+
+/// The VSS's error can put the path's start beyond the field of view of the crack. The
+/// scan line swept the road on the way there and saw it on the right: the search at the
+/// start goes right first (it went left, the default side, and back: `rough-voc` Mode 3,
+/// seed 1, 0.45 s).
+#[test]
+fn no_crack_at_the_start_is_searched_for_first_where_the_approach_saw_it() {
+    let world = World::line(-50.0);
+    let first_search_y = |approach_reads: bool| {
+        let mut sup = Supervisor::new(cfg(Mode::LssWithVssDirection));
+        sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
+        let lookahead = sup.config().tracker.lookahead_mm;
+        let home = Pose::new(-150.0, -40.0, 0.0);
+        let mut c = Cycle {
+            sensed_at: home,
+            offset_mm: None,
+            from: home,
+            pose: home,
+            moves_pending: 0,
+        };
+        let Command::Move(start) = sup.step(&c).command else {
+            panic!("no move to the start")
+        };
+        // On the way: a profile taken between home and the start.
+        let between = Pose::new(-75.0, -20.0, 0.0);
+        c = Cycle {
+            sensed_at: between,
+            offset_mm: world.read(&between, lookahead).filter(|_| approach_reads),
+            from: start,
+            pose: between,
+            moves_pending: 1,
+        };
+        assert!(approach_reads == c.offset_mm.is_some(), "{c:?}");
+        sup.step(&c);
+        // At the start the crack is 50 mm off: out of view.
+        c = Cycle {
+            sensed_at: start,
+            offset_mm: world.read(&start, lookahead),
+            from: start,
+            pose: start,
+            moves_pending: 0,
+        };
+        assert_eq!(c.offset_mm, None);
+        for _ in 0..10 {
+            let s = sup.step(&c);
+            if let Command::Move(p) = s.command {
+                assert_eq!(sup.state(), State::Searching);
+                return p.y_mm;
+            }
+        }
+        panic!("no search: {:?}", sup.state())
+    };
+    assert!(first_search_y(true) < 0.0);
+    // Nothing seen on the way: the default side, the left.
+    assert!(first_search_y(false) > 0.0);
 }

@@ -315,18 +315,26 @@ fn mode_3_follows_the_crack_with_the_vss_direction() {
         let s = &out.summary;
         assert!(s.completed && s.max_offset_mm < 25.4, "{name}: {s:?}");
         // Every target decided while following the path has the heading the ICU's path
-        // gives at its x (as the supervisor holds it: f32 whole-degree directions) — or,
-        // while the ICU's correction is on its way, the supervisor's own copy of it (issue
-        // #12), which the wire has not yet rounded to whole mm and degrees: within 1°.
+        // gives about its x (as the supervisor holds it: f32 whole-degree directions,
+        // averaged over x ± `preturn_mm`, here by a Riemann sum) — or, while the ICU's
+        // correction is on its way, the supervisor's own copy of it (issue #12), which the
+        // wire has not yet rounded to whole mm and degrees: within 1°.
+        let half = SimConfig::default().supervisor.preturn_mm;
+        assert!(half > 0.0);
         let mut checked = 0;
         for c in out.commands.iter().filter(|c| c.state == "following") {
             let ok = cap.paths.iter().any(|p| {
                 let held = acsm_core::path::PlannedPath::new(p).unwrap();
-                (acsm_core::angle::wrap_rad(
-                    c.target.heading_rad - held.direction_at_x(c.target.x_mm),
-                ))
-                .abs()
-                    < 1f64.to_radians()
+                let x = c.target.x_mm;
+                let mean = (0..400)
+                    .map(|k| {
+                        let v = x - half + 2.0 * half * (k as f64 + 0.5) / 400.0;
+                        acsm_core::angle::wrap_rad(held.direction_at_x(v) - held.direction_at_x(x))
+                    })
+                    .sum::<f64>()
+                    / 400.0
+                    + held.direction_at_x(x);
+                (acsm_core::angle::wrap_rad(c.target.heading_rad - mean)).abs() < 1f64.to_radians()
             });
             if ok {
                 checked += 1;
