@@ -216,6 +216,13 @@ impl RpsConfig {
             ("law.kink_deg", w.kink_deg, 0.0, 180.0, "0 to 180 degrees"),
             ("law.turn_slowdown", w.turn_slowdown, 0.0, 1.0, "0 to 1"),
             (
+                "law.coast_step_mm",
+                w.coast_step_mm,
+                0.0,
+                100.0,
+                "0 (the step) to 100 mm",
+            ),
+            (
                 "law.recover_offset_mm",
                 w.recover_offset_mm,
                 0.0,
@@ -444,6 +451,9 @@ pub struct LawConfig {
     /// turn in one period and the step shrinks while the crack turns faster, down to
     /// `turn_slowdown` of it.
     pub paced_turns: bool,
+    /// Tracker, paced: the step while coasting (mm; 0: `step_mm`) — on a stream at 2 MPH
+    /// the sensor's evidence kept as dense in travel as at 300 mm/s (`docs/design.md`).
+    pub coast_step_mm: f64,
     /// Tracker: a crack lost after a reading this far off centre (mm) is searched for by
     /// turning in place toward that side, `recover_turn_deg` per cycle up to `recover_max_deg`.
     pub recover_offset_mm: f64,
@@ -475,6 +485,7 @@ impl Default for LawConfig {
             kink_deg: t.kink_deg,
             turn_slowdown: t.turn_slowdown,
             paced_turns: t.paced_turns,
+            coast_step_mm: t.coast_step_mm,
             recover_offset_mm: t.recover_offset_mm,
             recover_turn_deg: t.recover_turn_deg,
             recover_max_deg: t.recover_max_deg,
@@ -504,6 +515,7 @@ impl LawConfig {
             kink_deg: self.kink_deg,
             turn_slowdown: self.turn_slowdown,
             paced_turns: self.paced_turns,
+            coast_step_mm: self.coast_step_mm,
             recover_offset_mm: self.recover_offset_mm,
             recover_turn_deg: self.recover_turn_deg,
             recover_max_deg: self.recover_max_deg,

@@ -104,6 +104,8 @@ impl SimConfig {
     /// asked for up to 25° a period, 6 250°/s, which the wrist cannot give, and the scan
     /// line trailed the crack out of view at a 60° kink.
     fn derive_stream_step(&mut self, base: &Self, over: &toml::Value) {
+        /// The speed of a coast on a stream (mm/s): see `law.coast_step_mm`.
+        const COAST_SPEED_MM_S: f64 = 300.0;
         if self.plant.interface != Interface::Streaming
             || base.plant.interface == Interface::Streaming
         {
@@ -127,6 +129,15 @@ impl SimConfig {
             // completed 192, 197, 186 and 186 of them).
             if !set("turn_slowdown") && base.law.turn_slowdown == d.turn_slowdown {
                 self.law.turn_slowdown = 0.2;
+            }
+            // And while coasting, a step of 300 mm/s × the period: the sensor's 33 Hz then
+            // samples the road every 9 mm of travel, as on the point-to-point plant the
+            // coast and the corner sweep were designed on, not every 27 mm (session 17:
+            // development seeds 1–1 000 and 2001–3 000, 7 runs lost → 4; every one of
+            // the 7 a kink within a lookahead of the crack's end).
+            if !set("coast_step_mm") && base.law.coast_step_mm == d.coast_step_mm {
+                self.law.coast_step_mm =
+                    (COAST_SPEED_MM_S * self.plant.stream_period_s).min(self.law.step_mm);
             }
         }
     }

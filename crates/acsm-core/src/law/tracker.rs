@@ -57,6 +57,13 @@ pub struct TrackerConfig {
     /// down to `turn_slowdown` of it. Off, the point-to-point rule above holds (KAREL's own
     /// interpolator slows a move for its turn, §4.7.1).
     pub paced_turns: bool,
+    /// Paced: the step while coasting (mm; 0: `step_mm`). At 2 MPH on a 4 ms stream the
+    /// tool covers 27 mm between two profiles and the reading that shows a crack lost
+    /// arrives 30–60 mm after the scan line lost it, so a coast ran the tool past a kink
+    /// before the corner sweep looked for it; a shorter step while no crack is seen keeps
+    /// the sensor's evidence as dense in travel as on the point-to-point plant (`acsm-sim`
+    /// derives it from 300 mm/s × the stream's period: a profile every 9 mm).
+    pub coast_step_mm: f64,
     /// A crack lost right after a reading this far off centre (mm) left the field of view
     /// sideways — a turn, not a gap: the tool holds its position and turns toward that side.
     pub recover_offset_mm: f64,
@@ -78,6 +85,7 @@ impl Default for TrackerConfig {
             kink_deg: 15.0,
             turn_slowdown: 0.5,
             paced_turns: false,
+            coast_step_mm: 0.0,
             recover_offset_mm: 28.0,
             recover_turn_deg: 12.0,
             recover_max_deg: 100.0,
@@ -329,7 +337,13 @@ impl PathTracker {
             let drift = ((cfg.saturation_mm - self.last_offset_mm.abs())
                 / (cfg.saturation_mm - free))
                 .clamp(0.0, 1.0);
-            let f = turn.min(drift).max(cfg.turn_slowdown);
+            // Coasting, no faster than `coast_step_mm` allows (not below the floor either).
+            let coast = if self.coast_mm > 0.0 && cfg.coast_step_mm > 0.0 {
+                (cfg.coast_step_mm / cfg.step_mm).min(1.0)
+            } else {
+                1.0
+            };
+            let f = turn.min(drift).min(coast).max(cfg.turn_slowdown);
             if f < 1.0 {
                 step *= f;
                 out = self.aim(seg0, at, step, from).0;
@@ -682,6 +696,49 @@ mod tests {
             "{shortest}"
         );
         assert!(worst < 12.7, "{worst}");
+    }
+
+    /// Paced, a coast steps `coast_step_mm` (the sensor's evidence as dense in travel as at
+    /// 300 mm/s) and counts what it commanded: a crack with a 20 mm gap is crossed at the
+    /// coast's step, the whole step before and after it, and the tool never lost.
+    #[test]
+    fn a_paced_coast_steps_short_and_still_crosses_a_gap() {
+        let cfg = TrackerConfig {
+            step_mm: 3.6,
+            max_turn_per_step_deg: 1.2,
+            paced_turns: true,
+            turn_slowdown: 0.2,
+            coast_step_mm: 1.2,
+            ..TrackerConfig::default()
+        };
+        let mut tr = PathTracker::new(cfg, &Pose::new(0.0, 0.0, 0.0));
+        let mut pose = Pose::new(0.0, 0.0, 0.0);
+        let (mut coasting, mut following) = (Vec::new(), Vec::new());
+        while pose.x_mm < 400.0 {
+            // The crack along y = 3 with a gap over x in 250..270 (the scan line's x).
+            let scan = pose.at(cfg.lookahead_mm, 0.0).x;
+            let crack = [Point::new(-100.0, 3.0), Point::new(1000.0, 3.0)];
+            let o =
+                sense(&crack, &pose, cfg.lookahead_mm).filter(|_| !(250.0..270.0).contains(&scan));
+            let s = tr.step(&pose, o, &pose);
+            assert_ne!(s.state, TrackState::Lost, "{pose:?}");
+            let step = (s.target.position() - pose.position()).norm();
+            match s.state {
+                TrackState::Coasting { .. } => coasting.push(step),
+                _ if pose.x_mm > 60.0 => following.push(step),
+                _ => {}
+            }
+            pose = s.target;
+        }
+        assert!(coasting.len() >= 10, "{coasting:?}");
+        assert!(
+            coasting.iter().all(|&d| (d - 1.2).abs() < 0.01),
+            "{coasting:?}"
+        );
+        assert!(
+            following.iter().all(|&d| (d - 3.6).abs() < 0.05),
+            "{following:?}"
+        );
     }
 
     /// A crack point that steps back (a rough crack's points do, now and then) does not
