@@ -1113,6 +1113,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         if on_binder
             && !binder_beside(q, o, lo, hi, 0.0, dec)
             && !(tilt != 0.0 && binder_beside(q, o, lo, hi, tilt, dec))
+            && !below_a_row(q, lo, hi, road_top_hat, peak)
         {
             continue;
         }
@@ -1301,6 +1302,129 @@ fn fork_below_the_floor(
     fork != (lo, hi + 1)
         && 2 * width <= n
         && below_the_floor(cfg, q, o, lo, hi, fork, step, tilt, FORK_FLOOR, scratch)
+}
+
+/// The runs of the depression [`below_a_row`] looks at: past this share of the reading's
+/// depth below the road.
+const BELOW_ROW_LEVEL: f64 = 0.25;
+/// Like runs: their deepest points within this share of the median run's depth of it.
+const BELOW_ROW_LIKE: f32 = 0.35;
+/// The row's median run at most this share of the reading's depth: the crack is cut below
+/// the row, not one of it (a tine's depth varies by a quarter either way).
+const BELOW_ROW_SHARE: f64 = 0.6;
+/// ... and standing this many RMS heights of the land between the runs out of it: grooves
+/// raked into a surface stand out of its texture (3–24 on the tined families), a dense
+/// texture's valleys that happen to lie in a line 1.3–2.2.
+const BELOW_ROW_RELIEF: f64 = 3.0;
+/// ... and widths within this share of the median run's width.
+const BELOW_ROW_WIDTH: f32 = 0.4;
+/// ... and spaced evenly: every spacing of like runs on one side of the crack within this
+/// share of their median.
+const BELOW_ROW_PITCH: f32 = 0.4;
+/// Like runs that make a row.
+const BELOW_ROW_RUNS: usize = 3;
+/// Runs examined at most (a 75 mm view of tines 12 mm apart holds 6).
+const BELOW_ROW_MAX: usize = 32;
+
+/// Does the crack between `lo` and `hi` (depth `peak` below the road's `road`, top-hat
+/// units) lie below a row of like grooves — the tining of a concrete road? The other runs
+/// of the depression past [`BELOW_ROW_LEVEL`] of its depth (cut by neither the view nor the
+/// crack): [`BELOW_ROW_RUNS`] at least, two thirds of them alike (deepest points within
+/// [`BELOW_ROW_LIKE`] of the median run's depth, half to twice its width), and the median
+/// no deeper than [`BELOW_ROW_SHARE`] of the crack's. Tines raked into concrete are such a
+/// row, a texture's valleys are not (their depths are spread, their widths too). What it
+/// is for: on tined concrete every groove is a notch as deep as a fine crack, so a V
+/// groove cut twice as deep among them scores only 0.5–2.5 against the level's spread —
+/// as a V on stones does — and was missed (development seeds 1–400: tined V grooves 89 %);
+/// below a row, as below a binder floor, a weak notch is read if it clears the road's
+/// floor by [`BINDER_FLOOR`] margins. A tine is as deep as its row: never below it.
+fn below_a_row(q: &[f32], lo: usize, hi: usize, road: f64, peak: f32) -> bool {
+    let depth = peak as f64 - road;
+    let level = (road + BELOW_ROW_LEVEL * depth) as f32;
+    let n = q.len();
+    let (mut tops, mut lens) = ([0f32; BELOW_ROW_MAX], [0usize; BELOW_ROW_MAX]);
+    let mut starts = [0usize; BELOW_ROW_MAX];
+    let mut runs = 0;
+    let mut i = 0;
+    while i < n {
+        if !(q[i] > level) {
+            i += 1;
+            continue;
+        }
+        let (start, mut top) = (i, q[i]);
+        i += 1;
+        while i < n && q[i] > level {
+            top = pick::<true>(top, q[i]);
+            i += 1;
+        }
+        if (start <= hi && lo < i) || start == 0 || i == n {
+            continue;
+        }
+        if runs == BELOW_ROW_MAX {
+            return false;
+        }
+        (tops[runs], lens[runs], starts[runs]) = (top, i - start, start);
+        runs += 1;
+    }
+    if runs < BELOW_ROW_RUNS {
+        return false;
+    }
+    let median = |v: &mut [f32]| {
+        v.sort_unstable_by(f32::total_cmp);
+        v[v.len() / 2]
+    };
+    let mut sorted = tops;
+    let top = median(&mut sorted[..runs]);
+    let mut widths = [0f32; BELOW_ROW_MAX];
+    for (w, &l) in widths.iter_mut().zip(&lens[..runs]) {
+        *w = l as f32;
+    }
+    let width = median(&mut widths[..runs]);
+    let row = top as f64 - road;
+    // The land between the grooves: the road below the level, its RMS about its mean (in
+    // lanes of f32 sums: the values are small).
+    let (mut s1, mut s2, mut k) = (0f32, 0f32, 0f32);
+    for (i, &v) in q.iter().enumerate() {
+        let one = (!(lo..=hi).contains(&i) && v <= level) as u32 as f32;
+        s1 += one * v;
+        s2 += one * v * v;
+        k += one;
+    }
+    let k = k.max(1.0);
+    let land = libm::sqrtf((s2 / k - (s1 / k) * (s1 / k)).max(0.0)) as f64;
+    if !(row <= BELOW_ROW_SHARE * depth && row >= BELOW_ROW_RELIEF * land) {
+        return false;
+    }
+    let is_like = |k: usize| {
+        libm::fabsf(tops[k] - top) <= BELOW_ROW_LIKE * row as f32
+            && libm::fabsf(lens[k] as f32 - width) <= BELOW_ROW_WIDTH * width
+    };
+    let like = (0..runs).filter(|&k| is_like(k)).count();
+    if !(like >= BELOW_ROW_RUNS && 3 * like >= 2 * runs) {
+        return false;
+    }
+    // Raked at a pitch: the like runs on each side of the crack evenly spaced (a texture's
+    // valleys are not).
+    let (mut gaps, mut prev) = ([0f32; BELOW_ROW_MAX], None::<(f32, bool)>);
+    let mut m = 0;
+    for k in (0..runs).filter(|&k| is_like(k)) {
+        let (c, left) = (starts[k] as f32 + 0.5 * lens[k] as f32, starts[k] < lo);
+        if let Some((p, side)) = prev
+            && side == left
+        {
+            gaps[m] = c - p;
+            m += 1;
+        }
+        prev = Some((c, left));
+    }
+    if m == 0 {
+        return false;
+    }
+    let mut sorted = gaps;
+    let pitch = median(&mut sorted[..m]);
+    gaps[..m]
+        .iter()
+        .all(|&g| libm::fabsf(g - pitch) <= BELOW_ROW_PITCH * pitch)
 }
 
 /// How deep (a share of the crack's depth) another notch of the profile goes to be like it.

@@ -72,6 +72,18 @@ fn forks_and_cracks_among_tines_are_found() {
     }
 }
 
+/// The V grooves on tined concrete: a V twice as deep as the tines scores under
+/// `min_score` among them and is read as cut below their row (session 17; these seeds:
+/// 35 → 38 of the 38 V grooves, development seeds 1–400 89 → 98 %).
+#[test]
+fn v_grooves_among_tines_are_found() {
+    let f = run("tined", |c| {
+        c.scan.section == acsm_lss::emulator::Section::V
+    });
+    assert!(f.profiles >= 30, "{}", f.profiles);
+    assert!(f.hit_rate() >= 0.95, "{:.3}", f.hit_rate());
+}
+
 /// Issue #16 found the gradient detector worse the denser a profile was sampled (V grooves
 /// 19, 15, 13 of 50 at 256, 512, 1023 points). The groove detector's rates hold at half and
 /// twice the MVS-30's 512 points over the same 75 mm (measured on these seeds, session 16:

@@ -1091,6 +1091,76 @@ fn tines_are_not_cracks_but_a_crack_among_them_is() {
     assert!(found >= cases / 2 * 95 / 100, "{found} cracks found");
 }
 
+/// A V groove (walls sloping straight from the rims to the bottom at the centre).
+fn cut_v(h: &mut [f32], centre_mm: f64, width_mm: f64, depth_mm: f64) {
+    let n = h.len();
+    for (i, v) in h.iter_mut().enumerate() {
+        let d = ((i as f64 - (n - 1) as f64 / 2.0) * SPACING - centre_mm).abs();
+        if d < 0.5 * width_mm {
+            *v -= (depth_mm * (1.0 - d / (0.5 * width_mm))) as f32;
+        }
+    }
+}
+
+/// The same tining with a V groove among the tines, 5–14 mm wide and twice to three times
+/// as deep as they are: a V's notch shares its mean with the tines' of its width and scores
+/// 0.5–2.5, under `min_score`, so it is read only as cut below the row of like grooves
+/// ([`super::below_a_row`]; before it, 82 of 100 here). And the row's own grooves are still
+/// no crack: a tine is never below its row.
+#[test]
+fn a_v_groove_cut_below_a_row_of_tines_is_read() {
+    let mut rng = Rng(1613);
+    let (mut false_cracks, mut found, cases) = (0, 0, 200);
+    for k in 0..cases {
+        let mut h = surface(
+            &Surface {
+                corr_mm: 2.0,
+                ..base(0.03 + 0.1 * rng.uniform())
+            },
+            &mut rng,
+        );
+        let spacing = 12.0 + 8.0 * rng.uniform();
+        let tine = 1.5 + 2.0 * rng.uniform();
+        let phase = spacing * rng.uniform();
+        let mut x0 = -37.5 - phase;
+        while x0 < 40.0 {
+            cut_crack(
+                &mut h,
+                SPACING,
+                x0,
+                2.5 + rng.uniform(),
+                tine * (0.75 + 0.5 * rng.uniform()),
+            );
+            x0 += spacing;
+        }
+        let with_crack = k % 2 == 1;
+        let (centre, width) = (-25.0 + 50.0 * rng.uniform(), 5.0 + 9.0 * rng.uniform());
+        if with_crack {
+            cut_v(&mut h, centre, width, tine * (2.0 + rng.uniform()));
+        }
+        let reading = detect(&DetectorConfig::default(), &h, SPACING).unwrap();
+        match (with_crack, reading.crack()) {
+            (false, Some(c)) => {
+                eprintln!("tines every {spacing:.1} mm, {tine:.1} deep: read {c:?}");
+                false_cracks += 1;
+            }
+            (true, Some(c)) if (c.offset_mm - centre).abs() <= (0.5 * width).max(1.5) => found += 1,
+            (true, r) => eprintln!("V at {centre:.1} mm, {width:.1} wide among tines: {r:?}"),
+            _ => {}
+        }
+    }
+    eprintln!(
+        "{false_cracks} of {} rows of tines read a crack; {found} of {} V grooves among them found",
+        cases / 2,
+        cases / 2
+    );
+    assert!(
+        false_cracks <= cases / 2 / 50,
+        "{false_cracks} false cracks"
+    );
+    assert!(found >= cases / 2 * 95 / 100, "{found} V grooves found");
+}
+
 /// A spalled crack (§2.1's weathered crack): a core half the width at full depth, shoulders
 /// at 30 % of it out to the rims.
 fn cut_spalled(h: &mut [f32], centre_mm: f64, width_mm: f64, depth_mm: f64) {
