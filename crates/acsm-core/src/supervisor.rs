@@ -339,6 +339,11 @@ pub struct SupervisorConfig {
     /// The wrist turns 300°/s, the tool runs 400 mm/s: 0.75° per mm of travel, so a 60°
     /// turn taken at full speed needs 80 mm — hence 40 (`docs/design.md`, "Pre-turning").
     pub preturn_mm: f64,
+    /// Mode 3: each target's heading leans off the path's direction by the trend of the
+    /// crack's remembered deviation from the path over this much arc (mm; 0: none) — the
+    /// VOC's error turns the path where the crack does not (issue #12, session 17;
+    /// `docs/design.md`, "Leaning on the deviation's trend").
+    pub trend_span_mm: f64,
 }
 
 impl Default for SupervisorConfig {
@@ -364,6 +369,7 @@ impl Default for SupervisorConfig {
             finish_at_crack_end: true,
             coast_after_sweep_mm: 30.0,
             preturn_mm: 40.0,
+            trend_span_mm: 100.0,
         }
     }
 }

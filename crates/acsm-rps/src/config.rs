@@ -162,6 +162,7 @@ impl RpsConfig {
             finish_at_crack_end: s.finish_at_crack_end,
             coast_after_sweep_mm: self.law.coast_after_sweep_mm,
             preturn_mm: s.preturn_mm,
+            trend_span_mm: s.trend_span_mm,
             max_backtrack_mm: (self.limits.monotonic_tolerance_mm - 5.0).max(0.0),
         })
     }
@@ -326,6 +327,13 @@ impl RpsConfig {
                 0.5,
                 inf,
                 "at least 0.5 mm (inf: no gate)",
+            ),
+            (
+                "supervisor.trend_span_mm",
+                s.trend_span_mm,
+                0.0,
+                1000.0,
+                "0 (none) to 1000 mm",
             ),
             (
                 "supervisor.preturn_mm",
@@ -576,6 +584,9 @@ pub struct SupervisorSection {
     /// Modes 1 and 3: the path's direction is averaged over x ± this for each target's
     /// heading, so the wrist turns before a corner (mm; 0: none).
     pub preturn_mm: f64,
+    /// Mode 3: the heading leans by the trend of the crack's deviation from the path over
+    /// this much arc (mm; 0: none).
+    pub trend_span_mm: f64,
 }
 
 impl Default for SupervisorSection {
@@ -596,6 +607,7 @@ impl Default for SupervisorSection {
             plausible_slope: d.plausible_slope,
             finish_at_crack_end: d.finish_at_crack_end,
             preturn_mm: d.preturn_mm,
+            trend_span_mm: d.trend_span_mm,
         }
     }
 }

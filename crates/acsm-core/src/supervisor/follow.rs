@@ -430,7 +430,8 @@ impl Supervisor {
         } else {
             let e = self.deviation_at(arc);
             let p = on_path.position() + on_path.normal() * e;
-            Pose::new(p.x, p.y, self.heading_at_x(p.x))
+            let h = crate::angle::wrap_rad(self.heading_at_x(p.x) + self.lean_at(arc, e));
+            Pose::new(p.x, p.y, h)
         };
         Step {
             command: Command::Move(target),

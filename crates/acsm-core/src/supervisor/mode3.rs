@@ -3,6 +3,9 @@
 
 use super::*;
 
+/// The most a Mode 3 heading leans off the path's direction ([`Supervisor::lean_at`]).
+const LEAN_MAX_RAD: f64 = core::f64::consts::FRAC_PI_4;
+
 impl Supervisor {
     /// The heading a target of Modes 1 and 3 at world x takes: the path's direction
     /// averaged over `preturn_mm` either side, so that the wrist's turn at a corner of the
@@ -38,6 +41,21 @@ impl Supervisor {
             let at = self.path.locate(w);
             self.remember(at.arc_mm, at.lateral_mm, w);
         }
+    }
+
+    /// How far a Mode 3 target's heading leans off the path's direction (rad): the trend of
+    /// the crack's remembered deviation from the path over the last `trend_span_mm` of arc
+    /// before `arc` (where the deviation is `deviation`), as an angle, at most 45° either way.
+    /// The VOC's error moves the path partly along the crack and drifts it (§4.3.3), so
+    /// where the crack turns the path turns elsewhere, and the path's direction there is
+    /// wrong by the angle the crack diverges from it — which the LSS measured.
+    pub(super) fn lean_at(&self, arc: f64, deviation: f64) -> f64 {
+        let span = self.cfg.trend_span_mm;
+        if !(span > 0.0) {
+            return 0.0;
+        }
+        let slope = (deviation - self.deviation_at(arc - span)) / span;
+        libm::atan(slope).clamp(-LEAN_MAX_RAD, LEAN_MAX_RAD)
     }
 
     /// The deviation at `arc`, interpolated between remembered crossings (the nearest one

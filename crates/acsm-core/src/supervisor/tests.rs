@@ -1268,3 +1268,37 @@ fn no_crack_at_the_start_is_searched_for_first_where_the_approach_saw_it() {
     // Nothing seen on the way: the default side, the left.
     assert!(first_search_y(false) > 0.0);
 }
+
+/// Mode 3's heading leans by the trend of the crack's remembered deviation from the path
+/// (`trend_span_mm`): a crack that diverges from the ICU's straight path at 1 in 5 (the VOC's
+/// drift) is headed along at atan(0.2) = 11.3° once the memory spans the trend's arc; with
+/// the lean off, along the path's 0°.
+#[test]
+fn mode_3_leans_by_the_deviations_trend() {
+    let heading_far_on = |span: f64| {
+        let world = World {
+            crack: std::vec![Point::new(-200.0, -40.0), Point::new(1200.0, 240.0)],
+        };
+        let mut sup = Supervisor::new(SupervisorConfig {
+            trend_span_mm: span,
+            ..cfg(Mode::LssWithVssDirection)
+        });
+        sup.path_received(&path_along(0.0, 0.0, 1000.0)).unwrap();
+        let log = run(&mut sup, &world, Pose::new(0.0, 0.0, 0.0), 400, |_, _| None);
+        let far: Vec<f64> = log
+            .steps
+            .iter()
+            .filter_map(|(_, s)| match (s.command, s.detail) {
+                (Command::Move(p), Detail::Following) if p.x_mm > 300.0 && p.x_mm < 600.0 => {
+                    Some(p.heading_rad.to_degrees())
+                }
+                _ => None,
+            })
+            .collect();
+        assert!(far.len() > 10, "{:?}", log.reasons());
+        far.iter().sum::<f64>() / far.len() as f64
+    };
+    let leaning = heading_far_on(SupervisorConfig::default().trend_span_mm);
+    assert!((leaning - 0.2f64.atan().to_degrees()).abs() < 1.0, "{leaning}");
+    assert!(heading_far_on(0.0).abs() < 1e-6);
+}

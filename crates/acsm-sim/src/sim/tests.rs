@@ -149,7 +149,16 @@ fn a_crack_that_ends_is_searched_for_then_given_up() {
 
 /// Runs a built-in scenario (with its VSS/VOC errors) in `mode`.
 fn go_mode(name: &str, mode: u8, seed: u64, rec: &mut dyn Recorder) -> SimOutput {
-    let base = SimConfig::default();
+    go_mode_with(name, mode, seed, SimConfig::default(), rec)
+}
+
+fn go_mode_with(
+    name: &str,
+    mode: u8,
+    seed: u64,
+    base: SimConfig,
+    rec: &mut dyn Recorder,
+) -> SimOutput {
     let spec = crate::sweep::RunSpec {
         scenario: name,
         seed,
@@ -306,12 +315,15 @@ fn a_false_crack_ends_in_no_crack_after_a_bounded_search_in_the_workspace() {
     }
 }
 
-/// Issue #5, done when: Mode 3 follows with the VSS direction.
+/// Issue #5, done when: Mode 3 follows with the VSS direction (here without the lean on the
+/// deviation's trend, `trend_span_mm = 0`, so that every heading is the path's).
 #[test]
 fn mode_3_follows_the_crack_with_the_vss_direction() {
     for name in ["wandering", "voc-2in", "turn60"] {
         let mut cap = Capture::default();
-        let out = go_mode(name, 3, 1, &mut cap);
+        let mut base = SimConfig::default();
+        base.supervisor.trend_span_mm = 0.0;
+        let out = go_mode_with(name, 3, 1, base, &mut cap);
         let s = &out.summary;
         assert!(s.completed && s.max_offset_mm < 25.4, "{name}: {s:?}");
         // Every target decided while following the path has the heading the ICU's path
@@ -319,7 +331,7 @@ fn mode_3_follows_the_crack_with_the_vss_direction() {
         // averaged over x ± `preturn_mm`, here by a Riemann sum) — or, while the ICU's
         // correction is on its way, the supervisor's own copy of it (issue #12), which the
         // wire has not yet rounded to whole mm and degrees: within 1°.
-        let half = SimConfig::default().supervisor.preturn_mm;
+        let half = base_preturn();
         assert!(half > 0.0);
         let mut checked = 0;
         for c in out.commands.iter().filter(|c| c.state == "following") {
@@ -596,4 +608,29 @@ fn a_tracker_going_to_and_fro_is_stalled_not_left_to_time_out() {
     let s = &out.summary;
     assert!(!matches!(s.end, EndReason::Timeout), "{s:?}");
     assert!(s.followed_mm > 0.9 * s.crack_length_mm, "{s:?}");
+}
+
+fn base_preturn() -> f64 {
+    SimConfig::default().supervisor.preturn_mm
+}
+
+/// Session 17: `voc-2in`'s VOC error moves the path 60 mm along the crack, so the path turns
+/// its 45° bend where the crack runs straight; a Mode 3 heading that is the path's alone ran
+/// the tool 13 mm off there. Leaning on the trend of the deviation the LSS measured keeps it
+/// within ½ in (and within 6 mm) — and the lean is all that changed.
+#[test]
+fn mode_3_leans_on_the_deviations_trend_where_the_voc_error_turns_the_path() {
+    let worst = |span: f64| {
+        let mut base = SimConfig::default();
+        base.supervisor.trend_span_mm = span;
+        let s = go_mode_with("voc-2in", 3, 1, base, &mut Capture::default()).summary;
+        assert!(s.completed, "{s:?}");
+        s.max_offset_mm
+    };
+    let (with, without) = (
+        worst(SimConfig::default().supervisor.trend_span_mm),
+        worst(0.0),
+    );
+    assert!(with < 6.0, "with the lean: {with}");
+    assert!(without > 12.7, "without: {without}");
 }
