@@ -534,6 +534,9 @@ pub struct Supervisor {
     /// The farthest target of any kind along the job since the slide's path began (see
     /// `within_slide`).
     slide_furthest: Option<f64>,
+    /// Modes 1 and 3: the arc of the last following target along the path, and the path's
+    /// length then (a new path's arcs are not this one's). See `follow_path`.
+    target_arc: Option<(f64, f64)>,
     /// The path segments the tool and the crack point were last found on (search hints).
     hint_tool: usize,
     hint_crack: usize,
@@ -592,6 +595,7 @@ impl Supervisor {
             stall_mark: None,
             furthest: None,
             slide_furthest: None,
+            target_arc: None,
             hint_tool: 0,
             hint_crack: 0,
             gate: None,
@@ -665,6 +669,7 @@ impl Supervisor {
             self.gate_candidate = None;
             self.gate_refused = 0;
             self.stall_mark = None;
+            self.target_arc = None;
             // A coast's second stage belongs to the spell of following it began.
             self.coasting_on = false;
             self.settle = 0;

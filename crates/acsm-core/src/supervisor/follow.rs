@@ -422,7 +422,23 @@ impl Supervisor {
                 }
             }
         }
-        let arc = (here.arc_mm + cfg.tracker.step_mm).min(self.path.length_mm());
+        // On from the last target's own arc, not from where the last target projects back
+        // onto the path: far off a path's bend (a deviation wider than the bend's radius)
+        // that projection falls behind the arc the target was placed at, and the next target
+        // went back to the same place — `rough-voc` seed 299 in Mode 3 stood still 1 180
+        // moves until the run timed out.
+        let from_arc = match self.target_arc {
+            Some((a, len))
+                if len == self.path.length_mm()
+                    && a > here.arc_mm + 0.5 * cfg.tracker.step_mm
+                    && a <= here.arc_mm + 3.0 * cfg.tracker.step_mm =>
+            {
+                a
+            }
+            _ => here.arc_mm,
+        };
+        let arc = (from_arc + cfg.tracker.step_mm).min(self.path.length_mm());
+        self.target_arc = Some((arc, self.path.length_mm()));
         let on_path = self.path.at_arc(arc);
         let target = if cfg.mode == Mode::PathVerified {
             let h = self.heading_at_x(on_path.x_mm);

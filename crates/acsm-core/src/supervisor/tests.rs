@@ -1299,6 +1299,9 @@ fn mode_3_leans_by_the_deviations_trend() {
         far.iter().sum::<f64>() / far.len() as f64
     };
     let leaning = heading_far_on(SupervisorConfig::default().trend_span_mm);
-    assert!((leaning - 0.2f64.atan().to_degrees()).abs() < 1.0, "{leaning}");
+    assert!(
+        (leaning - 0.2f64.atan().to_degrees()).abs() < 1.0,
+        "{leaning}"
+    );
     assert!(heading_far_on(0.0).abs() < 1e-6);
 }

@@ -634,3 +634,15 @@ fn mode_3_leans_on_the_deviations_trend_where_the_voc_error_turns_the_path() {
     assert!(with < 6.0, "with the lean: {with}");
     assert!(without > 12.7, "without: {without}");
 }
+
+/// Session 17: far off a bend of the ICU's path (the crack's deviation wider than the bend's
+/// radius) a Mode 3 target projects back onto the path behind the arc it was placed at, and
+/// the next target, a step on from that projection, was the same place again: `rough-voc`
+/// seed 299 stood still for 1 180 moves until the run timed out. The next target is now a
+/// step on from the last one's own arc.
+#[test]
+fn a_mode_3_target_far_off_a_bend_of_the_path_still_moves_on() {
+    let s = go_mode("rough-voc", 3, 299, &mut Capture::default()).summary;
+    assert!(s.completed, "{s:?}");
+    assert!(s.mean_speed_mm_s > 200.0, "{s:?}");
+}
