@@ -1036,6 +1036,30 @@ fn a_forked_crack_is_read_on_a_branch() {
     assert!(found >= cases * 95 / 100, "{found} of {cases}");
 }
 
+/// A smooth mortar (RMS 0.03–0.13 mm) with tines raked into it, 2.5–3.5 mm wide every 12–20
+/// mm, the row's depth 1.5 mm to `deepest_mm` and each groove's its own (±25 %); returns the
+/// heights, the row's depth and its pitch.
+fn tined_mortar(rng: &mut Rng, deepest_mm: f64) -> (Vec<f32>, f64, f64) {
+    let mut h = surface(
+        &Surface {
+            corr_mm: 2.0,
+            ..base(0.03 + 0.1 * rng.uniform())
+        },
+        rng,
+    );
+    let spacing = 12.0 + 8.0 * rng.uniform();
+    let tine = 1.5 + (deepest_mm - 1.5) * rng.uniform();
+    let phase = spacing * rng.uniform();
+    let mut x0 = -37.5 - phase;
+    while x0 < 40.0 {
+        let w = 2.5 + rng.uniform();
+        let d = tine * (0.75 + 0.5 * rng.uniform());
+        cut_crack(&mut h, SPACING, x0, w, d);
+        x0 += spacing;
+    }
+    (h, tine, spacing)
+}
+
 /// Tining, written here: grooves 2.5–3.5 mm wide raked every 12–20 mm (at least three in
 /// view) into a smooth mortar, each groove's depth its own (±25 %). No groove is a crack —
 /// each is one of a row of like notches — but a crack twice as deep as the tines, at least
@@ -1045,23 +1069,7 @@ fn tines_are_not_cracks_but_a_crack_among_them_is() {
     let mut rng = Rng(2024);
     let (mut false_cracks, mut found, cases) = (0, 0, 200);
     for k in 0..cases {
-        let mut h = surface(
-            &Surface {
-                corr_mm: 2.0,
-                ..base(0.03 + 0.1 * rng.uniform())
-            },
-            &mut rng,
-        );
-        let spacing = 12.0 + 8.0 * rng.uniform();
-        let tine = 1.5 + 2.5 * rng.uniform();
-        let phase = spacing * rng.uniform();
-        let mut x0 = -37.5 - phase;
-        while x0 < 40.0 {
-            let w = 2.5 + rng.uniform();
-            let d = tine * (0.75 + 0.5 * rng.uniform());
-            cut_crack(&mut h, SPACING, x0, w, d);
-            x0 += spacing;
-        }
+        let (mut h, tine, spacing) = tined_mortar(&mut rng, 4.0);
         let with_crack = k % 2 == 1;
         let (centre, width) = (-25.0 + 50.0 * rng.uniform(), 4.0 + 8.0 * rng.uniform());
         if with_crack {
@@ -1112,27 +1120,7 @@ fn a_v_groove_cut_below_a_row_of_tines_is_read() {
     let mut rng = Rng(1613);
     let (mut false_cracks, mut found, cases) = (0, 0, 200);
     for k in 0..cases {
-        let mut h = surface(
-            &Surface {
-                corr_mm: 2.0,
-                ..base(0.03 + 0.1 * rng.uniform())
-            },
-            &mut rng,
-        );
-        let spacing = 12.0 + 8.0 * rng.uniform();
-        let tine = 1.5 + 2.0 * rng.uniform();
-        let phase = spacing * rng.uniform();
-        let mut x0 = -37.5 - phase;
-        while x0 < 40.0 {
-            cut_crack(
-                &mut h,
-                SPACING,
-                x0,
-                2.5 + rng.uniform(),
-                tine * (0.75 + 0.5 * rng.uniform()),
-            );
-            x0 += spacing;
-        }
+        let (mut h, tine, spacing) = tined_mortar(&mut rng, 3.5);
         let with_crack = k % 2 == 1;
         let (centre, width) = (-25.0 + 50.0 * rng.uniform(), 5.0 + 9.0 * rng.uniform());
         if with_crack {
