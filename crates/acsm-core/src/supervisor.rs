@@ -754,7 +754,19 @@ impl Supervisor {
     pub fn step(&mut self, c: &Cycle) -> Step {
         let mut s = self.step_phase(c);
         match s.command {
-            Command::Move(p) => s.command = Command::Move(self.within_slide(p)),
+            Command::Move(p) => {
+                let q = self.within_slide(p);
+                // The move to a start shifted forward is the start now: the arrival is
+                // judged against where the robot was sent (it waited at the shifted point
+                // for a start it was never sent to until the run timed out: `rough-voc`
+                // seed 427 in Mode 1, a path received after a search near the slide's end).
+                if let Phase::ToStart { start: Some(start) } = &mut self.phase
+                    && *start == p
+                {
+                    *start = q;
+                }
+                s.command = Command::Move(q);
+            }
             // A hold ends the slide's path; the next move starts one (`startslide`).
             Command::Hold => self.slide_furthest = None,
             Command::Wait => {}

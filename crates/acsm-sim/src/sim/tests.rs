@@ -646,3 +646,14 @@ fn a_mode_3_target_far_off_a_bend_of_the_path_still_moves_on() {
     assert!(s.completed, "{s:?}");
     assert!(s.mean_speed_mm_s > 200.0, "{s:?}");
 }
+
+/// Session 17: a move to a start that the slide's backtrack limit shifted forward was judged
+/// against the unshifted start, and the robot, at rest where it was sent, waited for an
+/// arrival that never came: `rough-voc` seed 427 in Mode 1 (a path after a search near the
+/// slide's end) hung from 10.6 s until the run timed out. It ends now, whatever its end.
+#[test]
+fn a_start_shifted_by_the_slide_is_arrived_at() {
+    let s = go_mode("rough-voc", 1, 427, &mut Capture::default()).summary;
+    assert!(!matches!(s.end, EndReason::Timeout), "{s:?}");
+    assert!(s.duration_s < 20.0, "{s:?}");
+}
