@@ -1304,6 +1304,28 @@ fn fork_below_the_floor(
         && below_the_floor(cfg, q, o, lo, hi, fork, step, tilt, FORK_FLOOR, scratch)
 }
 
+/// The runs of `q` above `level`, left to right: each one's first index, one past its last,
+/// and its highest value (one pass, fixed work).
+fn runs_above(q: &[f32], level: f32) -> impl Iterator<Item = (usize, usize, f32)> + '_ {
+    let n = q.len();
+    let mut i = 0;
+    core::iter::from_fn(move || {
+        while i < n && !(q[i] > level) {
+            i += 1;
+        }
+        if i == n {
+            return None;
+        }
+        let (start, mut top) = (i, q[i]);
+        i += 1;
+        while i < n && q[i] > level {
+            top = pick::<true>(top, q[i]);
+            i += 1;
+        }
+        Some((start, i, top))
+    })
+}
+
 /// The runs of the depression [`below_a_row`] looks at: past this share of the reading's
 /// depth below the road.
 const BELOW_ROW_LEVEL: f64 = 0.25;
@@ -1345,18 +1367,7 @@ fn below_a_row(q: &[f32], lo: usize, hi: usize, road: f64, peak: f32) -> bool {
     let (mut tops, mut lens) = ([0f32; BELOW_ROW_MAX], [0usize; BELOW_ROW_MAX]);
     let mut starts = [0usize; BELOW_ROW_MAX];
     let mut runs = 0;
-    let mut i = 0;
-    while i < n {
-        if !(q[i] > level) {
-            i += 1;
-            continue;
-        }
-        let (start, mut top) = (i, q[i]);
-        i += 1;
-        while i < n && q[i] > level {
-            top = pick::<true>(top, q[i]);
-            i += 1;
-        }
+    for (start, i, top) in runs_above(q, level) {
         if (start <= hi && lo < i) || start == 0 || i == n {
             continue;
         }
@@ -1458,20 +1469,8 @@ fn one_of_a_row(q: &[f32], lo: usize, hi: usize, road: f64, peak: f32, width: f6
         return false;
     }
     let (mut others, mut runs) = (0, 0);
-    let n = q.len();
-    let mut i = 0;
-    while i < n {
-        if !(q[i] > half) {
-            i += 1;
-            continue;
-        }
-        // A run past half depth: its extent and deepest value.
-        let (start, mut top) = (i, q[i]);
-        i += 1;
-        while i < n && q[i] > half {
-            top = pick::<true>(top, q[i]);
-            i += 1;
-        }
+    // Each run past half depth: its extent and deepest value.
+    for (start, i, top) in runs_above(q, half) {
         let len = (i - start) as f64;
         if start <= hi && lo < i {
             continue;

@@ -476,7 +476,11 @@ impl PlannedPath {
             }
             let (a, b) = (x0.max(lo), x1.min(hi));
             if b > a {
-                area += (b - a) * 0.5 * (rel(self.direction_at_x(a)) + rel(self.direction_at_x(b)));
+                // The direction on this segment, linear in x (as `direction_at_x` takes it).
+                let (h0, h1) = (self.heading[k] as f64, self.heading[k + 1] as f64);
+                let turn = wrap_rad(h1 - h0);
+                let at = |v: f64| wrap_rad(h0 + (v - x0) / (x1 - x0) * turn);
+                area += (b - a) * 0.5 * (rel(at(a)) + rel(at(b)));
             }
         }
         wrap_rad(centre + area / (hi - lo))

@@ -824,7 +824,9 @@ impl Supervisor {
                 Phase::ToStart { start: Some(_) } | Phase::Verifying { .. }
             )
         {
-            self.seen_on_approach = Some(c.sensed_at.at(self.cfg.tracker.lookahead_mm, o));
+            let (t, n) = self.frame_at(&c.sensed_at);
+            let look = self.cfg.tracker.lookahead_mm;
+            self.seen_on_approach = Some(c.sensed_at.at_in(t, n, look, o));
         }
         match self.phase {
             Phase::AwaitingPath | Phase::AwaitingUpdate { .. } => Step::of(Command::Wait),
