@@ -221,6 +221,17 @@ pub enum NoCrack {
     },
     /// No falling edge followed by a rising edge passed the width and depth tests.
     NoEdgePair,
+    /// Two like grooves and nothing else as deep: as wide and as deep as each other, far
+    /// apart, standing far out of the land between them — two tines of a concrete road's
+    /// tining in a view that holds only two, or a crack and a tine as alike. No one profile
+    /// tells which, if either, is a crack (issue #16). `reading` is the groove the detector
+    /// would have read, `twin` the other, measured at its half depth. (Taking the one
+    /// nearer the crack last read was tried in the LSS pipeline and not kept: on the tined
+    /// closed loop it lost more than it kept, `docs/results.md`.)
+    Twins {
+        reading: CrackReading,
+        twin: CrackReading,
+    },
 }
 
 /// The detector's answer for one profile.
@@ -427,7 +438,10 @@ pub fn detect_with(
                     at(e.offset_mm + 0.5 * e.width_mm),
                 );
                 let peak = q[lo..=hi].iter().fold(0f32, |a, &v| pick::<true>(a, v));
-                one_of_a_row(q, lo, hi, 0.0, peak, e.width_mm / spacing_mm)
+                matches!(
+                    row_or_twin(q, lo, hi, 0.0, peak, e.width_mm / spacing_mm),
+                    Some(Kinship::Row)
+                )
             };
             let near_end = |e: &CrackReading| {
                 e.confidence >= 0.5
@@ -952,6 +966,10 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // work (the median M4F cycle +720 instructions). The first reading that passes, and its
     // walls' span:
     let mut first: Option<(CrackReading, usize, usize)> = None;
+    // Two grooves found to be twins are that at every width: their spans (none: empty).
+    let mut twin_spans = [(1usize, 0usize); 2];
+    // The first groove found to be one of twins, and its twin.
+    let mut twins: Option<(CrackReading, CrackReading)> = None;
     for nt in notches.iter() {
         if !(nt.z as f64 >= BINDER_SCORE_SHARE * cfg.min_score) {
             break;
@@ -985,6 +1003,13 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         // After a first reading, only a notch clear of it can be a second crack (the other
         // widths' notches on the same crack are that crack again).
         if first.is_some_and(|(_, flo, fhi)| c_lo <= fhi && flo < c_hi) {
+            continue;
+        }
+        let (deepest_at, _) = deepest_in(q, c_lo, c_hi);
+        if twin_spans
+            .iter()
+            .any(|&(rlo, rhi)| (rlo..=rhi).contains(&deepest_at))
+        {
             continue;
         }
         let road = window_mean(&q[c_lo.saturating_sub(FLANK * b)..c_lo])
@@ -1117,12 +1142,6 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         {
             continue;
         }
-        // Last, being one of a row (a pass over the profile; the order of the tests does not
-        // change which notch is read).
-        if one_of_a_row(q, lo, hi, road_top_hat, peak, width_mm / spacing_mm) {
-            continue;
-        }
-
         let depth = deepest as f64 - road;
         let centre = 0.5 * (left + right);
         let reading = CrackReading {
@@ -1137,6 +1156,31 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             score: nt.z as f64,
             roughness_mm: rms,
         };
+        // Last, being one of a row (a pass over the profile; the order of the tests does not
+        // change which notch is read).
+        match row_or_twin(q, lo, hi, road_top_hat, peak, width_mm / spacing_mm) {
+            Some(Kinship::Row) => continue,
+            Some(Kinship::Twin(start, end)) => {
+                // The same grooves at every other width are twins too (the top-hat's road
+                // beside the other may lie higher, and its notch then look unlike).
+                twin_spans = [(lo, hi), (start, end - 1)];
+                if twins.is_none() {
+                    let twin = CrackReading {
+                        offset_mm: (0.5 * (start + end - 1) as f64 - (n - 1) as f64 * 0.5)
+                            * spacing_mm,
+                        width_mm: (end - start) as f64 * spacing_mm,
+                        depth_mm: depth
+                            * (q[start..end].iter().fold(0f32, |a, &v| pick::<true>(a, v)) as f64
+                                - road_top_hat)
+                            / (peak as f64 - road_top_hat),
+                        ..reading
+                    };
+                    twins = Some((reading, twin));
+                }
+                continue;
+            }
+            None => {}
+        }
         match first {
             None => first = Some((reading, lo, hi)),
             Some((f, flo, fhi)) => {
@@ -1151,9 +1195,10 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             }
         }
     }
-    match first {
-        Some((f, _, _)) => Detection::Crack(f),
-        None => Detection::NoCrack(NoCrack::NoEdgePair),
+    match (first, twins) {
+        (Some((f, _, _)), _) => Detection::Crack(f),
+        (None, Some((reading, twin))) => Detection::NoCrack(NoCrack::Twins { reading, twin }),
+        (None, None) => Detection::NoCrack(NoCrack::NoEdgePair),
     }
 }
 
@@ -1451,24 +1496,60 @@ const ROW_OTHERS: usize = 2;
 /// [`ROW_DEPTH`] of it; a row: [`ROW_OTHERS`] of them, and two thirds at least of all the
 /// other runs that deep (a coarse texture's gaps are many and unlike: no row). A second
 /// crack, or a fork's other branch, is one. Runs cut by the view count at the width in
-/// view, and a crack the view cuts (within 2 points of an end) has no widest like notch.
-/// One pass, fixed work. Development seeds 1–400: `none-tined` 17.0 → 3.5 % false (what is
-/// left are views of only two grooves, which no single profile tells from two cracks), and
-/// texture valleys of the dense families a few fewer; `docs/results.md`.
+/// view, and as like for the share however narrow; a crack the view cuts (within 2 points
+/// of an end) has no widest like notch. One pass, fixed work. Development seeds 1–400:
+/// `none-tined` 17.0 → 3.5 % false, and texture valleys of the dense families a few fewer;
+/// `docs/results.md`. What was left, views of only two grooves, are twins
+/// ([`row_or_twin`]).
 fn one_of_a_row(q: &[f32], lo: usize, hi: usize, road: f64, peak: f32, width: f64) -> bool {
+    row_or_twin(q, lo, hi, road, peak, width).is_some()
+}
+
+/// [`one_of_a_row`], and which: `Some(Kinship::Twin(start, end))` for one of two like
+/// grooves, the other's run past half depth `start..end` — the only other run past the
+/// crack's half depth (a groove the view cuts aside, if no deeper than a twin), its depth
+/// below the road beside it within [`TWIN_DEPTH`] of the crack's either way, its width
+/// within [`TWIN_WIDTH`], [`TWIN_APART`] widths from it, and the crack [`TWIN_RELIEF`] RMS
+/// heights of the land out of it. Two tines in a view that holds only two (a wide pitch,
+/// or a scan line across the tining at an angle) are twins, and so is a crack beside a
+/// tine as wide and as deep: no one profile tells which, so the detector reads neither
+/// and says so ([`NoCrack::Twins`]; issue #16: development seeds 1–400 `none-tined` 3.0 →
+/// 0.8 % false, no other family's reading changed; `docs/results.md`).
+fn row_or_twin(
+    q: &[f32],
+    lo: usize,
+    hi: usize,
+    road: f64,
+    peak: f32,
+    width: f64,
+) -> Option<Kinship> {
     let depth = peak as f64 - road;
     let half = (road + 0.5 * depth) as f32;
     let deep = (road + ROW_DEPTH * depth) as f32;
     // A crack the view cuts is as wide as it is in view or wider.
     let cut = lo <= 2 || hi + 3 >= q.len();
     let (narrow, wide) = (0.5 * width, if cut { f64::INFINITY } else { 2.0 * width });
-    // Each like run has a point as deep as `deep`: without two of them besides the crack's
-    // there is no row (a count, in lanes: most readings stop here).
+    // Each like run has a point as deep as `deep`: without one besides the crack's there is
+    // neither row nor twin (a count, in lanes: most readings stop here).
     let as_deep = |v: &[f32]| v.iter().map(|&x| (x >= deep) as u32).sum::<u32>();
-    if as_deep(q) - as_deep(&q[lo..=hi]) < ROW_OTHERS as u32 {
-        return false;
+    if as_deep(q) == as_deep(&q[lo..=hi]) {
+        return None;
     }
-    let (mut others, mut runs) = (0, 0);
+    let (mut others, mut runs, mut twins, mut unlike) = (0, 0, 0, 0);
+    let mut twin = (0, 0);
+    // Like runs at least half as wide as the crack.
+    let mut like = 0;
+    let twin_over = (road + depth / TWIN_DEPTH) as f32;
+    // A groove's depth below the road beside it for the twin test, the crack's and the
+    // other's measured alike: the deeper of its flanks, each as wide as the run — the
+    // top-hat's road lies higher where its element cannot fit between two grooves and the
+    // view's end, and a wide notch's flank may take in the walls.
+    let beside = |start: usize, end: usize| {
+        let l = end - start;
+        window_mean(&q[start.saturating_sub(l)..start])
+            .max(window_mean(&q[end..(end + l).min(q.len())]))
+    };
+    let own_depth = peak as f64 - beside(lo, hi + 1);
     // Each run past half depth: its extent and deepest value.
     for (start, i, top) in runs_above(q, half) {
         let len = (i - start) as f64;
@@ -1476,12 +1557,81 @@ fn one_of_a_row(q: &[f32], lo: usize, hi: usize, road: f64, peak: f32, width: f6
             continue;
         }
         runs += 1;
-        if top >= deep && len >= narrow && len <= wide {
-            others += 1;
+        // A groove the view cuts is as wide as it is in view or wider.
+        let cut_here = start <= 2 || i + 3 >= q.len();
+        if top >= deep && len <= wide {
+            if len >= narrow {
+                like += 1;
+            }
+            // ... and counts among the like for the share of them, however narrow.
+            if len >= narrow || cut_here {
+                others += 1;
+            }
+        }
+        let apart = if i <= lo { lo - i } else { start - hi } as f64;
+        if cut_here {
+            // A groove the view cuts: as deep as a twin at most, it may be one.
+            if top > twin_over {
+                unlike += 1;
+            }
+        } else if len >= TWIN_WIDTH * width
+            && len * TWIN_WIDTH <= width
+            && apart >= TWIN_APART * width
+            && !cut
+            && {
+                // Its depth below the road beside it (its deeper flank, as the crack's): the
+                // top-hat's road lies higher where its element cannot fit between two
+                // grooves and the view's end.
+                let d = top as f64 - beside(start, i);
+                d >= TWIN_DEPTH * own_depth && d * TWIN_DEPTH <= own_depth
+            }
+        {
+            twins += 1;
+            twin = (start, i);
+        } else {
+            unlike += 1;
         }
     }
-    others >= ROW_OTHERS && 3 * others >= 2 * runs
+    let row = like >= ROW_OTHERS && 3 * others >= 2 * runs;
+    if !(twins == 1 && unlike == 0) {
+        return row.then_some(Kinship::Row);
+    }
+    // Grooves raked into a surface stand far out of the land between them; two like
+    // valleys of a texture do not.
+    let (mut s1, mut s2, mut k) = (0f32, 0f32, 0f32);
+    for &v in q {
+        let one = (v <= half) as u32 as f32;
+        s1 += one * v;
+        s2 += one * v * v;
+        k += one;
+    }
+    let k = k.max(1.0);
+    let land = libm::sqrtf((s2 / k - (s1 / k) * (s1 / k)).max(0.0)) as f64;
+    if depth >= TWIN_RELIEF * land {
+        Some(Kinship::Twin(twin.0, twin.1))
+    } else {
+        row.then_some(Kinship::Row)
+    }
 }
+
+/// What makes a groove one of many.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Kinship {
+    Row,
+    Twin(usize, usize),
+}
+
+/// A twin ([`row_or_twin`]): the one other run of the profile past the reading's half
+/// depth, as deep within this ratio either way (a tine's depth varies by a quarter) ...
+const TWIN_DEPTH: f64 = 0.67;
+/// ... as wide (at half depth) within this ratio either way ...
+const TWIN_WIDTH: f64 = 0.75;
+/// ... and this many of the reading's widths from it (a fork's branches are beside each
+/// other).
+const TWIN_APART: f64 = 3.0;
+/// ... and the crack standing this many RMS heights of the land between the grooves out
+/// of it: tines raked into mortar stand 12–80 out, a dense texture's valleys 3–6.
+const TWIN_RELIEF: f64 = 8.0;
 
 /// Points of road the floor test needs on a side to judge from it.
 const FLOOR_ROAD: usize = 32;

@@ -1206,3 +1206,75 @@ fn of_two_cracks_the_deeper_is_read() {
     assert!(deeper >= cases * 97 / 100, "{deeper} of {cases}");
     assert!(other <= cases / 100, "{other} read the shallower");
 }
+
+/// Two tines in view, written here: a smooth mortar (RMS 0.03–0.13 mm) with two grooves
+/// raked 20–30 mm apart (a wide pitch, or a scan line across the tining at an angle), the
+/// first 2.5–3.5 mm wide and 1.5–4 mm deep, the second alike (its width within ±15 %, its
+/// depth within 0.8–1.25 of the first's). A row needs three like grooves; two are twins —
+/// no one profile tells them from two cracks — so neither is read (`NoCrack::Twins`, both
+/// placed within a millimetre: 90 of 100 here; 8 more are no crack by the floor test, each
+/// groove as deep as the deepest 5 % of the rest; before the twins 92 of 100 such views read
+/// a crack). A crack twice as deep as the tine beside it and 4–12 mm wide is read: a crack
+/// is no tine's twin.
+#[test]
+fn two_like_tines_are_twins_and_a_crack_beside_one_is_read() {
+    let mut rng = Rng(3581);
+    let (mut twins, mut read_as_crack, mut found, cases) = (0, 0, 0, 200);
+    for k in 0..cases {
+        let mut h = surface(
+            &Surface {
+                corr_mm: 2.0,
+                ..base(0.03 + 0.1 * rng.uniform())
+            },
+            &mut rng,
+        );
+        let pitch = 20.0 + 10.0 * rng.uniform();
+        let first = -30.0 + (60.0 - pitch) * rng.uniform();
+        let (w1, d1) = (2.5 + rng.uniform(), 1.5 + 2.5 * rng.uniform());
+        cut_crack(&mut h, SPACING, first, w1, d1);
+        let second = first + pitch;
+        let with_crack = k % 2 == 1;
+        let (w2, d2) = if with_crack {
+            (4.0 + 8.0 * rng.uniform(), 2.0 * d1 + 3.0 * rng.uniform())
+        } else {
+            (
+                w1 * (0.85 + 0.3 * rng.uniform()),
+                d1 * (0.8 + 0.45 * rng.uniform()),
+            )
+        };
+        cut_crack(&mut h, SPACING, second, w2, d2);
+        let reading = detect(&DetectorConfig::default(), &h, SPACING).unwrap();
+        match (with_crack, reading) {
+            (false, Detection::NoCrack(NoCrack::Twins { reading, twin })) => {
+                let (a, b) = if reading.offset_mm < twin.offset_mm {
+                    (reading, twin)
+                } else {
+                    (twin, reading)
+                };
+                if (a.offset_mm - first).abs() <= 1.0 && (b.offset_mm - second).abs() <= 1.0 {
+                    twins += 1;
+                } else {
+                    eprintln!("tines at {first:.1} and {second:.1}: twins at {a:?} and {b:?}");
+                }
+            }
+            (false, r) => {
+                eprintln!("tines at {first:.1} and {second:.1} ({d1:.1}, {d2:.1} deep): {r:?}");
+                read_as_crack += r.crack().is_some() as usize;
+            }
+            (true, Detection::Crack(c)) if (c.offset_mm - second).abs() <= 0.5 * w2 => found += 1,
+            (true, r) => eprintln!("crack at {second:.1} beside a tine at {first:.1}: {r:?}"),
+        }
+    }
+    eprintln!(
+        "{twins} of {} tine pairs twins, {read_as_crack} read as a crack; {found} of {} cracks \
+         beside a tine found",
+        cases / 2,
+        cases / 2
+    );
+    assert!(
+        read_as_crack <= cases / 2 / 50,
+        "{read_as_crack} false cracks"
+    );
+    assert!(twins >= cases / 2 * 85 / 100, "{twins} twins");
+    assert!(found >= cases / 2 * 95 / 100, "{found} cracks found");
+}

@@ -109,7 +109,10 @@ def detect_crack(
     deepest point lies below the road's floor — the level only the deepest 5 % of the rest of
     the profile reach — by `min_floor_margin` (default 0.2, 0 = off) of the road's 5–95 %
     height range: a gap between two stones of a coarse texture reaches only the binder that
-    the texture shows elsewhere.
+    the texture shows elsewhere. A groove one of a row of like grooves (three or more: a
+    concrete road's tining) is no crack, and nor is either of two like grooves alone in
+    view (as wide and as deep as each other, far apart, standing far out of the road
+    between them), which no one profile tells from a tine and a crack.
     """
 
 class ReportLaw:
