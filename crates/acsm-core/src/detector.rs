@@ -725,10 +725,17 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // out here, and 25 with the smooth blocks this finds; held out 1001–1200 16 → 7).
     let m4 = sample_off_smooth(q, every4);
     let sample = &every4[..m4];
-    let (mean, _) = clipped(sample, f32::INFINITY);
-    let (mut mu, mut sd) = clipped(sample, mean);
+    let (mean, _, _) = clipped(sample, f32::INFINITY);
+    let (mut mu, mut sd, mut kept) = clipped(sample, mean);
     for _ in 0..3 {
-        (mu, sd) = clipped(sample, mu + 3.0 * sd);
+        let (m, s, k) = clipped(sample, mu + 3.0 * sd);
+        // The sets below a level are nested: as many below the new level as below the old
+        // are the same values, whose mean and spread the same sums give again (a fixed
+        // point: the clipping is done, issue #15).
+        if k == kept {
+            break;
+        }
+        (mu, sd, kept) = (m, s, k);
     }
     let mut standing = [(usize::MAX, 0usize); 2];
     for k in 0..standing.len() {
@@ -2183,11 +2190,8 @@ fn sample_off_smooth(q: &[f32], out: &mut [f32]) -> usize {
     }
     // The median of at most 32 values. A flat median (a quantised smooth road) leaves
     // nothing smoother than it.
-    let mut sorted = variance;
-    let sorted = &mut sorted[..blocks];
-    sorted.sort_unstable_by(f32::total_cmp);
     let smooth_below = if blocks >= 3 {
-        SMOOTH * SMOOTH * sorted[blocks / 2]
+        SMOOTH * SMOOTH * median_of(&variance[..blocks])
     } else {
         0.0
     };
@@ -2202,8 +2206,24 @@ fn sample_off_smooth(q: &[f32], out: &mut [f32]) -> usize {
     m
 }
 
-/// Mean and standard deviation of the values of `v` below `below`, in eight lanes.
-fn clipped(v: &[f32], below: f32) -> (f32, f32) {
+/// The element of `v` (finite, at most 32) a sort would put at `v.len() / 2`: the one
+/// with that many below it, ties ranked by place — no sort, the same value (with the
+/// clipping's fixed point below, 2 500 of the M4F detector's instructions, issue #15).
+fn median_of(v: &[f32]) -> f32 {
+    let want = v.len() / 2;
+    for (i, &x) in v.iter().enumerate() {
+        let below =
+            v.iter().filter(|&&y| y < x).count() + v[..i].iter().filter(|&&y| y == x).count();
+        if below == want {
+            return x;
+        }
+    }
+    v[want]
+}
+
+/// Mean and standard deviation of the values of `v` below `below`, in eight lanes, and how
+/// many they are.
+fn clipped(v: &[f32], below: f32) -> (f32, f32, f32) {
     const L: usize = 8;
     let (mut s1, mut s2, mut k) = ([0f32; L], [0f32; L], [0f32; L]);
     let chunks = v.chunks_exact(L);
@@ -2231,9 +2251,10 @@ fn clipped(v: &[f32], below: f32) -> (f32, f32) {
             m += 1.0;
         }
     }
+    let count = m;
     let m = m.max(1.0);
     let mean = a / m;
-    (mean, libm::sqrtf((b / m - mean * mean).max(0.0)))
+    (mean, libm::sqrtf((b / m - mean * mean).max(0.0)), count)
 }
 
 /// The points `lo..=hi` around `at` where the depression `q` stands above `level`: the walk

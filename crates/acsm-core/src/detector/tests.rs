@@ -1278,3 +1278,37 @@ fn two_like_tines_are_twins_and_a_crack_beside_one_is_read() {
     assert!(twins >= cases / 2 * 85 / 100, "{twins} twins");
     assert!(found >= cases / 2 * 95 / 100, "{found} cracks found");
 }
+
+proptest! {
+    /// The blocks' median without a sort is the sorted middle, ties and all (a few distinct
+    /// values make many ties).
+    #[test]
+    fn the_median_without_a_sort_is_the_sorted_middle(
+        v in prop::collection::vec(prop_oneof![0f32..1.0, (0u8..4).prop_map(|k| k as f32)], 1..=32)
+    ) {
+        let mut sorted = v.clone();
+        sorted.sort_unstable_by(f32::total_cmp);
+        prop_assert_eq!(median_of(&v).to_bits(), sorted[v.len() / 2].to_bits());
+    }
+
+    /// The background's clipping stopped at its fixed point gives what the five passes gave.
+    #[test]
+    fn the_clipping_stops_where_it_would_not_change(
+        v in prop::collection::vec(-1f32..3.0, 8..=128)
+    ) {
+        let (mean, _, _) = clipped(&v, f32::INFINITY);
+        let (mut mu, mut sd, _) = clipped(&v, mean);
+        for _ in 0..3 {
+            (mu, sd, _) = clipped(&v, mu + 3.0 * sd);
+        }
+        let (mut fmu, mut fsd, mut kept) = clipped(&v, mean);
+        for _ in 0..3 {
+            let (m, s, k) = clipped(&v, fmu + 3.0 * fsd);
+            if k == kept {
+                break;
+            }
+            (fmu, fsd, kept) = (m, s, k);
+        }
+        prop_assert_eq!((mu.to_bits(), sd.to_bits()), (fmu.to_bits(), fsd.to_bits()));
+    }
+}
