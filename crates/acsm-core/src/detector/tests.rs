@@ -1087,16 +1087,23 @@ fn tines_are_not_cracks_but_a_crack_among_them_is() {
             _ => {}
         }
     }
+    tines_and_cracks_among_them(false_cracks, found, cases / 2, "rows of tines", "cracks");
+}
+
+/// Of `cases` crack-free views of tines (`what`) at most 2 % read a crack, and of as many
+/// with a crack (`cracks`) at least 95 % read it.
+fn tines_and_cracks_among_them(
+    false_cracks: usize,
+    found: usize,
+    cases: usize,
+    what: &str,
+    cracks: &str,
+) {
     eprintln!(
-        "{false_cracks} of {} rows of tines read a crack; {found} of {} cracks among them found",
-        cases / 2,
-        cases / 2
+        "{false_cracks} of {cases} {what} read a crack; {found} of {cases} {cracks} among them found"
     );
-    assert!(
-        false_cracks <= cases / 2 / 50,
-        "{false_cracks} false cracks"
-    );
-    assert!(found >= cases / 2 * 95 / 100, "{found} cracks found");
+    assert!(false_cracks <= cases / 50, "{false_cracks} false cracks");
+    assert!(found >= cases * 95 / 100, "{found} {cracks} found");
 }
 
 /// A V groove (walls sloping straight from the rims to the bottom at the centre).
@@ -1137,16 +1144,7 @@ fn a_v_groove_cut_below_a_row_of_tines_is_read() {
             _ => {}
         }
     }
-    eprintln!(
-        "{false_cracks} of {} rows of tines read a crack; {found} of {} V grooves among them found",
-        cases / 2,
-        cases / 2
-    );
-    assert!(
-        false_cracks <= cases / 2 / 50,
-        "{false_cracks} false cracks"
-    );
-    assert!(found >= cases / 2 * 95 / 100, "{found} V grooves found");
+    tines_and_cracks_among_them(false_cracks, found, cases / 2, "rows of tines", "V grooves");
 }
 
 /// A spalled crack (§2.1's weathered crack): a core half the width at full depth, shoulders
@@ -1265,18 +1263,15 @@ fn two_like_tines_are_twins_and_a_crack_beside_one_is_read() {
             (true, r) => eprintln!("crack at {second:.1} beside a tine at {first:.1}: {r:?}"),
         }
     }
-    eprintln!(
-        "{twins} of {} tine pairs twins, {read_as_crack} read as a crack; {found} of {} cracks \
-         beside a tine found",
-        cases / 2,
-        cases / 2
-    );
-    assert!(
-        read_as_crack <= cases / 2 / 50,
-        "{read_as_crack} false cracks"
-    );
+    eprintln!("{twins} of {} tine pairs twins", cases / 2);
     assert!(twins >= cases / 2 * 85 / 100, "{twins} twins");
-    assert!(found >= cases / 2 * 95 / 100, "{found} cracks found");
+    tines_and_cracks_among_them(
+        read_as_crack,
+        found,
+        cases / 2,
+        "tine pairs",
+        "cracks beside a tine",
+    );
 }
 
 proptest! {
