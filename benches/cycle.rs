@@ -72,6 +72,16 @@ fn benches(c: &mut Criterion) {
     g.bench_function("detect_gradient", |b| {
         b.iter(|| detect_with(&mut scratch, &gradient, black_box(&prof), spacing))
     });
+    // Folded: the groove method on the means of 2 and 4 points.
+    let (fold2, fold4) = (
+        DetectorConfig { fold: 2, ..det },
+        DetectorConfig { fold: 4, ..det },
+    );
+    for (name, det) in [("detect_fold2", fold2), ("detect_fold4", fold4)] {
+        g.bench_function(name, |b| {
+            b.iter(|| detect_with(&mut scratch, &det, black_box(&prof), spacing))
+        });
+    }
     let mut st = SosState::new();
     g.bench_function("filter", |b| {
         b.iter(|| sos.process(&mut st, black_box(1.0)))
@@ -167,8 +177,14 @@ fn benches(c: &mut Criterion) {
             .expect("a reachable walk");
     }
     slide.start(0.0, 0.0, 0.0).unwrap();
-    // `full` with the groove detector, `full_gradient` with the one it replaced (issue #16).
-    for (name, det) in [("full", det), ("full_gradient", gradient)] {
+    // `full` with the groove detector, `full_gradient` with the one it replaced (issue #16),
+    // `full_fold2` / `full_fold4` with the groove detector folded.
+    for (name, det) in [
+        ("full", det),
+        ("full_gradient", gradient),
+        ("full_fold2", fold2),
+        ("full_fold4", fold4),
+    ] {
         let mut k = 0u32;
         g.bench_function(name, |b| {
             b.iter(|| {

@@ -124,6 +124,11 @@ pub struct DetectorConfig {
     /// down) are spikes, not road (0..=8; 2 = a pair of outliers, issue #16). A crack must be
     /// wider than this to be seen: 2 points are 0.3 mm at 512 points over 75 mm.
     pub spike_points: u32,
+    /// Groove method: the profile's points folded into one (their mean) before it looks —
+    /// 1 (every point, the default), 2 or 4: a half or a quarter of the work for a coarser
+    /// look (issue #15; what each costs and finds: `docs/results.md`, "The detector on a
+    /// folded profile"). Its lengths in points are the same millimetres at any fold.
+    pub fold: u32,
 }
 
 impl Default for DetectorConfig {
@@ -139,6 +144,7 @@ impl Default for DetectorConfig {
             min_width_mm: 0.25,
             max_width_mm: 40.0,
             spike_points: 4,
+            fold: 1,
         }
     }
 }
@@ -189,7 +195,15 @@ impl DetectorConfig {
             1000.0,
             "above min_width_mm, at most 1000 mm",
         )?;
-        ranged("spike_points", self.spike_points as f64, 0.0, 8.0, "0 to 8")
+        ranged("spike_points", self.spike_points as f64, 0.0, 8.0, "0 to 8")?;
+        if !matches!(self.fold, 1 | 2 | 4) {
+            return Err(ProfileError::Config {
+                key: "fold",
+                value: self.fold as f64,
+                expected: "1, 2 or 4",
+            });
+        }
+        Ok(())
     }
 }
 
@@ -402,7 +416,28 @@ pub fn detect_with(
             // edges still see. So when the groove method finds nothing, the gradient method
             // looks at the same profile, despiked the same way (its own median takes only
             // single points).
-            let found = groove(cfg, h, work, spacing_mm);
+            // Folded (`fold`): the groove method looks at the means of `fold` points, a
+            // profile of n / fold at fold × the spacing (a profile too short to fold is
+            // taken whole), its spikes counted on it.
+            let fold = if n / cfg.fold as usize >= MIN_POINTS {
+                cfg.fold as usize
+            } else {
+                1
+            };
+            let (qn, qs) = (n / fold, spacing_mm * fold as f64);
+            let found = if fold > 1 {
+                for k in 0..qn {
+                    h[k] = h[fold * k..fold * k + fold].iter().sum::<f32>() / fold as f32;
+                }
+                let folded_cfg = DetectorConfig {
+                    spike_points: cfg.spike_points.div_ceil(fold as u32),
+                    fold: fold as u32,
+                    ..*cfg
+                };
+                groove(&folded_cfg, &mut h[..qn], work, qs)
+            } else {
+                groove(&DetectorConfig { fold: 1, ..*cfg }, h, work, spacing_mm)
+            };
             // A weak reading (a score under SECOND_OPINION, a confidence under 0.85) gets a
             // second opinion too: a texture valley that just passes can stand beside a real
             // crack too near the end for a notch (seen over the serial rig at a 45° turn: a
@@ -427,10 +462,10 @@ pub fn detect_with(
             // Not where the groove method's depression (the top-hat, road at 0) has a row
             // of like notches: the tining of a concrete road, one of whose grooves the
             // view cuts.
-            let q = &*h;
+            let q = &h[..qn];
             let in_a_row = |e: &CrackReading| {
                 let at = |mm: f64| {
-                    libm::round(mm / spacing_mm + 0.5 * (n - 1) as f64).clamp(0.0, (n - 1) as f64)
+                    libm::round(mm / qs + 0.5 * (qn - 1) as f64).clamp(0.0, (qn - 1) as f64)
                         as usize
                 };
                 let (lo, hi) = (
@@ -439,7 +474,7 @@ pub fn detect_with(
                 );
                 let peak = q[lo..=hi].iter().fold(0f32, |a, &v| pick::<true>(a, v));
                 matches!(
-                    row_or_twin(q, lo, hi, 0.0, peak, e.width_mm / spacing_mm),
+                    row_or_twin(q, lo, hi, 0.0, peak, e.width_mm / qs),
                     Some(Kinship::Row)
                 )
             };
@@ -677,12 +712,13 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // A step for the floor test is a change of level that persists: the road's mean on
     // either side of it differs by half the jump (a coarse texture's stone has a jump as
     // sharp at its edge, but the binder again beyond it).
-    let jump = step_in(o);
+    let fold = cfg.fold as usize;
+    let jump = step_in(o, fold);
     let step = jump.filter(|&(s, top)| {
         libm::fabsf(window_mean(&o[..s]) as f32 - window_mean(&o[s..]) as f32) > 0.5 * top
     });
     let mut tilt = 0f32;
-    if let Some(slope) = tilt_without_step(o, jump.is_some()) {
+    if let Some(slope) = tilt_without_step(o, jump.is_some(), fold) {
         tilt = slope;
         let mid = (n - 1) as f32 * 0.5;
         for (i, (v, w)) in q.iter_mut().zip(orig.iter_mut()).enumerate() {
@@ -723,7 +759,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // on the development seeds 1–400 the `sealed` family read 41 false cracks, 12 with no
     // region let stand out, 23 with the band's own points — known from the emulator — left
     // out here, and 25 with the smooth blocks this finds; held out 1001–1200 16 → 7).
-    let m4 = sample_off_smooth(q, every4);
+    let m4 = sample_off_smooth(q, every4, fold);
     let sample = &every4[..m4];
     let (mean, _, _) = clipped(sample, f32::INFINITY);
     let (mut mu, mut sd, mut kept) = clipped(sample, mean);
@@ -1143,8 +1179,8 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         // The binder in either frame: levelled, or as the road lay (a tilt fitted to the
         // stones' tops is not the binder's).
         if on_binder
-            && !binder_beside(q, o, lo, hi, 0.0, dec)
-            && !(tilt != 0.0 && binder_beside(q, o, lo, hi, tilt, dec))
+            && !binder_beside(q, o, lo, hi, 0.0, dec, fold)
+            && !(tilt != 0.0 && binder_beside(q, o, lo, hi, tilt, dec, fold))
             && !below_a_row(q, lo, hi, road_top_hat, peak)
         {
             continue;
@@ -1252,11 +1288,13 @@ fn binder_beside(
     hi: usize,
     tilt: f32,
     scratch: &mut [f32],
+    fold: usize,
 ) -> bool {
     let n = q.len();
     let half = (hi - lo) / 2 + 1;
     let (ex_lo, ex_hi) = (lo.saturating_sub(half), (hi + half + 1).min(n));
-    ex_lo + (n - ex_hi) >= FLOOR_ROAD && binder_floor(q, o, [0..ex_lo, ex_hi..n], tilt, scratch)
+    ex_lo + (n - ex_hi) >= folded(FLOOR_ROAD, fold)
+        && binder_floor(q, o, [0..ex_lo, ex_hi..n], tilt, scratch, fold)
 }
 
 /// Is the depression q + o over `road` (in the frame of `tilt`) a binder floor: at least
@@ -1268,6 +1306,7 @@ fn binder_floor(
     road: [core::ops::Range<usize>; 2],
     tilt: f32,
     scratch: &mut [f32],
+    fold: usize,
 ) -> bool {
     let (m, min, max) = road_values(q, o, road.clone(), tilt, scratch);
     let [tops, gaps, floor] = quantiles_at(
@@ -1293,7 +1332,7 @@ fn binder_floor(
                 deepest = deepest.max(x);
                 continue;
             }
-            if len >= BINDER_RUN {
+            if len >= folded(BINDER_RUN, fold) {
                 runs += 1;
                 lowest = lowest.min(deepest);
                 highest = highest.max(deepest);
@@ -1697,13 +1736,13 @@ fn below_the_floor(
         // The step lies within a block of `s`: a block's guard keeps the other level out.
         let (own, other) = if lo + hi < 2 * s {
             (
-                (0, s.saturating_sub(STEP_BLOCK)),
-                ((s + STEP_BLOCK).min(n), n),
+                (0, s.saturating_sub(folded(STEP_BLOCK, cfg.fold as usize))),
+                ((s + folded(STEP_BLOCK, cfg.fold as usize)).min(n), n),
             )
         } else {
             (
-                ((s + STEP_BLOCK).min(n), n),
-                (0, s.saturating_sub(STEP_BLOCK)),
+                ((s + folded(STEP_BLOCK, cfg.fold as usize)).min(n), n),
+                (0, s.saturating_sub(folded(STEP_BLOCK, cfg.fold as usize))),
             )
         };
         let own_road = [
@@ -1716,14 +1755,14 @@ fn below_the_floor(
         // higher than the texture's relief, and the whole road judges.
         let mut relief = 0f32;
         for part in [own_road, [other.0..other.1, 0..0]] {
-            if part[0].len() + part[1].len() >= FLOOR_ROAD {
+            if part[0].len() + part[1].len() >= folded(FLOOR_ROAD, cfg.fold as usize) {
                 let (m, min, max) = road_values(q, o, part, 0.0, scratch);
                 let (tops, floor) = quantiles(&scratch[..m], min, max);
                 relief = relief.max(floor - tops);
             }
         }
         if jump > 2.0 * relief {
-            if kept < FLOOR_ROAD {
+            if kept < folded(FLOOR_ROAD, cfg.fold as usize) {
                 // The crack's own level is too short to judge from (between a pothole's
                 // edge and the end of the view): no judgement.
                 return true;
@@ -1732,7 +1771,7 @@ fn below_the_floor(
         }
     }
     let road = [a..ex_lo.clamp(a, b), ex_hi.clamp(a, b)..b];
-    if road[0].len() + road[1].len() < FLOOR_ROAD {
+    if road[0].len() + road[1].len() < folded(FLOOR_ROAD, cfg.fold as usize) {
         // Too little road to judge from.
         return true;
     }
@@ -1757,7 +1796,9 @@ fn below_the_floor(
     // side to the other: a roll tilts the binder as much as the tops, a coarse texture's
     // stones tilt only the tops. With one side only, the tilt levels the floor if it exceeds
     // the road's own relief.
-    let levelled_frame = if road[0].len() >= FLOOR_ROAD && road[1].len() >= FLOOR_ROAD {
+    let levelled_frame = if road[0].len() >= folded(FLOOR_ROAD, cfg.fold as usize)
+        && road[1].len() >= folded(FLOOR_ROAD, cfg.fold as usize)
+    {
         let side_floor = |r: core::ops::Range<usize>, t: f32, scratch: &mut [f32]| {
             let (m, min, max) = road_values(q, o, [r, 0..0], t, scratch);
             quantiles(&scratch[..m], min, max).1
@@ -2056,15 +2097,15 @@ const STEP_BLOCK: usize = 16;
 /// Where the road `v` (an opening) steps — a pothole's edge, a paint stripe: a jump of its
 /// mean between two blocks of [`STEP_BLOCK`] points of more than 1 mm and 6 times the mean
 /// jump — as the first point after the step and the jump, else None.
-fn step_in(v: &[f32]) -> Option<(usize, f32)> {
-    const B: usize = STEP_BLOCK;
-    let nb = v.len() / B;
+fn step_in(v: &[f32], fold: usize) -> Option<(usize, f32)> {
+    let b = folded(STEP_BLOCK, fold);
+    let nb = v.len() / b;
     if nb < 3 {
         return None;
     }
-    let mut means = [0f32; MAX_POINTS / B];
-    for (m, c) in means.iter_mut().zip(v.chunks_exact(B)) {
-        *m = c.iter().sum::<f32>() * (1.0 / B as f32);
+    let mut means = [0f32; MAX_POINTS / 4];
+    for (m, c) in means.iter_mut().zip(v.chunks_exact(b)) {
+        *m = c.iter().sum::<f32>() * (1.0 / b as f32);
     }
     let (mut sum, mut top, mut at) = (0f32, 0f32, 0usize);
     for k in 0..nb - 1 {
@@ -2074,15 +2115,15 @@ fn step_in(v: &[f32]) -> Option<(usize, f32)> {
             (top, at) = (jump, k);
         }
     }
-    (top > 1.0 && top > 6.0 * sum / (nb - 1) as f32).then_some(((at + 1) * B, top))
+    (top > 1.0 && top > 6.0 * sum / (nb - 1) as f32).then_some(((at + 1) * b, top))
 }
 
 /// The least-squares slope (per point) of `v` when it tilts by more than 1 mm over the
 /// profile (below that no crack's fill is short by more than half a millimetre) and has no
 /// step (see `groove`), else None.
-fn tilt_without_step(v: &[f32], step: bool) -> Option<f32> {
+fn tilt_without_step(v: &[f32], step: bool, fold: usize) -> Option<f32> {
     let n = v.len();
-    if n / STEP_BLOCK < 3 || step {
+    if n / folded(STEP_BLOCK, fold) < 3 || step {
         return None;
     }
     let mid = (n - 1) as f32 * 0.5;
@@ -2179,14 +2220,15 @@ fn line_sse(q: &[f32], o: &[f32], range: core::ops::Range<usize>) -> (f64, usize
 /// [`SMOOTH_BLOCK`] points whose spread is under [`SMOOTH`] of the median block's; returns
 /// how many were taken. A profile of fewer than three blocks is taken whole, and so is one
 /// whose median block is flat (a quantised smooth road: nothing is smoother than it).
-fn sample_off_smooth(q: &[f32], out: &mut [f32]) -> usize {
+fn sample_off_smooth(q: &[f32], out: &mut [f32], fold: usize) -> usize {
     const MAX_BLOCKS: usize = MAX_POINTS / SMOOTH_BLOCK;
-    let blocks = q.len() / SMOOTH_BLOCK;
+    let sb = folded(SMOOTH_BLOCK, fold);
+    let blocks = q.len() / sb;
     let mut variance = [0f32; MAX_BLOCKS];
-    for (v, c) in variance.iter_mut().zip(q.chunks_exact(SMOOTH_BLOCK)) {
+    for (v, c) in variance.iter_mut().zip(q.chunks_exact(sb)) {
         let (s1, s2) = lane_sums(c);
-        let mean = s1 / SMOOTH_BLOCK as f32;
-        *v = (s2 / SMOOTH_BLOCK as f32 - mean * mean).max(0.0);
+        let mean = s1 / sb as f32;
+        *v = (s2 / sb as f32 - mean * mean).max(0.0);
     }
     // The median of at most 32 values. A flat median (a quantised smooth road) leaves
     // nothing smoother than it.
@@ -2196,8 +2238,9 @@ fn sample_off_smooth(q: &[f32], out: &mut [f32]) -> usize {
         0.0
     };
     let mut m = 0;
-    for (k, c) in q.chunks_exact(4).enumerate() {
-        let b = k * 4 / SMOOTH_BLOCK;
+    let every = folded(4, fold);
+    for (k, c) in q.chunks_exact(every).enumerate() {
+        let b = k * every / sb;
         if b >= blocks || !(variance[b] < smooth_below) {
             out[m] = c[0];
             m += 1;
@@ -2481,3 +2524,9 @@ mod report;
 
 #[cfg(test)]
 mod tests;
+
+/// A length of `full` points at the sensor's resolution, counted on a profile folded by
+/// `fold` ([`DetectorConfig::fold`]): the same millimetres, at least one point.
+fn folded(full: usize, fold: usize) -> usize {
+    (full / fold).max(1)
+}

@@ -9,7 +9,7 @@
 //! `--scores` the quantiles of the score of right and wrong readings per family;
 //! `--only=NAME,NAME` restricts the table to those families; `--points=N` and `--fov=MM`
 //! sample the scan line as another sensor would (default 512 over 75 mm), `--max-width=MM`
-//! sets the detector's `max_width_mm`.
+//! sets the detector's `max_width_mm`, `--fold=K` its `fold` (1, 2 or 4).
 
 use acsm_core::detector::{DetectorConfig, Method};
 use acsm_lss::emulator::Section;
@@ -42,6 +42,11 @@ fn main() {
         evaluate_sampled(fam, cfg, first, profiles, sampling, keep)
     };
     let methods = [Method::Groove, Method::Gradient, Method::Report];
+    // The groove method's set-up (`--fold`; the others ignore it).
+    let groove = DetectorConfig {
+        fold: option("--fold=").map_or(1, |k| k as u32),
+        ..DetectorConfig::default()
+    };
     println!(
         "| family | groove | gradient | §3.2 rule | groove error median / 95th / max (mm) | groove wrong pick |"
     );
@@ -55,7 +60,7 @@ fn main() {
                     method,
                     max_width_mm: option("--max-width=")
                         .unwrap_or(DetectorConfig::default().max_width_mm),
-                    ..DetectorConfig::default()
+                    ..groove
                 };
                 evaluate(fam, &cfg, first, profiles, &|_| true)
             })
@@ -125,7 +130,7 @@ fn main() {
         .filter(|n| wanted(n))
     {
         let fam = Family::by_name(name).expect("a family");
-        let cfg = DetectorConfig::default();
+        let cfg = groove;
         let rate = |section: Section| {
             let f = evaluate(fam, &cfg, first, profiles, &|c| c.scan.section == section);
             format!("{:.1} % of {}", 100.0 * f.hit_rate(), f.profiles)

@@ -182,7 +182,7 @@ fn sosfilt_zi<'py>(
 #[pyfunction]
 #[pyo3(signature = (heights, spacing_mm, method=None, edge_factor=None, min_depth_sigma=None,
     min_score=None, min_depth_mm=None, min_width_mm=None, max_width_mm=None, spike_points=None,
-    min_floor_margin=None))]
+    min_floor_margin=None, fold=None))]
 #[allow(clippy::too_many_arguments)]
 fn detect_crack<'py>(
     py: Python<'py>,
@@ -197,6 +197,7 @@ fn detect_crack<'py>(
     max_width_mm: Option<f64>,
     spike_points: Option<u32>,
     min_floor_margin: Option<f64>,
+    fold: Option<u32>,
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
     let h: Vec<f32> = heights
         .as_slice()
@@ -232,6 +233,9 @@ fn detect_crack<'py>(
     }
     if let Some(k) = spike_points {
         cfg.spike_points = k;
+    }
+    if let Some(k) = fold {
+        cfg.fold = k;
     }
     match detect(&cfg, &h, spacing_mm).map_err(value_error)? {
         Detection::NoCrack(_) => Ok(None),

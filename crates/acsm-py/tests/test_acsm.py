@@ -134,6 +134,13 @@ def test_detector_on_numpy_profiles():
     assert abs(acsm.detect_crack(h, SPACING)["offset_mm"] - 5.0) <= 2 * SPACING
     with pytest.raises(ValueError, match="16"):
         acsm.detect_crack(np.zeros(4), SPACING)
+    # Folded (the means of 2 or 4 points): the same cracks, placed within a spacing or two.
+    for fold in (2, 4):
+        for seed, centre in enumerate(np.linspace(-30, 30, 13)):
+            c = acsm.detect_crack(profile(centre, seed=seed), SPACING, fold=fold)
+            assert c is not None and abs(c["offset_mm"] - centre) <= 2 * SPACING, (fold, c)
+    with pytest.raises(ValueError, match="fold"):
+        acsm.detect_crack(profile(0.0), SPACING, fold=3)
 
 
 def test_report_law_takes_the_listing_step():

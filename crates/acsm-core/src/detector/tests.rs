@@ -46,6 +46,7 @@ const GRADIENT: DetectorConfig = DetectorConfig {
     min_width_mm: 0.25,
     max_width_mm: 40.0,
     spike_points: 2,
+    fold: 1,
 };
 
 fn surface(s: &Surface, rng: &mut Rng) -> Vec<f32> {
@@ -581,6 +582,7 @@ fn any_input_returns_finite_readings() {
         |(len in MIN_POINTS..=MAX_POINTS,
           picks in proptest::collection::vec((0usize..40, -50.0f32..50.0), MAX_POINTS),
           method in 0u8..3,
+          fold in 0usize..3,
           spacing in 0.01f64..2.0)| {
         let h: Vec<f32> = picks[..len]
             .iter()
@@ -588,6 +590,7 @@ fn any_input_returns_finite_readings() {
             .collect();
         let cfg = DetectorConfig {
             method: [Method::Groove, Method::Gradient, Method::Report][method as usize],
+            fold: [1, 2, 4][fold],
             ..DetectorConfig::default()
         };
         match detect(&cfg, &h, spacing) {
@@ -659,6 +662,20 @@ fn bad_parameters_are_named_errors() {
                 ..DetectorConfig::default()
             },
             "spike_points",
+        ),
+        (
+            DetectorConfig {
+                fold: 3,
+                ..DetectorConfig::default()
+            },
+            "fold",
+        ),
+        (
+            DetectorConfig {
+                fold: 0,
+                ..DetectorConfig::default()
+            },
+            "fold",
         ),
     ] {
         match detect(&cfg, &h, SPACING) {
@@ -897,7 +914,7 @@ fn a_binder_floor_is_told_from_a_dense_texture() {
     let zero = [0f32; 512];
     let binder = |h: &[f32], scratch: &mut [f32]| {
         let q: Vec<f32> = h.iter().map(|v| -v).collect();
-        binder_floor(&q, &zero, [0..q.len(), 0..0], 0.0, scratch)
+        binder_floor(&q, &zero, [0..q.len(), 0..0], 0.0, scratch, 1)
     };
     let cases = 400;
     let stones = (0..cases)
@@ -973,7 +990,7 @@ fn a_smooth_band_is_left_out_of_the_background_and_nothing_else() {
     );
     let mut out = [0f32; MAX_POINTS / 4];
     // The texture alone: every 4th point.
-    assert_eq!(sample_off_smooth(&texture, &mut out), 128);
+    assert_eq!(sample_off_smooth(&texture, &mut out, 1), 128);
     assert!(
         out[..128]
             .iter()
@@ -986,7 +1003,7 @@ fn a_smooth_band_is_left_out_of_the_background_and_nothing_else() {
     for (i, v) in banded.iter_mut().enumerate().take(330).skip(150) {
         *v = 0.4 + 0.001 * (i % 3) as f32;
     }
-    let m = sample_off_smooth(&banded, &mut out);
+    let m = sample_off_smooth(&banded, &mut out, 1);
     assert_eq!(m, 128 - 5 * 8);
     let kept: Vec<f32> = (0..128)
         .filter(|&k| !(40..80).contains(&k))
@@ -996,9 +1013,9 @@ fn a_smooth_band_is_left_out_of_the_background_and_nothing_else() {
     // A smooth road (a quantised flat line) with a crack: nothing is left out.
     let mut road = vec![0f32; 512];
     cut_crack(&mut road, SPACING, 5.0, 6.0, 3.0);
-    assert_eq!(sample_off_smooth(&road, &mut out), 128);
+    assert_eq!(sample_off_smooth(&road, &mut out, 1), 128);
     // Two blocks: too few to tell smooth from usual.
-    assert_eq!(sample_off_smooth(&banded[150..214], &mut out), 16);
+    assert_eq!(sample_off_smooth(&banded[150..214], &mut out, 1), 16);
 }
 
 /// A forked crack, written here: two round-floored branches side by side, each a third of
@@ -1305,5 +1322,59 @@ proptest! {
             (fmu, fsd, kept) = (m, s, k);
         }
         prop_assert_eq!((mu.to_bits(), sd.to_bits()), (fmu.to_bits(), fsd.to_bits()));
+    }
+}
+
+/// Folded (`fold` 2 or 4: the groove method on the means of 2 or 4 points), cracks at least
+/// 2 mm wide and 6 RMS deep on the AR(1) texture are found and placed as at full resolution
+/// (within a full-resolution spacing of the centre for 95 % of them), and crack-free
+/// surfaces stay clear: the lengths the method counts in points are the same millimetres at
+/// any fold. (Here: all 200 found at every fold, within a spacing 200 / 197 / 194 at folds
+/// 1 / 2 / 4, false 0 / 0 / 2 of 200.)
+#[test]
+fn a_folded_profile_finds_and_places_cracks() {
+    for fold in [2, 4] {
+        let cfg = DetectorConfig {
+            fold,
+            ..DetectorConfig::default()
+        };
+        let mut rng = Rng(4000 + fold as u64);
+        let (mut found, mut placed, mut false_cracks, cases) = (0, 0, 0, 200);
+        for _ in 0..cases {
+            let sigma = 0.05 + 0.25 * rng.uniform();
+            let mut h = surface(
+                &Surface {
+                    corr_mm: 1.0 + 3.0 * rng.uniform(),
+                    ..base(sigma)
+                },
+                &mut rng,
+            );
+            if detect(&cfg, &h, SPACING).unwrap().crack().is_some() {
+                false_cracks += 1;
+            }
+            let (centre, width) = (-25.0 + 50.0 * rng.uniform(), 2.0 + 10.0 * rng.uniform());
+            cut_crack(
+                &mut h,
+                SPACING,
+                centre,
+                width,
+                6.0 * sigma + 2.0 * rng.uniform(),
+            );
+            if let Some(c) = detect(&cfg, &h, SPACING).unwrap().crack() {
+                if (c.offset_mm - centre).abs() <= 0.5 * width {
+                    found += 1;
+                    placed += ((c.offset_mm - centre).abs() <= SPACING) as usize;
+                }
+            }
+        }
+        eprintln!(
+            "fold {fold}: {found} of {cases} found, {placed} within a spacing, {false_cracks} false"
+        );
+        assert!(found >= cases * 97 / 100, "fold {fold}: {found} found");
+        assert!(placed >= found * 95 / 100, "fold {fold}: {placed} placed");
+        assert!(
+            false_cracks <= cases / 100,
+            "fold {fold}: {false_cracks} false"
+        );
     }
 }

@@ -94,6 +94,7 @@ def detect_crack(
     max_width_mm: Optional[float] = None,
     spike_points: Optional[int] = None,
     min_floor_margin: Optional[float] = None,
+    fold: Optional[int] = None,
 ) -> Optional[Crack]:
     """The LSS crack detector on one profile; None for no crack.
 
@@ -112,7 +113,9 @@ def detect_crack(
     the texture shows elsewhere. A groove one of a row of like grooves (three or more: a
     concrete road's tining) is no crack, and nor is either of two like grooves alone in
     view (as wide and as deep as each other, far apart, standing far out of the road
-    between them), which no one profile tells from a tine and a crack.
+    between them), which no one profile tells from a tine and a crack. `fold` (1, 2 or 4,
+    default 1): the groove method looks at the means of that many points, a half or a
+    quarter of its work for a coarser look (its lengths in points are the same millimetres).
     """
 
 class ReportLaw:
