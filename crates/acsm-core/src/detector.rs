@@ -418,13 +418,16 @@ pub fn detect_with(
             // single points).
             // Folded (`fold`): the groove method looks at the means of `fold` points, a
             // profile of n / fold at fold × the spacing (a profile too short to fold is
-            // taken whole), its spikes counted on it.
+            // taken whole), its spikes counted on it. The last n mod fold points are left
+            // out, so the folded profile's centre lies `shift` before the view's: its
+            // offsets are moved back by it.
             let fold = if n / cfg.fold as usize >= MIN_POINTS {
                 cfg.fold as usize
             } else {
                 1
             };
             let (qn, qs) = (n / fold, spacing_mm * fold as f64);
+            let shift = (n - fold * qn) as f64 * 0.5 * spacing_mm;
             let found = if fold > 1 {
                 for k in 0..qn {
                     h[k] = h[fold * k..fold * k + fold].iter().sum::<f32>() / fold as f32;
@@ -434,7 +437,20 @@ pub fn detect_with(
                     fold: fold as u32,
                     ..*cfg
                 };
-                groove(&folded_cfg, &mut h[..qn], work, qs)
+                let moved = |c: CrackReading| CrackReading {
+                    offset_mm: c.offset_mm - shift,
+                    ..c
+                };
+                match groove(&folded_cfg, &mut h[..qn], work, qs) {
+                    Detection::Crack(c) => Detection::Crack(moved(c)),
+                    Detection::NoCrack(NoCrack::Twins { reading, twin }) => {
+                        Detection::NoCrack(NoCrack::Twins {
+                            reading: moved(reading),
+                            twin: moved(twin),
+                        })
+                    }
+                    d => d,
+                }
             } else {
                 groove(&DetectorConfig { fold: 1, ..*cfg }, h, work, spacing_mm)
             };
@@ -465,8 +481,8 @@ pub fn detect_with(
             let q = &h[..qn];
             let in_a_row = |e: &CrackReading| {
                 let at = |mm: f64| {
-                    libm::round(mm / qs + 0.5 * (qn - 1) as f64).clamp(0.0, (qn - 1) as f64)
-                        as usize
+                    libm::round((mm + shift) / qs + 0.5 * (qn - 1) as f64)
+                        .clamp(0.0, (qn - 1) as f64) as usize
                 };
                 let (lo, hi) = (
                     at(e.offset_mm - 0.5 * e.width_mm),

@@ -1378,3 +1378,38 @@ fn a_folded_profile_finds_and_places_cracks() {
         );
     }
 }
+
+/// A profile whose length is no multiple of the fold is folded from its first point, its
+/// last few left out: the offsets are moved back by the half of them, so a box crack on a
+/// flat road reads within half a point of where the unfolded detector reads it, at every
+/// length (without the move, up to 1.5 points off at fold 4).
+#[test]
+fn a_folded_profile_of_any_length_reads_true_offsets() {
+    for n in [509, 510, 511, 512] {
+        for centre in [-20.0, 3.3, 17.0] {
+            let mut h: Vec<f32> = (0..n)
+                .map(|i| (((i * 7919) % 13) as f32 - 6.0) * 0.005)
+                .collect();
+            cut_crack(&mut h, SPACING, centre, 6.0, 3.0);
+            let at = |fold| {
+                let cfg = DetectorConfig {
+                    fold,
+                    ..DetectorConfig::default()
+                };
+                detect(&cfg, &h, SPACING)
+                    .unwrap()
+                    .crack()
+                    .expect("the crack")
+                    .offset_mm
+            };
+            let full = at(1);
+            for fold in [2, 4] {
+                assert!(
+                    (at(fold) - full).abs() <= 0.5 * SPACING,
+                    "{n} points, fold {fold}: {} against {full} (centre {centre})",
+                    at(fold)
+                );
+            }
+        }
+    }
+}
