@@ -50,6 +50,8 @@ def test_the_sign_of_the_offset_follows_the_side():
         {"spike_points": 9},
         {"min_floor_margin": -0.1},
         {"min_floor_margin": float("nan")},
+        {"fold": 3},
+        {"fold": 0},
         {"method": "hough"},
     ],
 )
