@@ -426,8 +426,16 @@ pub fn detect_with(
             } else {
                 1
             };
-            let (qn, qs) = (n / fold, spacing_mm * fold as f64);
-            let shift = (n - fold * qn) as f64 * 0.5 * spacing_mm;
+            let (qn, qs) = if fold > 1 {
+                (n / fold, spacing_mm * fold as f64)
+            } else {
+                (n, spacing_mm)
+            };
+            let shift = if fold > 1 {
+                (n - fold * qn) as f64 * 0.5 * spacing_mm
+            } else {
+                0.0
+            };
             let found = if fold > 1 {
                 for k in 0..qn {
                     h[k] = h[fold * k..fold * k + fold].iter().sum::<f32>() / fold as f32;
@@ -451,7 +459,10 @@ pub fn detect_with(
                     }
                     d => d,
                 }
+            } else if cfg.fold == 1 {
+                groove(cfg, h, work, spacing_mm)
             } else {
+                // Too short to fold.
                 groove(&DetectorConfig { fold: 1, ..*cfg }, h, work, spacing_mm)
             };
             // A weak reading (a score under SECOND_OPINION, a confidence under 0.85) gets a
@@ -1333,6 +1344,7 @@ fn binder_floor(
     );
     // Each gap's deepest point; the shallowest and the deepest of them.
     let mid = (q.len() - 1) as f32 * 0.5;
+    let binder_run = folded(BINDER_RUN, fold);
     let (mut runs, mut lowest, mut highest) = (0, f32::INFINITY, f32::NEG_INFINITY);
     for r in road {
         let (mut len, mut deepest) = (0, f32::NEG_INFINITY);
@@ -1348,7 +1360,7 @@ fn binder_floor(
                 deepest = deepest.max(x);
                 continue;
             }
-            if len >= folded(BINDER_RUN, fold) {
+            if len >= binder_run {
                 runs += 1;
                 lowest = lowest.min(deepest);
                 highest = highest.max(deepest);
@@ -2114,7 +2126,17 @@ const STEP_BLOCK: usize = 16;
 /// mean between two blocks of [`STEP_BLOCK`] points of more than 1 mm and 6 times the mean
 /// jump — as the first point after the step and the jump, else None.
 fn step_in(v: &[f32], fold: usize) -> Option<(usize, f32)> {
-    let b = folded(STEP_BLOCK, fold);
+    // The block's length a constant for each fold (its sum unrolled, its mean a product).
+    match fold {
+        1 => step_in_blocks::<STEP_BLOCK>(v),
+        2 => step_in_blocks::<{ STEP_BLOCK / 2 }>(v),
+        _ => step_in_blocks::<{ STEP_BLOCK / 4 }>(v),
+    }
+}
+
+/// [`step_in`] on blocks of `B` points.
+fn step_in_blocks<const B: usize>(v: &[f32]) -> Option<(usize, f32)> {
+    let b = B;
     let nb = v.len() / b;
     if nb < 3 {
         return None;
@@ -2237,14 +2259,24 @@ fn line_sse(q: &[f32], o: &[f32], range: core::ops::Range<usize>) -> (f64, usize
 /// how many were taken. A profile of fewer than three blocks is taken whole, and so is one
 /// whose median block is flat (a quantised smooth road: nothing is smoother than it).
 fn sample_off_smooth(q: &[f32], out: &mut [f32], fold: usize) -> usize {
+    // The same millimetres at each fold, as constants (the loops as the unfolded one's).
+    match fold {
+        1 => sample_blocks::<SMOOTH_BLOCK, 4>(q, out),
+        2 => sample_blocks::<{ SMOOTH_BLOCK / 2 }, 2>(q, out),
+        _ => sample_blocks::<{ SMOOTH_BLOCK / 4 }, 1>(q, out),
+    }
+}
+
+/// [`sample_off_smooth`] with blocks of `SB` points, every `EVERY`-th point taken.
+fn sample_blocks<const SB: usize, const EVERY: usize>(q: &[f32], out: &mut [f32]) -> usize {
+    // n / fold points in blocks of SMOOTH_BLOCK / fold: at most MAX_POINTS / SMOOTH_BLOCK.
     const MAX_BLOCKS: usize = MAX_POINTS / SMOOTH_BLOCK;
-    let sb = folded(SMOOTH_BLOCK, fold);
-    let blocks = q.len() / sb;
+    let blocks = q.len() / SB;
     let mut variance = [0f32; MAX_BLOCKS];
-    for (v, c) in variance.iter_mut().zip(q.chunks_exact(sb)) {
+    for (v, c) in variance.iter_mut().zip(q.chunks_exact(SB)) {
         let (s1, s2) = lane_sums(c);
-        let mean = s1 / sb as f32;
-        *v = (s2 / sb as f32 - mean * mean).max(0.0);
+        let mean = s1 / SB as f32;
+        *v = (s2 / SB as f32 - mean * mean).max(0.0);
     }
     // The median of at most 32 values. A flat median (a quantised smooth road) leaves
     // nothing smoother than it.
@@ -2254,9 +2286,8 @@ fn sample_off_smooth(q: &[f32], out: &mut [f32], fold: usize) -> usize {
         0.0
     };
     let mut m = 0;
-    let every = folded(4, fold);
-    for (k, c) in q.chunks_exact(every).enumerate() {
-        let b = k * every / sb;
+    for (k, c) in q.chunks_exact(EVERY).enumerate() {
+        let b = k * EVERY / SB;
         if b >= blocks || !(variance[b] < smooth_below) {
             out[m] = c[0];
             m += 1;
