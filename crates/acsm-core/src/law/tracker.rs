@@ -119,12 +119,6 @@ pub struct TrackerStep {
 pub struct PathTracker {
     cfg: TrackerConfig,
     points: [Point; CAPACITY],
-    /// The same points in `f32`, and whether each is within
-    /// [`F32_TRUSTED_MM`](crate::geometry::F32_TRUSTED_MM): converted once when a point is
-    /// sensed, not again for every projection onto the memory (on the Cortex-M4F each
-    /// conversion and comparison of an `f64` is a library call; the same values, issue #15).
-    points_f32: [(f32, f32); CAPACITY],
-    trusted: [bool; CAPACITY],
     /// Index of the oldest point and the number stored.
     head: usize,
     len: usize,
@@ -156,8 +150,6 @@ impl PathTracker {
         Self {
             cfg,
             points: [Point::zeros(); CAPACITY],
-            points_f32: [(0.0, 0.0); CAPACITY],
-            trusted: [true; CAPACITY],
             head: 0,
             len: 0,
             extension_rad: start.heading_rad,
@@ -190,24 +182,14 @@ impl PathTracker {
         self.points[(self.head + k) % CAPACITY]
     }
 
-    /// The point `k` in `f32` and whether it is trusted there ([`Self::points_f32`]).
-    fn point_f32(&self, k: usize) -> ((f32, f32), bool) {
-        let i = (self.head + k) % CAPACITY;
-        (self.points_f32[i], self.trusted[i])
-    }
-
     fn push(&mut self, p: Point) {
-        let i = if self.len == CAPACITY {
-            let i = self.head;
+        if self.len == CAPACITY {
+            self.points[self.head] = p;
             self.head = (self.head + 1) % CAPACITY;
-            i
         } else {
+            self.points[(self.head + self.len) % CAPACITY] = p;
             self.len += 1;
-            (self.head + self.len - 1) % CAPACITY
-        };
-        self.points[i] = p;
-        self.points_f32[i] = (p.x as f32, p.y as f32);
-        self.trusted[i] = f32_trusted(p);
+        }
     }
 
     /// The offset of the last crack reading (its sign is the side a lost crack went to).
@@ -512,18 +494,19 @@ impl PathTracker {
         let mut dist = [f32::INFINITY; CAPACITY];
         let mut least = f32::INFINITY;
         for k in start..self.len {
-            let (af, a_trusted) = self.point_f32(k);
+            let a = self.point(k);
+            let af = f(a);
             let d = if k + 1 < self.len {
-                let (bf, b_trusted) = self.point_f32(k + 1);
-                if !a_trusted || !b_trusted {
+                let b = self.point(k + 1);
+                if !f32_trusted(a) || !f32_trusted(b) {
                     return all;
                 }
-                let ab = (bf.0 - af.0, bf.1 - af.1);
+                let ab = (b.x as f32 - af.0, b.y as f32 - af.1);
                 let l2 = (ab.0 * ab.0 + ab.1 * ab.1).max(1e-12);
                 segment_distance_f32(pf, af, ab, l2, true, true)
             } else {
                 // The extension ray from the newest point (a unit direction).
-                if !a_trusted {
+                if !f32_trusted(a) {
                     return all;
                 }
                 segment_distance_f32(pf, af, f(self.extension()), 1.0, true, false)
