@@ -426,15 +426,15 @@ pub fn detect_with(
             } else {
                 1
             };
-            let (qn, qs) = if fold > 1 {
-                (n / fold, spacing_mm * fold as f64)
+            let (qn, qs, shift) = if fold > 1 {
+                let qn = n / fold;
+                (
+                    qn,
+                    spacing_mm * fold as f64,
+                    (n - fold * qn) as f64 * 0.5 * spacing_mm,
+                )
             } else {
-                (n, spacing_mm)
-            };
-            let shift = if fold > 1 {
-                (n - fold * qn) as f64 * 0.5 * spacing_mm
-            } else {
-                0.0
+                (n, spacing_mm, 0.0)
             };
             let found = if fold > 1 {
                 for k in 0..qn {
@@ -1753,6 +1753,8 @@ fn below_the_floor(
         return true;
     }
     let n = q.len();
+    let fold = cfg.fold as usize;
+    let (floor_road, step_block) = (folded(FLOOR_ROAD, fold), folded(STEP_BLOCK, fold));
     let half = (hi - lo) / 2 + 1;
     // Not road: the crack ± half its width, and `notch` (a forked crack's other branch).
     let (ex_lo, ex_hi) = (
@@ -1764,13 +1766,13 @@ fn below_the_floor(
         // The step lies within a block of `s`: a block's guard keeps the other level out.
         let (own, other) = if lo + hi < 2 * s {
             (
-                (0, s.saturating_sub(folded(STEP_BLOCK, cfg.fold as usize))),
-                ((s + folded(STEP_BLOCK, cfg.fold as usize)).min(n), n),
+                (0, s.saturating_sub(step_block)),
+                ((s + step_block).min(n), n),
             )
         } else {
             (
-                ((s + folded(STEP_BLOCK, cfg.fold as usize)).min(n), n),
-                (0, s.saturating_sub(folded(STEP_BLOCK, cfg.fold as usize))),
+                ((s + step_block).min(n), n),
+                (0, s.saturating_sub(step_block)),
             )
         };
         let own_road = [
@@ -1783,14 +1785,14 @@ fn below_the_floor(
         // higher than the texture's relief, and the whole road judges.
         let mut relief = 0f32;
         for part in [own_road, [other.0..other.1, 0..0]] {
-            if part[0].len() + part[1].len() >= folded(FLOOR_ROAD, cfg.fold as usize) {
+            if part[0].len() + part[1].len() >= floor_road {
                 let (m, min, max) = road_values(q, o, part, 0.0, scratch);
                 let (tops, floor) = quantiles(&scratch[..m], min, max);
                 relief = relief.max(floor - tops);
             }
         }
         if jump > 2.0 * relief {
-            if kept < folded(FLOOR_ROAD, cfg.fold as usize) {
+            if kept < floor_road {
                 // The crack's own level is too short to judge from (between a pothole's
                 // edge and the end of the view): no judgement.
                 return true;
@@ -1799,7 +1801,7 @@ fn below_the_floor(
         }
     }
     let road = [a..ex_lo.clamp(a, b), ex_hi.clamp(a, b)..b];
-    if road[0].len() + road[1].len() < folded(FLOOR_ROAD, cfg.fold as usize) {
+    if road[0].len() + road[1].len() < floor_road {
         // Too little road to judge from.
         return true;
     }
@@ -1824,9 +1826,7 @@ fn below_the_floor(
     // side to the other: a roll tilts the binder as much as the tops, a coarse texture's
     // stones tilt only the tops. With one side only, the tilt levels the floor if it exceeds
     // the road's own relief.
-    let levelled_frame = if road[0].len() >= folded(FLOOR_ROAD, cfg.fold as usize)
-        && road[1].len() >= folded(FLOOR_ROAD, cfg.fold as usize)
-    {
+    let levelled_frame = if road[0].len() >= floor_road && road[1].len() >= floor_road {
         let side_floor = |r: core::ops::Range<usize>, t: f32, scratch: &mut [f32]| {
             let (m, min, max) = road_values(q, o, [r, 0..0], t, scratch);
             quantiles(&scratch[..m], min, max).1
@@ -2136,14 +2136,14 @@ fn step_in(v: &[f32], fold: usize) -> Option<(usize, f32)> {
 
 /// [`step_in`] on blocks of `B` points.
 fn step_in_blocks<const B: usize>(v: &[f32]) -> Option<(usize, f32)> {
-    let b = B;
-    let nb = v.len() / b;
+    let nb = v.len() / B;
     if nb < 3 {
         return None;
     }
-    let mut means = [0f32; MAX_POINTS / 4];
-    for (m, c) in means.iter_mut().zip(v.chunks_exact(b)) {
-        *m = c.iter().sum::<f32>() * (1.0 / b as f32);
+    // n / fold points in blocks of STEP_BLOCK / fold: at most MAX_POINTS / STEP_BLOCK.
+    let mut means = [0f32; MAX_POINTS / STEP_BLOCK];
+    for (m, c) in means.iter_mut().zip(v.chunks_exact(B)) {
+        *m = c.iter().sum::<f32>() * (1.0 / B as f32);
     }
     let (mut sum, mut top, mut at) = (0f32, 0f32, 0usize);
     for k in 0..nb - 1 {
@@ -2153,7 +2153,7 @@ fn step_in_blocks<const B: usize>(v: &[f32]) -> Option<(usize, f32)> {
             (top, at) = (jump, k);
         }
     }
-    (top > 1.0 && top > 6.0 * sum / (nb - 1) as f32).then_some(((at + 1) * b, top))
+    (top > 1.0 && top > 6.0 * sum / (nb - 1) as f32).then_some(((at + 1) * B, top))
 }
 
 /// The least-squares slope (per point) of `v` when it tilts by more than 1 mm over the
