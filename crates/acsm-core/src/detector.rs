@@ -9,7 +9,10 @@
 //! morphology:
 //!
 //! 1. dropped points (NaN, ±inf, or heights beyond ±[`MAX_HEIGHT_MM`]) are bridged by linear
-//!    interpolation; a profile with fewer than half its points valid is "no crack";
+//!    interpolation; a profile with fewer than half its points valid is "no crack"; another
+//!    sensor's profile is looked at on the [`REFERENCE_POINTS`] its rules were set on
+//!    (resampled over the same view, folded from twice them, or a half or a quarter of them
+//!    taken as a fold of the reference);
 //! 2. spikes — runs of up to `spike_points` points, up or down — are removed by an opening
 //!    and a closing with a flat element just wider than the run (two adjacent outliers are no
 //!    longer a confident crack);
@@ -397,8 +400,8 @@ pub fn detect_with(
         return Err(ProfileError::Spacing(spacing_mm));
     }
     cfg.check()?;
-    let Scratch { h, work } = scratch;
-    let h = &mut h[..n];
+    let Scratch { h: h_all, work } = scratch;
+    let h = &mut h_all[..n];
     let valid = bridge(heights_mm, h);
     let needed = n.div_ceil(2);
     if valid < needed {
@@ -421,28 +424,42 @@ pub fn detect_with(
             // taken whole), its spikes counted on it. The last n mod fold points are left
             // out, so the folded profile's centre lies `shift` before the view's: its
             // offsets are moved back by it.
-            let fold = if n / cfg.fold as usize >= MIN_POINTS {
-                cfg.fold as usize
+            // At the reference spacing (a sensor of other points or view: its profile
+            // resampled first, see [`resampled_points`]), then folded.
+            let rn = resampled_points(n);
+            let r_spacing = if rn == n {
+                spacing_mm
             } else {
-                1
+                (n - 1) as f64 * spacing_mm / (rn - 1) as f64
             };
+            let spike_points = if rn != n {
+                let src = &mut work.orig[..n];
+                src.copy_from_slice(&h_all[..n]);
+                resample(src, &mut h_all[..rn]);
+                // The same millimetres of spike (at least a point where there were any).
+                libm::ceil(cfg.spike_points as f64 * spacing_mm / r_spacing - 1e-6) as u32
+            } else {
+                cfg.spike_points
+            };
+            let h = &mut h_all[..rn];
+            let (fold, lengths) = look(rn, cfg.fold);
             let (qn, qs, shift) = if fold > 1 {
-                let qn = n / fold;
+                let qn = rn / fold;
                 (
                     qn,
-                    spacing_mm * fold as f64,
-                    (n - fold * qn) as f64 * 0.5 * spacing_mm,
+                    r_spacing * fold as f64,
+                    (rn - fold * qn) as f64 * 0.5 * r_spacing,
                 )
             } else {
-                (n, spacing_mm, 0.0)
+                (rn, r_spacing, 0.0)
             };
             let found = if fold > 1 {
                 for k in 0..qn {
                     h[k] = h[fold * k..fold * k + fold].iter().sum::<f32>() / fold as f32;
                 }
                 let folded_cfg = DetectorConfig {
-                    spike_points: cfg.spike_points.div_ceil(fold as u32),
-                    fold: fold as u32,
+                    spike_points: spike_points.div_ceil(fold as u32),
+                    fold: lengths as u32,
                     ..*cfg
                 };
                 let moved = |c: CrackReading| CrackReading {
@@ -459,11 +476,17 @@ pub fn detect_with(
                     }
                     d => d,
                 }
-            } else if cfg.fold == 1 {
-                groove(cfg, h, work, spacing_mm)
             } else {
-                // Too short to fold.
-                groove(&DetectorConfig { fold: 1, ..*cfg }, h, work, spacing_mm)
+                groove(
+                    &DetectorConfig {
+                        fold: lengths as u32,
+                        spike_points,
+                        ..*cfg
+                    },
+                    h,
+                    work,
+                    qs,
+                )
             };
             // A weak reading (a score under SECOND_OPINION, a confidence under 0.85) gets a
             // second opinion too: a texture valley that just passes can stand beside a real
@@ -2571,6 +2594,120 @@ mod report;
 
 #[cfg(test)]
 mod tests;
+
+/// The points of the profiles the groove method's rules and constants were set on: the LSS's
+/// 512 across its field of view (SPEC §3.1; `acsm_lss::ScanConfig`'s default).
+pub const REFERENCE_POINTS: usize = 512;
+
+/// The points the groove method looks at a profile of `n` points on, end to end over the
+/// same view: [`REFERENCE_POINTS`], or the profile's own when it has them, twice them, or a
+/// half or a quarter of them (within 1 %, see [`look`]: twice the points it folds by 2, and
+/// a half or a quarter it looks at as the reference folded by 2 or 4 — the means of 2 or 4
+/// of its points are what a coarser sensor's spot sees).
+///
+/// Why (issue #16): its rules count points — the despiking's element, the step test's
+/// blocks, the smooth blocks, the binder's runs, the floor test's road — and so does every
+/// level's statistics (how many notches of a width it measures the texture on). Measured on
+/// the families (`detector_families -- 400 1 --points=N`, and held out from seed 1001),
+/// another sensor's 384, 640 or 768 points over the same 75 mm read 3–4.5 % false cracks on
+/// crack-free dense-graded asphalt and up to 3.8 % on two outliers (1 % and 0.5–0.8 % at
+/// 512), and at 128 points found 29–31 % of the cracks beside a pothole step (94 % at 512);
+/// resampled to 512, 1.0–1.2 %, 0.5–1.2 % and 88 %. The same 512 points over a view of 50,
+/// 100 or 150 mm do not need it (`--fov=MM`): there the points' rules carry over, and a
+/// profile resampled to the reference spacing instead read more false cracks, not fewer
+/// (dense-graded at 100 mm 0.2 → 3.2 %).
+fn resampled_points(n: usize) -> usize {
+    // (n − 1)·k within 1 % of the reference's 511 intervals, k = ½, 1, 2, 4 — in integers,
+    // doubled (on the Cortex-M4F an f64 comparison is a library call, issue #15).
+    let reference = 200 * (REFERENCE_POINTS - 1);
+    if [1, 2, 4, 8].iter().any(|&k2| {
+        let d = (n - 1) * k2;
+        99 * d <= reference && reference <= 101 * d
+    }) {
+        n
+    } else {
+        REFERENCE_POINTS
+    }
+}
+
+/// `src` onto `out`'s points, end to end. Onto fewer points each output point is the mean
+/// over its own cell (as wide as the output's spacing; cut at the view's ends) of the
+/// profile as the sensor saw it — every point the height over its own cell, as a spot
+/// sees it — so the heights' integral is kept; onto more, the mean over its cell of the
+/// line through the profile's points, exact on a level and on a line. Bounded work: each
+/// output point reads the input points its cell overlaps.
+fn resample(src: &[f32], out: &mut [f32]) {
+    let (n, m) = (src.len(), out.len());
+    // Input points per output point.
+    let c = (n - 1) as f32 / (m - 1) as f32;
+    if c > 1.0 {
+        let end = n as f32 - 0.5;
+        for (j, o) in out.iter_mut().enumerate() {
+            let u = j as f32 * c;
+            let (lo, hi) = ((u - 0.5 * c).max(-0.5), (u + 0.5 * c).min(end));
+            let k0 = ((lo + 0.5) as usize).min(n - 1);
+            let k1 = ((hi + 0.5) as usize).min(n - 1);
+            let mut acc = 0f32;
+            for (k, &v) in src.iter().enumerate().take(k1 + 1).skip(k0) {
+                let w = hi.min(k as f32 + 0.5) - lo.max(k as f32 - 0.5);
+                if w > 0.0 {
+                    acc += v * w;
+                }
+            }
+            *o = acc / (hi - lo);
+        }
+        return;
+    }
+    let last = (n - 1) as f32;
+    let at = |x: f32| {
+        let k = (x as usize).min(n - 2);
+        src[k] + (src[k + 1] - src[k]) * (x - k as f32)
+    };
+    for (j, o) in out.iter_mut().enumerate() {
+        let u = j as f32 * c;
+        let (lo, hi) = ((u - 0.5 * c).max(0.0), (u + 0.5 * c).min(last));
+        let mut acc = 0f32;
+        for k in (lo as usize)..=(hi as usize).min(n - 2) {
+            let (a, b) = (lo.max(k as f32), hi.min((k + 1) as f32));
+            if b > a {
+                acc += 0.5 * (at(a) + at(b)) * (b - a);
+            }
+        }
+        *o = if hi > lo {
+            acc / (hi - lo)
+        } else {
+            at(u.min(last))
+        };
+    }
+}
+
+/// How the groove method looks at `n` points ([`resampled_points`]) with
+/// [`DetectorConfig::fold`] `fold`: how many points it folds into one (fewer where the
+/// profile would be folded under [`MIN_POINTS`]), and the fold its lengths in points are
+/// counted at ([`folded`]: 1, 2 or 4 — [`REFERENCE_POINTS`] over the folded profile's, to
+/// the nearest of them).
+fn look(n: usize, fold: u32) -> (usize, usize) {
+    // Twice the reference's points: folded by 2 first (the exact mean of each pair).
+    let finer = if n > REFERENCE_POINTS + REFERENCE_POINTS / 2 {
+        2
+    } else {
+        1
+    };
+    let mut points = finer * fold as usize;
+    while points > 1 && n / points < MIN_POINTS {
+        points /= 2;
+    }
+    // 511 / (intervals) under √2 or 2√2, squared, in integers.
+    let (reference, intervals) = ((REFERENCE_POINTS - 1).pow(2), (n / points - 1).pow(2));
+    let lengths = if reference < 2 * intervals {
+        1
+    } else if reference < 8 * intervals {
+        2
+    } else {
+        4
+    };
+    (points, lengths)
+}
 
 /// A length of `full` points at the sensor's resolution, counted on a profile folded by
 /// `fold` ([`DetectorConfig::fold`]): the same millimetres, at least one point.

@@ -129,6 +129,70 @@ fn rates_hold_at_half_and_twice_the_sampling() {
     }
 }
 
+/// Another sensor's points over the same 75 mm: the detector looks at them on the
+/// reference's 512 (resampled, or folded from twice them), so its rules span what they were
+/// set on. Measured on these seeds (session 19), pooled over 384, 640 and 768 points:
+/// two-outlier profiles 21 false of 600 before (3.5 %), 8 after; crack-free dense-graded 12
+/// before, 8 after; cracks beside a pothole step at 128 points 35 % found before, 89 % after.
+#[test]
+fn another_sensors_points_read_as_the_references() {
+    let (mut outliers, mut dense_graded, mut profiles) = (0usize, 0usize, 0usize);
+    for points in [384, 640, 768] {
+        let sampling = Sampling {
+            points,
+            fov_mm: 75.0,
+        };
+        let at = |name: &str| {
+            let fam = Family::by_name(name).expect("a family");
+            evaluate_sampled(
+                fam,
+                &DetectorConfig::default(),
+                FIRST,
+                PROFILES,
+                sampling,
+                |_| true,
+            )
+        };
+        let f = at("two-outliers");
+        outliers += f.false_cracks;
+        profiles += f.profiles;
+        dense_graded += at("none-dense-graded").false_cracks;
+        let v = at("v-dense");
+        assert!(
+            v.hit_rate() >= 0.93,
+            "v-dense at {points}: {:.3}",
+            v.hit_rate()
+        );
+    }
+    let share = |k: usize| k as f64 / profiles as f64;
+    assert!(
+        share(outliers) <= 0.02,
+        "two outliers: {outliers} of {profiles}"
+    );
+    assert!(
+        share(dense_graded) <= 0.0175,
+        "dense-graded: {dense_graded} of {profiles}"
+    );
+    let coarse = Sampling {
+        points: 128,
+        fov_mm: 75.0,
+    };
+    let fam = Family::by_name("pothole-step").expect("a family");
+    let f = evaluate_sampled(
+        fam,
+        &DetectorConfig::default(),
+        FIRST,
+        PROFILES,
+        coarse,
+        |_| true,
+    );
+    assert!(
+        f.hit_rate() >= 0.80,
+        "pothole-step at 128: {:.3}",
+        f.hit_rate()
+    );
+}
+
 /// Each sensor effect alone, and each with probability ½.
 #[test]
 fn sensor_effects_are_survived() {

@@ -1413,3 +1413,70 @@ fn a_folded_profile_of_any_length_reads_true_offsets() {
         }
     }
 }
+
+/// Resampling onto the reference's points keeps a level either way; onto more points a
+/// line too, where a point's cell lies inside the profile (at the ends the view cuts the
+/// cell); onto fewer, the heights' integral (each point the height over its own cell).
+#[test]
+fn resampling_keeps_a_level_a_line_and_the_integral() {
+    let m = super::REFERENCE_POINTS;
+    for n in [16usize, 128, 384, 500, 530, 640, 768, 1000, 1024] {
+        let c = (n - 1) as f32 / (m - 1) as f32;
+        let mut out = vec![0f32; m];
+        super::resample(&vec![-2.5f32; n], &mut out);
+        assert!(out.iter().all(|&v| (v + 2.5).abs() < 1e-5), "{n}: a level");
+        if c < 1.0 {
+            let line: Vec<f32> = (0..n).map(|i| 0.3 - 0.01 * i as f32).collect();
+            super::resample(&line, &mut out);
+            for (j, &v) in out.iter().enumerate() {
+                let u = j as f32 * c;
+                if u - 0.5 * c >= 0.0 && u + 0.5 * c <= (n - 1) as f32 {
+                    let want = 0.3 - 0.01 * u;
+                    assert!((v - want).abs() < 1e-4, "{n}: point {j} {v} against {want}");
+                }
+            }
+        } else {
+            let wavy: Vec<f32> = (0..n).map(|i| ((i * 37) % 11) as f32 - 5.0).collect();
+            super::resample(&wavy, &mut out);
+            // Each output cell's width: c, cut to [-½, n − ½] at the ends.
+            let integral: f64 = out
+                .iter()
+                .enumerate()
+                .map(|(j, &v)| {
+                    let u = j as f64 * c as f64;
+                    let w =
+                        (u + 0.5 * c as f64).min(n as f64 - 0.5) - (u - 0.5 * c as f64).max(-0.5);
+                    v as f64 * w
+                })
+                .sum();
+            let want: f64 = wavy.iter().map(|&v| v as f64).sum();
+            assert!(
+                (integral - want).abs() < 1e-2,
+                "{n}: {integral} against {want}"
+            );
+        }
+    }
+}
+
+/// Another sensor's points over the same view — coarser, finer, or not a power of two of
+/// the reference's — read a crack where it is and as wide as it is (the reading is mapped
+/// back from the grid the detector looks at, [`super::resampled_points`]).
+#[test]
+fn another_sensors_points_read_the_crack_where_it_is() {
+    for n in [128usize, 256, 384, 512, 640, 768, 1023, 1024] {
+        let sp = 75.0 / (n - 1) as f64;
+        let h: Vec<f32> = (0..n)
+            .map(|i| {
+                let x = (i as f64 - 0.5 * (n - 1) as f64) * sp;
+                // A faint texture at a fixed wavelength in millimetres, and the crack.
+                let t = 0.05 * (libm::sin(2.1 * x) + libm::sin(5.3 * x + 1.0)) as f32;
+                t - if (x - 7.0).abs() < 3.0 { 5.0 } else { 0.0 }
+            })
+            .collect();
+        let d = detect(&DetectorConfig::default(), &h, sp).unwrap();
+        let c = d.crack().unwrap_or_else(|| panic!("{n}: {d:?}"));
+        assert!((c.offset_mm - 7.0).abs() < 0.3, "{n}: {c:?}");
+        assert!((c.width_mm - 6.0).abs() < 0.6, "{n}: {c:?}");
+        assert!((c.depth_mm - 5.0).abs() < 0.3, "{n}: {c:?}");
+    }
+}

@@ -106,7 +106,10 @@ def detect_crack(
     morphological top-hat and a multi-scale notch, issue #16), "gradient" (per-point edges,
     before issue #16) and "report" (§3.2's rule as written). Every parameter is checked:
     ValueError names the one out of range. Runs of up to `spike_points` (default 4) points
-    are spikes: a crack must be wider (0.73 mm at 512 points over 75 mm). A groove reading's
+    are spikes: a crack must be wider (0.73 mm at 512 points over 75 mm). The groove method
+    looks at any other number of points on 512 over the same view (resampled; twice them
+    folded by 2; a half or a quarter of them as 512 folded by 2 or 4), its spikes counted in
+    the same millimetres. A groove reading's
     deepest point lies below the road's floor — the level only the deepest 5 % of the rest of
     the profile reach — by `min_floor_margin` (default 0.2, 0 = off) of the road's 5–95 %
     height range: a gap between two stones of a coarse texture reaches only the binder that
