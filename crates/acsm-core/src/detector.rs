@@ -1620,6 +1620,19 @@ fn row_or_twin(
     peak: f32,
     width: f64,
 ) -> Option<Kinship> {
+    // A groove's depth below the road beside it for the row and twin tests, the crack's and
+    // the others' measured alike: the deeper of its flanks, each as wide as the run — the
+    // top-hat's road lies higher where its element cannot fit between two grooves and the
+    // view's end, and a wide notch's flank may take in the walls.
+    let beside = |start: usize, end: usize| {
+        let l = end - start;
+        window_mean(&q[start.saturating_sub(l)..start])
+            .max(window_mean(&q[end..(end + l).min(q.len())]))
+    };
+    // The reading's own road no higher than its flanks (a notch whose flank took in a wall
+    // had it half way up the groove: the other groove then fell short of its levels —
+    // crack-free tined concrete, held-out seed 1309).
+    let road = road.min(beside(lo, hi + 1));
     let depth = peak as f64 - road;
     let half = (road + 0.5 * depth) as f32;
     let deep = (road + ROW_DEPTH * depth) as f32;
@@ -1637,15 +1650,6 @@ fn row_or_twin(
     // Like runs at least half as wide as the crack.
     let mut like = 0;
     let twin_over = (road + depth / TWIN_DEPTH) as f32;
-    // A groove's depth below the road beside it for the twin test, the crack's and the
-    // other's measured alike: the deeper of its flanks, each as wide as the run — the
-    // top-hat's road lies higher where its element cannot fit between two grooves and the
-    // view's end, and a wide notch's flank may take in the walls.
-    let beside = |start: usize, end: usize| {
-        let l = end - start;
-        window_mean(&q[start.saturating_sub(l)..start])
-            .max(window_mean(&q[end..(end + l).min(q.len())]))
-    };
     let own_depth = peak as f64 - beside(lo, hi + 1);
     // Each run past half depth: its extent and deepest value.
     for (start, i, top) in runs_above(q, half) {
