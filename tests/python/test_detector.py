@@ -94,3 +94,21 @@ def test_a_gap_between_stones_is_no_crack_unless_the_floor_test_is_off(stones, r
     h[np.abs(x - gap) < 2.0] = -3.0
     c = acsm.detect_crack(h, SPACING)
     assert c is not None and abs(c["offset_mm"] - gap) < 1.0
+
+
+@pytest.mark.parametrize("points", [128, 256, 384, 640, 768, 1000, 1023, 1024])
+def test_another_sensors_points_read_the_groove_where_it_is(points):
+    """Any count of points over the same 75 mm: the detector looks at them on 512 (resampled,
+    folded or as a fold), and maps its reading back onto the sensor's own scan line."""
+    spacing = 75.0 / (points - 1)
+    x = (np.arange(points) - (points - 1) / 2) * spacing
+    rng = np.random.default_rng(points)
+    d = np.abs(x - 12.0)
+    h = rng.normal(0.0, 0.02, points) - np.where(d < 8.5, 8.8 * (1 - d / 8.5), 0.0)
+    c = acsm.detect_crack(h, spacing)
+    assert c is not None
+    # Within the sensor's own spacing: a coarse view samples the V's tip short of it, and
+    # its width at half of what it saw is wider.
+    assert abs(c["offset_mm"] - 12.0) < max(0.3, spacing)
+    assert abs(c["width_mm"] - 8.5) < max(0.6, 2.5 * spacing)
+    assert abs(c["depth_mm"] - 8.8) < max(0.4, 2 * spacing)
