@@ -21,7 +21,8 @@
 //!    It does not care how steep the walls are (V, U, trapezoid, spalled), and a range
 //!    offset or a pothole step give no valley at all; a tilt is taken out first unless the
 //!    road has a step;
-//! 4. a **notch** at every width from 3 points doubling up to `max_width_mm` (every half
+//! 4. a **notch** at every width from 3 points (6 where the despiking takes runs of 3 or
+//!    more: nothing is left that a 3-point notch sees better) doubling up to `max_width_mm` (every half
 //!    block, from prefix sums): the mean of T over the notch less the mean over its *deeper*
 //!    flank — the centre must lie below the road on both sides, so a notch beside a wall or
 //!    a step answers nothing. Each width's best notch is scored against that width's own
@@ -874,6 +875,17 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // (a plain array, so that the passes over it run in lanes).
     let resp = a;
     for _ in 0..LEVELS {
+        // The 3-point notch only where the despiking leaves runs of 3 points: with
+        // `spike_points` 3 or more every run up or down that narrow is gone, and what is
+        // left of a crack the 6-point notch sees as well (measured, session 19, `readings_csv`:
+        // of the 13 200 readings of each of the seed sets 1–400, 1001–1400 and 7001–7400, 5,
+        // 8 and 6 change, every one against an end of the view — by 0.02–0.04 mm, and one
+        // crack the view cuts to a few points lost on two of the sets; the detector's cost
+        // −8 % on the host, −9 % on the M4F, issue #15).
+        if block == 1 && cfg.spike_points >= 3 {
+            block = 2;
+            continue;
+        }
         let (w, f) = (NOTCH * block, FLANK * block);
         if w + 2 * f + 8 > n || w > max_pts.max(NOTCH) {
             break;
