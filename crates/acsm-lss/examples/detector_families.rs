@@ -9,7 +9,8 @@
 //! `--scores` the quantiles of the score of right and wrong readings per family;
 //! `--only=NAME,NAME` restricts the table to those families; `--points=N` and `--fov=MM`
 //! sample the scan line as another sensor would (default 512 over 75 mm), `--max-width=MM`
-//! sets the detector's `max_width_mm`, `--fold=K` its `fold` (1, 2 or 4).
+//! sets the detector's `max_width_mm`, `--fold=K` its `fold` (1, 2 or 4), `--min-score=S`
+//! its `min_score`.
 
 use acsm_core::detector::{DetectorConfig, Method};
 use acsm_lss::emulator::Section;
@@ -45,6 +46,7 @@ fn main() {
     // The groove method's set-up (`--fold`; the others ignore it).
     let groove = DetectorConfig {
         fold: option("--fold=").map_or(1, |k| k as u32),
+        min_score: option("--min-score=").unwrap_or(DetectorConfig::default().min_score),
         ..DetectorConfig::default()
     };
     println!(
