@@ -762,12 +762,12 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     opening(q, r, o, coarse);
     // A step for the floor test is a change of level that persists: the road's mean on
     // either side of it differs by half the jump (a coarse texture's stone has a jump as
-    // sharp at its edge, but the binder again beyond it).
+    // sharp at its edge, but the binder again beyond it) — the profile's own level, the
+    // median of its blocks' means on each side: the opening bridges two stones nearer than
+    // its element and reads them as a raised road (see [`level_persists`]).
     let fold = cfg.fold as usize;
     let jump = step_in(o, fold);
-    let step = jump.filter(|&(s, top)| {
-        libm::fabsf(window_mean(&o[..s]) as f32 - window_mean(&o[s..]) as f32) > 0.5 * top
-    });
+    let step = jump.filter(|&(s, top)| level_persists(q, s, top, fold));
     let mut tilt = 0f32;
     if let Some(slope) = tilt_without_step(o, jump.is_some(), fold) {
         tilt = slope;
@@ -2193,6 +2193,35 @@ fn step_in_blocks<const B: usize>(v: &[f32]) -> Option<(usize, f32)> {
         }
     }
     (top > 1.0 && top > 6.0 * sum / (nb - 1) as f32).then_some(((at + 1) * B, top))
+}
+
+/// Does the depression `q` change level at the step `s` of the opening (its jump `top`, from
+/// [`step_in`]) for good: the medians of its [`STEP_BLOCK`]-point blocks' means on either
+/// side differ by half the jump? A pothole's edge or a paint stripe moves the whole road; a
+/// coarse texture's stone, or two of them, leave the binder between and beyond them, the
+/// level of most of either side (issue #16, held-out crack-free open-graded seeds 1333 and
+/// 1965: two stones under 40 mm apart, which the opening bridged and whose means differed,
+/// read the binder between them as a crack below a raised road, with no floor to judge it
+/// from). At most 32 blocks a side (longer sides in blocks of twice the points), so the
+/// medians by rank cost at most 2 × 32² comparisons, and only where the opening has a jump.
+fn level_persists(q: &[f32], s: usize, top: f32, fold: usize) -> bool {
+    let b = folded(STEP_BLOCK, fold);
+    let level = |v: &[f32]| {
+        let mut block = b;
+        while v.len() / block > 32 {
+            block *= 2;
+        }
+        let mut means = [0f32; 32];
+        let k = v.len() / block;
+        if k == 0 {
+            return window_mean(v) as f32;
+        }
+        for (m, c) in means.iter_mut().zip(v.chunks_exact(block)) {
+            *m = c.iter().sum::<f32>() / block as f32;
+        }
+        median_of(&means[..k])
+    };
+    libm::fabsf(level(&q[..s]) - level(&q[s..])) > 0.5 * top
 }
 
 /// The least-squares slope (per point) of `v` when it tilts by more than 1 mm over the

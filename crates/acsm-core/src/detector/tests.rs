@@ -1320,6 +1320,49 @@ fn a_tine_a_quarter_shallower_is_still_a_twin() {
     assert!(read <= 1, "{read} of 40 tine pairs read as a crack");
 }
 
+/// Sparse open-graded asphalt: a flat binder with two stones standing 2–3 mm out of it,
+/// 16–30 mm apart, and binder elsewhere. The opening bridges the stones (its element is 40
+/// mm), so its means on either side of a stone's edge differ as at a pothole's step; the
+/// binder between the stones then read as a crack below a raised road with no floor to
+/// judge it from (held-out crack-free open-graded seeds 1333 and 1965): 15 of these 40
+/// pairs before. The binder is the level of most of either side: no step. Still read: 8 of
+/// 40, whose gap, judged against the whole road now, clears its floor — the binder's floor
+/// test margin is a fifth of a range that a flat binder and two stones keep small (not
+/// solved; `docs/results.md`).
+#[test]
+fn the_binder_between_two_stones_is_no_crack() {
+    let mut rng = Rng(1333);
+    let mut read = 0;
+    let cases = 40;
+    for _ in 0..cases {
+        // The binder's own fine texture, 0.1 mm RMS.
+        let mut h = surface(&base(0.1), &mut rng);
+        let first = -30.0 + 10.0 * rng.uniform();
+        let gap = 16.0 + 14.0 * rng.uniform();
+        for (centre, width, height) in [
+            (first, 7.0 + 4.0 * rng.uniform(), 2.0 + rng.uniform()),
+            (first + gap, 7.0 + 4.0 * rng.uniform(), 2.0 + rng.uniform()),
+        ] {
+            for (i, v) in h.iter_mut().enumerate() {
+                let x = (i as f64 - 255.5) * SPACING - centre;
+                let u = 2.0 * x / width;
+                if u.abs() < 1.0 {
+                    // A rounded stone: a half ellipse.
+                    *v += (height * (1.0 - u * u).sqrt()) as f32;
+                }
+            }
+        }
+        if let Detection::Crack(c) = detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
+            eprintln!("stones at {first:.1} and {:.1}: {c:?}", first + gap);
+            read += 1;
+        }
+    }
+    assert!(
+        read <= 10,
+        "{read} of {cases} pairs of stones read as a crack"
+    );
+}
+
 proptest! {
     /// The blocks' median without a sort is the sorted middle, ties and all (a few distinct
     /// values make many ties).
