@@ -26,6 +26,19 @@ fn run(name: &str, keep: impl Fn(&acsm_lss::families::Case) -> bool) -> Figures 
     f
 }
 
+/// A family's figures on these seeds as another sensor samples the scan line.
+fn sampled(name: &str, sampling: Sampling) -> Figures {
+    let fam = Family::by_name(name).expect("a family");
+    evaluate_sampled(
+        fam,
+        &DetectorConfig::default(),
+        FIRST,
+        PROFILES,
+        sampling,
+        |_| true,
+    )
+}
+
 /// V and U grooves with wall slope ≥ 0.2 and depth ≥ 3× the texture RMS.
 #[test]
 fn sloped_and_rounded_grooves_are_found() {
@@ -103,15 +116,7 @@ fn rates_hold_at_half_and_twice_the_sampling() {
             ("none-dense", 0.0, 0.03),
             ("none-dense-graded", 0.0, 0.05),
         ] {
-            let fam = Family::by_name(name).expect("a family");
-            let f = evaluate_sampled(
-                fam,
-                &DetectorConfig::default(),
-                FIRST,
-                PROFILES,
-                sampling,
-                |_| true,
-            );
+            let f = sampled(name, sampling);
             if least > 0.0 {
                 assert!(
                     f.hit_rate() >= least,
@@ -142,17 +147,7 @@ fn another_sensors_points_read_as_the_references() {
             points,
             fov_mm: 75.0,
         };
-        let at = |name: &str| {
-            let fam = Family::by_name(name).expect("a family");
-            evaluate_sampled(
-                fam,
-                &DetectorConfig::default(),
-                FIRST,
-                PROFILES,
-                sampling,
-                |_| true,
-            )
-        };
+        let at = |name: &str| sampled(name, sampling);
         let f = at("two-outliers");
         outliers += f.false_cracks;
         profiles += f.profiles;
@@ -177,15 +172,7 @@ fn another_sensors_points_read_as_the_references() {
         points: 128,
         fov_mm: 75.0,
     };
-    let fam = Family::by_name("pothole-step").expect("a family");
-    let f = evaluate_sampled(
-        fam,
-        &DetectorConfig::default(),
-        FIRST,
-        PROFILES,
-        coarse,
-        |_| true,
-    );
+    let f = sampled("pothole-step", coarse);
     assert!(
         f.hit_rate() >= 0.80,
         "pothole-step at 128: {:.3}",
