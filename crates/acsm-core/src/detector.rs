@@ -1844,9 +1844,14 @@ fn below_the_floor(
         // Too little road to judge from.
         return true;
     }
-    let deepest_levelled = (lo..=hi)
-        .map(|i| q[i] + o[i])
-        .fold(f32::NEG_INFINITY, f32::max);
+    // The crack's floor as the road's is taken: the level only its deepest 5 % reach (at
+    // least its deepest point) — the deepest of a wide gap's hundred points lies above the
+    // road's floor by chance alone where the road is as flat as the gap (session 19:
+    // crack-free false on the seed sets 1–400, 1001–1400, 1001–2000, 3001–4000 down by
+    // 1–2 profiles of 400 or 1 000 on dense-graded or chip seal, no crack family's reading
+    // lost).
+    let reach = ((hi - lo + 1) as f32 * FLOOR_SHARE) as usize;
+    let deepest_levelled = kth_deepest((lo..=hi).map(|i| q[i] + o[i]), reach);
     // Without a tilt the levelled frame is the only one and its spread is not needed.
     let (clears, spread) = clears_the_floor(
         q,
@@ -1883,10 +1888,29 @@ fn below_the_floor(
         return clears;
     }
     let mid = (n - 1) as f32 * 0.5;
-    let deepest = (lo..=hi)
-        .map(|i| q[i] + o[i] + tilt * (i as f32 - mid))
-        .fold(f32::NEG_INFINITY, f32::max);
+    let deepest = kth_deepest(
+        (lo..=hi).map(|i| q[i] + o[i] + tilt * (i as f32 - mid)),
+        reach,
+    );
     clears_the_floor(q, o, road, tilt, deepest, margin, true, scratch).0
+}
+
+/// The `k`-th largest of `v` (k from 1, at most 16; the largest for 0), by insertion into a
+/// short sorted list: at most 16 comparisons a value.
+fn kth_deepest(v: impl Iterator<Item = f32>, k: usize) -> f32 {
+    let k = k.clamp(1, 16);
+    let mut top = [f32::NEG_INFINITY; 16];
+    for x in v {
+        if x > top[k - 1] {
+            let mut i = k - 1;
+            while i > 0 && top[i - 1] < x {
+                top[i] = top[i - 1];
+                i -= 1;
+            }
+            top[i] = x;
+        }
+    }
+    top[k - 1]
 }
 
 /// The depression q + o over the two ranges of `road` (with `tilt` per point put back about

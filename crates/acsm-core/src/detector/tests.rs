@@ -1326,9 +1326,9 @@ fn a_tine_a_quarter_shallower_is_still_a_twin() {
 /// binder between the stones then read as a crack below a raised road with no floor to
 /// judge it from (held-out crack-free open-graded seeds 1333 and 1965): 15 of these 40
 /// pairs before. The binder is the level of most of either side: no step. Still read: 8 of
-/// 40, whose gap, judged against the whole road now, clears its floor — the binder's floor
-/// test margin is a fifth of a range that a flat binder and two stones keep small (not
-/// solved; `docs/results.md`).
+/// 40 — judged against the whole road now, most fall short of its floor but pass as a
+/// fork's branch below it (`fork_below_the_floor`), one clears the floor by 2 µm of a
+/// margin that a flat binder keeps small (not solved; `docs/results.md`).
 #[test]
 fn the_binder_between_two_stones_is_no_crack() {
     let mut rng = Rng(1333);
