@@ -1232,9 +1232,20 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         } else {
             1.0
         };
-        if !below_the_floor(cfg, q, o, lo, hi, (lo, hi + 1), step, tilt, times, dec)
-            && (weak
-                || !fork_below_the_floor(cfg, q, o, lo, hi, road_top_hat, peak, step, tilt, dec))
+        if !below_the_floor(
+            cfg,
+            q,
+            o,
+            lo,
+            hi,
+            (lo, hi + 1),
+            step,
+            tilt,
+            times,
+            false,
+            dec,
+        ) && (weak
+            || !fork_below_the_floor(cfg, q, o, lo, hi, road_top_hat, peak, step, tilt, dec))
         {
             continue;
         }
@@ -1455,7 +1466,9 @@ fn fork_below_the_floor(
     let width = fork.1 - fork.0 + (hi - lo + 1);
     fork != (lo, hi + 1)
         && 2 * width <= n
-        && below_the_floor(cfg, q, o, lo, hi, fork, step, tilt, FORK_FLOOR, scratch)
+        && below_the_floor(
+            cfg, q, o, lo, hi, fork, step, tilt, FORK_FLOOR, false, scratch,
+        )
 }
 
 /// The runs of `q` above `level`, left to right: each one's first index, one past its last,
@@ -1774,6 +1787,9 @@ const FLOOR_SHARE: f32 = 0.05;
 /// by it would lift a gap's floor off the binder beside it. `scratch` holds the road's
 /// values. Fixed work: a few passes over at most the profile, no sort. The reasons and
 /// figures: `docs/design.md`, "Below the road's floor".
+///
+/// With too little road on the crack's side of a step to judge from, an inner crack
+/// passes and a `one_walled` one (cut by the view) does not.
 #[allow(clippy::too_many_arguments)]
 fn below_the_floor(
     cfg: &DetectorConfig,
@@ -1785,6 +1801,7 @@ fn below_the_floor(
     step: Option<(usize, f32)>,
     tilt: f32,
     times: f32,
+    one_walled: bool,
     scratch: &mut [f32],
 ) -> bool {
     let margin = cfg.min_floor_margin as f32 * times;
@@ -1833,8 +1850,10 @@ fn below_the_floor(
         if jump > 2.0 * relief {
             if kept < floor_road {
                 // The crack's own level is too short to judge from (between a pothole's
-                // edge and the end of the view): no judgement.
-                return true;
+                // edge and the end of the view): no judgement — which lets an inner crack
+                // pass (its two walls are evidence of their own), but not one the view
+                // cuts (see [`cut_by_the_view`]).
+                return !one_walled;
             }
             (a, b) = own;
         }
@@ -2128,7 +2147,23 @@ fn cut_by_the_view(
     if !(depth >= 2.0 * cfg.min_depth_mm && depth >= 2.0 * cfg.min_depth_rms * rms) {
         return None;
     }
-    if !below_the_floor(cfg, q, o, lo, hi, (lo, hi + 1), step, tilt, 1.0, scratch) {
+    // A one-walled crack whose own level, between a step of the road and the end of the
+    // view, is too short to judge from is not read: an inner crack's second wall is evidence
+    // this one lacks (1 false crack of 1 000 fewer on crack-free open-graded asphalt in each
+    // of the seed sets 1, 1001 and 3001, no other reading changed).
+    if !below_the_floor(
+        cfg,
+        q,
+        o,
+        lo,
+        hi,
+        (lo, hi + 1),
+        step,
+        tilt,
+        1.0,
+        true,
+        scratch,
+    ) {
         return None;
     }
     if one_of_a_row(q, lo, hi, road, peak, width_mm / spacing_mm) {
