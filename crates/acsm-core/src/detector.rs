@@ -501,13 +501,17 @@ pub fn detect_with(
             // (into the groove method's arrays: it is done with them).
             let copy = &mut work.orig[..n];
             bridge(heights_mm, copy);
-            // Pairs of outliers out (its own median takes single points): an opening and a
-            // closing of 3 points.
-            let a = &mut work.a[..n];
-            extreme::<false>(copy, 1, a);
-            extreme::<true>(a, 1, copy);
-            extreme::<true>(copy, 1, a);
-            extreme::<false>(a, 1, copy);
+            // Spikes out as the groove method takes them — runs of up to `spike_points`
+            // (at least pairs: its own median takes single points) — by an opening and a
+            // closing of that element: a run of 3 or 4 outliers near an end of the view had
+            // read as a crack there at confidence 1.0 (issue #16's convention, broken; found
+            // by the independent profiles of `tests/python/profile_physics.py`: 21 of 300
+            // crack-free spectral profiles with specular spikes read one).
+            let rs = cfg.spike_points.div_ceil(2).max(1) as usize;
+            let (a, o) = (&mut work.a[..n], &mut work.o[..n]);
+            extreme::<false>(copy, rs, a);
+            extreme::<true>(a, 2 * rs, o);
+            extreme::<false>(o, rs, copy);
             let other = gradient::detect(cfg, copy, &mut work.o, spacing_mm);
             let half_fov = 0.5 * (n - 1) as f64 * spacing_mm;
             // Not where the groove method's depression (the top-hat, road at 0) has a row

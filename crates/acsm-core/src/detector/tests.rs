@@ -1363,6 +1363,44 @@ fn the_binder_between_two_stones_is_no_crack() {
     );
 }
 
+/// A run of up to `spike_points` outliers is a spike wherever it lies — near an end of the
+/// view too, where the gradient method's second opinion looks (issue #16: it had taken only
+/// pairs out, and a run of 3 or 4 points 5 mm down within 3 mm of an end read as a crack
+/// at confidence 1.0). A crack twice as wide there is still read.
+#[test]
+fn a_run_of_outliers_near_an_end_is_a_spike() {
+    let mut rng = Rng(1367);
+    let cfg = DetectorConfig::default();
+    for start in [2usize, 9, 16, 490, 500, 505] {
+        for run in 1..=cfg.spike_points as usize {
+            for sign in [-1f32, 1.0] {
+                let mut h = surface(&base(0.05), &mut rng);
+                for v in &mut h[start..start + run] {
+                    *v += sign * 5.0;
+                }
+                let d = detect(&cfg, &h, SPACING).unwrap();
+                assert!(
+                    d.crack().is_none(),
+                    "a run of {run} at {start}, {sign} × 5 mm: {d:?}"
+                );
+            }
+        }
+        // Eight points (1.2 mm), 5 mm deep: a crack.
+        let mut h = surface(&base(0.05), &mut rng);
+        let at = start.min(503);
+        for v in &mut h[at..at + 8] {
+            *v -= 5.0;
+        }
+        let c = detect(&cfg, &h, SPACING).unwrap();
+        let c = c.crack().expect("a crack 8 points wide");
+        let truth = (at as f64 + 3.5 - 255.5) * SPACING;
+        assert!(
+            (c.offset_mm - truth).abs() < 0.6,
+            "{c:?} against {truth:.2}"
+        );
+    }
+}
+
 proptest! {
     /// The blocks' median without a sort is the sorted middle, ties and all (a few distinct
     /// values make many ties).
