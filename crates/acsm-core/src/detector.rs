@@ -533,8 +533,12 @@ pub fn detect_with(
                     Some(Kinship::Row)
                 )
             };
+            // No narrower than a spike either: a run that touches an end of the view is
+            // beyond any opening's reach (its clipped window holds nothing but the run).
+            let spike_mm = (cfg.spike_points as f64 + 1.0) * spacing_mm;
             let near_end = |e: &CrackReading| {
                 e.confidence >= 0.5
+                    && e.width_mm >= spike_mm
                     && e.offset_mm.abs() + 1.5 * e.width_mm + 2.0 >= half_fov
                     && !in_a_row(e)
             };
@@ -2108,9 +2112,12 @@ fn cut_by_the_view(
     } else {
         (wall, (n - 1) as f64)
     };
-    // What is in view of its width: a wider crack reaches further out of view.
+    // What is in view of its width: a wider crack reaches further out of view. No more of
+    // it in view than a spike's run is a spike: a run that touches the end is beyond the
+    // despiking's reach (its clipped window holds only the run).
     let width_mm = (right - left) * spacing_mm;
-    if width_mm < cfg.min_width_mm || width_mm > cfg.max_width_mm {
+    let spike_mm = (cfg.spike_points as f64 + 1.0) * spacing_mm;
+    if width_mm < cfg.min_width_mm.max(spike_mm) || width_mm > cfg.max_width_mm {
         return None;
     }
     let raw = |r: core::ops::Range<usize>| {

@@ -1366,16 +1366,19 @@ fn the_binder_between_two_stones_is_no_crack() {
 /// A run of up to `spike_points` outliers is a spike wherever it lies — near an end of the
 /// view too, where the gradient method's second opinion looks (issue #16: it had taken only
 /// pairs out, and a run of 3 or 4 points 5 mm down within 3 mm of an end read as a crack
-/// at confidence 1.0). A crack twice as wide there is still read.
+/// at confidence 1.0; and a run that touches an end is beyond any opening's reach). A crack
+/// twice as wide there is still read.
 #[test]
 fn a_run_of_outliers_near_an_end_is_a_spike() {
     let mut rng = Rng(1367);
     let cfg = DetectorConfig::default();
-    for start in [2usize, 9, 16, 490, 500, 505] {
+    for start in [0usize, 2, 9, 16, 490, 500, 505, 512] {
         for run in 1..=cfg.spike_points as usize {
             for sign in [-1f32, 1.0] {
                 let mut h = surface(&base(0.05), &mut rng);
-                for v in &mut h[start..start + run] {
+                // (512: the run that ends the view.)
+                let first = start.min(512 - run);
+                for v in &mut h[first..first + run] {
                     *v += sign * 5.0;
                 }
                 let d = detect(&cfg, &h, SPACING).unwrap();
