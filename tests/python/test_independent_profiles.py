@@ -1,0 +1,100 @@
+"""The crack detector on profiles from a second, independent generator
+(`profile_physics.py`: spectral and aggregate textures, ray-cast occlusion, sections and
+sensor effects the Rust emulator does not make; issue #16). Seeds 1–100 of each family, a
+set the detector's rules were not chosen on; the bounds are what it reaches there less a
+margin, so that a change that loses ground on data it was not tuned to fails here. What it
+does not reach yet is asserted as the limit it has (a raised band's edge, a hairline crack
+the camera cannot see into): `docs/results.md`, "Independent profiles"."""
+
+import numpy as np
+import pytest
+
+import acsm
+import profile_physics as pp
+
+SEEDS = range(1, 101)
+
+
+@pytest.fixture(scope="module")
+def groove():
+    return pp.measure(lambda h, s: acsm.detect_crack(h, s), SEEDS)
+
+
+@pytest.fixture(scope="module")
+def gradient():
+    return pp.measure(lambda h, s: acsm.detect_crack(h, s, method="gradient"), SEEDS,
+                      families=list(pp.CRACK_FAMILIES))
+
+
+def rate(r: dict, key: str) -> float:
+    return r[key] / r["n"]
+
+
+# Sloped walls, steep walls, broken walls, a fault and a raised floor on dense-asphalt
+# macrotexture; a fine texture; other sensors' points; a worse sensor.
+@pytest.mark.parametrize("family,at_least", [
+    ("v-spectral", 0.95), ("u-spectral", 0.95), ("trapezoid-spectral", 0.95),
+    ("asymmetric-spectral", 0.93), ("raveled-spectral", 0.95), ("faulted-spectral", 0.90),
+    ("debris-spectral", 0.80), ("any-fine", 0.97), ("any-long-wave", 0.93),
+    ("any-spectral-256", 0.90), ("any-spectral-1023", 0.93),
+    ("any-spectral-rough-sensor", 0.90), ("any-chip-seal", 0.88),
+    ("any-open-graded", 0.72), ("any-tined", 0.75),
+])
+def test_cracks_of_the_independent_families_are_found(groove, gradient, family, at_least):
+    g = groove[family]
+    assert rate(g, "found") >= at_least, f"{family}: {g['found']} of {g['n']}"
+    # Where it finds a crack it finds it where it is: within ½ in (12.7 mm) always, and
+    # the median within 1.5 mm.
+    assert g["errors"].max() <= 12.7 / 2 and np.median(g["errors"]) <= 1.5
+    # And it finds more than the method it replaced.
+    assert g["found"] > gradient[family]["found"]
+
+
+# A hairline crack (1–2 mm wide, up to 12 mm deep) is mostly in the camera's shadow: its
+# floor is no reading, and bridged over it is gone. Half are found (as many as the
+# gradient method): the limit this asserts.
+def test_a_hairline_crack_in_the_cameras_shadow_is_found_half_the_time(groove):
+    assert rate(groove["hairline-spectral"], "found") >= 0.4
+
+
+@pytest.mark.parametrize("family,at_most", [
+    ("none-spectral", 0.02), ("none-fine", 0.01), ("none-chip-seal", 0.01),
+    ("none-open-graded", 0.02), ("none-tined", 0.03), ("none-spectral-rough-sensor", 0.05),
+    ("flush-seal", 0.05), ("none-long-wave", 0.10),
+])
+def test_crack_free_profiles_of_the_independent_families_read_few_cracks(groove, family, at_most):
+    g = groove[family]
+    assert rate(g, "false") <= at_most, f"{family}: {g['false']} of {g['n']} read a crack"
+
+
+# The lower road beside a raised band that runs out of view (an overbanded seal's edge) is,
+# in one profile, what a crack the view cuts is: 35–40 % read one. The limit this asserts;
+# telling them apart needs the profiles before and after (the band's edge never shows a
+# second wall).
+def test_the_edge_of_an_overband_reads_as_a_cut_crack_at_most_half_the_time(groove):
+    assert rate(groove["overband"], "false") <= 0.5
+
+
+def test_the_generator_is_physical():
+    """The generator's own claims: a crack at least 3 texture RMS deep with walls of slope
+    0.2 or more; the occlusion hides only what lies below the camera's ray."""
+    for name, make in pp.CRACK_FAMILIES.items():
+        for seed in range(1, 6):
+            c = make(np.random.default_rng([pp.hash_name(name), seed]))
+            t = c.truth
+            assert t.depth_mm >= 3 * t.texture_rms_mm - 1e-9 and t.slope >= 0.2 - 1e-9, name
+            assert np.isfinite(c.heights_mm).sum() > len(c.heights_mm) // 2, name
+    # A vertical step seen from the low side hides the low road next to it, as deep as the
+    # step times tan(camera angle) — and from the high side hides nothing.
+    x, dx = pp.fine_grid(512)
+    z = np.where(x > 0, 0.0, -5.0)
+    for side, hidden in [(1.0, True), (-1.0, False)]:
+        s = pp.Sensor(spot_mm=0.0, camera_deg=30.0, camera_side=side, noise_mm=0.0)
+        h = pp.look(np.random.default_rng(1), x, z, 512, s)
+        xs = x[::pp.FINE]
+        shadow = np.isnan(h) & (xs < 0)
+        if hidden:
+            width = shadow.sum() * 75.0 / 511
+            assert abs(width - 5.0 * np.tan(np.radians(30.0))) < 0.3
+        else:
+            assert not np.isnan(h).any()
