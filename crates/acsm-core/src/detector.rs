@@ -774,7 +774,11 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // median of its blocks' means on each side: the opening bridges two stones nearer than
     // its element and reads them as a raised road (see [`level_persists`]).
     let fold = cfg.fold as usize;
-    let jump = step_in(o, fold);
+    // A jump of the opening on a road a line fits better than two levels is a steep roll's
+    // (the flat element's opening of a tilted road steps where the tops it hangs from
+    // change), not a step: the tilt is then taken out as on any road (issue #16: a 6° roll
+    // read 84 of 100 cracks of the independent profiles, 100 level).
+    let jump = step_in(o, fold).filter(|&(s, _)| !a_line_fits_better(o, s, fold));
     let step = jump.filter(|&(s, top)| level_persists(q, s, top, fold));
     let mut tilt = 0f32;
     if let Some(slope) = tilt_without_step(o, jump.is_some(), fold) {
@@ -2263,6 +2267,39 @@ fn step_in_blocks<const B: usize>(v: &[f32]) -> Option<(usize, f32)> {
         }
     }
     (top > 1.0 && top > 6.0 * sum / (nb - 1) as f32).then_some(((at + 1) * B, top))
+}
+
+/// Does a straight line fit the blocks' means of the opening `v` better than two levels split
+/// at its jump `s` — a steep roll rather than a step? Least squares on the
+/// [`STEP_BLOCK`]-point blocks (a line's residual against the two levels' about their means).
+fn a_line_fits_better(v: &[f32], s: usize, fold: usize) -> bool {
+    let b = folded(STEP_BLOCK, fold);
+    let nb = v.len() / b;
+    let split = s / b;
+    if nb < 3 || split == 0 || split >= nb {
+        return false;
+    }
+    let mut means = [0f32; MAX_POINTS / STEP_BLOCK];
+    for (m, c) in means.iter_mut().zip(v.chunks_exact(b)) {
+        *m = c.iter().sum::<f32>() / b as f32;
+    }
+    let m = &means[..nb];
+    let sse_about_mean = |seg: &[f32]| {
+        let mean = seg.iter().sum::<f32>() / seg.len() as f32;
+        seg.iter().map(|&y| (y - mean) * (y - mean)).sum::<f32>()
+    };
+    let two_levels = sse_about_mean(&m[..split]) + sse_about_mean(&m[split..]);
+    let x_mean = (nb - 1) as f32 * 0.5;
+    let y_mean = m.iter().sum::<f32>() / nb as f32;
+    let (mut sxy, mut sxx, mut syy) = (0f32, 0f32, 0f32);
+    for (i, &y) in m.iter().enumerate() {
+        let (x, y) = (i as f32 - x_mean, y - y_mean);
+        sxy += x * y;
+        sxx += x * x;
+        syy += y * y;
+    }
+    let line = syy - sxy * sxy / sxx;
+    line < two_levels
 }
 
 /// Does the depression `q` change level at the step `s` of the opening (its jump `top`, from

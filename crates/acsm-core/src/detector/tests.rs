@@ -1404,6 +1404,44 @@ fn a_run_of_outliers_near_an_end_is_a_spike() {
     }
 }
 
+/// A steep roll — 5–10° between the sensor's line and the road (a superelevated curve's
+/// cross-slope and the head's own roll) — is taken out and the crack read: the flat
+/// element's opening of a road tilted by 6–13 mm across the view steps where the tops it
+/// hangs from change, and one such jump had read as a pothole's step, which kept the tilt
+/// in and left the floor test a road 8 mm high to judge from (issue #16: on the
+/// independent profiles a 6° roll read 84 of 100 cracks, 10° 78). A pothole's step on a
+/// level road is still a step (`a_crack_between_a_pothole_edge_and_the_end_of_the_view_is_found`).
+#[test]
+fn a_crack_on_a_steeply_rolled_road_is_read() {
+    let mut rng = Rng(1368);
+    let cases = 60;
+    let mut read = 0;
+    for k in 0..cases {
+        let roll_deg = 5.0 + 5.0 * rng.uniform();
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let s = Surface {
+            corr_mm: 1.0 + 3.0 * rng.uniform(),
+            tilt: sign * f64::tan(roll_deg.to_radians()),
+            ..base(0.2 + 0.2 * rng.uniform())
+        };
+        let mut h = surface(&s, &mut rng);
+        let width = 4.0 + 8.0 * rng.uniform();
+        let centre = 20.0 * (2.0 * rng.uniform() - 1.0);
+        cut_crack(&mut h, SPACING, centre, width, 3.0 + 3.0 * rng.uniform());
+        match detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            Some(c) if (c.offset_mm - centre).abs() <= 0.5 * width => read += 1,
+            other => eprintln!("roll {roll_deg:.1}°, {width:.1} mm at {centre:.1}: {other:?}"),
+        }
+    }
+    assert!(
+        read >= cases - 3,
+        "{read} of {cases} cracks on a rolled road read"
+    );
+}
+
 proptest! {
     /// The blocks' median without a sort is the sorted middle, ties and all (a few distinct
     /// values make many ties).
