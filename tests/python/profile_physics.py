@@ -21,7 +21,8 @@ What differs from the emulator, on purpose:
   at an angle to the laser in the plane of the line, so a point the surface hides from the
   camera is no reading (the occlusion is a ray cast, not a rule on walls), speckle noise
   with a heavy-tailed part, quantisation, specular spikes in runs, dark runs, a roll and a
-  range offset of the head, and a bow of its lens.
+  range offset of the head, and a bow of its lens (a roll of 4–10° and a bow of 0.5–2 mm
+  are families of their own).
 
 Every family draws from a `numpy.random.Generator`, so a seed set is reproducible and a
 fresh one is data the detector has not seen. `FAMILIES` maps names to makers returning a
@@ -301,8 +302,25 @@ def texture(rng: np.random.Generator, kind: str, x: np.ndarray, dx: float) -> tu
     return z, float(z.std())
 
 
+def rolled(rng: np.random.Generator) -> Sensor:
+    """A plain sensor rolled 4–10° against the road (a superelevated curve's cross-slope
+    and the head's own roll), either way."""
+    s = plain_sensor(rng)
+    s.roll_deg = rng.choice([-1.0, 1.0]) * rng.uniform(4.0, 10.0)
+    return s
+
+
+def bowed(rng: np.random.Generator) -> Sensor:
+    """A plain sensor whose line bows 0.5–2 mm from its middle to its ends (an uncalibrated
+    lens, or a rut's curvature), either way."""
+    s = plain_sensor(rng)
+    s.bow_mm = rng.choice([-1.0, 1.0]) * rng.uniform(0.5, 2.0)
+    return s
+
+
 def crack_case(rng: np.random.Generator, tex: str, section: Optional[str] = None,
-               rough: bool = False, points: int = 512) -> Case:
+               rough: bool = False, points: int = 512,
+               sensor: Optional[Callable[[np.random.Generator], Sensor]] = None) -> Case:
     """A crack of a random section, width and depth (depth at least 3 times the texture's
     RMS, the walls' slope at least 0.2), across the line at a random place in view."""
     x, dx = fine_grid(points)
@@ -316,15 +334,16 @@ def crack_case(rng: np.random.Generator, tex: str, section: Optional[str] = None
     d = rng.uniform(lo_depth, max(lo_depth * 1.2, 12.0))
     c = rng.uniform(-FOV_MM / 2 + w / 2 + 4, FOV_MM / 2 - w / 2 - 4)
     z = z - crack_section(rng, x, kind, c, w, d)
-    s = rough_sensor(rng) if rough else plain_sensor(rng)
+    s = sensor(rng) if sensor else rough_sensor(rng) if rough else plain_sensor(rng)
     h = look(rng, x, z, points, s)
     return Case(h, FOV_MM / (points - 1), Truth(c, w, d, 2 * d / w, rms))
 
 
-def clear_case(rng: np.random.Generator, tex: str, rough: bool = False, points: int = 512) -> Case:
+def clear_case(rng: np.random.Generator, tex: str, rough: bool = False, points: int = 512,
+               sensor: Optional[Callable[[np.random.Generator], Sensor]] = None) -> Case:
     x, dx = fine_grid(points)
     z, _ = texture(rng, tex, x, dx)
-    s = rough_sensor(rng) if rough else plain_sensor(rng)
+    s = sensor(rng) if sensor else rough_sensor(rng) if rough else plain_sensor(rng)
     return Case(look(rng, x, z, points, s), FOV_MM / (points - 1), None)
 
 
@@ -360,6 +379,8 @@ CRACK_FAMILIES: dict[str, Maker] = {
     "any-chip-seal": lambda r: crack_case(r, "chip-seal"),
     "any-open-graded": lambda r: crack_case(r, "open-graded"),
     "any-tined": lambda r: crack_case(r, "tined"),
+    "any-spectral-rolled": lambda r: crack_case(r, "spectral", sensor=rolled),
+    "any-spectral-bowed": lambda r: crack_case(r, "spectral", sensor=bowed),
     "any-spectral-256": lambda r: crack_case(r, "spectral", points=256),
     "any-spectral-1023": lambda r: crack_case(r, "spectral", points=1023),
 }
@@ -369,6 +390,8 @@ CLEAR_FAMILIES: dict[str, Maker] = {
     "none-long-wave": lambda r: clear_case(r, "long-wave"),
     "none-fine": lambda r: clear_case(r, "fine"),
     "none-spectral-rough-sensor": lambda r: clear_case(r, "spectral", rough=True),
+    "none-spectral-rolled": lambda r: clear_case(r, "spectral", sensor=rolled),
+    "none-spectral-bowed": lambda r: clear_case(r, "spectral", sensor=bowed),
     "none-chip-seal": lambda r: clear_case(r, "chip-seal"),
     "none-open-graded": lambda r: clear_case(r, "open-graded"),
     "none-tined": lambda r: clear_case(r, "tined"),

@@ -37,6 +37,7 @@ def rate(r: dict, key: str) -> float:
     ("asymmetric-spectral", 0.93), ("raveled-spectral", 0.95), ("faulted-spectral", 0.90),
     ("debris-spectral", 0.80), ("any-fine", 0.97), ("any-long-wave", 0.93),
     ("any-spectral-256", 0.90), ("any-spectral-1023", 0.93),
+    ("any-spectral-rolled", 0.78), ("any-spectral-bowed", 0.88),
     ("any-spectral-rough-sensor", 0.90), ("any-chip-seal", 0.88),
     ("any-open-graded", 0.72), ("any-tined", 0.75),
 ])
@@ -60,6 +61,7 @@ def test_a_hairline_crack_in_the_cameras_shadow_is_found_half_the_time(groove):
 @pytest.mark.parametrize("family,at_most", [
     ("none-spectral", 0.02), ("none-fine", 0.01), ("none-chip-seal", 0.01),
     ("none-open-graded", 0.02), ("none-tined", 0.03), ("none-spectral-rough-sensor", 0.05),
+    ("none-spectral-rolled", 0.03),
     ("flush-seal", 0.05), ("none-long-wave", 0.10),
 ])
 def test_crack_free_profiles_of_the_independent_families_read_few_cracks(groove, family, at_most):
@@ -73,6 +75,15 @@ def test_crack_free_profiles_of_the_independent_families_read_few_cracks(groove,
 # second wall).
 def test_the_edge_of_an_overband_reads_as_a_cut_crack_at_most_half_the_time(groove):
     assert rate(groove["overband"], "false") <= 0.5
+
+
+# A road that bows 0.5–2 mm from the middle of the view to its ends (an uncalibrated lens,
+# a rut's curvature) leaves a wide shallow valley under the opening's 40 mm element — read as
+# a crack on 1 in 7 crack-free profiles. Taking a fitted curvature out first cost the
+# emulator's families 30–40 cracks and 15–22 false readings in 1 000 (the curvature fitted
+# to a coarse texture's stones is theirs, not the road's): the limit this asserts.
+def test_a_bowed_road_reads_a_crack_at_most_a_quarter_of_the_time(groove):
+    assert rate(groove["none-spectral-bowed"], "false") <= 0.25
 
 
 def test_the_generator_is_physical():
