@@ -68,10 +68,7 @@ fn main() {
             })
             .collect();
         all.extend(&figs[0].readings);
-        let crack_free = matches!(
-            fam.kind,
-            Kind::NoCrack(_) | Kind::NoCrackDenseGraded | Kind::TwoOutliers | Kind::Sealed
-        );
+        let crack_free = fam.crack_free();
         let cell = |f: &Figures| {
             if crack_free && fam.kind == Kind::TwoOutliers {
                 format!(

@@ -56,6 +56,10 @@ pub enum Kind {
     TwoOutliers,
     /// A sealed crack: a smooth band flush with the road.
     Sealed,
+    /// No crack; a raised smooth band — a paint stripe, or an overbanded seal — 0.5–3 mm
+    /// proud of the road from 10–25 mm inside one end of the view to beyond the other (the
+    /// road's own level only between its edge and that end).
+    PaintStripe,
 }
 
 /// The sensor effect of a [`Kind::Dense`] family.
@@ -214,6 +218,10 @@ pub const FAMILIES: &[Family] = &[
         name: "sealed",
         kind: Kind::Sealed,
     },
+    Family {
+        name: "none-paint-stripe",
+        kind: Kind::PaintStripe,
+    },
 ];
 
 /// A sensor's sampling of the scan line: how many points over how wide a view (the MVS-30
@@ -288,6 +296,18 @@ fn any_section(rng: &mut Rng) -> Section {
 impl Family {
     pub fn by_name(name: &str) -> Option<&'static Family> {
         FAMILIES.iter().find(|f| f.name == name)
+    }
+
+    /// Whether its profiles have no crack in view (their rate is a false rate).
+    pub fn crack_free(&self) -> bool {
+        matches!(
+            self.kind,
+            Kind::NoCrack(_)
+                | Kind::NoCrackDenseGraded
+                | Kind::TwoOutliers
+                | Kind::Sealed
+                | Kind::PaintStripe
+        )
     }
 
     /// The profile of this family for `seed`.
@@ -389,6 +409,13 @@ impl Family {
                 d = 5.0;
                 in_view = false;
             }
+            Kind::PaintStripe => {
+                dense(&mut scan, &mut rng);
+                scan.paint_height_mm = between(&mut rng, 0.5, 3.0);
+                w = 6.0;
+                d = 5.0;
+                in_view = false;
+            }
             Kind::TwoOutliers | Kind::NoCrackDenseGraded => {
                 dense(&mut scan, &mut rng);
                 w = 6.0;
@@ -440,6 +467,13 @@ impl Family {
         if !in_view {
             // The crack lies well outside the field of view.
             offset = half + 200.0;
+        }
+        if self.kind == Kind::PaintStripe {
+            // The crack out of view on either side; the stripe from 10–25 mm inside the
+            // other end of the view (a signed distance from the crack, across it) on away.
+            offset *= side;
+            let edge = side * (half - between(&mut rng, 10.0, 25.0));
+            scan.paint_mm = (edge - offset) * angle.cos();
         }
         // The tool at the origin heading +x: the scan line runs along +y at x = lookahead,
         // and the crack crosses it at `offset` at `angle` off the heading.
