@@ -2026,6 +2026,29 @@ fn clears_the_floor(
     (deepest - floor >= margin * (floor - tops), floor - tops)
 }
 
+/// How much rougher than the sensor's noise a road must be not to be a coating, and how much
+/// rougher than a coating its pavement is ([`cut_by_the_view`]).
+const COATING_NOISE: f64 = 2.0;
+
+/// The thickest coating (mm): a thermoplastic marking or an overbanded seal stands at most
+/// about 3 mm proud of the road ([`cut_by_the_view`]).
+const COATING_MM: f64 = 3.0;
+
+/// The sensor's noise in the profile `v`: the mean |second difference| taken to a standard
+/// deviation (a white noise σ's second differences have σ√6, their mean |·| √(2/π) of it);
+/// a texture correlated over millimetres adds little at one point's spacing.
+fn noise_floor(v: &[f32]) -> f64 {
+    let n = v.len();
+    if n < 3 {
+        return 0.0;
+    }
+    let sum = v
+        .windows(3)
+        .map(|w| libm::fabsf(w[0] - 2.0 * w[1] + w[2]))
+        .sum::<f32>();
+    (sum / (n - 2) as f32) as f64 * 1.2533 / 2.4495
+}
+
 /// The mean of a window (in f32: no f64 unit on the target, issue #15).
 fn window_mean(v: &[f32]) -> f64 {
     (v.iter().sum::<f32>() / v.len().max(1) as f32) as f64
@@ -2161,6 +2184,27 @@ fn cut_by_the_view(
     let depth = floor - side_road;
     if !(depth >= 2.0 * cfg.min_depth_mm && depth >= 2.0 * cfg.min_depth_rms * rms) {
         return None;
+    }
+    // The road beside the wall a coating — a paint stripe, an overbanded seal: no rougher
+    // than twice the sensor's noise, the floor at least twice as rough as it, and the wall
+    // no higher than a coating is thick — is the raised band, and the "floor" the pavement
+    // beside it: a band's edge, not a crack's wall (issue #16: `none-paint-stripe` on the
+    // development seeds 1–400 346 → 224 false, `cut-by-view` 1 of 362 lost, `paint-edge` 2
+    // wrong picks now hits; held out 1001–1400 and 7001–7400 −117 and −131 false, −2 and −1
+    // cut; see [`noise_floor`]).
+    if depth <= COATING_MM && rms <= COATING_NOISE * noise_floor(orig) {
+        let span = hi - lo + 1;
+        let keep = (span * 3 / 4).max(8).min(span);
+        let part = if first {
+            lo..lo + keep
+        } else {
+            hi + 1 - keep..hi + 1
+        };
+        let (sse, k) = line_sse(q, o, part);
+        let floor_rms = libm::sqrt(sse / k.saturating_sub(2).max(1) as f64);
+        if floor_rms >= COATING_NOISE * rms {
+            return None;
+        }
     }
     // A one-walled crack whose own level, between a step of the road and the end of the
     // view, is too short to judge from is not read: an inner crack's second wall is evidence

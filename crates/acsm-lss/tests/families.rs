@@ -241,12 +241,12 @@ fn crack_free_profiles_are_mostly_no_crack() {
         // 25 mm or more), which no single profile tells from two cracks.
         ("none-tined", 0.05),
         // A paint stripe or an overbanded seal over all but 10–25 mm of the view (session
-        // 20): 86–90 % false on three seed sets, the limit this holds. The road's strip at
-        // the end, below the band, is in one profile a crack the view cuts (its wall the
-        // band's edge, narrower than the opening's element, so no step is seen), and its
-        // texture's valleys stand out of a spread the smooth band shrinks — the sealed
+        // 20): 86–90 % false on three seed sets; 56–59 % since a coating beside a cut
+        // crack's wall is told from a road (smooth to the sensor's noise, rougher pavement
+        // beyond, no higher than 3 mm). The limit this holds: the rest are the strip's
+        // texture valleys, which stand out of a spread the smooth band shrinks — the sealed
         // band's look-alike, with the band nearly the whole view.
-        ("none-paint-stripe", 0.95),
+        ("none-paint-stripe", 0.65),
     ] {
         let f = run(name, |_| true);
         assert!(f.false_rate() <= most, "{name}: {:.3}", f.false_rate());

@@ -1442,6 +1442,70 @@ fn a_crack_on_a_steeply_rolled_road_is_read() {
     );
 }
 
+/// The pavement's strip at the end of the view beside a paint stripe (or an overbanded
+/// seal) that covers the rest is no crack the view cuts: the stripe is smooth to the sensor's
+/// noise and the strip rougher than it (issue #16: `none-paint-stripe`; 26 of these 40 read
+/// so before). A crack the view cuts on the same road is still read.
+#[test]
+fn the_road_beside_a_paint_stripe_is_no_crack_cut_by_the_view() {
+    let mut rng = Rng(1369);
+    let cases = 40;
+    let (mut stripes, mut cracks) = (0, 0);
+    for k in 0..cases {
+        let sigma = 0.2 + 0.2 * rng.uniform();
+        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let edge = 37.5 - 10.0 - 15.0 * rng.uniform();
+        let height = 0.5 + 2.5 * rng.uniform();
+        let road = surface(&base(sigma), &mut rng);
+        let mut h = road.clone();
+        for (i, v) in h.iter_mut().enumerate() {
+            let x = side * (i as f64 - 255.5) * SPACING;
+            if x < edge {
+                // Paint fills the texture: its top is the road's mean plus its height, and
+                // the sensor's noise.
+                *v = (height + 0.02 * rng.gauss()) as f32;
+            }
+        }
+        if let Detection::Crack(c) = detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
+            // Against the end: the strip read as a crack the view cuts. (A valley of the
+            // strip's own texture read inside it is the limit issue #16 names: the smooth
+            // stripe shrinks the spread it is scored in, as a sealed band does.)
+            if c.offset_mm.abs() + 0.5 * c.width_mm > 37.0 {
+                eprintln!(
+                    "stripe to {:.1} mm, {height:.1} mm high: {c:?}",
+                    side * edge
+                );
+                stripes += 1;
+            }
+        }
+        // A crack 4–8 mm deep, half of it in view at that end, on the road itself.
+        let mut h = road;
+        let width = 4.0 + 4.0 * rng.uniform();
+        cut_crack(
+            &mut h,
+            SPACING,
+            side * 37.5,
+            width,
+            4.0 + 4.0 * rng.uniform(),
+        );
+        if detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+            .is_some()
+        {
+            cracks += 1;
+        }
+    }
+    assert!(
+        stripes <= 2,
+        "{stripes} of {cases} paint stripes read as a crack the view cuts"
+    );
+    assert!(
+        cracks >= cases - 2,
+        "{cracks} of {cases} cracks the view cuts read"
+    );
+}
+
 proptest! {
     /// The blocks' median without a sort is the sorted middle, ties and all (a few distinct
     /// values make many ties).
