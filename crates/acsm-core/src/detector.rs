@@ -47,7 +47,11 @@
 //! A crack the end of the view cuts (at a sharp turn, one wall in view) is no inner notch:
 //! each width also scores a notch against each end with its one flank inside, which must
 //! stand out `BORDER_PENALTY` times as much and be twice as deep; it reads the middle of
-//! the part in view (see `cut_by_the_view`).
+//! the part in view (see `cut_by_the_view`). Not read against an end: less of it in view
+//! than a spike's run (`spike_points` + 1 points: a run of outliers touching the end is
+//! beyond the despiking's reach), and a wall whose road is a coating — a paint stripe's or an
+//! overbanded seal's edge: smooth to twice the sensor's noise, the pavement beyond it twice
+//! as rough, the wall at most 3 mm high.
 //!
 //! Every loop runs over the points a fixed number of times: the work never depends on the
 //! values (issue #16: a value-driven walk once hung on 1e37 and ±inf; the walks here are

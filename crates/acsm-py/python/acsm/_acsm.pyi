@@ -116,7 +116,11 @@ def detect_crack(
     the texture shows elsewhere. A groove one of a row of like grooves (three or more: a
     concrete road's tining) is no crack, and nor is either of two like grooves alone in
     view (as wide and as deep as each other, far apart, standing far out of the road
-    between them), which no one profile tells from a tine and a crack. `fold` (1, 2 or 4,
+    between them), which no one profile tells from a tine and a crack. A crack the end of
+    the view cuts (one wall in view) is read at the middle of its part in view — but not
+    when that part is no wider than a spike's run, nor when the road beside its wall is a
+    coating (a paint stripe's or an overbanded seal's edge: smooth to twice the sensor's
+    noise, the pavement beyond twice as rough, the wall at most 3 mm high). `fold` (1, 2 or 4,
     default 1): the groove method looks at the means of that many points, a half or a
     quarter of its work for a coarser look (its lengths in points are the same millimetres).
     """
