@@ -826,7 +826,8 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // on the development seeds 1–400 the `sealed` family read 41 false cracks, 12 with no
     // region let stand out, 23 with the band's own points — known from the emulator — left
     // out here, and 25 with the smooth blocks this finds; held out 1001–1200 16 → 7).
-    let m4 = sample_off_smooth(q, every4, fold);
+    let (m4, coated) = sample_off_smooth(q, o, orig, every4, fold, cfg.min_depth_mm);
+    let smooth_block = SMOOTH_BLOCK / fold;
     let sample = &every4[..m4];
     let (mean, _, _) = clipped(sample, f32::INFINITY);
     let (mut mu, mut sd, mut kept) = clipped(sample, mean);
@@ -971,6 +972,36 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             s1 -= a1;
             s2 -= a2;
             m -= k1 - k0;
+        }
+        // And the notches wholly on a coating, but for those already taken out.
+        let mut runs = coated;
+        while runs != 0 {
+            let b0 = runs.trailing_zeros() as usize;
+            let len_b = (!(runs >> b0)).trailing_zeros() as usize;
+            runs &= !((((1u64 << len_b) - 1) as u32) << b0);
+            let (p0, p1) = (b0 * smooth_block, (b0 + len_b) * smooth_block);
+            if p1 < p0 + span {
+                continue;
+            }
+            let (mut k0, k1) = (
+                p0.div_ceil(stride).min(len),
+                ((p1 - span) / stride + 1).min(len),
+            );
+            // The standing ranges are disjoint: at most two cuts, in order.
+            let mut cuts = ranges;
+            if nr == 2 && cuts[1].0 < cuts[0].0 {
+                cuts.swap(0, 1);
+            }
+            for &(c0, c1) in cuts[..nr].iter().chain(core::iter::once(&(k1, k1))) {
+                let end = c0.min(k1);
+                if k0 < end {
+                    let (a1, a2) = lane_sums(&rs[k0..end]);
+                    s1 -= a1;
+                    s2 -= a2;
+                    m -= end - k0;
+                }
+                k0 = k0.max(c1);
+            }
         }
         let (best, at_k) = arg_max(rs);
         let at = at_k * stride + f;
@@ -2481,25 +2512,39 @@ fn line_sse(q: &[f32], o: &[f32], range: core::ops::Range<usize>) -> (f64, usize
 /// [`SMOOTH_BLOCK`] points whose spread is under [`SMOOTH`] of the median block's; returns
 /// how many were taken. A profile of fewer than three blocks is taken whole, and so is one
 /// whose median block is flat (a quantised smooth road: nothing is smoother than it).
-fn sample_off_smooth(q: &[f32], out: &mut [f32], fold: usize) -> usize {
+fn sample_off_smooth(
+    q: &[f32],
+    o: &[f32],
+    orig: &[f32],
+    out: &mut [f32],
+    fold: usize,
+    min_depth_mm: f64,
+) -> (usize, u32) {
     // The same millimetres at each fold, as constants (the loops as the unfolded one's).
     match fold {
-        1 => sample_blocks::<SMOOTH_BLOCK, 4>(q, out),
-        2 => sample_blocks::<{ SMOOTH_BLOCK / 2 }, 2>(q, out),
-        _ => sample_blocks::<{ SMOOTH_BLOCK / 4 }, 1>(q, out),
+        1 => sample_blocks::<SMOOTH_BLOCK, 4>(q, o, orig, out, min_depth_mm),
+        2 => sample_blocks::<{ SMOOTH_BLOCK / 2 }, 2>(q, o, orig, out, min_depth_mm),
+        _ => sample_blocks::<{ SMOOTH_BLOCK / 4 }, 1>(q, o, orig, out, min_depth_mm),
     }
 }
 
 /// [`sample_off_smooth`] with blocks of `SB` points, every `EVERY`-th point taken.
-fn sample_blocks<const SB: usize, const EVERY: usize>(q: &[f32], out: &mut [f32]) -> usize {
+fn sample_blocks<const SB: usize, const EVERY: usize>(
+    q: &[f32],
+    o: &[f32],
+    orig: &[f32],
+    out: &mut [f32],
+    min_depth_mm: f64,
+) -> (usize, u32) {
     // n / fold points in blocks of SMOOTH_BLOCK / fold: at most MAX_POINTS / SMOOTH_BLOCK.
     const MAX_BLOCKS: usize = MAX_POINTS / SMOOTH_BLOCK;
     let blocks = q.len() / SB;
     let mut variance = [0f32; MAX_BLOCKS];
-    for (v, c) in variance.iter_mut().zip(q.chunks_exact(SB)) {
+    let mut mean = [0f32; MAX_BLOCKS];
+    for ((v, m), c) in variance.iter_mut().zip(&mut mean).zip(q.chunks_exact(SB)) {
         let (s1, s2) = lane_sums(c);
-        let mean = s1 / SB as f32;
-        *v = (s2 / SB as f32 - mean * mean).max(0.0);
+        *m = s1 / SB as f32;
+        *v = (s2 / SB as f32 - *m * *m).max(0.0);
     }
     // The median of at most 32 values. A flat median (a quantised smooth road) leaves
     // nothing smoother than it.
@@ -2508,15 +2553,140 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(q: &[f32], out: &mut [f32]
     } else {
         0.0
     };
+    let coated = coatings::<SB>(
+        orig,
+        o,
+        &variance[..blocks],
+        &mut mean[..blocks],
+        min_depth_mm,
+    );
+    let mut left_out = coated;
+    for (b, &v) in variance[..blocks].iter().enumerate() {
+        if v < smooth_below {
+            left_out |= 1 << b;
+        }
+    }
     let mut m = 0;
     for (k, c) in q.chunks_exact(EVERY).enumerate() {
         let b = k * EVERY / SB;
-        if b >= blocks || !(variance[b] < smooth_below) {
+        if b >= blocks || left_out & (1 << b) == 0 {
             out[m] = c[0];
             m += 1;
         }
     }
-    m
+    (m, coated)
+}
+
+/// The blocks of `SB` points that are a coating — a paint stripe, a thermoplastic marking,
+/// an overbanded seal: two or more in a row whose top-hat varies no more than the sensor's
+/// noise does (1.5 times the σ its own second differences give: a texture's relief,
+/// correlated over millimetres, varies far more than its second differences say), standing
+/// above the pavement beside them — every block from the run to the end of the view but the
+/// one holding the coating's edge, at least twice as rough (by σ), hardly one in four of
+/// its blocks as still, its blocks' levels spread no more than three times its roughness (a
+/// crack's blocks lie at its walls' and floor's levels) — by at least `min_depth_mm` and
+/// twice the pavement's roughness, and by no more than a coating is thick ([`COATING_MM`]).
+/// `variance` and `mean` are the blocks' top-hat variance and mean (the mean becomes the
+/// block's level in the depression). A coating has no texture: no level's spread of notch
+/// responses is measured on it, nor the background (issue #16: a stripe over most of the
+/// view shrank every level's spread until the pavement's valleys beside it read as cracks).
+fn coatings<const SB: usize>(
+    orig: &[f32],
+    o: &[f32],
+    variance: &[f32],
+    mean: &mut [f32],
+    min_depth_mm: f64,
+) -> u32 {
+    let blocks = variance.len();
+    if blocks < 3 {
+        return 0;
+    }
+    // A coating is at most a quarter as variable as the pavement, whose mean is at most the
+    // most variable block's: only blocks under a quarter of that are looked at closer.
+    let most = variance.iter().fold(0f32, |a, &v| a.max(v));
+    // The sensor's noise, pooled over those blocks: one block's 15 second differences say
+    // it only to a factor of two.
+    let (mut calm, mut noise2, mut k) = (0u32, 0f32, 0usize);
+    for (b, &v) in variance.iter().enumerate() {
+        if !(v <= 0.25 * most) {
+            continue;
+        }
+        calm |= 1 << b;
+        let c = &orig[b * SB..(b + 1) * SB];
+        // Every other triple: half the work, and as good a mean over a block of noise.
+        let d2 = c
+            .windows(3)
+            .step_by(2)
+            .map(|w| libm::fabsf(w[0] - 2.0 * w[1] + w[2]))
+            .sum::<f32>()
+            / (SB - 1).div_ceil(2) as f32;
+        // σ of white noise from its mean |second difference| (σ√6 · √(2/π)).
+        let noise = d2 * (1.2533 / 2.4495);
+        noise2 += noise * noise;
+        k += 1;
+    }
+    let noise2 = noise2 / k.max(1) as f32;
+    let mut still = 0u32;
+    for (b, &v) in variance.iter().enumerate() {
+        if calm & (1 << b) != 0 && v <= 2.25 * noise2 {
+            still |= 1 << b;
+        }
+    }
+    // Two in a row, or nothing to look at.
+    if still & (still >> 1) == 0 {
+        return 0;
+    }
+    // The blocks' levels in the depression (q + o; q is what the opening leaves).
+    for (b, m) in mean.iter_mut().enumerate() {
+        *m += o[b * SB..(b + 1) * SB].iter().sum::<f32>() / SB as f32;
+    }
+    let is_still = |b: usize| still & (1 << b) != 0;
+    let mut mask = 0u32;
+    let mut b = 0;
+    while b < blocks {
+        if !is_still(b) {
+            b += 1;
+            continue;
+        }
+        let s0 = b;
+        while b < blocks && is_still(b) {
+            b += 1;
+        }
+        let s1 = b;
+        if s1 - s0 < 2 {
+            continue;
+        }
+        let k = (s1 - s0) as f32;
+        let coat = mean[s0..s1].iter().sum::<f32>() / k;
+        let coat_var = variance[s0..s1].iter().sum::<f32>() / k;
+        let coated = [0..s0.saturating_sub(1), (s1 + 1).min(blocks)..blocks]
+            .into_iter()
+            .any(|range| {
+                let k = range.len();
+                if k == 0 {
+                    return false;
+                }
+                let kf = k as f32;
+                let calm = range.clone().filter(|&b| is_still(b)).count();
+                let pave = range.clone().map(|b| mean[b]).sum::<f32>() / kf;
+                let pave_var = range.clone().map(|b| variance[b]).sum::<f32>() / kf;
+                let spread = range
+                    .map(|b| (mean[b] - pave) * (mean[b] - pave))
+                    .sum::<f32>()
+                    / kf;
+                let drop = pave - coat;
+                4 * calm <= k
+                    && pave_var >= 4.0 * coat_var
+                    && spread <= 4.0 * pave_var
+                    && drop as f64 >= min_depth_mm
+                    && drop * drop >= 4.0 * pave_var
+                    && drop as f64 <= COATING_MM
+            });
+        if coated {
+            mask |= (((1u64 << (s1 - s0)) - 1) as u32) << s0;
+        }
+    }
+    mask
 }
 
 /// The element of `v` (finite, at most 32) a sort would put at `v.len() / 2`: the one

@@ -243,10 +243,12 @@ fn crack_free_profiles_are_mostly_no_crack() {
         // A paint stripe or an overbanded seal over all but 10–25 mm of the view (session
         // 20): 86–90 % false on three seed sets; 56–59 % since a coating beside a cut
         // crack's wall is told from a road (smooth to the sensor's noise, rougher pavement
-        // beyond, no higher than 3 mm). The limit this holds: the rest are the strip's
-        // texture valleys, which stand out of a spread the smooth band shrinks — the sealed
-        // band's look-alike, with the band nearly the whole view.
-        ("none-paint-stripe", 0.65),
+        // beyond, no higher than 3 mm); 26–28 % since no level's spread is measured on a
+        // coating (session 21). The limit this holds: what is left are stripes the coating
+        // test does not find (a pavement stretch too short, or more than 3 mm below the
+        // stripe: the strip read whole as a crack the view cuts) and the strip's own
+        // valleys scored in the few notches it holds.
+        ("none-paint-stripe", 0.35),
     ] {
         let f = run(name, |_| true);
         assert!(f.false_rate() <= most, "{name}: {:.3}", f.false_rate());

@@ -989,8 +989,12 @@ fn a_smooth_band_is_left_out_of_the_background_and_nothing_else() {
         &mut rng,
     );
     let mut out = [0f32; MAX_POINTS / 4];
+    let zeros = [0f32; 512];
     // The texture alone: every 4th point.
-    assert_eq!(sample_off_smooth(&texture, &mut out, 1), 128);
+    assert_eq!(
+        sample_off_smooth(&texture, &zeros, &texture, &mut out, 1, 0.3).0,
+        128
+    );
     assert!(
         out[..128]
             .iter()
@@ -1003,7 +1007,7 @@ fn a_smooth_band_is_left_out_of_the_background_and_nothing_else() {
     for (i, v) in banded.iter_mut().enumerate().take(330).skip(150) {
         *v = 0.4 + 0.001 * (i % 3) as f32;
     }
-    let m = sample_off_smooth(&banded, &mut out, 1);
+    let m = sample_off_smooth(&banded, &zeros, &banded, &mut out, 1, 0.3).0;
     assert_eq!(m, 128 - 5 * 8);
     let kept: Vec<f32> = (0..128)
         .filter(|&k| !(40..80).contains(&k))
@@ -1013,9 +1017,23 @@ fn a_smooth_band_is_left_out_of_the_background_and_nothing_else() {
     // A smooth road (a quantised flat line) with a crack: nothing is left out.
     let mut road = vec![0f32; 512];
     cut_crack(&mut road, SPACING, 5.0, 6.0, 3.0);
-    assert_eq!(sample_off_smooth(&road, &mut out, 1), 128);
+    assert_eq!(
+        sample_off_smooth(&road, &zeros, &road, &mut out, 1, 0.3).0,
+        128
+    );
     // Two blocks: too few to tell smooth from usual.
-    assert_eq!(sample_off_smooth(&banded[150..214], &mut out, 1), 16);
+    assert_eq!(
+        sample_off_smooth(
+            &banded[150..214],
+            &zeros[150..214],
+            &banded[150..214],
+            &mut out,
+            1,
+            0.3
+        )
+        .0,
+        16
+    );
 }
 
 /// A forked crack, written here: two round-floored branches side by side, each a third of
@@ -1503,6 +1521,61 @@ fn the_road_beside_a_paint_stripe_is_no_crack_cut_by_the_view() {
     assert!(
         cracks >= cases - 2,
         "{cracks} of {cases} cracks the view cuts read"
+    );
+}
+
+/// The pavement beside a paint stripe is scored in its own texture (issue #16): a stripe
+/// over most of the view has no texture, and measured with it every level's spread of notch
+/// responses shrank until the pavement's own valleys read as cracks (before the coating's
+/// blocks were left out: 16 of these 40 read, 1 after). A crack in that pavement, 10–15 σ
+/// deep as on any road, is still read (40 and 39 of 40).
+#[test]
+fn the_pavement_beside_a_paint_stripe_is_scored_in_its_own_texture() {
+    let mut rng = Rng(2412);
+    let cases = 40;
+    let (mut valleys, mut cracks) = (0, 0);
+    for k in 0..cases {
+        let sigma = 0.2 + 0.2 * rng.uniform();
+        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+        // The pavement 15–25 mm at one end of the view, the stripe 1–3 mm proud elsewhere.
+        let edge = 37.5 - 15.0 - 10.0 * rng.uniform();
+        let height = 1.0 + 2.0 * rng.uniform();
+        let mut h = surface(&base(sigma), &mut rng);
+        for (i, v) in h.iter_mut().enumerate() {
+            let x = side * (i as f64 - 255.5) * SPACING;
+            if x < edge {
+                *v = (height + 0.02 * rng.gauss()) as f32;
+            }
+        }
+        if let Detection::Crack(c) = detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
+            eprintln!(
+                "stripe to {:.1} mm, {height:.1} mm high: {c:?}",
+                side * edge
+            );
+            valleys += 1;
+        }
+        // A crack 3–6 mm wide and 10–15 σ deep in the middle of the pavement.
+        let width = 3.0 + 3.0 * rng.uniform();
+        let middle = side * 0.5 * (edge + 37.5);
+        cut_crack(
+            &mut h,
+            SPACING,
+            middle,
+            width,
+            sigma * (10.0 + 5.0 * rng.uniform()),
+        );
+        match detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
+            Detection::Crack(c) if (c.offset_mm - middle).abs() <= 0.5 * width => cracks += 1,
+            other => eprintln!("crack at {middle:.1} mm, {width:.1} mm wide: {other:?}"),
+        }
+    }
+    assert!(
+        valleys <= 3,
+        "{valleys} of {cases} stripes' pavements read as a crack"
+    );
+    assert!(
+        cracks >= cases - 3,
+        "{cracks} of {cases} cracks beside a stripe read"
     );
 }
 
