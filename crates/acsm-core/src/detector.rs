@@ -2578,12 +2578,14 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(
 }
 
 /// The blocks of `SB` points that are a coating — a paint stripe, a thermoplastic marking,
-/// an overbanded seal: two or more in a row whose top-hat varies no more than the sensor's
-/// noise does (1.5 times the σ its own second differences give: a texture's relief,
-/// correlated over millimetres, varies far more than its second differences say), standing
+/// an overbanded seal: two or more in a row whose top-hat varies no more than 1.5 times the
+/// sensor's noise (its σ from the mean |second difference| of the undespiked depression
+/// `orig`, pooled over the blocks under a quarter of the most variable one's variance: a
+/// texture's relief, correlated over millimetres, varies far more than its second
+/// differences say; one block's 15 give the σ only to a factor of two), standing
 /// above the pavement beside them — every block from the run to the end of the view but the
 /// one holding the coating's edge, at least twice as rough (by σ), hardly one in four of
-/// its blocks as still, its blocks' levels spread no more than three times its roughness (a
+/// its blocks as still, its blocks' levels spread no more than twice its roughness (a
 /// crack's blocks lie at its walls' and floor's levels) — by at least `min_depth_mm` and
 /// twice the pavement's roughness, and by no more than a coating is thick ([`COATING_MM`]).
 /// `variance` and `mean` are the blocks' top-hat variance and mean (the mean becomes the
