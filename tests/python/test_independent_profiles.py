@@ -39,7 +39,9 @@ def rate(r: dict, key: str) -> float:
     ("any-spectral-256", 0.90), ("any-spectral-1023", 0.93),
     ("any-spectral-rolled", 0.78), ("any-spectral-bowed", 0.88),
     ("any-spectral-rough-sensor", 0.90), ("any-chip-seal", 0.88),
-    ("any-open-graded", 0.72), ("any-tined", 0.75),
+    # Open graded: 82 of these 100 until a coarse texture's spread stood for a binder floor
+    # (session 21), 90 since.
+    ("any-open-graded", 0.86), ("any-tined", 0.75),
 ])
 def test_cracks_of_the_independent_families_are_found(groove, gradient, family, at_least):
     g = groove[family]

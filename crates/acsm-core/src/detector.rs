@@ -1396,6 +1396,15 @@ const BINDER_LEVEL: f32 = 0.8;
 const BINDER_RUN: usize = 4;
 const BINDER_GAPS: usize = 4;
 const BINDER_FLAT: f32 = 0.1;
+/// A coarse texture with no one binder level — voids bottoming out at their own depths, a
+/// binder of its own relief — is as much evidence: the middle half of the levelled road's
+/// depression spreads over this much (mm). A crack on it shares its notch's width with the
+/// voids' and scores low, and its floor below theirs is what tells it (issue #16: the
+/// independent generator's open-graded cracks 80.5 → 86 % on seeds 1–200, 83 → 86 % on
+/// 5001–5200, no crack-free family of it reading more; dense and spectral textures spread
+/// 0.3–0.6 mm there, a tined road's flat tops less, aggregate 1–3 mm). In the levelled
+/// frame only: a roll put back spreads any road.
+const COARSE_SPREAD_MM: f32 = 1.0;
 
 /// Does the road beside the crack between `lo` and `hi` (the profile without the crack's
 /// centre ± its width, as the floor test takes it) lie on a binder floor ([`BINDER_FLAT`]),
@@ -1419,7 +1428,7 @@ fn binder_beside(
 
 /// Is the depression q + o over `road` (in the frame of `tilt`) a binder floor: at least
 /// [`BINDER_GAPS`] gaps whose deepest points lie within [`BINDER_FLAT`] of the spread of
-/// each other?
+/// each other — or, levelled (`tilt` 0), a coarse texture's ([`COARSE_SPREAD_MM`])?
 fn binder_floor(
     q: &[f32],
     o: &[f32],
@@ -1429,11 +1438,11 @@ fn binder_floor(
     fold: usize,
 ) -> bool {
     let (m, min, max) = road_values(q, o, road.clone(), tilt, scratch);
-    let [tops, gaps, floor] = quantiles_at(
+    let [tops, gaps, floor, q1, q3] = quantiles_at(
         &scratch[..m],
         min,
         max,
-        [FLOOR_SHARE, BINDER_LEVEL, 1.0 - FLOOR_SHARE],
+        [FLOOR_SHARE, BINDER_LEVEL, 1.0 - FLOOR_SHARE, 0.25, 0.75],
     );
     // Each gap's deepest point; the shallowest and the deepest of them.
     let mid = (q.len() - 1) as f32 * 0.5;
@@ -1462,7 +1471,10 @@ fn binder_floor(
             deepest = f32::NEG_INFINITY;
         }
     }
-    runs >= BINDER_GAPS && highest - lowest < BINDER_FLAT * (floor - tops)
+    if runs >= BINDER_GAPS && highest - lowest < BINDER_FLAT * (floor - tops) {
+        return true;
+    }
+    tilt == 0.0 && q3 - q1 >= COARSE_SPREAD_MM
 }
 
 /// How deep (a share of the crack's deepest point below the road) a fork's other branch
