@@ -1460,6 +1460,18 @@ fn a_crack_on_a_steeply_rolled_road_is_read() {
     );
 }
 
+/// A paint stripe `height` mm proud over the points of `h` (512 over 75 mm) whose
+/// `side`-signed place is short of `edge` (mm): paint fills the texture, its top the road's
+/// mean plus its height, and the sensor's noise.
+fn paint_stripe(h: &mut [f32], side: f64, edge: f64, height: f64, rng: &mut Rng) {
+    for (i, v) in h.iter_mut().enumerate() {
+        let x = side * (i as f64 - 255.5) * SPACING;
+        if x < edge {
+            *v = (height + 0.02 * rng.gauss()) as f32;
+        }
+    }
+}
+
 /// The pavement's strip at the end of the view beside a paint stripe (or an overbanded
 /// seal) that covers the rest is no crack the view cuts: the stripe is smooth to the sensor's
 /// noise and the strip rougher than it (issue #16: `none-paint-stripe`; 26 of these 40 read
@@ -1476,14 +1488,7 @@ fn the_road_beside_a_paint_stripe_is_no_crack_cut_by_the_view() {
         let height = 0.5 + 2.5 * rng.uniform();
         let road = surface(&base(sigma), &mut rng);
         let mut h = road.clone();
-        for (i, v) in h.iter_mut().enumerate() {
-            let x = side * (i as f64 - 255.5) * SPACING;
-            if x < edge {
-                // Paint fills the texture: its top is the road's mean plus its height, and
-                // the sensor's noise.
-                *v = (height + 0.02 * rng.gauss()) as f32;
-            }
-        }
+        paint_stripe(&mut h, side, edge, height, &mut rng);
         if let Detection::Crack(c) = detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
             // Against the end: the strip read as a crack the view cuts. (A valley of the
             // strip's own texture read inside it is the limit issue #16 names: the smooth
@@ -1541,12 +1546,7 @@ fn the_pavement_beside_a_paint_stripe_is_scored_in_its_own_texture() {
         let edge = 37.5 - 15.0 - 10.0 * rng.uniform();
         let height = 1.0 + 2.0 * rng.uniform();
         let mut h = surface(&base(sigma), &mut rng);
-        for (i, v) in h.iter_mut().enumerate() {
-            let x = side * (i as f64 - 255.5) * SPACING;
-            if x < edge {
-                *v = (height + 0.02 * rng.gauss()) as f32;
-            }
-        }
+        paint_stripe(&mut h, side, edge, height, &mut rng);
         if let Detection::Crack(c) = detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
             eprintln!(
                 "stripe to {:.1} mm, {height:.1} mm high: {c:?}",
