@@ -2523,7 +2523,9 @@ fn line_sse(q: &[f32], o: &[f32], range: core::ops::Range<usize>) -> (f64, usize
 /// Every 4th point of the top-hat `q` into `out`, but for those in blocks of
 /// [`SMOOTH_BLOCK`] points whose spread is under [`SMOOTH`] of the median block's; returns
 /// how many were taken. A profile of fewer than three blocks is taken whole, and so is one
-/// whose median block is flat (a quantised smooth road: nothing is smoother than it).
+/// whose median block is flat (a quantised smooth road: nothing is smoother than it). The
+/// blocks of a coating ([`coatings`]) are left out too, and returned as a mask (bit b: block
+/// b of `SMOOTH_BLOCK / fold` points) for the levels' spreads to leave out.
 fn sample_off_smooth(
     q: &[f32],
     o: &[f32],
@@ -2681,7 +2683,7 @@ fn coatings<const SB: usize>(
                     return false;
                 }
                 let kf = k as f32;
-                let calm = range.clone().filter(|&b| is_still(b)).count();
+                let still_blocks = range.clone().filter(|&b| is_still(b)).count();
                 let pave = range.clone().map(|b| mean[b]).sum::<f32>() / kf;
                 let pave_var = range.clone().map(|b| variance[b]).sum::<f32>() / kf;
                 let spread = range
@@ -2689,7 +2691,7 @@ fn coatings<const SB: usize>(
                     .sum::<f32>()
                     / kf;
                 let drop = pave - coat;
-                4 * calm <= k
+                4 * still_blocks <= k
                     && pave_var >= 4.0 * coat_var
                     && spread <= 4.0 * pave_var
                     && drop as f64 >= min_depth_mm

@@ -1491,8 +1491,8 @@ fn the_road_beside_a_paint_stripe_is_no_crack_cut_by_the_view() {
         paint_stripe(&mut h, side, edge, height, &mut rng);
         if let Detection::Crack(c) = detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
             // Against the end: the strip read as a crack the view cuts. (A valley of the
-            // strip's own texture read inside it is the limit issue #16 names: the smooth
-            // stripe shrinks the spread it is scored in, as a sealed band does.)
+            // strip's own texture read inside it is the next test's: scored in a spread the
+            // smooth stripe shrank until its blocks were known as a coating's.)
             if c.offset_mm.abs() + 0.5 * c.width_mm > 37.0 {
                 eprintln!(
                     "stripe to {:.1} mm, {height:.1} mm high: {c:?}",
