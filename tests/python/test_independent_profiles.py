@@ -73,11 +73,13 @@ def test_crack_free_profiles_of_the_independent_families_read_few_cracks(groove,
 
 # The lower road beside a raised band that runs out of view (an overbanded seal's edge) is,
 # in one profile, what a crack the view cuts is: 35–40 % read one (session 20), 15–17 % since
-# no notch's spread is measured on a coating (session 21; 12 of these 100). The limit this
-# asserts; telling the rest apart needs the profiles before and after (the band's edge
-# never shows a second wall).
-def test_the_edge_of_an_overband_reads_as_a_cut_crack_at_most_a_fifth_of_the_time(groove):
-    assert rate(groove["overband"], "false") <= 0.2
+# no notch's spread is measured on a coating (session 21; 12 of these 100), 10–14.5 % since
+# a notch at the foot of a raised edge is measured from the road it lies in and a coating
+# is no road for the floor test (session 22; 7 of these 100). The limit this asserts;
+# telling the rest apart needs the profiles before and after (the band's edge never shows a
+# second wall).
+def test_the_edge_of_an_overband_reads_as_a_cut_crack_at_most_3_times_in_20(groove):
+    assert rate(groove["overband"], "false") <= 0.15
 
 
 # A road that bows 0.5–2 mm from the middle of the view to its ends (an uncalibrated lens,

@@ -686,6 +686,13 @@ const SMOOTH: f32 = 0.3;
 
 /// Notches a level needs, away from its best, to measure its own spread.
 const RELIABLE: usize = 16;
+/// ... and to raise the spread it takes from the level below (a long-waved texture's wider
+/// notches vary more than its narrower ones).
+const FEW: usize = 3;
+
+/// A crack's floor lies below the lower of the roads at its two rims by `min_depth_mm` and
+/// this share of `min_depth_rms` RMS heights (below the road between them by all of it).
+const RIM_DEPTH_SHARE: f64 = 0.5;
 
 /// Where a notch lies: between two flanks, or against an end of the field of view with its
 /// one flank inside (a crack the view cuts: its far wall is out of sight).
@@ -828,6 +835,10 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // out here, and 25 with the smooth blocks this finds; held out 1001–1200 16 → 7).
     let (m4, coated) = sample_off_smooth(q, o, orig, every4, fold, cfg.min_depth_mm);
     let smooth_block = SMOOTH_BLOCK / fold;
+    let coating = Coating {
+        mask: coated,
+        block: smooth_block,
+    };
     let sample = &every4[..m4];
     let (mean, _, _) = clipped(sample, f32::INFINITY);
     let (mut mu, mut sd, mut kept) = clipped(sample, mean);
@@ -1015,7 +1026,10 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         // texture's would, and the √2 shrink it took until session 16 read the widest
         // notches' texture as cracks (development seeds 1–400: `none-dense-graded` 2.2 → 1.0 %
         // false, `two-outliers` 2.2 → 0.5 %, `sealed` 5.8 → 4.8 %, 7 crack profiles of
-        // 10 000 fewer read; `docs/results.md`).
+        // 10 000 fewer read; `docs/results.md`) — or, if it has FEW or more, its own spread
+        // where that is the larger: a long-waved texture's wide notches vary more than its
+        // narrow ones, and the pavement's strip beside a coating holds only a few of them
+        // (session 22, `none-paint-stripe` −1 to −1.5 % false on each seed set of 1 000).
         // (Never below 10⁻⁴ mm, a tenth of any sensor's resolution: a quantised flat profile
         // has no spread at all.)
         let shrunk = (spread_before * core::f32::consts::FRAC_1_SQRT_2).max(1e-4);
@@ -1025,6 +1039,13 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             (
                 mean,
                 libm::sqrtf((s2 / k - mean * mean).max(0.0)).max(shrunk),
+            )
+        } else if m >= FEW {
+            let k = m as f32;
+            let mean = s1 / k;
+            (
+                mean_before,
+                libm::sqrtf((s2 / k - mean * mean).max(0.0)).max(spread_before.max(1e-4)),
             )
         } else {
             (mean_before, spread_before.max(1e-4))
@@ -1145,7 +1166,7 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             if first.is_some() {
                 continue;
             }
-            match cut_by_the_view(cfg, q, o, orig, nt, spacing_mm, step, tilt, dec) {
+            match cut_by_the_view(cfg, q, o, orig, nt, spacing_mm, step, tilt, coating, dec) {
                 Some(c) => return Detection::Crack(c),
                 None => continue,
             }
@@ -1272,6 +1293,15 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         if !(floor - road >= cfg.min_depth_mm && floor - road >= cfg.min_depth_rms * rms) {
             continue;
         }
+        // And below the lower of the two roads: a notch at the foot of a raised edge (a paint
+        // stripe's, an overband's, a step's) takes its depth from halfway up the edge, which
+        // is no road; the road it lies in must see it too (issue #16: `none-paint-stripe`,
+        // seed sets 1, 1001 and 3001 of 1 000: 28.4/27.1/26.5 → 24.0/24.2/22.5 % false,
+        // `sealed` −0.3 to −0.5 %, no crack family more than 0.1 % either way).
+        let shallow = floor - left_road.max(right_road);
+        if !(shallow >= cfg.min_depth_mm && shallow >= RIM_DEPTH_SHARE * cfg.min_depth_rms * rms) {
+            continue;
+        }
         let times = if on_binder {
             BINDER_FLOOR
         } else if weak {
@@ -1290,9 +1320,22 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             tilt,
             times,
             false,
+            coating,
             dec,
         ) && (weak
-            || !fork_below_the_floor(cfg, q, o, lo, hi, road_top_hat, peak, step, tilt, dec))
+            || !fork_below_the_floor(
+                cfg,
+                q,
+                o,
+                lo,
+                hi,
+                road_top_hat,
+                peak,
+                step,
+                tilt,
+                coating,
+                dec,
+            ))
         {
             continue;
         }
@@ -1437,7 +1480,7 @@ fn binder_floor(
     scratch: &mut [f32],
     fold: usize,
 ) -> bool {
-    let (m, min, max) = road_values(q, o, road.clone(), tilt, scratch);
+    let (m, min, max) = road_values(q, o, road.clone(), tilt, Coating::NONE, scratch);
     let [tops, gaps, floor, q1, q3] = quantiles_at(
         &scratch[..m],
         min,
@@ -1503,6 +1546,7 @@ fn fork_below_the_floor(
     peak: f32,
     step: Option<(usize, f32)>,
     tilt: f32,
+    coating: Coating,
     scratch: &mut [f32],
 ) -> bool {
     let n = q.len();
@@ -1526,7 +1570,7 @@ fn fork_below_the_floor(
     fork != (lo, hi + 1)
         && 2 * width <= n
         && below_the_floor(
-            cfg, q, o, lo, hi, fork, step, tilt, FORK_FLOOR, false, scratch,
+            cfg, q, o, lo, hi, fork, step, tilt, FORK_FLOOR, false, coating, scratch,
         )
 }
 
@@ -1848,7 +1892,9 @@ const FLOOR_SHARE: f32 = 0.05;
 /// figures: `docs/design.md`, "Below the road's floor".
 ///
 /// With too little road on the crack's side of a step to judge from, an inner crack
-/// passes and a `one_walled` one (cut by the view) does not.
+/// passes and a `one_walled` one (cut by the view) does not. A `coating`'s points are no
+/// road (a paint stripe over most of the view put the road's floor at its own level, which
+/// any valley of the pavement beside it clears).
 #[allow(clippy::too_many_arguments)]
 fn below_the_floor(
     cfg: &DetectorConfig,
@@ -1861,6 +1907,7 @@ fn below_the_floor(
     tilt: f32,
     times: f32,
     one_walled: bool,
+    coating: Coating,
     scratch: &mut [f32],
 ) -> bool {
     let margin = cfg.min_floor_margin as f32 * times;
@@ -1894,14 +1941,14 @@ fn below_the_floor(
             own.0..ex_lo.clamp(own.0, own.1),
             ex_hi.clamp(own.0, own.1)..own.1,
         ];
-        let kept = own_road[0].len() + own_road[1].len();
+        let kept = coating.bare(own_road[0].clone()) + coating.bare(own_road[1].clone());
         // A road's step (a pothole's edge) stands far above the relief of the road on
         // either side of it; a coarse texture's stone has an edge as sharp, but is no
         // higher than the texture's relief, and the whole road judges.
         let mut relief = 0f32;
         for part in [own_road, [other.0..other.1, 0..0]] {
-            if part[0].len() + part[1].len() >= floor_road {
-                let (m, min, max) = road_values(q, o, part, 0.0, scratch);
+            if coating.bare(part[0].clone()) + coating.bare(part[1].clone()) >= floor_road {
+                let (m, min, max) = road_values(q, o, part, 0.0, coating, scratch);
                 let (tops, floor) = quantiles(&scratch[..m], min, max);
                 relief = relief.max(floor - tops);
             }
@@ -1918,7 +1965,8 @@ fn below_the_floor(
         }
     }
     let road = [a..ex_lo.clamp(a, b), ex_hi.clamp(a, b)..b];
-    if road[0].len() + road[1].len() < floor_road {
+    let bare = [coating.bare(road[0].clone()), coating.bare(road[1].clone())];
+    if bare[0] + bare[1] < floor_road {
         // Too little road to judge from.
         return true;
     }
@@ -1939,6 +1987,7 @@ fn below_the_floor(
         deepest_levelled,
         margin,
         tilt == 0.0,
+        coating,
         scratch,
     );
     if tilt == 0.0 {
@@ -1948,9 +1997,9 @@ fn below_the_floor(
     // side to the other: a roll tilts the binder as much as the tops, a coarse texture's
     // stones tilt only the tops. With one side only, the tilt levels the floor if it exceeds
     // the road's own relief.
-    let levelled_frame = if road[0].len() >= floor_road && road[1].len() >= floor_road {
+    let levelled_frame = if bare[0] >= floor_road && bare[1] >= floor_road {
         let side_floor = |r: core::ops::Range<usize>, t: f32, scratch: &mut [f32]| {
-            let (m, min, max) = road_values(q, o, [r, 0..0], t, scratch);
+            let (m, min, max) = road_values(q, o, [r, 0..0], t, coating, scratch);
             quantiles(&scratch[..m], min, max).1
         };
         let level = |t: f32, scratch: &mut [f32]| {
@@ -1970,7 +2019,33 @@ fn below_the_floor(
         (lo..=hi).map(|i| q[i] + o[i] + tilt * (i as f32 - mid)),
         reach,
     );
-    clears_the_floor(q, o, road, tilt, deepest, margin, true, scratch).0
+    clears_the_floor(q, o, road, tilt, deepest, margin, true, coating, scratch).0
+}
+
+/// The blocks of a coating ([`coatings`]): bit b of `mask` covers points `b·block ..
+/// (b + 1)·block`. A coating is not road: the floor test leaves it out of the road's values.
+#[derive(Clone, Copy)]
+struct Coating {
+    mask: u32,
+    block: usize,
+}
+
+impl Coating {
+    const NONE: Self = Self { mask: 0, block: 1 };
+
+    fn covers(self, i: usize) -> bool {
+        let b = i / self.block;
+        b < 32 && self.mask & (1 << b) != 0
+    }
+
+    /// Points of `r` it does not cover.
+    fn bare(self, r: core::ops::Range<usize>) -> usize {
+        if self.mask == 0 {
+            r.len()
+        } else {
+            r.filter(|&i| !self.covers(i)).count()
+        }
+    }
 }
 
 /// The `k`-th largest of `v` (k from 1, at most 16; the largest for 0), by insertion into a
@@ -1999,6 +2074,7 @@ fn road_values(
     o: &[f32],
     road: [core::ops::Range<usize>; 2],
     tilt: f32,
+    coating: Coating,
     scratch: &mut [f32],
 ) -> (usize, f32, f32) {
     let total = road[0].len() + road[1].len();
@@ -2007,6 +2083,9 @@ fn road_values(
     let (mut m, mut min, mut max) = (0, f32::INFINITY, f32::NEG_INFINITY);
     for r in road {
         for i in r.step_by(stride) {
+            if coating.mask != 0 && coating.covers(i) {
+                continue;
+            }
             let x = q[i] + o[i] + tilt * (i as f32 - mid);
             scratch[m] = x;
             m += 1;
@@ -2063,9 +2142,10 @@ fn clears_the_floor(
     deepest: f32,
     margin: f32,
     quick: bool,
+    coating: Coating,
     scratch: &mut [f32],
 ) -> (bool, f32) {
-    let (m, min, max) = road_values(q, o, road, tilt, scratch);
+    let (m, min, max) = road_values(q, o, road, tilt, coating, scratch);
     if quick && deepest - max >= margin * (max - min) {
         return (true, 0.0);
     }
@@ -2131,6 +2211,7 @@ fn cut_by_the_view(
     spacing_mm: f64,
     step: Option<(usize, f32)>,
     tilt: f32,
+    coating: Coating,
     scratch: &mut [f32],
 ) -> Option<CrackReading> {
     let n = q.len();
@@ -2268,6 +2349,7 @@ fn cut_by_the_view(
         tilt,
         1.0,
         true,
+        coating,
         scratch,
     ) {
         return None;
@@ -2327,8 +2409,9 @@ fn arg_max(v: &[f32]) -> (f32, usize) {
 const STEP_BLOCK: usize = 16;
 
 /// Where the road `v` (an opening) steps — a pothole's edge, a paint stripe: a jump of its
-/// mean between two blocks of [`STEP_BLOCK`] points of more than 1 mm and 6 times the mean
-/// jump — as the first point after the step and the jump, else None.
+/// mean between two blocks of [`STEP_BLOCK`] points (or over three, where the middle one
+/// holds the edge) of more than 1 mm and 6 times the mean jump — as the first point after
+/// the step (the middle block's centre) and the jump, else None.
 fn step_in(v: &[f32], fold: usize) -> Option<(usize, f32)> {
     // The block's length a constant for each fold (its sum unrolled, its mean a product).
     match fold {
@@ -2357,7 +2440,20 @@ fn step_in_blocks<const B: usize>(v: &[f32]) -> Option<(usize, f32)> {
             (top, at) = (jump, k);
         }
     }
-    (top > 1.0 && top > 6.0 * sum / (nb - 1) as f32).then_some(((at + 1) * B, top))
+    let mut edge = (at + 1) * B;
+    // An edge inside a block splits its jump between that block's two sides: the jump over
+    // two blocks, where both go the same way (session 22: a paint stripe's 1–2 mm edge
+    // split in two was no step, the tilt was fitted across the stripe and tilted the
+    // pavement beside it; `paint-edge` +0.2 to +0.4 % read, `pothole-step` +0.1 to +0.2,
+    // `none-paint-stripe` −0.1 to −0.9 % false on the seed sets 1, 1001 and 3001 of 1 000).
+    for k in 0..nb - 2 {
+        let (a, b) = (means[k + 1] - means[k], means[k + 2] - means[k + 1]);
+        let jump = libm::fabsf(a + b);
+        if a * b > 0.0 && jump > top {
+            (top, edge) = (jump, (k + 1) * B + B / 2);
+        }
+    }
+    (top > 1.0 && top > 6.0 * sum / (nb - 1) as f32).then_some((edge, top))
 }
 
 /// Does a straight line fit the blocks' means of the opening `v` better than two levels split
@@ -2683,17 +2779,22 @@ fn coatings<const SB: usize>(
                     return false;
                 }
                 let kf = k as f32;
+                let levels = range.clone();
                 let still_blocks = range.clone().filter(|&b| is_still(b)).count();
                 let pave = range.clone().map(|b| mean[b]).sum::<f32>() / kf;
                 let pave_var = range.clone().map(|b| variance[b]).sum::<f32>() / kf;
                 let spread = range
+                    .clone()
                     .map(|b| (mean[b] - pave) * (mean[b] - pave))
                     .sum::<f32>()
                     / kf;
                 let drop = pave - coat;
+                // A long-waved texture's blocks lie at levels spread wider than its
+                // roughness, but all of them below the coating: a crack's rims do not.
+                let below = || levels.clone().all(|b| mean[b] - coat >= 0.5 * drop);
                 4 * still_blocks <= k
                     && pave_var >= 4.0 * coat_var
-                    && spread <= 4.0 * pave_var
+                    && (spread <= 4.0 * pave_var || below())
                     && drop as f64 >= min_depth_mm
                     && drop * drop >= 4.0 * pave_var
                     && drop as f64 <= COATING_MM

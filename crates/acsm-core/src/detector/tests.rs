@@ -1779,3 +1779,48 @@ fn tmp_dbg_profile() {
     let d = detect(&DetectorConfig::default(), &h, 75.0 / 511.0).unwrap();
     eprintln!("{d:?}");
 }
+
+/// A shallow sag of the pavement at the foot of a raised edge (a paint stripe's) is no
+/// crack: its depth is taken from the road it lies in, not from halfway up the edge (issue
+/// #16: `none-paint-stripe`). A crack cut at the same place is still read.
+#[test]
+fn a_sag_at_the_foot_of_a_raised_edge_is_measured_from_its_own_road() {
+    let mut rng = Rng(5150);
+    let cases = 40;
+    let (mut sags, mut cracks) = (0, 0);
+    for k in 0..cases {
+        let sigma = 0.03 + 0.05 * rng.uniform();
+        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let edge = -10.0 + 20.0 * rng.uniform();
+        let height = 1.0 + 2.0 * rng.uniform();
+        let road = surface(&base(sigma), &mut rng);
+        let width = 4.0 + 4.0 * rng.uniform();
+        let centre = side * (edge + 0.5 * width);
+        // A cosine sag 0.1–0.2 mm deep (under the sensor's resolution, `min_depth_mm`).
+        let depth = 0.1 + 0.1 * rng.uniform();
+        let mut h = road.clone();
+        for (i, v) in h.iter_mut().enumerate() {
+            let x = (i as f64 - 255.5) * SPACING - centre;
+            if x.abs() < 0.5 * width {
+                *v -=
+                    (0.5 * depth * (1.0 + (2.0 * core::f64::consts::PI * x / width).cos())) as f32;
+            }
+        }
+        paint_stripe(&mut h, side, edge, height, &mut rng);
+        if let Detection::Crack(c) = detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
+            if (c.offset_mm - centre).abs() <= width {
+                eprintln!("sag {depth:.2} mm deep at {centre:.1} mm beside {height:.1} mm: {c:?}");
+                sags += 1;
+            }
+        }
+        let mut h = road;
+        cut_crack(&mut h, SPACING, centre, width, 1.5 + 1.5 * rng.uniform());
+        paint_stripe(&mut h, side, edge, height, &mut rng);
+        match detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
+            Detection::Crack(c) if (c.offset_mm - centre).abs() <= 0.5 * width => cracks += 1,
+            other => eprintln!("crack at {centre:.1} mm, {width:.1} mm wide: {other:?}"),
+        }
+    }
+    assert!(sags <= 2, "{sags} of {cases} sags read as a crack");
+    assert!(cracks >= cases - 2, "{cracks} of {cases} cracks read");
+}
