@@ -37,7 +37,9 @@ def rate(r: dict, key: str) -> float:
     ("asymmetric-spectral", 0.93), ("raveled-spectral", 0.95), ("faulted-spectral", 0.90),
     ("debris-spectral", 0.80), ("any-fine", 0.97), ("any-long-wave", 0.93),
     ("any-spectral-256", 0.90), ("any-spectral-1023", 0.93),
-    ("any-spectral-rolled", 0.78), ("any-spectral-bowed", 0.88),
+    # Rolled 4–10°: 84 of these 100 until a jump of the opening one line fits the road
+    # through was a roll's, not a step's (session 22), 90 since.
+    ("any-spectral-rolled", 0.88), ("any-spectral-bowed", 0.88),
     ("any-spectral-rough-sensor", 0.90), ("any-chip-seal", 0.88),
     # Open graded: 82 of these 100 until a coarse texture's spread stood for a binder floor
     # (session 21), 90 since.

@@ -789,10 +789,17 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // (the flat element's opening of a tilted road steps where the tops it hangs from
     // change), not a step: the tilt is then taken out as on any road (issue #16: a 6° roll
     // read 84 of 100 cracks of the independent profiles, 100 level).
-    let jump = step_in(o, fold).filter(|&(s, _)| !a_line_fits_better(o, s, fold));
-    let step = jump.filter(|&(s, top)| level_persists(q, s, top, fold));
+    let mut jump = step_in(o, fold).filter(|&(s, _)| !a_line_fits_better(o, s, fold));
+    let mut step = jump.filter(|&(s, top)| level_persists(q, s, top, fold));
     let mut tilt = 0f32;
-    if let Some(slope) = tilt_without_step(o, jump.is_some(), fold) {
+    // Nor is one the road's own points do not make: where one line fits them as well as two
+    // parallel lines split at the jump, the opening hung from one level at the low end of a
+    // steeply rolled view and jumped where that met the road past a crack (session 22: the
+    // independent generator's 4–10° rolls, `any-spectral-rolled` 86.5–87 → 90.5–91 %). The
+    // roll is taken out and the step looked for again on the levelled road.
+    let roll = jump.and_then(|(at, _)| roll_not_step(q, at, fold, dec));
+    let slope = roll.or_else(|| tilt_without_step(o, jump.is_some(), fold));
+    if let Some(slope) = slope {
         tilt = slope;
         let mid = (n - 1) as f32 * 0.5;
         for (i, (v, w)) in q.iter_mut().zip(orig.iter_mut()).enumerate() {
@@ -801,6 +808,10 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             *w -= t;
         }
         opening(q, r, o, coarse);
+        if roll.is_some() {
+            jump = step_in(o, fold).filter(|&(s, _)| !a_line_fits_better(o, s, fold));
+            step = jump.filter(|&(s, top)| level_persists(q, s, top, fold));
+        }
     }
     for (v, &ov) in q.iter_mut().zip(o.iter()) {
         *v -= ov;
@@ -2548,6 +2559,102 @@ fn tilt_without_step(v: &[f32], step: bool, fold: usize) -> Option<f32> {
     let sxx = n as f32 * ((n * n) as f32 - 1.0) / 12.0;
     let slope = sxy / sxx;
     (slope.abs() * n as f32 > 1.0).then_some(slope)
+}
+
+/// A robust fit of the road `v` (the depression, crack and all) as one line (`at` = 0) or
+/// as two parallel lines either side of `at` (a block's guard either side left out): the
+/// common slope and each side's (x mean, y mean), fitted again twice without the points
+/// more than twice the residuals' RMS below the lines (a crack's).
+fn robust_lines(v: &[f32], at: usize, fold: usize) -> Option<(f32, [(f32, f32); 2])> {
+    let n = v.len();
+    let guard = if at == 0 { 0 } else { folded(STEP_BLOCK, fold) };
+    let sides = [0..at.saturating_sub(guard), (at + guard).min(n)..n];
+    let fit = |keep: &dyn Fn(usize, f32) -> bool| {
+        let mut means = [(0f32, 0f32); 2];
+        let (mut sxy, mut sxx) = (0f32, 0f32);
+        for (m, r) in means.iter_mut().zip(sides.clone()) {
+            let (mut k, mut sx, mut sy) = (0usize, 0f32, 0f32);
+            for i in r.clone() {
+                if keep(i, v[i]) {
+                    k += 1;
+                    sx += i as f32;
+                    sy += v[i];
+                }
+            }
+            if k < 8 {
+                continue;
+            }
+            *m = (sx / k as f32, sy / k as f32);
+            for i in r {
+                if keep(i, v[i]) {
+                    let x = i as f32 - m.0;
+                    sxy += x * (v[i] - m.1);
+                    sxx += x * x;
+                }
+            }
+        }
+        (means, if sxx > 0.0 { sxy / sxx } else { f32::NAN })
+    };
+    let (mut means, mut slope) = fit(&|_, _| true);
+    for _ in 0..2 {
+        if !slope.is_finite() {
+            return None;
+        }
+        let line = lines_at(slope, means, at);
+        let (mut e2, mut k) = (0f32, 0usize);
+        for r in sides.clone() {
+            for i in r {
+                let e = v[i] - line(i);
+                e2 += e * e;
+                k += 1;
+            }
+        }
+        let limit = 2.0 * libm::sqrtf(e2 / k.max(1) as f32);
+        (means, slope) = fit(&|i, y| y - line(i) <= limit);
+    }
+    slope.is_finite().then_some((slope, means))
+}
+
+/// The height at point i of [`robust_lines`]' fit.
+fn lines_at(slope: f32, means: [(f32, f32); 2], at: usize) -> impl Fn(usize) -> f32 {
+    move |i| {
+        let m = if i < at { means[0] } else { means[1] };
+        m.1 + slope * (i as f32 - m.0)
+    }
+}
+
+/// How much worse one line may fit the road than two parallel lines split at a jump
+/// ([`roll_not_step`]; their median |residuals|): a roll's 0.8 against 1.0 mm, a pothole
+/// step's 1.1–1.8 against 0.14–0.42 (`pothole-step` seeds 5–26).
+const ROLL_FIT: f32 = 1.5;
+/// The least tilt over the view (mm) [`roll_not_step`] takes for a roll: a 3° roll's. A
+/// coarse texture's stones make jumps too, and its robust line tilts by a millimetre or
+/// two (1 mm: crack-free chip seal 0.6/1.0/1.0 → 0.8/1.3/1.2 % false on the seed sets 1,
+/// 1001 and 3001 of 1 000; 4 mm: the same).
+const ROLL_MM: f32 = 4.0;
+
+/// Is the jump of the opening at `at` a steep roll's, not a step's: does one line fit the
+/// road `v` within [`ROLL_FIT`] of two parallel lines split there (by their median
+/// |residual|, a crack's points among them)? A flat element's opening cannot follow a road
+/// that tilts by many millimetres to the view's end: it hangs from one level there, and
+/// where that meets the road past a crack it jumps. Returns the roll's slope (per point) if
+/// it tilts by more than [`ROLL_MM`] over the view. Fixed work: six passes of the two fits
+/// and two histograms, and only on a profile whose opening jumps.
+fn roll_not_step(v: &[f32], at: usize, fold: usize, scratch: &mut [f32]) -> Option<f32> {
+    let n = v.len();
+    let (slope, one) = robust_lines(v, 0, fold)?;
+    let (two_slope, two) = robust_lines(v, at, fold)?;
+    let mad = |line: &dyn Fn(usize) -> f32, scratch: &mut [f32]| {
+        let mut max = 0f32;
+        for (i, s) in scratch[..n].iter_mut().enumerate() {
+            *s = libm::fabsf(v[i] - line(i));
+            max = max.max(*s);
+        }
+        quantiles_at(&scratch[..n], 0.0, max, [0.5])[0]
+    };
+    let a = mad(&lines_at(slope, one, 0), scratch);
+    let b = mad(&lines_at(two_slope, two, at), scratch);
+    (a <= ROLL_FIT * b && libm::fabsf(slope) * n as f32 > ROLL_MM).then_some(slope)
 }
 
 #[inline]

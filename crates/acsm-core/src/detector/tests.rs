@@ -1824,3 +1824,62 @@ fn a_sag_at_the_foot_of_a_raised_edge_is_measured_from_its_own_road() {
     assert!(sags <= 2, "{sags} of {cases} sags read as a crack");
     assert!(cracks >= cases - 2, "{cracks} of {cases} cracks read");
 }
+
+/// A V crack on a road the head sees rolled 6–10° (a superelevated curve's cross-slope and
+/// the head's own roll): the flat element's opening hangs from one level at the view's low
+/// end and jumps where it meets the road past the crack — no step, a roll, levelled as one
+/// (issue #16: the independent generator's `any-spectral-rolled`, 86.5–88 % before). A
+/// pothole's step on a level road beside a crack is still a step, and the crack still read.
+#[test]
+fn a_crack_on_a_steep_roll_is_read_and_a_step_stays_a_step() {
+    let mut rng = Rng(6010);
+    let cases = 40;
+    let (mut rolled, mut stepped) = (0, 0);
+    for k in 0..cases {
+        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let roll = side * (6.0 + 4.0 * rng.uniform()) * core::f64::consts::PI / 180.0;
+        let width = 15.0 + 10.0 * rng.uniform();
+        let depth = (0.2 + 0.3 * rng.uniform()) * width;
+        let centre = -8.0 + 16.0 * rng.uniform();
+        let mut h = surface(
+            &Surface {
+                tilt: roll.tan(),
+                ..base(0.2)
+            },
+            &mut rng,
+        );
+        cut_v(&mut h, centre, width, depth);
+        match detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
+            Detection::Crack(c) if (c.offset_mm - centre).abs() <= 0.5 * width => rolled += 1,
+            other => eprintln!(
+                "V {width:.1} × {depth:.1} mm at {centre:.1} on {:.1}°: {other:?}",
+                roll.to_degrees()
+            ),
+        }
+        // A level road stepping down 5–10 mm, the crack 4–10 mm wide 2–12 mm before it.
+        let mut h = surface(&base(0.2), &mut rng);
+        let (width, at) = (4.0 + 6.0 * rng.uniform(), -10.0 + 20.0 * rng.uniform());
+        let centre = at - side * (0.5 * width + 2.0 + 10.0 * rng.uniform());
+        let drop = 5.0 + 5.0 * rng.uniform();
+        for (i, v) in h.iter_mut().enumerate() {
+            if side * ((i as f64 - 255.5) * SPACING - at) > 0.0 {
+                *v -= drop as f32;
+            }
+        }
+        cut_crack(&mut h, SPACING, centre, width, 3.0 + 3.0 * rng.uniform());
+        match detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
+            Detection::Crack(c) if (c.offset_mm - centre).abs() <= 0.5 * width => stepped += 1,
+            other => {
+                eprintln!("crack at {centre:.1} beside a {drop:.1} mm step at {at:.1}: {other:?}")
+            }
+        }
+    }
+    assert!(
+        rolled >= cases - 4,
+        "{rolled} of {cases} cracks on a steep roll read"
+    );
+    assert!(
+        stepped >= cases - 2,
+        "{stepped} of {cases} cracks beside a step read"
+    );
+}
