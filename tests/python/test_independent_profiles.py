@@ -85,12 +85,14 @@ def test_the_edge_of_an_overband_reads_as_a_cut_crack_at_most_3_times_in_20(groo
 
 
 # A road that bows 0.5–2 mm from the middle of the view to its ends (an uncalibrated lens,
-# a rut's curvature) leaves a wide shallow valley under the opening's 40 mm element — read as
-# a crack on 1 in 7 crack-free profiles. Taking a fitted curvature out first cost the
-# emulator's families 30–40 cracks and 15–22 false readings in 1 000 (the curvature fitted
-# to a coarse texture's stones is theirs, not the road's): the limit this asserts.
-def test_a_bowed_road_reads_a_crack_at_most_a_quarter_of_the_time(groove):
-    assert rate(groove["none-spectral-bowed"], "false") <= 0.25
+# a rut's curvature) left a wide shallow valley under the opening's flat element, and the
+# ends of a droop read as cracks the view cuts: 10–12.5 % false on 200 seeds. A plain fitted
+# curvature taken out first had cost the emulator's families 30–40 cracks and 15–22 false
+# readings in 1 000 (the curvature fitted to a coarse texture's stones is theirs); a bow is
+# taken out since session 23 only where a parabola through the road's tops is clean, has no
+# edge in view and holds to both ends: 2.5–3.5 % false, the emulator's families as before.
+def test_a_bowed_road_reads_a_crack_at_most_once_in_16(groove):
+    assert rate(groove["none-spectral-bowed"], "false") <= 0.06
 
 
 def test_the_generator_is_physical():

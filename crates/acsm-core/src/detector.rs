@@ -799,13 +799,37 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // roll is taken out and the step looked for again on the levelled road.
     let roll = jump.and_then(|(at, _)| roll_not_step(q, at, fold, dec));
     let slope = roll.or_else(|| tilt_without_step(o, jump.is_some(), fold));
-    if let Some(slope) = slope {
+    // Nor does it follow a bowed line (a lens's, a laser fan's): a clean parabola through
+    // the road's tops, held to both ends, comes out with the tilt (issue #16, session 23:
+    // the independent generator's bowed sensor 10–12.5 → 2.5–3.5 % false, our own
+    // `none-bowed` 13.5–14.3 → 5.0–5.6 %; see [`bow_of`]). Not across a step: a parabola
+    // through a step bends the road beside it as a line does.
+    let bow = if jump.is_none() {
+        bow_of(q, fold)
+    } else {
+        None
+    };
+    if slope.is_some() || bow.is_some() {
+        let slope = slope.unwrap_or(0.0);
         tilt = slope;
         let mid = (n - 1) as f32 * 0.5;
-        for (i, (v, w)) in q.iter_mut().zip(orig.iter_mut()).enumerate() {
-            let t = slope * (i as f32 - mid);
-            *v -= t;
-            *w -= t;
+        if let Some(bow) = bow {
+            // u² has the mean (n + 1) / (3(n − 1)) over the points: the bow's term is taken
+            // out about it, as the tilt's about the middle.
+            let (inv_mid, u2_mean) = (1.0 / mid, (n + 1) as f32 / (3 * (n - 1)) as f32);
+            for (i, (v, w)) in q.iter_mut().zip(orig.iter_mut()).enumerate() {
+                let x = i as f32 - mid;
+                let uu = x * inv_mid;
+                let t = slope * x + bow * (uu * uu - u2_mean);
+                *v -= t;
+                *w -= t;
+            }
+        } else {
+            for (i, (v, w)) in q.iter_mut().zip(orig.iter_mut()).enumerate() {
+                let t = slope * (i as f32 - mid);
+                *v -= t;
+                *w -= t;
+            }
         }
         opening(q, r, o, coarse);
         if roll.is_some() {
@@ -2559,6 +2583,172 @@ fn tilt_without_step(v: &[f32], step: bool, fold: usize) -> Option<f32> {
     let sxx = n as f32 * ((n * n) as f32 - 1.0) / 12.0;
     let slope = sxy / sxx;
     (slope.abs() * n as f32 > 1.0).then_some(slope)
+}
+
+/// The least bow worth taking out (mm, from the view's middle to its ends).
+const BOW_MM: f32 = 0.3;
+
+/// The largest bow a sensor's line has (mm): an uncalibrated lens's or a laser fan's; more
+/// is the road's own shape.
+const BOW_MAX_MM: f32 = 3.0;
+
+/// A bow stands out of the road's tops: at least this many times their RMS about it (the
+/// curvature of a texture's long waves, which the families' dense asphalt has as much of,
+/// is mostly not so clean — and taken out where it is no bow, it bent the view's ends into
+/// cracks the view cuts).
+const BOW_SHARP: f32 = 6.0;
+
+/// How much closer than a line a parabola must fit the road's tops to be a bow: its RMS
+/// residual at most this share of the line's.
+const BOW_FIT: f32 = 0.8;
+
+/// An edge in view — a band's, a stripe's, a step's — is no bow: no jump between two
+/// blocks' tops more than this many times their mean jump (and 0.5 mm). A texture's
+/// largest is 2.4–3.9 times its mean (10th–90th percentile, the independent generator's
+/// bowed profiles), an overband's feathered edge 5–11.
+const BOW_EDGE: f32 = 5.0;
+
+/// The blocks kept in the bow's fit after the first: those within twice the RMS of the fit
+/// — and at least this (mm) — of it on the deep side (a crack's floor lies deeper).
+const BOW_TRIM_MM: f32 = 0.4;
+
+/// The bow of the sensor's line in the depression `q` (despiked, crack and all; q = −h):
+/// the curvature `c` of the parabola `a + b·u + c·u²` (u from −1 at the first point to 1
+/// at the last) through the road's tops — each block of [`STEP_BLOCK`] points' least
+/// depression — fitted first to the shallower half of them (a crack is never on the road's
+/// side of the fit), then twice to those within [`BOW_TRIM_MM`] of that, when it is a bow:
+/// no edge in view ([`BOW_EDGE`]), between [`BOW_MM`] and [`BOW_MAX_MM`], [`BOW_SHARP`]
+/// times the tops' RMS about it, a clearly better fit than a line ([`BOW_FIT`]), and held
+/// out to both ends (2 or more of the blocks in each outer eighth of the view kept: the
+/// bow is taken out there most). Else None.
+///
+/// Why: a flat element does not follow a curved road, and the detector's lines beside a
+/// crack are straight. The independent generator's bowed sensor line (0.5–2 mm from the
+/// middle to the ends, issue #16) read 10–12.5 % false cracks on crack-free roads — wide
+/// valleys in the middle of a sag, cracks the view cuts at the ends of a droop — where the
+/// same roads unbowed read 1–1.5 %.
+#[inline(never)]
+fn bow_of(q: &[f32], fold: usize) -> Option<f32> {
+    const MAX_BLOCKS: usize = MAX_POINTS / STEP_BLOCK;
+    let b = folded(STEP_BLOCK, fold);
+    let n = q.len();
+    let nb = (n / b).min(MAX_BLOCKS);
+    if nb < 8 {
+        return None;
+    }
+    let mid = (n - 1) as f32 * 0.5;
+    let (mut u, mut top) = ([0f32; MAX_BLOCKS], [0f32; MAX_BLOCKS]);
+    for (k, c) in q.chunks_exact(b).take(nb).enumerate() {
+        top[k] = c.iter().fold(f32::INFINITY, |m, &v| pick::<false>(m, v));
+        u[k] = ((k * b) as f32 + 0.5 * (b - 1) as f32 - mid) / mid;
+    }
+    let (u, top) = (&u[..nb], &top[..nb]);
+    let (mut sum, mut most) = (0f32, 0f32);
+    for w in top.windows(2) {
+        let d = libm::fabsf(w[1] - w[0]);
+        sum += d;
+        most = pick::<true>(most, d);
+    }
+    if most > (0.5f32).max(BOW_EDGE * sum / (nb - 1) as f32) {
+        return None;
+    }
+    // Least squares over the kept blocks (bit k: block k), as a parabola or, with `line`,
+    // a line (in f32: u within ±1, at most 64 blocks): the coefficients and the RMS
+    // residual.
+    let fit = |keep: u64, line: bool| -> Option<([f32; 3], f32)> {
+        let mut s = [0f32; 8]; // Σ1, Σu, Σu², Σu³, Σu⁴, Σy, Σuy, Σu²y
+        for k in (0..nb).filter(|&k| keep & (1 << k) != 0) {
+            let (x, y) = (u[k], top[k]);
+            let x2 = x * x;
+            for (a, v) in s
+                .iter_mut()
+                .zip([1.0, x, x2, x2 * x, x2 * x2, y, x * y, x2 * y])
+            {
+                *a += v;
+            }
+        }
+        if s[0] < 6.0 {
+            return None;
+        }
+        let c = if line {
+            let d = s[0] * s[2] - s[1] * s[1];
+            if !(d > 0.0) {
+                return None;
+            }
+            [
+                (s[5] * s[2] - s[1] * s[6]) / d,
+                (s[0] * s[6] - s[1] * s[5]) / d,
+                0.0,
+            ]
+        } else {
+            // Cramer's rule on the normal equations.
+            let det3 = |m: [[f32; 3]; 3]| {
+                m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                    - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                    + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+            };
+            let a = [[s[0], s[1], s[2]], [s[1], s[2], s[3]], [s[2], s[3], s[4]]];
+            let d = det3(a);
+            if !(d.abs() > 1e-6) {
+                return None;
+            }
+            let r = [s[5], s[6], s[7]];
+            let mut c = [0f32; 3];
+            for (j, cj) in c.iter_mut().enumerate() {
+                let mut m = a;
+                for (row, &rv) in m.iter_mut().zip(&r) {
+                    row[j] = rv;
+                }
+                *cj = det3(m) / d;
+            }
+            c
+        };
+        let (mut sse, mut k) = (0f32, 0f32);
+        for i in (0..nb).filter(|&i| keep & (1 << i) != 0) {
+            let e = top[i] - (c[0] + c[1] * u[i] + c[2] * u[i] * u[i]);
+            sse += e * e;
+            k += 1.0;
+        }
+        Some((c, libm::sqrtf(sse / k)))
+    };
+    let mut keep = if nb >= 64 { u64::MAX } else { (1u64 << nb) - 1 };
+    let mut res = [0f32; MAX_BLOCKS];
+    for round in 0..3 {
+        let (c, rms) = fit(keep, false)?;
+        // Most roads have no bow worth the rounds after the first trimmed fit (issue #15).
+        if round == 1 && libm::fabsf(c[2]) < 0.5 * BOW_MM {
+            return None;
+        }
+        for (k, r) in res[..nb].iter_mut().enumerate() {
+            *r = top[k] - (c[0] + c[1] * u[k] + c[2] * u[k] * u[k]);
+        }
+        let limit = if round == 0 {
+            median_of(&res[..nb])
+        } else {
+            (2.0 * rms).max(BOW_TRIM_MM)
+        };
+        keep = 0;
+        for (k, &r) in res[..nb].iter().enumerate() {
+            if r <= limit {
+                keep |= 1 << k;
+            }
+        }
+    }
+    let (c, rms) = fit(keep, false)?;
+    let (_, rms_line) = fit(keep, true)?;
+    let held = |outer: fn(f32) -> bool| {
+        (0..nb)
+            .filter(|&k| outer(u[k]) && keep & (1 << k) != 0)
+            .count()
+            >= 2
+    };
+    let bow = libm::fabsf(c[2]);
+    (bow >= BOW_MM.max(BOW_SHARP * rms)
+        && bow <= BOW_MAX_MM
+        && rms <= BOW_FIT * rms_line
+        && held(|u| u < -0.75)
+        && held(|u| u > 0.75))
+    .then_some(c[2])
 }
 
 /// A robust fit of the road `v` (the depression, crack and all) as one line (`at` = 0) or

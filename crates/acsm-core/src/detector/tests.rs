@@ -1883,3 +1883,54 @@ fn a_crack_on_a_steep_roll_is_read_and_a_step_stays_a_step() {
         "{stepped} of {cases} cracks beside a step read"
     );
 }
+
+/// A bowed sensor line — its ends 0.8–2 mm above or below its middle, quadratic in between
+/// (an uncalibrated lens's distortion, a laser fan that is not quite a plane) — reads no
+/// crack on a crack-free road and still reads a crack on one: the bow comes out with the
+/// tilt (`bow_of`). Before it did not, the flat element bridged a sag's middle and the ends
+/// of a droop read as cracks the view cuts (issue #16: the independent generator's bowed
+/// sensor read 10–12.5 % false cracks; here 27 of 80 crack-free profiles before, 5 now, and
+/// 79 of 80 cracks both).
+#[test]
+fn a_bowed_line_is_no_crack_and_a_crack_seen_by_one_is_read() {
+    let mut rng = Rng(2312);
+    let cases = 80;
+    let (mut falses, mut read) = (0, 0);
+    for k in 0..cases {
+        let bow = (0.8 + 1.2 * rng.uniform()) * if k % 2 == 0 { 1.0 } else { -1.0 };
+        let s = Surface {
+            corr_mm: 1.0 + 3.0 * rng.uniform(),
+            // curve·x² at either end (x = ±37.5 mm) is the bow.
+            curve: bow / (37.5 * 37.5),
+            ..base(0.1 + 0.15 * rng.uniform())
+        };
+        let clear = surface(&s, &mut rng);
+        if let Some(c) = detect(&DetectorConfig::default(), &clear, SPACING)
+            .unwrap()
+            .crack()
+        {
+            falses += 1;
+            eprintln!("bow {bow:.2} mm, no crack: read {c:?}");
+        }
+        let mut h = surface(&s, &mut rng);
+        let width = 4.0 + 8.0 * rng.uniform();
+        let centre = 25.0 * (2.0 * rng.uniform() - 1.0);
+        cut_crack(&mut h, SPACING, centre, width, 2.0 + 3.0 * rng.uniform());
+        match detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            Some(c) if (c.offset_mm - centre).abs() <= 0.5 * width => read += 1,
+            other => eprintln!("bow {bow:.2} mm, {width:.1} mm at {centre:.1}: {other:?}"),
+        }
+    }
+    eprintln!("bowed: {falses} false of {cases}, {read} of {cases} cracks read");
+    assert!(
+        falses <= 8,
+        "{falses} of {cases} crack-free bowed profiles read a crack"
+    );
+    assert!(
+        read >= cases - 2,
+        "{read} of {cases} cracks on a bowed line read"
+    );
+}
