@@ -65,6 +65,11 @@ pub struct ScanConfig {
     pub roll_deg: f64,
     /// A constant error of the sensor's range (mm).
     pub range_offset_mm: f64,
+    /// The bow of the sensor's line: the height it reads at either end of the view less
+    /// that at the middle (mm), quadratic in between — an uncalibrated lens's radial
+    /// distortion, or a laser fan that is not quite a plane (the "smile" of a line
+    /// generator). 0 = a straight line.
+    pub bow_mm: f64,
     /// The laser spot's blur: a Gaussian of this σ (mm) along the scan line; 0 = sharp.
     pub blur_mm: f64,
     /// Triangulation occlusion: the camera views the laser line from this angle off the
@@ -178,6 +183,7 @@ impl Default for ScanConfig {
             cross_slope: 0.0,
             roll_deg: 0.0,
             range_offset_mm: 0.0,
+            bow_mm: 0.0,
             blur_mm: 0.0,
             occlusion_deg: 0.0,
             quantum_mm: 0.0,
@@ -208,6 +214,7 @@ impl ScanConfig {
             || self.dropout_run > 1.0
             || self.roll_deg != 0.0
             || self.range_offset_mm != 0.0
+            || self.bow_mm != 0.0
     }
 }
 
@@ -493,7 +500,8 @@ impl LssEmulator {
             }
             let u = -half + i as f64 * spacing;
             let noise = *h as f64 - ideal[i];
-            let mut z = blurred[i] + noise + u * tilt + c.range_offset_mm;
+            let bow = c.bow_mm * (u / half) * (u / half);
+            let mut z = blurred[i] + noise + u * tilt + c.range_offset_mm + bow;
             if c.quantum_mm > 0.0 {
                 z = (z / c.quantum_mm).round() * c.quantum_mm;
             }
@@ -690,6 +698,38 @@ mod tests {
             worst = worst.max((got.offset_mm - truth).abs());
         }
         assert!(worst < 0.5, "worst offset error {worst} mm");
+    }
+
+    /// A bowed line reads the same road `bow_mm` higher at either end than at its middle,
+    /// quadratic in between, and nothing else changes: the same draws, the same noise.
+    #[test]
+    fn a_bowed_line_adds_a_parabola_and_nothing_else() {
+        let crack =
+            Crack::from_vertices(&[Point::new(0.0, 0.0), Point::new(1000.0, 0.0)], 6.0, 5.0);
+        let scan = |bow_mm: f64| {
+            let cfg = ScanConfig {
+                bow_mm,
+                ..ScanConfig::default()
+            };
+            let mut lss = LssEmulator::new(cfg, 23);
+            let mut prof = vec![0f32; cfg.points];
+            lss.scan(&crack, &Pose::new(100.0, 0.0, 0.0), &mut prof);
+            prof
+        };
+        let (straight, bowed) = (scan(0.0), scan(-1.5));
+        let n = straight.len();
+        let mut compared = 0;
+        for (i, (a, b)) in straight.iter().zip(&bowed).enumerate() {
+            assert_eq!(a.is_nan(), b.is_nan(), "point {i}");
+            if a.is_nan() {
+                continue;
+            }
+            let u = (2 * i) as f64 / (n - 1) as f64 - 1.0;
+            let bow = (b - a) as f64;
+            assert!((bow - -1.5 * u * u).abs() < 1e-3, "point {i}: {bow}");
+            compared += 1;
+        }
+        assert!(compared > n / 2);
     }
 
     #[test]

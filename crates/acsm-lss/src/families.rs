@@ -52,6 +52,9 @@ pub enum Kind {
     /// No crack in view, on the dense-graded texture of the crack families (correlation
     /// 2–8 mm: longer than `none-dense`'s 1–5 mm, so its valleys are wider).
     NoCrackDenseGraded,
+    /// The same seen by a bowed line ([`Effect::Bow`]): the road's texture curved by the
+    /// sensor, no crack.
+    NoCrackBowed,
     /// No crack; two adjacent outliers 4–6 mm down (a dirt speck, a multipath pair).
     TwoOutliers,
     /// A sealed crack: a smooth band flush with the road.
@@ -73,6 +76,8 @@ pub enum Effect {
     DropoutRuns,
     Spikes,
     RollAndSlope,
+    /// The sensor's line bowed 0.3–2 mm from its middle to its ends, either way.
+    Bow,
     /// Each of the above with probability ½.
     EachHalf,
 }
@@ -151,6 +156,10 @@ pub const FAMILIES: &[Family] = &[
         kind: Kind::Dense(None, Effect::RollAndSlope),
     },
     Family {
+        name: "dense+bow",
+        kind: Kind::Dense(None, Effect::Bow),
+    },
+    Family {
         name: "dense+each-half",
         kind: Kind::Dense(None, Effect::EachHalf),
     },
@@ -197,6 +206,10 @@ pub const FAMILIES: &[Family] = &[
     Family {
         name: "none-dense-graded",
         kind: Kind::NoCrackDenseGraded,
+    },
+    Family {
+        name: "none-bowed",
+        kind: Kind::NoCrackBowed,
     },
     Family {
         name: "none-open-graded",
@@ -304,6 +317,7 @@ impl Family {
             self.kind,
             Kind::NoCrack(_)
                 | Kind::NoCrackDenseGraded
+                | Kind::NoCrackBowed
                 | Kind::TwoOutliers
                 | Kind::Sealed
                 | Kind::PaintStripe
@@ -418,6 +432,13 @@ impl Family {
             }
             Kind::TwoOutliers | Kind::NoCrackDenseGraded => {
                 dense(&mut scan, &mut rng);
+                w = 6.0;
+                d = 5.0;
+                in_view = false;
+            }
+            Kind::NoCrackBowed => {
+                dense(&mut scan, &mut rng);
+                apply(Effect::Bow, &mut scan, &mut rng);
                 w = 6.0;
                 d = 5.0;
                 in_view = false;
@@ -542,6 +563,7 @@ fn apply(effect: Effect, scan: &mut ScanConfig, rng: &mut Rng) {
         Effect::DropoutRuns,
         Effect::Spikes,
         Effect::RollAndSlope,
+        Effect::Bow,
     ];
     let one = |e: Effect, scan: &mut ScanConfig, rng: &mut Rng| match e {
         Effect::Noise => scan.noise_mm = between(rng, 0.02, 0.2),
@@ -564,6 +586,10 @@ fn apply(effect: Effect, scan: &mut ScanConfig, rng: &mut Rng) {
             scan.roll_deg = between(rng, -5.0, 5.0);
             scan.cross_slope = between(rng, -0.03, 0.03);
             scan.range_offset_mm = between(rng, -5.0, 5.0);
+        }
+        Effect::Bow => {
+            let b = between(rng, 0.3, 2.0);
+            scan.bow_mm = if rng.uniform() < 0.5 { b } else { -b };
         }
         Effect::None | Effect::EachHalf => {}
     };

@@ -191,6 +191,9 @@ fn sensor_effects_are_survived() {
         ("dense+dropout-runs", 0.93),
         ("dense+spikes", 0.92),
         ("dense+roll-slope", 0.92),
+        // A bowed line (session 23): 93.7–94.4 % on three seed sets of 1 000 before the bow
+        // came out with the tilt, 94.6–95.7 % since.
+        ("dense+bow", 0.92),
         ("dense+each-half", 0.90),
     ] {
         let f = run(name, |_| true);
@@ -232,6 +235,11 @@ fn crack_free_profiles_are_mostly_no_crack() {
         ("none-value", 0.01),
         ("none-dense", 0.01),
         ("none-dense-graded", 0.04),
+        // The same texture seen by a bowed line (0.3–2 mm, session 23): 13.5–14.3 % false on
+        // three seed sets of 1 000 before the bow came out with the tilt, 5.0–5.6 % since —
+        // what is left are bows whose parabola the texture's own long waves spoil (a fit
+        // that misses an end is not taken out: the droop it leaves is the texture's).
+        ("none-bowed", 0.08),
         ("two-outliers", 0.04),
         ("none-open-graded", 0.10),
         ("none-chip-seal", 0.20),

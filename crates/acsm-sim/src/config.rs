@@ -291,6 +291,7 @@ impl SimConfig {
                 100.0,
                 "−100 to 100 mm",
             ),
+            ("scan.bow_mm", sc.bow_mm, -10.0, 10.0, "−10 to 10 mm"),
             ("scan.blur_mm", sc.blur_mm, 0.0, 10.0, "0 to 10 mm"),
             (
                 "scan.tine_spacing_mm",
