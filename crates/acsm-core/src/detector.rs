@@ -2196,6 +2196,11 @@ const COATING_NOISE: f64 = 2.0;
 /// about 3 mm proud of the road ([`cut_by_the_view`]).
 const COATING_MM: f64 = 3.0;
 
+/// The fewest points of road beyond a cut crack's wall over which its roughness is weighed
+/// against the floor's as a coating's ([`cut_by_the_view`]): about 9 mm at the LSS's
+/// spacing, longer than a texture's correlation.
+const COATING_ROAD: usize = 64;
+
 /// The sensor's noise in the profile `v`: the mean |second difference| taken to a standard
 /// deviation (a white noise σ's second differences have σ√6, their mean |·| √(2/π) of it);
 /// a texture correlated over millimetres adds little at one point's spacing.
@@ -2366,6 +2371,19 @@ fn cut_by_the_view(
         let (sse, k) = line_sse(q, o, part);
         let floor_rms = libm::sqrt(sse / k.saturating_sub(2).max(1) as f64);
         if floor_rms >= COATING_NOISE * rms {
+            return None;
+        }
+        // Nor where the road beyond the wall, over its whole length, is no rougher than the
+        // "floor": a texture whose relief is long-waved is as smooth as a thin coating over
+        // a few millimetres beside the wall and over a strip 10–25 mm long, but not over
+        // the 50–65 mm of a stripe that keeps a tenth of it (issue #16, session 23:
+        // `none-paint-stripe` 19.3 / 18.7 / 17.9 → 16.9 / 15.8 / 15.6 % false on the seed
+        // sets 1, 1001 and 3001 of 1 000, no other family of ours or of the independent
+        // generator changed).
+        let beyond = if first { rh + 1..n } else { 0..rl };
+        let (sse, k) = line_sse(q, o, beyond);
+        let road_rms = libm::sqrt(sse / k.saturating_sub(2).max(1) as f64);
+        if k >= COATING_ROAD && road_rms <= floor_rms {
             return None;
         }
     }

@@ -254,12 +254,13 @@ fn crack_free_profiles_are_mostly_no_crack() {
         // beyond, no higher than 3 mm); 26–28 % since no level's spread is measured on a
         // coating (session 21); 18–19.5 % since a notch at the stripe's foot is measured
         // from the road it lies in, the stripe's edge split by a block is still a step, and
-        // the strip's few wide notches may raise the spread they borrow (session 22). The
-        // limit this holds: what is left are stripes the coating test does not find (a
-        // pavement stretch too short, or more than 3 mm below the stripe: the strip read
-        // whole as a crack the view cuts) and the strip's own valleys scored in the few
-        // notches it holds.
-        ("none-paint-stripe", 0.25),
+        // the strip's few wide notches may raise the spread they borrow (session 22);
+        // 15.6–16.9 % since the road beyond a cut crack's wall is weighed over its whole
+        // length (session 23). The limit this holds: what is left are stripes the coating
+        // test does not find (a pavement stretch too short, or more than 3 mm below the
+        // stripe: the strip read whole as a crack the view cuts) and the strip's own
+        // valleys scored in the few notches it holds.
+        ("none-paint-stripe", 0.21),
     ] {
         let f = run(name, |_| true);
         assert!(f.false_rate() <= most, "{name}: {:.3}", f.false_rate());

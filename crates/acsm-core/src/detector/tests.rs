@@ -1934,3 +1934,79 @@ fn a_bowed_line_is_no_crack_and_a_crack_seen_by_one_is_read() {
         "{read} of {cases} cracks on a bowed line read"
     );
 }
+
+/// The pavement's strip at the end of the view beside a stripe that covers the rest and
+/// keeps a tenth of the texture under it (a thin thermoplastic, the emulator's paint): the
+/// strip's own texture over its few millimetres can be as smooth as the stripe beside its
+/// wall, but over the whole stripe the stripe is the smoother — the strip is the pavement,
+/// no crack the view cuts (issue #16, session 23: `none-paint-stripe` 17.9–19.3 → 15.5–16.9 %
+/// false; here 8 of 60 read so before, 3 now). A crack the view cuts on the same road is
+/// still read.
+#[test]
+fn a_stripe_that_keeps_some_texture_is_judged_over_its_whole_length() {
+    let mut rng = Rng(2323);
+    let cases = 60;
+    let (mut stripes, mut cracks) = (0, 0);
+    for k in 0..cases {
+        let s = Surface {
+            corr_mm: 10.0 + 10.0 * rng.uniform(),
+            noise: 0.02 + 0.03 * rng.uniform(),
+            ..base(0.2 + 0.2 * rng.uniform())
+        };
+        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let edge = 37.5 - 10.0 - 15.0 * rng.uniform();
+        let height = 0.5 + 2.5 * rng.uniform();
+        // Smooth over 2 mm (a dense asphalt's relief is its aggregate's: little of it at the
+        // sensor's spacing), the noise added after.
+        let rough = surface(&Surface { noise: 0.0, ..s }, &mut rng);
+        let road: Vec<f32> = (0..rough.len())
+            .map(|i| {
+                let w = &rough[i.saturating_sub(7)..(i + 8).min(rough.len())];
+                w.iter().sum::<f32>() / w.len() as f32 + (s.noise * rng.gauss()) as f32
+            })
+            .collect();
+        let mut h = road.clone();
+        for (i, v) in h.iter_mut().enumerate() {
+            if side * (i as f64 - 255.5) * SPACING < edge {
+                *v = (height + 0.1 * *v as f64 + 0.02 * rng.gauss()) as f32;
+            }
+        }
+        if let Some(c) = detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            if c.offset_mm.abs() + 0.5 * c.width_mm > 37.0 {
+                eprintln!(
+                    "stripe to {:.1} mm, {height:.1} mm high: {c:?}",
+                    side * edge
+                );
+                stripes += 1;
+            }
+        }
+        let mut h = road;
+        let width = 4.0 + 4.0 * rng.uniform();
+        cut_crack(
+            &mut h,
+            SPACING,
+            side * 37.5,
+            width,
+            4.0 + 4.0 * rng.uniform(),
+        );
+        if detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+            .is_some()
+        {
+            cracks += 1;
+        }
+    }
+    eprintln!("stripes {stripes} of {cases} read as cut cracks, {cracks} of {cases} cracks read");
+    assert!(
+        stripes <= 4,
+        "{stripes} of {cases} stripes read as a crack the view cuts"
+    );
+    assert!(
+        cracks >= cases - 2,
+        "{cracks} of {cases} cracks the view cuts read"
+    );
+}

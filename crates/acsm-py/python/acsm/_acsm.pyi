@@ -120,7 +120,8 @@ def detect_crack(
     the view cuts (one wall in view) is read at the middle of its part in view — but not
     when that part is no wider than a spike's run, nor when the road beside its wall is a
     coating (a paint stripe's or an overbanded seal's edge: smooth to twice the sensor's
-    noise, the pavement beyond twice as rough, the wall at most 3 mm high). A tilt, a steep
+    noise, the pavement beyond twice as rough — or the whole road beyond the wall no rougher
+    than the pavement — the wall at most 3 mm high). A tilt, a steep
     roll and a bowed line (a clean parabola through the road's tops, 0.3–3 mm to the ends,
     held to both ends, no edge in view) are taken out before the groove method looks, so
     `depth_mm` is measured on the levelled profile. `fold` (1, 2 or 4,
