@@ -1472,6 +1472,37 @@ fn paint_stripe(h: &mut [f32], side: f64, edge: f64, height: f64, rng: &mut Rng)
     }
 }
 
+/// Whether `striped` reads a crack against the view's end (the strip beside a stripe read
+/// whole as a crack the view cuts), and whether a crack 4–8 mm wide and deep, half of it in
+/// view at the `side` end of `road`, is read.
+fn strip_and_cut_crack(
+    striped: &[f32],
+    mut road: Vec<f32>,
+    side: f64,
+    rng: &mut Rng,
+) -> (bool, bool) {
+    let d = detect(&DetectorConfig::default(), striped, SPACING).unwrap();
+    let strip = d
+        .crack()
+        .filter(|c| c.offset_mm.abs() + 0.5 * c.width_mm > 37.0);
+    if let Some(c) = strip {
+        eprintln!("the strip at the {side} end read: {c:?}");
+    }
+    let width = 4.0 + 4.0 * rng.uniform();
+    cut_crack(
+        &mut road,
+        SPACING,
+        side * 37.5,
+        width,
+        4.0 + 4.0 * rng.uniform(),
+    );
+    let crack = detect(&DetectorConfig::default(), &road, SPACING)
+        .unwrap()
+        .crack()
+        .is_some();
+    (strip.is_some(), crack)
+}
+
 /// The pavement's strip at the end of the view beside a paint stripe (or an overbanded
 /// seal) that covers the rest is no crack the view cuts: the stripe is smooth to the sensor's
 /// noise and the strip rougher than it (issue #16: `none-paint-stripe`; 26 of these 40 read
@@ -1489,35 +1520,11 @@ fn the_road_beside_a_paint_stripe_is_no_crack_cut_by_the_view() {
         let road = surface(&base(sigma), &mut rng);
         let mut h = road.clone();
         paint_stripe(&mut h, side, edge, height, &mut rng);
-        if let Detection::Crack(c) = detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
-            // Against the end: the strip read as a crack the view cuts. (A valley of the
-            // strip's own texture read inside it is the next test's: scored in a spread the
-            // smooth stripe shrank until its blocks were known as a coating's.)
-            if c.offset_mm.abs() + 0.5 * c.width_mm > 37.0 {
-                eprintln!(
-                    "stripe to {:.1} mm, {height:.1} mm high: {c:?}",
-                    side * edge
-                );
-                stripes += 1;
-            }
-        }
-        // A crack 4–8 mm deep, half of it in view at that end, on the road itself.
-        let mut h = road;
-        let width = 4.0 + 4.0 * rng.uniform();
-        cut_crack(
-            &mut h,
-            SPACING,
-            side * 37.5,
-            width,
-            4.0 + 4.0 * rng.uniform(),
-        );
-        if detect(&DetectorConfig::default(), &h, SPACING)
-            .unwrap()
-            .crack()
-            .is_some()
-        {
-            cracks += 1;
-        }
+        // (A valley of the strip's own texture read inside it is the next test's: scored in
+        // a spread the smooth stripe shrank until its blocks were known as a coating's.)
+        let (strip, crack) = strip_and_cut_crack(&h, road, side, &mut rng);
+        stripes += strip as usize;
+        cracks += crack as usize;
     }
     assert!(
         stripes <= 2,
@@ -1971,34 +1978,9 @@ fn a_stripe_that_keeps_some_texture_is_judged_over_its_whole_length() {
                 *v = (height + 0.1 * *v as f64 + 0.02 * rng.gauss()) as f32;
             }
         }
-        if let Some(c) = detect(&DetectorConfig::default(), &h, SPACING)
-            .unwrap()
-            .crack()
-        {
-            if c.offset_mm.abs() + 0.5 * c.width_mm > 37.0 {
-                eprintln!(
-                    "stripe to {:.1} mm, {height:.1} mm high: {c:?}",
-                    side * edge
-                );
-                stripes += 1;
-            }
-        }
-        let mut h = road;
-        let width = 4.0 + 4.0 * rng.uniform();
-        cut_crack(
-            &mut h,
-            SPACING,
-            side * 37.5,
-            width,
-            4.0 + 4.0 * rng.uniform(),
-        );
-        if detect(&DetectorConfig::default(), &h, SPACING)
-            .unwrap()
-            .crack()
-            .is_some()
-        {
-            cracks += 1;
-        }
+        let (strip, crack) = strip_and_cut_crack(&h, road, side, &mut rng);
+        stripes += strip as usize;
+        cracks += crack as usize;
     }
     eprintln!("stripes {stripes} of {cases} read as cut cracks, {cracks} of {cases} cracks read");
     assert!(
