@@ -2634,7 +2634,9 @@ const BOW_TRIM_MM: f32 = 0.4;
 /// the curvature `c` of the parabola `a + b·u + c·u²` (u from −1 at the first point to 1
 /// at the last) through the road's tops — each block of [`STEP_BLOCK`] points' least
 /// depression — fitted first to the shallower half of them (a crack is never on the road's
-/// side of the fit), then twice to those within [`BOW_TRIM_MM`] of that, when it is a bow:
+/// side of the fit), then twice to those within twice the fit's RMS and at least
+/// [`BOW_TRIM_MM`] of it on the deep side (a curvature under half of [`BOW_MM`] after the
+/// first of these ends it), when it is a bow:
 /// no edge in view ([`BOW_EDGE`]), between [`BOW_MM`] and [`BOW_MAX_MM`], [`BOW_SHARP`]
 /// times the tops' RMS about it, a clearly better fit than a line ([`BOW_FIT`]), and held
 /// out to both ends (2 or more of the blocks in each outer eighth of the view kept: the
