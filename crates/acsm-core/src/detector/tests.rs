@@ -1776,17 +1776,6 @@ fn another_sensors_points_read_the_crack_where_it_is() {
     }
 }
 
-#[test]
-fn tmp_dbg_profile() {
-    let t = std::fs::read_to_string("/tmp/t1309.txt").unwrap();
-    let h: Vec<f32> = t
-        .lines()
-        .map(|l| l.split(' ').nth(1).unwrap().parse().unwrap())
-        .collect();
-    let d = detect(&DetectorConfig::default(), &h, 75.0 / 511.0).unwrap();
-    eprintln!("{d:?}");
-}
-
 /// A shallow sag of the pavement at the foot of a raised edge (a paint stripe's) is no
 /// crack: its depth is taken from the road it lies in, not from halfway up the edge (issue
 /// #16: `none-paint-stripe`). A crack cut at the same place is still read.
