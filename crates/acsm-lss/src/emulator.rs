@@ -46,6 +46,14 @@ pub struct ScanConfig {
     pub section: Section,
     /// The crack is sealed: a smooth band flush with the road, no depth (a look-alike).
     pub sealed: bool,
+    /// A sealed crack's band of sealant is this wide (mm, edge to edge, centred on the
+    /// crack: an overband, the sealant squeegeed over the road on both sides); 0 = the
+    /// crack's own width. Beyond the crack the sealant fills the texture's voids up to its
+    /// top and the stones that stand higher show through it.
+    pub overband_mm: f64,
+    /// How far the sealant's top stands above the road's mean level (mm; 0 = flush): an
+    /// overband's thickness, thinning to nothing over [`FEATHER_MM`] at its edges.
+    pub overband_height_mm: f64,
     /// A second, parallel crack at this signed distance (mm, + = left of the crack's
     /// direction) from the crack's centreline; 0 = none. Its width and depth are the crack's
     /// times `second_crack_scale`.
@@ -86,6 +94,10 @@ pub struct ScanConfig {
     pub spike_points: u32,
     pub spike_mm: f64,
 }
+
+/// Over how many millimetres an overband's sealant thins to nothing at its edges (a
+/// squeegee leaves a feathered edge, not a step).
+pub const FEATHER_MM: f64 = 3.0;
 
 /// A crack's cross-section across its centreline (issue #16: the emulator's own cracks had
 /// only steep walls, so a detector blind to sloped walls was never caught).
@@ -174,6 +186,8 @@ impl Default for ScanConfig {
             tine_deg: 0.0,
             section: Section::Box,
             sealed: false,
+            overband_mm: 0.0,
+            overband_height_mm: 0.0,
             second_crack_mm: 0.0,
             second_crack_scale: 0.5,
             paint_mm: 0.0,
@@ -198,6 +212,15 @@ impl Default for ScanConfig {
 impl ScanConfig {
     pub fn spacing_mm(&self) -> f64 {
         self.fov_mm / (self.points - 1) as f64
+    }
+
+    /// Half the width of a sealed crack's band of sealant, for a crack `width_mm` wide.
+    fn band_half_width(&self, width_mm: f64) -> f64 {
+        if self.sealed {
+            0.5 * width_mm.max(self.overband_mm)
+        } else {
+            0.5 * width_mm
+        }
     }
 
     /// Whether any look-alike beside the crack is on (they need the signed distance).
@@ -297,16 +320,11 @@ impl LssEmulator {
         let mut near = core::mem::take(&mut self.near);
         near.clear();
         for (k, s) in crack.segments.iter().enumerate() {
-            if !s.visible() || s.closest(centre).1 > half + s.width_mm + 2.0 * self.cfg.wall_mm {
+            let reach = self.cfg.band_half_width(s.width_mm) + self.cfg.wall_mm;
+            if !s.visible() || s.closest(centre).1 > half + 2.0 * reach {
                 continue;
             }
-            let (lo, hi) = band_interval(
-                s.a,
-                s.b,
-                s.width_mm / 2.0 + self.cfg.wall_mm,
-                centre,
-                normal,
-            );
+            let (lo, hi) = band_interval(s.a, s.b, reach, centre, normal);
             if lo <= hi && hi >= -half && lo <= half {
                 near.push((k, (lo, hi)));
             }
@@ -356,6 +374,9 @@ impl LssEmulator {
             let mut z = texture;
             let mut cut: f64 = 0.0;
             let mut sealed_here = false;
+            // The sealant's top above the road's mean where a band covers this point (the
+            // highest of the bands of the segments near it).
+            let mut sealant: Option<f64> = None;
             for &(k, (lo, hi)) in &near {
                 if u < lo || u > hi {
                     continue;
@@ -365,6 +386,12 @@ impl LssEmulator {
                 let hw = s.width_mm / 2.0;
                 if self.cfg.sealed {
                     sealed_here |= d < hw;
+                    let hb = self.cfg.band_half_width(s.width_mm);
+                    if d < hb && (self.cfg.overband_mm > 0.0 || self.cfg.overband_height_mm > 0.0) {
+                        // Feathered: the layer thins linearly to nothing at the band's edge.
+                        let top = self.cfg.overband_height_mm * ((hb - d) / FEATHER_MM).min(1.0);
+                        sealant = Some(sealant.map_or(top, |t: f64| t.max(top)));
+                    }
                     continue;
                 }
                 cut = cut.max(
@@ -373,7 +400,17 @@ impl LssEmulator {
                         .depth_at(d, hw, s.depth_mm, self.cfg.wall_mm),
                 );
             }
-            if sealed_here {
+            if let Some(top) = sealant {
+                // An overband: over the crack the sealant's smooth top (a faint trace of the
+                // texture under it); beside it the voids filled to that top, the stones
+                // standing higher showing through.
+                let smooth = top + 0.1 * texture;
+                z = if sealed_here {
+                    smooth
+                } else {
+                    texture.max(smooth)
+                };
+            } else if sealed_here {
                 // Sealant levelled flush with the road: the band is smooth.
                 z = 0.1 * texture;
             }
@@ -808,5 +845,53 @@ mod tests {
         // The crack is still read where it is.
         let d = detect(&DetectorConfig::default(), &painted, spacing).unwrap();
         assert!(d.crack().is_some_and(|c| c.offset_mm.abs() < 1.5), "{d:?}");
+    }
+
+    /// An overband raises a sealed crack's smooth band by its height, raises the road beside
+    /// the crack to no less than its top inside the band, and leaves everything beyond the
+    /// band as the flush seal has it — the same texture, the same noise.
+    #[test]
+    fn an_overband_raises_the_band_by_its_height_and_nothing_beyond_it() {
+        let crack =
+            Crack::from_vertices(&[Point::new(0.0, 0.0), Point::new(1000.0, 0.0)], 6.0, 5.0);
+        let (band, height) = (40.0, 2.0);
+        let scan = |overband_mm: f64, overband_height_mm: f64| {
+            let cfg = ScanConfig {
+                sealed: true,
+                overband_mm,
+                overband_height_mm,
+                lookahead_mm: 0.0,
+                dropout: 0.0,
+                ..ScanConfig::default()
+            };
+            let mut lss = LssEmulator::new(cfg, 31);
+            let mut prof = vec![0f32; cfg.points];
+            lss.scan(&crack, &Pose::new(100.0, 0.0, 0.0), &mut prof);
+            (prof, cfg.spacing_mm(), cfg.fov_mm)
+        };
+        let (flush, spacing, fov) = scan(0.0, 0.0);
+        let (raised, _, _) = scan(band, height);
+        let y = |i: usize| -fov / 2.0 + i as f64 * spacing;
+        let (mut over_crack, mut beside, mut beyond) = (0, 0, 0);
+        for i in 0..flush.len() {
+            let (a, b) = (flush[i] as f64, raised[i] as f64);
+            let d = y(i).abs();
+            if d < 2.5 {
+                // Over the crack: the flush seal's smooth top, `height` higher.
+                assert!((b - a - height).abs() < 1e-4, "point {i}: {a} -> {b}");
+                over_crack += 1;
+            } else if d > 3.5 && d < band / 2.0 - FEATHER_MM {
+                // Beside it, inside the band: the voids filled to the top, stones above it.
+                assert!(b >= a - 1e-4 && b >= height - 0.5, "point {i}: {a} -> {b}");
+                beside += 1;
+            } else if d > band / 2.0 + 0.5 {
+                assert_eq!(a, b, "point {i}");
+                beyond += 1;
+            }
+        }
+        assert!(
+            over_crack > 20 && beside > 150 && beyond > 200,
+            "{over_crack} {beside} {beyond}"
+        );
     }
 }

@@ -59,6 +59,10 @@ pub enum Kind {
     TwoOutliers,
     /// A sealed crack: a smooth band flush with the road.
     Sealed,
+    /// A crack sealed with an overband: sealant squeegeed 30–100 mm wide over it, its top
+    /// 0.5–3 mm above the road's mean, feathered at the edges — no crack to follow, and
+    /// road on both sides of a raised band (where the paint stripe has it on one).
+    Overband,
     /// No crack; a raised smooth band — a paint stripe, or an overbanded seal — 0.5–3 mm
     /// proud of the road from 10–25 mm inside one end of the view to beyond the other (the
     /// road's own level only between its edge and that end).
@@ -235,6 +239,10 @@ pub const FAMILIES: &[Family] = &[
         name: "none-paint-stripe",
         kind: Kind::PaintStripe,
     },
+    Family {
+        name: "none-overband",
+        kind: Kind::Overband,
+    },
 ];
 
 /// A sensor's sampling of the scan line: how many points over how wide a view (the MVS-30
@@ -320,6 +328,7 @@ impl Family {
                 | Kind::NoCrackBowed
                 | Kind::TwoOutliers
                 | Kind::Sealed
+                | Kind::Overband
                 | Kind::PaintStripe
         )
     }
@@ -448,6 +457,14 @@ impl Family {
                 scan.sealed = true;
                 w = between(&mut rng, 5.0, 30.0);
                 d = 5.0;
+            }
+            Kind::Overband => {
+                dense(&mut scan, &mut rng);
+                scan.sealed = true;
+                w = between(&mut rng, 3.0, 20.0);
+                d = 5.0;
+                scan.overband_mm = between(&mut rng, 30.0, 100.0);
+                scan.overband_height_mm = between(&mut rng, 0.5, 3.0);
             }
         }
         let half = scan.fov_mm / 2.0;

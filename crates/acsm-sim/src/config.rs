@@ -247,6 +247,20 @@ impl SimConfig {
             ),
             ("scan.wall_mm", sc.wall_mm, 0.0, 50.0, "0 to 50 mm"),
             (
+                "scan.overband_mm",
+                sc.overband_mm,
+                0.0,
+                500.0,
+                "0 to 500 mm",
+            ),
+            (
+                "scan.overband_height_mm",
+                sc.overband_height_mm,
+                0.0,
+                50.0,
+                "0 to 50 mm",
+            ),
+            (
                 "scan.second_crack_mm",
                 sc.second_crack_mm,
                 -500.0,
