@@ -2073,6 +2073,18 @@ impl Coating {
         b < 32 && self.mask & (1 << b) != 0
     }
 
+    /// How many blocks long the run of coated blocks holding point `i` is (0: none).
+    fn run_at(self, i: usize) -> u32 {
+        let b = i / self.block;
+        if b >= 32 || self.mask & (1 << b) == 0 {
+            return 0;
+        }
+        // The set bits from b up, and from b down.
+        let up = (!(self.mask >> b)).trailing_zeros();
+        let down = (!(self.mask << (31 - b))).leading_zeros();
+        up + down - 1
+    }
+
     /// Points of `r` it does not cover.
     fn bare(self, r: core::ops::Range<usize>) -> usize {
         if self.mask == 0 {
@@ -2195,6 +2207,12 @@ const COATING_NOISE: f64 = 2.0;
 /// The thickest coating (mm): a thermoplastic marking or an overbanded seal stands at most
 /// about 3 mm proud of the road ([`cut_by_the_view`]).
 const COATING_MM: f64 = 3.0;
+
+/// The fewest blocks of the smoothness test ([`SMOOTH_BLOCK`] points, about 4.7 mm at the
+/// LSS's spacing) a coating found by [`coatings`] must run over for the road beside a cut
+/// crack's wall to be a coating's edge ([`cut_by_the_view`]): about 19 mm, shorter than an
+/// overband (30 mm or more) or a stripe, longer than a texture's calm patches.
+const COATING_BLOCKS: u32 = 4;
 
 /// The fewest points of road beyond a cut crack's wall over which its roughness is weighed
 /// against the floor's as a coating's ([`cut_by_the_view`]): about 9 mm at the LSS's
@@ -2352,6 +2370,30 @@ fn cut_by_the_view(
     let depth = floor - side_road;
     if !(depth >= 2.0 * cfg.min_depth_mm && depth >= 2.0 * cfg.min_depth_rms * rms) {
         return None;
+    }
+    // Where the road beside the wall lies on a coating the block test found ([`coatings`])
+    // at least [`COATING_BLOCKS`] long, the wall is the coating's edge, not a crack's: that
+    // edge is often where the texture shows through or the sealant's feathering ramps,
+    // rougher than the noise over the few millimetres the test below weighs, and the
+    // pavement strip at the end of the view, a coating's thickness lower, was read as a cut
+    // crack (issue #16, session 25: 60 % of `none-overband`'s false readings; 16.8 / 16.7 /
+    // 16.2 → 11.6 / 12.1 / 11.7 % false, `none-paint-stripe` −0.2 to −0.5 points, no crack
+    // lost on the seed sets 1, 1001 and 3001 of 1 000; the independent generator's
+    // `overband` 10.0 → 6.0 % and 14.0 → 7.5 % on its seeds 1 and 5001, no other family
+    // changed). A shorter still stretch is a calm patch of texture as often as a coating:
+    // any coating beside a cut crack took 3 of its 3 000.
+    if depth <= COATING_MM {
+        let beside = if first {
+            rh + 1..(rh + 1 + reach).min(n)
+        } else {
+            rl.saturating_sub(reach)..rl
+        };
+        if beside
+            .into_iter()
+            .any(|i| coating.run_at(i) >= COATING_BLOCKS)
+        {
+            return None;
+        }
     }
     // The road beside the wall a coating — a paint stripe, an overbanded seal: no rougher
     // than twice the sensor's noise, the floor at least twice as rough as it, and the wall
@@ -3097,7 +3139,17 @@ fn coatings<const SB: usize>(
                 }
                 let kf = k as f32;
                 let levels = range.clone();
-                let still_blocks = range.clone().filter(|&b| is_still(b)).count();
+                // As still as the coating: within twice its σ. (Measured against the
+                // pooled noise, a long-waved pavement's calm blocks lowered the bar until
+                // its own blocks were "still" and an overband beside it no coating: issue
+                // #16, session 25, `none-overband` 18.9 / 18.4 / 18.0 → 16.8 / 16.7 / 16.2 %
+                // false, `none-paint-stripe` 16.9 / 15.8 / 15.6 → 15.6 / 14.0 / 13.0 % on the
+                // seed sets 1, 1001, 3001 of 1 000; 4 of the 78 000 crack profiles lost, 1 false more of 3 000 on
+                // `none-dense-graded`.)
+                let still_blocks = range
+                    .clone()
+                    .filter(|&b| variance[b] <= 4.0 * coat_var)
+                    .count();
                 let pave = range.clone().map(|b| mean[b]).sum::<f32>() / kf;
                 let pave_var = range.clone().map(|b| variance[b]).sum::<f32>() / kf;
                 let spread = range

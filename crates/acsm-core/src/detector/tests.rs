@@ -1981,3 +1981,89 @@ fn a_stripe_that_keeps_some_texture_is_judged_over_its_whole_length() {
         "{cracks} of {cases} cracks the view cuts read"
     );
 }
+
+/// The pavement's strip at the end of the view beside an overbanded seal is no crack the
+/// view cuts, even where the band's edge is no smooth wall: the sealant fills the texture's
+/// voids up to its top, the stones that stand higher show through, and over its last 3 mm
+/// it feathers down to the road (issue #16, session 25: the emulator's `none-overband`;
+/// here 7 of 60 read so before the coating the block test finds was trusted beside a cut
+/// crack's wall, 1 now). A crack the view cuts on the same road is still read.
+#[test]
+fn the_road_beside_a_feathered_overband_is_no_crack_cut_by_the_view() {
+    let mut rng = Rng(2525);
+    let cases = 60;
+    let (mut strips, mut cracks) = (0, 0);
+    for k in 0..cases {
+        let s = Surface {
+            corr_mm: 1.0 + 9.0 * rng.uniform(),
+            noise: 0.02 + 0.03 * rng.uniform(),
+            ..base(0.1 + 0.2 * rng.uniform())
+        };
+        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+        // The band's edge 3–20 mm from the end of the view, its top 0.5–3 mm above the
+        // road's mean.
+        let edge = 37.5 - 3.0 - 17.0 * rng.uniform();
+        let height = 0.5 + 2.5 * rng.uniform();
+        let road = surface(&s, &mut rng);
+        let mut h = road.clone();
+        for (i, v) in h.iter_mut().enumerate() {
+            let inside = edge - side * (i as f64 - 255.5) * SPACING;
+            if inside > 0.0 {
+                let top = height * (inside / 3.0).min(1.0);
+                let smooth = top + 0.1 * *v as f64 + 0.02 * rng.gauss();
+                *v = (*v as f64).max(smooth) as f32;
+            }
+        }
+        let (strip, crack) = strip_and_cut_crack(&h, road, side, &mut rng);
+        strips += strip as usize;
+        cracks += crack as usize;
+    }
+    eprintln!("strips {strips} of {cases} read as cut cracks, {cracks} of {cases} cracks read");
+    assert!(
+        strips <= 3,
+        "{strips} of {cases} strips beside an overband read as a crack the view cuts"
+    );
+    assert!(
+        cracks >= cases - 2,
+        "{cracks} of {cases} cracks the view cuts read"
+    );
+}
+
+/// A coating's run length at a point: the set bits through that point's block, and 0 off
+/// it — at either end of the mask too.
+#[test]
+fn a_coatings_run_is_counted_through_the_point() {
+    let c = Coating {
+        mask: 0b1100_0000_0000_0000_0000_0000_0111_0110 | 1 << 16,
+        block: 32,
+    };
+    let runs: Vec<u32> = (0..32).map(|b| c.run_at(b * 32 + 5)).collect();
+    let mut want = [0u32; 32];
+    want[1] = 2;
+    want[2] = 2;
+    want[4] = 3;
+    want[5] = 3;
+    want[6] = 3;
+    want[16] = 1;
+    want[30] = 2;
+    want[31] = 2;
+    assert_eq!(runs, want);
+    assert_eq!(c.run_at(32 * 32), 0);
+    assert_eq!(
+        Coating {
+            mask: u32::MAX,
+            block: 16
+        }
+        .run_at(0),
+        32
+    );
+    assert_eq!(
+        Coating {
+            mask: u32::MAX,
+            block: 16
+        }
+        .run_at(511),
+        32
+    );
+    assert_eq!(Coating::NONE.run_at(0), 0);
+}
