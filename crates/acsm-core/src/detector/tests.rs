@@ -1503,37 +1503,53 @@ fn strip_and_cut_crack(
     (strip.is_some(), crack)
 }
 
+/// Over `cases` roads, a band on each (`band(side, rng)` makes the banded profile and the
+/// bare road under it, the band's far end at the `side` end of the view, +1 and −1 in turn):
+/// at most `strips_at_most` of the pavement strips beside the bands read as a crack the view
+/// cuts, and all but 2 of the cracks the view cuts on the same roads are read.
+fn strips_beside_bands_are_no_cut_cracks(
+    seed: u64,
+    cases: usize,
+    strips_at_most: usize,
+    band: impl Fn(f64, &mut Rng) -> (Vec<f32>, Vec<f32>),
+) {
+    let mut rng = Rng(seed);
+    let (mut strips, mut cracks) = (0, 0);
+    for k in 0..cases {
+        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let (h, road) = band(side, &mut rng);
+        let (strip, crack) = strip_and_cut_crack(&h, road, side, &mut rng);
+        strips += strip as usize;
+        cracks += crack as usize;
+    }
+    eprintln!("strips {strips} of {cases} read as cut cracks, {cracks} of {cases} cracks read");
+    assert!(
+        strips <= strips_at_most,
+        "{strips} of {cases} strips beside a band read as a crack the view cuts"
+    );
+    assert!(
+        cracks >= cases - 2,
+        "{cracks} of {cases} cracks the view cuts read"
+    );
+}
+
 /// The pavement's strip at the end of the view beside a paint stripe (or an overbanded
 /// seal) that covers the rest is no crack the view cuts: the stripe is smooth to the sensor's
 /// noise and the strip rougher than it (issue #16: `none-paint-stripe`; 26 of these 40 read
 /// so before). A crack the view cuts on the same road is still read.
 #[test]
 fn the_road_beside_a_paint_stripe_is_no_crack_cut_by_the_view() {
-    let mut rng = Rng(1369);
-    let cases = 40;
-    let (mut stripes, mut cracks) = (0, 0);
-    for k in 0..cases {
+    strips_beside_bands_are_no_cut_cracks(1369, 40, 2, |side, rng| {
         let sigma = 0.2 + 0.2 * rng.uniform();
-        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
         let edge = 37.5 - 10.0 - 15.0 * rng.uniform();
         let height = 0.5 + 2.5 * rng.uniform();
-        let road = surface(&base(sigma), &mut rng);
+        let road = surface(&base(sigma), rng);
         let mut h = road.clone();
-        paint_stripe(&mut h, side, edge, height, &mut rng);
+        paint_stripe(&mut h, side, edge, height, rng);
         // (A valley of the strip's own texture read inside it is the next test's: scored in
         // a spread the smooth stripe shrank until its blocks were known as a coating's.)
-        let (strip, crack) = strip_and_cut_crack(&h, road, side, &mut rng);
-        stripes += strip as usize;
-        cracks += crack as usize;
-    }
-    assert!(
-        stripes <= 2,
-        "{stripes} of {cases} paint stripes read as a crack the view cuts"
-    );
-    assert!(
-        cracks >= cases - 2,
-        "{cracks} of {cases} cracks the view cuts read"
-    );
+        (h, road)
+    });
 }
 
 /// The pavement beside a paint stripe is scored in its own texture (issue #16): a stripe
@@ -1936,25 +1952,21 @@ fn a_bowed_line_is_no_crack_and_a_crack_seen_by_one_is_read() {
 /// strip's own texture over its few millimetres can be as smooth as the stripe beside its
 /// wall, but over the whole stripe the stripe is the smoother — the strip is the pavement,
 /// no crack the view cuts (issue #16, session 23: `none-paint-stripe` 17.9–19.3 → 15.5–16.9 %
-/// false; here 8 of 60 read so before, 3 now). A crack the view cuts on the same road is
-/// still read.
+/// false; here 8 of 60 read so before, 3 after, 2 since session 25). A crack the view cuts
+/// on the same road is still read.
 #[test]
 fn a_stripe_that_keeps_some_texture_is_judged_over_its_whole_length() {
-    let mut rng = Rng(2323);
-    let cases = 60;
-    let (mut stripes, mut cracks) = (0, 0);
-    for k in 0..cases {
+    strips_beside_bands_are_no_cut_cracks(2323, 60, 4, |side, rng| {
         let s = Surface {
             corr_mm: 10.0 + 10.0 * rng.uniform(),
             noise: 0.02 + 0.03 * rng.uniform(),
             ..base(0.2 + 0.2 * rng.uniform())
         };
-        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
         let edge = 37.5 - 10.0 - 15.0 * rng.uniform();
         let height = 0.5 + 2.5 * rng.uniform();
         // Smooth over 2 mm (a dense asphalt's relief is its aggregate's: little of it at the
         // sensor's spacing), the noise added after.
-        let rough = surface(&Surface { noise: 0.0, ..s }, &mut rng);
+        let rough = surface(&Surface { noise: 0.0, ..s }, rng);
         let road: Vec<f32> = (0..rough.len())
             .map(|i| {
                 let w = &rough[i.saturating_sub(7)..(i + 8).min(rough.len())];
@@ -1967,19 +1979,8 @@ fn a_stripe_that_keeps_some_texture_is_judged_over_its_whole_length() {
                 *v = (height + 0.1 * *v as f64 + 0.02 * rng.gauss()) as f32;
             }
         }
-        let (strip, crack) = strip_and_cut_crack(&h, road, side, &mut rng);
-        stripes += strip as usize;
-        cracks += crack as usize;
-    }
-    eprintln!("stripes {stripes} of {cases} read as cut cracks, {cracks} of {cases} cracks read");
-    assert!(
-        stripes <= 4,
-        "{stripes} of {cases} stripes read as a crack the view cuts"
-    );
-    assert!(
-        cracks >= cases - 2,
-        "{cracks} of {cases} cracks the view cuts read"
-    );
+        (h, road)
+    });
 }
 
 /// The pavement's strip at the end of the view beside an overbanded seal is no crack the
@@ -1990,21 +1991,17 @@ fn a_stripe_that_keeps_some_texture_is_judged_over_its_whole_length() {
 /// crack's wall, 1 now). A crack the view cuts on the same road is still read.
 #[test]
 fn the_road_beside_a_feathered_overband_is_no_crack_cut_by_the_view() {
-    let mut rng = Rng(2525);
-    let cases = 60;
-    let (mut strips, mut cracks) = (0, 0);
-    for k in 0..cases {
+    strips_beside_bands_are_no_cut_cracks(2525, 60, 3, |side, rng| {
         let s = Surface {
             corr_mm: 1.0 + 9.0 * rng.uniform(),
             noise: 0.02 + 0.03 * rng.uniform(),
             ..base(0.1 + 0.2 * rng.uniform())
         };
-        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
         // The band's edge 3–20 mm from the end of the view, its top 0.5–3 mm above the
         // road's mean.
         let edge = 37.5 - 3.0 - 17.0 * rng.uniform();
         let height = 0.5 + 2.5 * rng.uniform();
-        let road = surface(&s, &mut rng);
+        let road = surface(&s, rng);
         let mut h = road.clone();
         for (i, v) in h.iter_mut().enumerate() {
             let inside = edge - side * (i as f64 - 255.5) * SPACING;
@@ -2014,19 +2011,8 @@ fn the_road_beside_a_feathered_overband_is_no_crack_cut_by_the_view() {
                 *v = (*v as f64).max(smooth) as f32;
             }
         }
-        let (strip, crack) = strip_and_cut_crack(&h, road, side, &mut rng);
-        strips += strip as usize;
-        cracks += crack as usize;
-    }
-    eprintln!("strips {strips} of {cases} read as cut cracks, {cracks} of {cases} cracks read");
-    assert!(
-        strips <= 3,
-        "{strips} of {cases} strips beside an overband read as a crack the view cuts"
-    );
-    assert!(
-        cracks >= cases - 2,
-        "{cracks} of {cases} cracks the view cuts read"
-    );
+        (h, road)
+    });
 }
 
 /// A coating's run length at a point: the set bits through that point's block, and 0 off
