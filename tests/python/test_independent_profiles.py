@@ -77,9 +77,9 @@ def test_crack_free_profiles_of_the_independent_families_read_few_cracks(groove,
 # in one profile, what a crack the view cuts is: 35–40 % read one (session 20), 15–17 % since
 # no notch's spread is measured on a coating (session 21; 12 of these 100), 10–14.5 % since
 # a notch at the foot of a raised edge is measured from the road it lies in and a coating
-# is no road for the floor test (session 22; 7 of these 100), 6–7.5 % since a coating the
-# block test finds beside a cut crack's wall is that coating's edge (session 25; 3 of these
-# 100). The limit this asserts; telling the rest apart needs the profiles before and after
+# is no road for the floor test (session 22; 7 of these 100), 5–6 % since a coating the
+# block test finds beside a cut crack's wall is that coating's edge and a coating is told
+# from its pavement better (session 25; 2 of these 100). The limit this asserts; telling the rest apart needs the profiles before and after
 # (the band's edge never shows a second wall).
 def test_the_edge_of_an_overband_reads_as_a_cut_crack_at_most_once_in_12(groove):
     assert rate(groove["overband"], "false") <= 0.08

@@ -2208,6 +2208,15 @@ const COATING_NOISE: f64 = 2.0;
 /// about 3 mm proud of the road ([`cut_by_the_view`]).
 const COATING_MM: f64 = 3.0;
 
+/// The deepest any block of the pavement beside a coating lies below the coating's level
+/// ([`coatings`]): [`COATING_MM`] and half a millimetre of the pavement's own long waves. A
+/// crack's floor beside a stripe lies deeper, and the pavement it was counted in is no
+/// pavement (issue #16, session 25: asked of the blocks' mean, 3 mm, an overband 3 mm
+/// thick over a texture's trough was no coating; asked of each block, 3.5 mm, `paint-edge`
+/// +10 and −7 cracks of 3 000, `none-paint-stripe` and `none-overband` −26 and −21 false
+/// readings; the mean at 3.5 mm lost 24 `paint-edge` cracks).
+const COATING_BLOCK_MM: f64 = 3.5;
+
 /// The fewest blocks of the smoothness test ([`SMOOTH_BLOCK`] points, about 4.7 mm at the
 /// LSS's spacing) a coating found by [`coatings`] must run over for the road beside a cut
 /// crack's wall to be a coating's edge ([`cut_by_the_view`]): about 19 mm, shorter than an
@@ -3047,16 +3056,17 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(
 }
 
 /// The blocks of `SB` points that are a coating — a paint stripe, a thermoplastic marking,
-/// an overbanded seal: two or more in a row whose top-hat varies no more than 1.5 times the
-/// sensor's noise (its σ from the mean |second difference| of the undespiked depression
-/// `orig`, pooled over the blocks under a quarter of the most variable one's variance: a
-/// texture's relief, correlated over millimetres, varies far more than its second
-/// differences say; one block's 15 give the σ only to a factor of two), standing
-/// above the pavement beside them — every block from the run to the end of the view but the
+/// an overbanded seal: two or more in a row (a calm block between two at their level among
+/// them) whose top-hat varies no more than 1.5 times the sensor's noise (its σ from the mean
+/// |second difference| of the undespiked depression `orig`, pooled over the blocks under a
+/// quarter of the most variable one's variance: a texture's relief, correlated over
+/// millimetres, varies far more than its second differences say; one block's 15 give the σ
+/// only to a factor of two), standing above the pavement beside them — every block from the run to the end of the view but the
 /// one holding the coating's edge, at least twice as rough (by σ), hardly one in four of
-/// its blocks as still, its blocks' levels spread no more than twice its roughness (a
-/// crack's blocks lie at its walls' and floor's levels) — by at least `min_depth_mm` and
-/// twice the pavement's roughness, and by no more than a coating is thick ([`COATING_MM`]).
+/// its blocks as still as the coating at its level, its blocks' levels spread no more than
+/// twice its roughness (a crack's blocks lie at its walls' and floor's levels) — by at least
+/// `min_depth_mm` and twice the pavement's roughness, and none of its blocks lower than a
+/// coating is thick and a little more ([`COATING_BLOCK_MM`]).
 /// `variance` and `mean` are the blocks' top-hat variance and mean (the mean becomes the
 /// block's level in the depression). A coating has no texture: no level's spread of notch
 /// responses is measured on it, nor the background (issue #16: a stripe over most of the
@@ -3111,6 +3121,25 @@ fn coatings<const SB: usize>(
     for (b, m) in mean.iter_mut().enumerate() {
         *m += o[b * SB..(b + 1) * SB].iter().sum::<f32>() / SB as f32;
     }
+    // A calm block between two still ones and at their level is the coating too: a stone
+    // that stands above its top and shows through, or a dip of its own. (It broke the run
+    // in two, each too short or with the other as its "pavement": issue #16, session 25,
+    // −2.0 to −2.6 points false on `none-paint-stripe` and −1.4 to −1.6 on `none-overband`
+    // on the seed sets 1, 1001, 3001 of 1 000 — once no block of a coating's pavement may
+    // lie deeper than [`COATING_BLOCK_MM`] below it: without that, 7 cracks beside a stripe
+    // or cut by the view were lost, the pavement the coating was judged against the crack.)
+    let mut gaps = 0u32;
+    for b in 1..blocks - 1 {
+        let level = 0.5 * (mean[b - 1] + mean[b + 1]);
+        if still & (1 << (b - 1)) != 0
+            && still & (1 << (b + 1)) != 0
+            && calm & (1 << b) != 0
+            && ((mean[b] - level).abs() as f64) <= 0.5 * min_depth_mm
+        {
+            gaps |= 1 << b;
+        }
+    }
+    still |= gaps;
     let is_still = |b: usize| still & (1 << b) != 0;
     let mut mask = 0u32;
     let mut b = 0;
@@ -3139,18 +3168,25 @@ fn coatings<const SB: usize>(
                 }
                 let kf = k as f32;
                 let levels = range.clone();
-                // As still as the coating: within twice its σ. (Measured against the
-                // pooled noise, a long-waved pavement's calm blocks lowered the bar until
-                // its own blocks were "still" and an overband beside it no coating: issue
-                // #16, session 25, `none-overband` 18.9 / 18.4 / 18.0 → 16.8 / 16.7 / 16.2 %
-                // false, `none-paint-stripe` 16.9 / 15.8 / 15.6 → 15.6 / 14.0 / 13.0 % on the
-                // seed sets 1, 1001, 3001 of 1 000; 4 of the 78 000 crack profiles lost, 1 false more of 3 000 on
-                // `none-dense-graded`.)
+                let pave = range.clone().map(|b| mean[b]).sum::<f32>() / kf;
+                // As still as the coating — within twice its σ — and at its level, within
+                // half the drop: more of the coating, not pavement. (Measured against the
+                // pooled noise, a long-waved pavement's calm blocks lowered the bar until its
+                // own blocks were "still" and an overband beside it no coating: issue #16,
+                // session 25, `none-overband` 18.9 / 18.4 / 18.0 → 16.8 / 16.7 / 16.2 % false,
+                // `none-paint-stripe` 16.9 / 15.8 / 15.6 → 15.6 / 14.0 / 13.0 % on the seed
+                // sets 1, 1001, 3001 of 1 000, 4 of the 78 000 crack profiles lost; a calm
+                // patch of that pavement, still as the coating but a drop below it, counted
+                // against it until the level was asked too: −0.6 to −1.4 points more on
+                // each, 67 false readings fewer and 4 more in all 33 000 crack-free
+                // profiles, 5 crack profiles gained and 7 lost.)
                 let still_blocks = range
                     .clone()
-                    .filter(|&b| variance[b] <= 4.0 * coat_var)
+                    .filter(|&b| {
+                        variance[b] <= 4.0 * coat_var
+                            && (mean[b] - coat).abs() <= 0.5 * (pave - coat)
+                    })
                     .count();
-                let pave = range.clone().map(|b| mean[b]).sum::<f32>() / kf;
                 let pave_var = range.clone().map(|b| variance[b]).sum::<f32>() / kf;
                 let spread = range
                     .clone()
@@ -3166,7 +3202,9 @@ fn coatings<const SB: usize>(
                     && (spread <= 4.0 * pave_var || below())
                     && drop as f64 >= min_depth_mm
                     && drop * drop >= 4.0 * pave_var
-                    && drop as f64 <= COATING_MM
+                    && levels
+                        .clone()
+                        .all(|b| ((mean[b] - coat) as f64) <= COATING_BLOCK_MM)
             });
         if coated {
             mask |= (((1u64 << (s1 - s0)) - 1) as u32) << s0;

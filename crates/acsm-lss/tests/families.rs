@@ -256,18 +256,19 @@ fn crack_free_profiles_are_mostly_no_crack() {
         // from the road it lies in, the stripe's edge split by a block is still a step, and
         // the strip's few wide notches may raise the spread they borrow (session 22);
         // 15.6–16.9 % since the road beyond a cut crack's wall is weighed over its whole
-        // length (session 23); 12.8–15.1 % since a pavement block is "still" only as still
-        // as the coating and a coating found beside a cut crack's wall is its edge (session
-        // 25). The limit this holds: what is left are stripes the coating test does not
+        // length (session 23); 9.3–10.4 % since a pavement block is "still" only as still as
+        // the coating and at its level, a coating found beside a cut crack's wall is its
+        // edge, a calm block between still ones is the coating's and no pavement block may
+        // lie deeper than a coating is thick (session 25). The limit this holds: what is left are stripes the coating test does not
         // find (a pavement stretch too short, or more than 3 mm below the stripe: the strip
         // read whole as a crack the view cuts) and the strip's own valleys scored in the
         // few notches it holds.
-        ("none-paint-stripe", 0.19),
+        ("none-paint-stripe", 0.13),
         // An overbanded seal, 30–100 mm of sealant 0.5–3 mm above the road over a sealed
         // crack (session 25): 18.0–18.9 % false on three seed sets of 1 000 when the family
-        // came, 11.6–12.1 % since (13 % on these seeds) — the strip between the band's
-        // edge and the end of the view, and the valleys at the band's foot.
-        ("none-overband", 0.16),
+        // came, 7.8–9.1 % since (10.5 % on these seeds) — what is left are valleys in the
+        // pavement beside the band, scored in the few notches its strip holds.
+        ("none-overband", 0.12),
     ] {
         let f = run(name, |_| true);
         assert!(f.false_rate() <= most, "{name}: {:.3}", f.false_rate());

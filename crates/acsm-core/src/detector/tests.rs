@@ -2053,3 +2053,78 @@ fn a_coatings_run_is_counted_through_the_point() {
     );
     assert_eq!(Coating::NONE.run_at(0), 0);
 }
+
+/// What [`coatings`] finds in 16 blocks of 32 points with these top-hat variances and
+/// levels (in the depression: larger is lower), the sensor's noise 0.02 mm everywhere.
+fn coated_blocks(variance: &[f32; 16], levels: &[f32; 16]) -> u32 {
+    let mut rng = Rng(7);
+    let orig: Vec<f32> = (0..16 * 32).map(|_| (0.02 * rng.gauss()) as f32).collect();
+    let opening = vec![0f32; 16 * 32];
+    let mut mean = *levels;
+    coatings::<32>(&orig, &opening, variance, &mut mean, 0.3)
+}
+
+/// A coating over blocks 0–9 (noise-smooth, 1.5 mm above the road), its edge in block 10,
+/// rough pavement in 11–15: the variances and levels the tests below start from.
+fn a_coating_and_its_pavement() -> ([f32; 16], [f32; 16]) {
+    let mut variance = [0.0004f32; 16];
+    let mut levels = [-1.5f32; 16];
+    variance[10] = 0.14;
+    levels[10] = -0.7;
+    for (b, (v, l)) in [
+        (0.03, 0.1),
+        (0.02, -0.2),
+        (0.05, 0.0),
+        (0.03, 0.2),
+        (0.02, -0.1),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        variance[11 + b] = v;
+        levels[11 + b] = l;
+    }
+    (variance, levels)
+}
+
+const BLOCKS_0_TO_9: u32 = (1 << 10) - 1;
+
+/// Issue #16, session 25: the block test's three rules of the overband. The coating alone is
+/// found; so it is with two calm patches in its pavement (still as the coating, but a
+/// coating's thickness below it: pavement), with a stone showing through it (one calm block
+/// at its level between still ones), and with its pavement 3–3.5 mm below it where a
+/// texture's trough lies under a 3 mm overband — but not with a crack's floor, 4.5 mm down,
+/// in the blocks it would call pavement.
+#[test]
+fn the_coating_test_finds_an_overband_past_calm_pavement_stones_and_troughs_but_no_crack() {
+    let (variance, levels) = a_coating_and_its_pavement();
+    assert_eq!(coated_blocks(&variance, &levels), BLOCKS_0_TO_9);
+    // Calm patches of the pavement at its own level.
+    let (mut calm, mut calm_levels) = (variance, levels);
+    for b in [12, 14] {
+        calm[b] = 0.0005;
+        calm_levels[b] = 0.1;
+    }
+    assert_eq!(coated_blocks(&calm, &calm_levels), BLOCKS_0_TO_9);
+    // The same patches at the coating's level are more of the coating: no pavement there.
+    let mut high = calm_levels;
+    high[12] = -1.4;
+    high[14] = -1.45;
+    assert_eq!(coated_blocks(&calm, &high) & BLOCKS_0_TO_9, 0);
+    // A stone through the sealant: block 5 calm, not still, at the coating's level.
+    let mut stone = variance;
+    stone[5] = 0.003;
+    assert_eq!(coated_blocks(&stone, &levels), BLOCKS_0_TO_9);
+    // A 3 mm overband over a trough of the texture: the pavement 3.1 mm below on average.
+    let mut trough = levels;
+    for l in &mut trough[..10] {
+        *l = -3.1;
+    }
+    assert_eq!(coated_blocks(&variance, &trough), BLOCKS_0_TO_9);
+    // A crack's floor in the "pavement", 4.5 mm below the stripe: no coating.
+    let mut crack = levels;
+    crack[12] = 3.0;
+    let mut crack_variance = variance;
+    crack_variance[12] = 0.04;
+    assert_eq!(coated_blocks(&crack_variance, &crack), 0);
+}
