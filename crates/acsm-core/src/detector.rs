@@ -3169,6 +3169,7 @@ fn coatings<const SB: usize>(
                 let kf = k as f32;
                 let levels = range.clone();
                 let pave = range.clone().map(|b| mean[b]).sum::<f32>() / kf;
+                let drop = pave - coat;
                 // As still as the coating — within twice its σ — and at its level, within
                 // half the drop: more of the coating, not pavement. (Measured against the
                 // pooled noise, a long-waved pavement's calm blocks lowered the bar until its
@@ -3183,8 +3184,7 @@ fn coatings<const SB: usize>(
                 let still_blocks = range
                     .clone()
                     .filter(|&b| {
-                        variance[b] <= 4.0 * coat_var
-                            && (mean[b] - coat).abs() <= 0.5 * (pave - coat)
+                        variance[b] <= 4.0 * coat_var && (mean[b] - coat).abs() <= 0.5 * drop
                     })
                     .count();
                 let pave_var = range.clone().map(|b| variance[b]).sum::<f32>() / kf;
@@ -3193,7 +3193,6 @@ fn coatings<const SB: usize>(
                     .map(|b| (mean[b] - pave) * (mean[b] - pave))
                     .sum::<f32>()
                     / kf;
-                let drop = pave - coat;
                 // A long-waved texture's blocks lie at levels spread wider than its
                 // roughness, but all of them below the coating: a crack's rims do not.
                 let below = || levels.clone().all(|b| mean[b] - coat >= 0.5 * drop);
