@@ -868,10 +868,10 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // on the development seeds 1–400 the `sealed` family read 41 false cracks, 12 with no
     // region let stand out, 23 with the band's own points — known from the emulator — left
     // out here, and 25 with the smooth blocks this finds; held out 1001–1200 16 → 7).
-    let (m4, coated) = sample_off_smooth(q, o, orig, every4, fold, cfg.min_depth_mm);
+    let (m4, coated, not_road) = sample_off_smooth(q, o, orig, every4, fold, cfg.min_depth_mm);
     let smooth_block = SMOOTH_BLOCK / fold;
     let coating = Coating {
-        mask: coated,
+        mask: not_road,
         block: smooth_block,
     };
     let sample = &every4[..m4];
@@ -2057,8 +2057,9 @@ fn below_the_floor(
     clears_the_floor(q, o, road, tilt, deepest, margin, true, coating, scratch).0
 }
 
-/// The blocks of a coating ([`coatings`]): bit b of `mask` covers points `b·block ..
-/// (b + 1)·block`. A coating is not road: the floor test leaves it out of the road's values.
+/// The blocks of a coating ([`coatings`]) or of a flush seal's band ([`flush_seal`]): bit b
+/// of `mask` covers points `b·block .. (b + 1)·block`. Neither is road: the floor test leaves
+/// them out of the road's values.
 #[derive(Clone, Copy)]
 struct Coating {
     mask: u32,
@@ -2989,7 +2990,9 @@ fn line_sse(q: &[f32], o: &[f32], range: core::ops::Range<usize>) -> (f64, usize
 /// how many were taken. A profile of fewer than three blocks is taken whole, and so is one
 /// whose median block is flat (a quantised smooth road: nothing is smoother than it). The
 /// blocks of a coating ([`coatings`]) are left out too, and returned as a mask (bit b: block
-/// b of `SMOOTH_BLOCK / fold` points) for the levels' spreads to leave out.
+/// b of `SMOOTH_BLOCK / fold` points) for the levels' spreads to leave out; and beside it the
+/// blocks that are no road — the coating's and a flush seal's ([`flush_seal`]) — for the
+/// floor test to leave out.
 fn sample_off_smooth(
     q: &[f32],
     o: &[f32],
@@ -2997,7 +3000,7 @@ fn sample_off_smooth(
     out: &mut [f32],
     fold: usize,
     min_depth_mm: f64,
-) -> (usize, u32) {
+) -> (usize, u32, u32) {
     // The same millimetres at each fold, as constants (the loops as the unfolded one's).
     match fold {
         1 => sample_blocks::<SMOOTH_BLOCK, 4>(q, o, orig, out, min_depth_mm),
@@ -3013,7 +3016,7 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(
     orig: &[f32],
     out: &mut [f32],
     min_depth_mm: f64,
-) -> (usize, u32) {
+) -> (usize, u32, u32) {
     // n / fold points in blocks of SMOOTH_BLOCK / fold: at most MAX_POINTS / SMOOTH_BLOCK.
     const MAX_BLOCKS: usize = MAX_POINTS / SMOOTH_BLOCK;
     let blocks = q.len() / SB;
@@ -3031,19 +3034,20 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(
     } else {
         0.0
     };
-    let coated = coatings::<SB>(
+    let (coated, still) = coatings::<SB>(
         orig,
         o,
         &variance[..blocks],
         &mut mean[..blocks],
         min_depth_mm,
     );
-    let mut left_out = coated;
+    let mut smooth = 0u32;
     for (b, &v) in variance[..blocks].iter().enumerate() {
         if v < smooth_below {
-            left_out |= 1 << b;
+            smooth |= 1 << b;
         }
     }
+    let left_out = coated | smooth;
     let mut m = 0;
     for (k, c) in q.chunks_exact(EVERY).enumerate() {
         let b = k * EVERY / SB;
@@ -3052,7 +3056,24 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(
             m += 1;
         }
     }
-    (m, coated)
+    (m, coated, coated | flush_seal(smooth, still))
+}
+
+/// The blocks of a sealed crack's band of sealant levelled flush with the road (§2.1's
+/// look-alike): smooth against the texture (`smooth`: [`SMOOTH`] of the median block's
+/// spread) and as still as the sensor's noise (`still`: [`coatings`]' test), two or more
+/// in a row. Such a band lies at the road's mean, not under its tops: it is no road, and
+/// the floor test leaves it out as it does a coating — counted as road, its points at the
+/// mean thinned the road's deepest 5 % and narrowed its spread until a valley of the
+/// texture beside it cleared the road's floor (issue #16, session 26: the same textures
+/// with the band's points left as texture read 13 false cracks of 1 000 where the band
+/// made 45; `sealed` 4.5 / 5.2 / 5.6 → 4.0 / 4.5 / 5.2 % false on the seed sets 1, 1001,
+/// 3001 of 1 000, 3 crack profiles of 78 000 gained and 3 lost). A smooth block alone, or
+/// one rougher than the noise, is as often a calm patch of texture or a tined road's
+/// mortar (all smooth blocks left out cost `tined` 0.4–0.9 points).
+fn flush_seal(smooth: u32, still: u32) -> u32 {
+    let both = smooth & still;
+    both & ((both >> 1) | (both << 1))
 }
 
 /// The blocks of `SB` points that are a coating — a paint stripe, a thermoplastic marking,
@@ -3071,16 +3092,17 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(
 /// block's level in the depression). A coating has no texture: no level's spread of notch
 /// responses is measured on it, nor the background (issue #16: a stripe over most of the
 /// view shrank every level's spread until the pavement's valleys beside it read as cracks).
+/// Returns the coating's blocks, and the blocks as still as the noise (for [`flush_seal`]).
 fn coatings<const SB: usize>(
     orig: &[f32],
     o: &[f32],
     variance: &[f32],
     mean: &mut [f32],
     min_depth_mm: f64,
-) -> u32 {
+) -> (u32, u32) {
     let blocks = variance.len();
     if blocks < 3 {
-        return 0;
+        return (0, 0);
     }
     // A coating is at most a quarter as variable as the pavement, whose mean is at most the
     // most variable block's: only blocks under a quarter of that are looked at closer.
@@ -3115,8 +3137,9 @@ fn coatings<const SB: usize>(
     }
     // Two in a row, or nothing to look at.
     if still & (still >> 1) == 0 {
-        return 0;
+        return (0, still);
     }
+    let as_still_as_noise = still;
     // The blocks' levels in the depression (q + o; q is what the opening leaves).
     for (b, m) in mean.iter_mut().enumerate() {
         *m += o[b * SB..(b + 1) * SB].iter().sum::<f32>() / SB as f32;
@@ -3209,7 +3232,7 @@ fn coatings<const SB: usize>(
             mask |= (((1u64 << (s1 - s0)) - 1) as u32) << s0;
         }
     }
-    mask
+    (mask, as_still_as_noise)
 }
 
 /// The element of `v` (finite, at most 32) a sort would put at `v.len() / 2`: the one

@@ -243,7 +243,12 @@ fn crack_free_profiles_are_mostly_no_crack() {
         ("two-outliers", 0.04),
         ("none-open-graded", 0.10),
         ("none-chip-seal", 0.20),
-        ("sealed", 0.09),
+        // A flush seal: 4.5–5.6 % false on three seed sets of 1 000 until its band was no
+        // road for the floor test (session 26), 4.0–5.2 % since (4.5 % on these seeds) —
+        // what is left are mostly views where a region of the texture stands out of the
+        // background beside the band and is kept out of every level's spread (20 of the
+        // 26 false readings of seeds 1–600 had one; of the 538 views without, 6 read).
+        ("sealed", 0.07),
         // Tining: 9.5–17 % false on three seed sets before a row of like notches was told
         // from a crack (session 16); what is left are views of two grooves only (spacing
         // 25 mm or more), which no single profile tells from two cracks.

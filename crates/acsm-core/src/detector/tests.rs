@@ -1036,6 +1036,62 @@ fn a_smooth_band_is_left_out_of_the_background_and_nothing_else() {
     );
 }
 
+/// Issue #16, session 26: a flush seal's band — sealant levelled with the road's mean, as
+/// still as the sensor's noise — is no road for the floor test. Counted as road, its points
+/// at the mean thinned the road's deepest 5 % and narrowed its spread until the texture's
+/// own valleys beside it cleared the floor. The same AR(1) textures (correlation 2–8 mm,
+/// RMS 0.2–0.4 mm) with and without a band 20–30 mm wide over a fifth to three fifths of the
+/// view: the band adds at most 4 in 100 false cracks (8 of 400 without it, 23 with it;
+/// 30 while the band was road); a calm patch of texture is no band.
+#[test]
+fn a_flush_seal_is_no_road_for_the_floor_test() {
+    let mut rng = Rng(2026);
+    let cfg = DetectorConfig::default();
+    let (mut plain, mut banded, cases) = (0, 0, 400);
+    for _ in 0..cases {
+        let texture = surface(
+            &Surface {
+                corr_mm: 2.0 + 6.0 * rng.uniform(),
+                noise: 0.02 + 0.03 * rng.uniform(),
+                ..base(0.2 + 0.2 * rng.uniform())
+            },
+            &mut rng,
+        );
+        let width = 20.0 + 10.0 * rng.uniform();
+        let from = -37.5 + 15.0 + (45.0 - width) * rng.uniform();
+        let mut sealed = texture.clone();
+        for (i, v) in sealed.iter_mut().enumerate() {
+            let x = (i as f64 - 255.5) * SPACING;
+            if x >= from && x < from + width {
+                *v *= 0.1;
+            }
+        }
+        plain += detect(&cfg, &texture, SPACING).unwrap().crack().is_some() as usize;
+        banded += detect(&cfg, &sealed, SPACING).unwrap().crack().is_some() as usize;
+    }
+    eprintln!("false cracks of {cases}: {plain} on the textures, {banded} with a flush band");
+    assert!(
+        banded <= plain + cases / 25,
+        "{banded} false cracks of {cases} with a flush band, {plain} without"
+    );
+    // The band's blocks are found, and no calm block of the plain texture.
+    let mut rng = Rng(7);
+    let texture = surface(&base(0.3), &mut rng);
+    let mut sealed = texture.clone();
+    for v in &mut sealed[160..320] {
+        *v *= 0.02;
+    }
+    let zeros = [0f32; 512];
+    let mut out = [0f32; MAX_POINTS / 4];
+    let depression = |h: &[f32]| h.iter().map(|v| -v).collect::<Vec<f32>>();
+    let (q, p) = (depression(&sealed), depression(&texture));
+    assert_eq!(
+        sample_off_smooth(&q, &zeros, &q, &mut out, 1, 0.3).2,
+        0b11111 << 5
+    );
+    assert_eq!(sample_off_smooth(&p, &zeros, &p, &mut out, 1, 0.3).2, 0);
+}
+
 /// A forked crack, written here: two round-floored branches side by side, each a third of
 /// the fork's width, the intact ridge between them, on the AR(1) texture. Each branch is
 /// a notch of its own whose floor test, with the other branch taken for road, failed (the
@@ -2061,7 +2117,7 @@ fn coated_blocks(variance: &[f32; 16], levels: &[f32; 16]) -> u32 {
     let orig: Vec<f32> = (0..16 * 32).map(|_| (0.02 * rng.gauss()) as f32).collect();
     let opening = vec![0f32; 16 * 32];
     let mut mean = *levels;
-    coatings::<32>(&orig, &opening, variance, &mut mean, 0.3)
+    coatings::<32>(&orig, &opening, variance, &mut mean, 0.3).0
 }
 
 /// A coating over blocks 0–9 (noise-smooth, 1.5 mm above the road), its edge in block 10,
