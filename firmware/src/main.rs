@@ -41,7 +41,7 @@ const TOLERANCE: f64 = 1e-9;
 #[cfg(not(feature = "profile"))]
 const REPLAYED: u32 = u32::MAX;
 #[cfg(feature = "profile")]
-const REPLAYED: u32 = 4;
+const REPLAYED: u32 = 12;
 
 /// The most cycles a fixture holds.
 const MAX_CYCLES: usize = 256;
@@ -174,12 +174,15 @@ fn main() -> ! {
                     };
                     // The detector alone (it keeps no state), and one plain pass over the
                     // profile: the floor a cycle is measured against.
+                    // (An instruction trace is of the cycle alone.)
+                    let reference = !cfg!(feature = "profile");
                     let d0 = now();
-                    let d = detect_with(&mut scratch, &det, h, r.spacing_mm);
+                    let d = reference.then(|| detect_with(&mut scratch, &det, h, r.spacing_mm));
                     let d1 = now();
                     let sum = h.iter().fold(0f32, |a, &v| a + v);
                     let f1 = now();
-                    let g = detect_with(&mut scratch, &gradient, h, r.spacing_mm);
+                    let g =
+                        reference.then(|| detect_with(&mut scratch, &gradient, h, r.spacing_mm));
                     let g1 = now();
                     let _ = core::hint::black_box((d, sum, g));
                     let k = costs.n;
