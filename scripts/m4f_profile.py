@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Where the firmware's instructions go (issue #15): parses a QEMU trace of the firmware
-built with `--features profile` (the first 12 cycles of each fixture, the control cycle alone: the firmware's reference runs of the detector and the gradient method are left out) and sums executed
-instructions by function.
+built with `--features profile` (the first 12 cycles of each fixture, the control cycle
+alone: the firmware's reference runs of the detector and of the gradient method are left
+out) and sums executed instructions by function.
 
     cd firmware && cargo build --release --features profile
     qemu-system-arm -cpu cortex-m4 -machine mps2-an386 -nographic -monitor none -serial none \
