@@ -673,6 +673,16 @@ const FLANK: usize = 2;
 /// A region of the top-hat this many background spreads above its mean is kept out of
 /// every level's spread (a valley of texture rarely is; a crack on a smooth road always).
 const STANDS_OUT: f32 = 5.0;
+/// The fewest points of the background's sample (every 4th point, below its clipping level)
+/// that say what stands out of it: 12, 48 points of road, 7 mm at the LSS's spacing. Fewer
+/// are a strip of pavement beside a coating that covers the rest of the view — the strip's
+/// own valleys are then most of the sample, and let stand out of its few calm points they
+/// left every level's spread to those few, and read as cracks (issue #16, session 26: 38
+/// of the 54 false readings beside a paint stripe on seeds 1–600 had a region standing
+/// out; the background of those looked at kept 6 or 7 points of 24–40). Then no region
+/// stands out (a quantised road, whose background has no spread at all,
+/// still lets everything above its level stand out).
+const BACKGROUND_KEPT: f32 = 12.0;
 
 /// Blocks of the test for smooth stretches ([`sample_off_smooth`]): 32 points, 4.7 mm of a
 /// 75 mm view — narrower than most bands of sealant (5–30 mm) and about as long as the
@@ -888,7 +898,18 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         (mu, sd, kept) = (m, s, k);
     }
     let mut standing = [(usize::MAX, 0usize); 2];
-    for k in 0..standing.len() {
+    // (`none-paint-stripe` 10.4 / 9.7 / 9.3 → 6.6 / 7.2 / 6.1 % false and `none-overband`
+    // 9.1 / 8.9 / 7.8 → 8.5 / 8.5 / 7.2 % on the seed sets 1, 1001, 3001 of 1 000 with
+    // [`BACKGROUND_KEPT`]; 3 of the 78 000 crack profiles lost — two cracks that fill the
+    // strip beside a stripe, one on a flat road taken for a coating — and none gained; at 8
+    // points 86 false readings fewer and 1 crack lost, at 16 128 and 5. The independent
+    // generator's families the same to the profile.)
+    let regions = if sd > 0.0 && kept < BACKGROUND_KEPT {
+        0
+    } else {
+        standing.len()
+    };
+    for k in 0..regions {
         let (top, at) = if k == 0 {
             arg_max(q)
         } else {

@@ -264,15 +264,19 @@ fn crack_free_profiles_are_mostly_no_crack() {
         // length (session 23); 9.3–10.4 % since a pavement block is "still" only as still as
         // the coating and at its level, a coating found beside a cut crack's wall is its
         // edge, a calm block between still ones is the coating's and no pavement block may
-        // lie deeper than a coating is thick (session 25). The limit this holds: what is left are stripes the coating test does not
-        // find (a pavement stretch too short, or more than 3 mm below the stripe: the strip
-        // read whole as a crack the view cuts) and the strip's own valleys scored in the
-        // few notches it holds.
-        ("none-paint-stripe", 0.13),
+        // lie deeper than a coating is thick (session 25); 6.1–7.2 % since nothing may
+        // stand out of a background of fewer than 12 points, the strip's few calm ones
+        // (session 26; 6.5 % on these seeds). The limit this holds: what is left are stripes
+        // the coating test does not find (a pavement stretch too short, or more than 3 mm
+        // below the stripe: the strip read whole as a crack the view cuts) and the strip's
+        // own valleys scored in the few notches it holds.
+        ("none-paint-stripe", 0.09),
         // An overbanded seal, 30–100 mm of sealant 0.5–3 mm above the road over a sealed
         // crack (session 25): 18.0–18.9 % false on three seed sets of 1 000 when the family
-        // came, 7.8–9.1 % since (10.5 % on these seeds) — what is left are valleys in the
-        // pavement beside the band, scored in the few notches its strip holds.
+        // came, 7.8–9.1 % since (10.5 % on these seeds), 7.2–8.5 % since nothing may stand
+        // out of a background of fewer than 12 points (session 26; 9.5 % on these seeds) —
+        // what is left are valleys in the pavement beside the band, scored in the few
+        // notches its strip holds.
         ("none-overband", 0.12),
     ] {
         let f = run(name, |_| true);

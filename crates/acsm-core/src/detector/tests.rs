@@ -1658,6 +1658,60 @@ fn the_pavement_beside_a_paint_stripe_is_scored_in_its_own_texture() {
     );
 }
 
+/// A strip of pavement 10–18 mm wide beside a paint stripe over the rest of the view, its
+/// texture long-waved (correlation 2–8 mm, RMS 0.2–0.4 mm): the background's sample is then
+/// mostly the strip's own valleys, and the few calm points it keeps say nothing of what
+/// stands out (issue #16, session 26: [`BACKGROUND_KEPT`]). Of these 200 strips 14 read a
+/// crack while a region could stand out of those few, 3 since; a crack 3–6 mm wide and
+/// 10–15 σ deep in the strip's middle is read as often as before (199 and 199 of 200).
+#[test]
+fn a_strip_beside_a_stripe_lets_nothing_stand_out_of_its_few_calm_points() {
+    let mut rng = Rng(2612);
+    let cases = 200;
+    let (mut valleys, mut cracks) = (0, 0);
+    for k in 0..cases {
+        let sigma = 0.2 + 0.2 * rng.uniform();
+        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let edge = 37.5 - 10.0 - 8.0 * rng.uniform();
+        let height = 0.5 + 2.5 * rng.uniform();
+        let texture = Surface {
+            corr_mm: 2.0 + 6.0 * rng.uniform(),
+            noise: 0.02 + 0.03 * rng.uniform(),
+            ..base(sigma)
+        };
+        let mut h = surface(&texture, &mut rng);
+        paint_stripe(&mut h, side, edge, height, &mut rng);
+        valleys += detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+            .is_some() as usize;
+        let width = 3.0 + 3.0 * rng.uniform();
+        let middle = side * 0.5 * (edge + 37.5);
+        cut_crack(
+            &mut h,
+            SPACING,
+            middle,
+            width,
+            sigma * (10.0 + 5.0 * rng.uniform()),
+        );
+        if let Some(c) = detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            cracks += ((c.offset_mm - middle).abs() <= 0.5 * width) as usize;
+        }
+    }
+    eprintln!("{valleys} of {cases} strips read a crack, {cracks} of {cases} cracks in them read");
+    assert!(
+        valleys <= 7,
+        "{valleys} of {cases} strips beside a stripe read a crack"
+    );
+    assert!(
+        cracks >= cases - 4,
+        "{cracks} of {cases} cracks in the strip read"
+    );
+}
+
 proptest! {
     /// The blocks' median without a sort is the sorted middle, ties and all (a few distinct
     /// values make many ties).
