@@ -1608,23 +1608,27 @@ fn the_road_beside_a_paint_stripe_is_no_crack_cut_by_the_view() {
     });
 }
 
-/// The pavement beside a paint stripe is scored in its own texture (issue #16): a stripe
-/// over most of the view has no texture, and measured with it every level's spread of notch
-/// responses shrank until the pavement's own valleys read as cracks (before the coating's
-/// blocks were left out: 16 of these 40 read, 1 after). A crack in that pavement, 10–15 σ
-/// deep as on any road, is still read (40 and 39 of 40).
-#[test]
-fn the_pavement_beside_a_paint_stripe_is_scored_in_its_own_texture() {
-    let mut rng = Rng(2412);
-    let cases = 40;
+/// Over `cases` roads, a strip of pavement `strip` mm (least, range) long at one end of the
+/// view, +1 and −1 in turn, beside a paint stripe `height` mm (least, range) proud over the
+/// rest, on the texture `texture(σ, rng)` of RMS σ 0.2–0.4 mm: how many strips read a crack,
+/// and how many of the cracks 3–6 mm wide and 10–15 σ deep then cut in the strip's middle
+/// are read there.
+fn strips_beside_stripes(
+    seed: u64,
+    cases: usize,
+    strip: (f64, f64),
+    height: (f64, f64),
+    texture: impl Fn(f64, &mut Rng) -> Surface,
+) -> (usize, usize) {
+    let mut rng = Rng(seed);
     let (mut valleys, mut cracks) = (0, 0);
     for k in 0..cases {
         let sigma = 0.2 + 0.2 * rng.uniform();
         let side = if k % 2 == 0 { 1.0 } else { -1.0 };
-        // The pavement 15–25 mm at one end of the view, the stripe 1–3 mm proud elsewhere.
-        let edge = 37.5 - 15.0 - 10.0 * rng.uniform();
-        let height = 1.0 + 2.0 * rng.uniform();
-        let mut h = surface(&base(sigma), &mut rng);
+        let edge = 37.5 - strip.0 - strip.1 * rng.uniform();
+        let height = height.0 + height.1 * rng.uniform();
+        let surface_of = texture(sigma, &mut rng);
+        let mut h = surface(&surface_of, &mut rng);
         paint_stripe(&mut h, side, edge, height, &mut rng);
         if let Detection::Crack(c) = detect(&DetectorConfig::default(), &h, SPACING).unwrap() {
             eprintln!(
@@ -1633,7 +1637,6 @@ fn the_pavement_beside_a_paint_stripe_is_scored_in_its_own_texture() {
             );
             valleys += 1;
         }
-        // A crack 3–6 mm wide and 10–15 σ deep in the middle of the pavement.
         let width = 3.0 + 3.0 * rng.uniform();
         let middle = side * 0.5 * (edge + 37.5);
         cut_crack(
@@ -1648,6 +1651,23 @@ fn the_pavement_beside_a_paint_stripe_is_scored_in_its_own_texture() {
             other => eprintln!("crack at {middle:.1} mm, {width:.1} mm wide: {other:?}"),
         }
     }
+    eprintln!("{valleys} of {cases} strips read a crack, {cracks} of {cases} cracks in them read");
+    (valleys, cracks)
+}
+
+/// The pavement beside a paint stripe is scored in its own texture (issue #16): a stripe
+/// over most of the view has no texture, and measured with it every level's spread of notch
+/// responses shrank until the pavement's own valleys read as cracks (before the coating's
+/// blocks were left out: 16 of these 40 read, 1 after). A crack in that pavement, 10–15 σ
+/// deep as on any road, is still read (40 and 39 of 40). The pavement 15–25 mm long, the
+/// stripe 1–3 mm proud.
+#[test]
+fn the_pavement_beside_a_paint_stripe_is_scored_in_its_own_texture() {
+    let cases = 40;
+    let (valleys, cracks) =
+        strips_beside_stripes(2412, cases, (15.0, 10.0), (1.0, 2.0), |sigma, _| {
+            base(sigma)
+        });
     assert!(
         valleys <= 3,
         "{valleys} of {cases} stripes' pavements read as a crack"
@@ -1658,50 +1678,21 @@ fn the_pavement_beside_a_paint_stripe_is_scored_in_its_own_texture() {
     );
 }
 
-/// A strip of pavement 10–18 mm wide beside a paint stripe over the rest of the view, its
-/// texture long-waved (correlation 2–8 mm, RMS 0.2–0.4 mm): the background's sample is then
+/// A strip of pavement 10–18 mm long beside a paint stripe 0.5–3 mm proud over the rest of
+/// the view, its texture long-waved (correlation 2–8 mm): the background's sample is then
 /// mostly the strip's own valleys, and the few calm points it keeps say nothing of what
 /// stands out (issue #16, session 26: [`BACKGROUND_KEPT`]). Of these 200 strips 14 read a
-/// crack while a region could stand out of those few, 3 since; a crack 3–6 mm wide and
-/// 10–15 σ deep in the strip's middle is read as often as before (199 and 199 of 200).
+/// crack while a region could stand out of those few, 3 since; a crack in the strip's
+/// middle is read as often as before (199 and 199 of 200).
 #[test]
 fn a_strip_beside_a_stripe_lets_nothing_stand_out_of_its_few_calm_points() {
-    let mut rng = Rng(2612);
     let cases = 200;
-    let (mut valleys, mut cracks) = (0, 0);
-    for k in 0..cases {
-        let sigma = 0.2 + 0.2 * rng.uniform();
-        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
-        let edge = 37.5 - 10.0 - 8.0 * rng.uniform();
-        let height = 0.5 + 2.5 * rng.uniform();
-        let texture = Surface {
+    let (valleys, cracks) =
+        strips_beside_stripes(2612, cases, (10.0, 8.0), (0.5, 2.5), |sigma, rng| Surface {
             corr_mm: 2.0 + 6.0 * rng.uniform(),
             noise: 0.02 + 0.03 * rng.uniform(),
             ..base(sigma)
-        };
-        let mut h = surface(&texture, &mut rng);
-        paint_stripe(&mut h, side, edge, height, &mut rng);
-        valleys += detect(&DetectorConfig::default(), &h, SPACING)
-            .unwrap()
-            .crack()
-            .is_some() as usize;
-        let width = 3.0 + 3.0 * rng.uniform();
-        let middle = side * 0.5 * (edge + 37.5);
-        cut_crack(
-            &mut h,
-            SPACING,
-            middle,
-            width,
-            sigma * (10.0 + 5.0 * rng.uniform()),
-        );
-        if let Some(c) = detect(&DetectorConfig::default(), &h, SPACING)
-            .unwrap()
-            .crack()
-        {
-            cracks += ((c.offset_mm - middle).abs() <= 0.5 * width) as usize;
-        }
-    }
-    eprintln!("{valleys} of {cases} strips read a crack, {cracks} of {cases} cracks in them read");
+        });
     assert!(
         valleys <= 7,
         "{valleys} of {cases} strips beside a stripe read a crack"
