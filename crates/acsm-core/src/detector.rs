@@ -3077,7 +3077,11 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(
             m += 1;
         }
     }
-    (m, coated, coated | flush_seal(smooth, still))
+    (
+        m,
+        coated,
+        coated | flush_seal::<SB>(q, o, &variance[..blocks], smooth, still),
+    )
 }
 
 /// The blocks of a sealed crack's band of sealant levelled flush with the road (§2.1's
@@ -3091,10 +3095,47 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(
 /// made 45; `sealed` 4.5 / 5.2 / 5.6 → 4.0 / 4.5 / 5.2 % false on the seed sets 1, 1001,
 /// 3001 of 1 000, 3 crack profiles of 78 000 gained and 3 lost). A smooth block alone, or
 /// one rougher than the noise, is as often a calm patch of texture or a tined road's
-/// mortar (all smooth blocks left out cost `tined` 0.4–0.9 points).
-fn flush_seal(smooth: u32, still: u32) -> u32 {
-    let both = smooth & still;
-    both & ((both >> 1) | (both << 1))
+/// mortar (all smooth blocks left out cost `tined` 0.4–0.9 points). And the band lies at
+/// the texture's mean level: no deeper below it than the texture's RMS (the rough blocks'
+/// mean level and within-block spread) — a flat binder beside coarse stones is as smooth
+/// and still, but it is the road's floor, which the floor test is there to see (without
+/// the level, 19 of 50 gaps between rounded stones on a binder read as cracks).
+fn flush_seal<const SB: usize>(
+    q: &[f32],
+    o: &[f32],
+    variance: &[f32],
+    smooth: u32,
+    still: u32,
+) -> u32 {
+    let two_in_a_row = |m: u32| m & ((m >> 1) | (m << 1));
+    let candidates = two_in_a_row(smooth & still);
+    if candidates == 0 {
+        return 0;
+    }
+    // A block's level in the depression (q + o: deeper is larger).
+    let level = |b: usize| {
+        let r = b * SB..(b + 1) * SB;
+        (q[r.clone()].iter().sum::<f32>() + o[r].iter().sum::<f32>()) / SB as f32
+    };
+    let (mut sum, mut var, mut k) = (0f32, 0f32, 0usize);
+    for (b, &v) in variance.iter().enumerate() {
+        if smooth & (1 << b) == 0 {
+            sum += level(b);
+            var += v;
+            k += 1;
+        }
+    }
+    if k == 0 {
+        return 0;
+    }
+    let (mean, rms) = (sum / k as f32, libm::sqrtf(var / k as f32));
+    let mut flush = 0u32;
+    for b in 0..variance.len() {
+        if candidates & (1 << b) != 0 && level(b) - mean <= rms {
+            flush |= 1 << b;
+        }
+    }
+    two_in_a_row(flush)
 }
 
 /// The blocks of `SB` points that are a coating — a paint stripe, a thermoplastic marking,

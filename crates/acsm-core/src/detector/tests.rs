@@ -1041,8 +1041,8 @@ fn a_smooth_band_is_left_out_of_the_background_and_nothing_else() {
 /// at the mean thinned the road's deepest 5 % and narrowed its spread until the texture's
 /// own valleys beside it cleared the floor. The same AR(1) textures (correlation 2–8 mm,
 /// RMS 0.2–0.4 mm) with and without a band 20–30 mm wide over a fifth to three fifths of the
-/// view: the band adds at most 4 in 100 false cracks (8 of 400 without it, 23 with it;
-/// 30 while the band was road); a calm patch of texture is no band.
+/// view: the band adds at most 4 in 100 false cracks (8 of 400 without it, 22 with it;
+/// 30 while the band was road); a calm patch of texture is no band, nor a flat binder.
 #[test]
 fn a_flush_seal_is_no_road_for_the_floor_test() {
     let mut rng = Rng(2026);
@@ -1090,6 +1090,29 @@ fn a_flush_seal_is_no_road_for_the_floor_test() {
         0b11111 << 5
     );
     assert_eq!(sample_off_smooth(&p, &zeros, &p, &mut out, 1, 0.3).2, 0);
+    // A flat binder beside rounded stones 3 mm high is smooth and still too, but it lies at
+    // the road's floor, not its mean: it stays road, and the gap between two stones, whose
+    // floor is that binder, is no crack (as `tests/python/test_detector.py` has it).
+    let mut gaps = 0;
+    for seed in 0..50 {
+        let mut rng = Rng(seed);
+        let stones: Vec<f32> = (0..512)
+            .map(|i| {
+                let x = (i as f64 - 255.5) * SPACING;
+                let top = [-3.0, 16.0, 24.0, 36.0].iter().fold(0f64, |h, &c| {
+                    let u = (x - c) / 6.0;
+                    h.max(3.0 * (1.0 - u * u).max(0.0).sqrt())
+                });
+                (top + 0.05 * rng.gauss()) as f32
+            })
+            .collect();
+        gaps += detect(&cfg, &stones, SPACING).unwrap().crack().is_some() as usize;
+    }
+    eprintln!("gaps between stones read: {gaps} of 50");
+    assert_eq!(
+        gaps, 0,
+        "{gaps} of 50 gaps between stones on a binder read as cracks"
+    );
 }
 
 /// A forked crack, written here: two round-floored branches side by side, each a third of
