@@ -1312,10 +1312,14 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         // The road beside it begins at the rims: where the top-hat falls to a tenth of the
         // depth (a V's walls reach out past the crossings), at most the crack's width out.
         let rim_level = (road + 0.1 * (peak as f64 - road)) as f32;
+        // (At least a point of road on each side: a rim that reaches an end of the view
+        // leaves that side's road its last point — found by fuzzing, `crates/acsm-core/fuzz`:
+        // the left flank's range began a point before the view, which wrapped in a release
+        // build and gave that road the level 0.)
         let (rl, rh) = if rim_level < level {
             let (a, z) = crossings(q, start, rim_level, 2);
             (
-                a.max(lo.saturating_sub(hi - lo)),
+                a.max(lo.saturating_sub(hi - lo)).max(1),
                 z.min(hi + (hi - lo)).min(n - 2),
             )
         } else {
