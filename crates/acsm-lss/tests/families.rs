@@ -277,7 +277,7 @@ fn crack_free_profiles_are_mostly_no_crack() {
         // out of a background of fewer than 12 points (session 26; 9.5 % on these seeds) —
         // what is left are valleys in the pavement beside the band, scored in the few
         // notches its strip holds.
-        ("none-overband", 0.12),
+        ("none-overband", 0.11),
     ] {
         let f = run(name, |_| true);
         assert!(f.false_rate() <= most, "{name}: {:.3}", f.false_rate());
