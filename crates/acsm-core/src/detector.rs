@@ -674,14 +674,14 @@ const FLANK: usize = 2;
 /// every level's spread (a valley of texture rarely is; a crack on a smooth road always).
 const STANDS_OUT: f32 = 5.0;
 /// The fewest points of the background's sample (every 4th point, below its clipping level)
-/// that say what stands out of it: 12, 48 points of road, 7 mm at the LSS's spacing. Fewer
-/// are a strip of pavement beside a coating that covers the rest of the view — the strip's
-/// own valleys are then most of the sample, and let stand out of its few calm points they
-/// left every level's spread to those few, and read as cracks (issue #16, session 26: 38
-/// of the 54 false readings beside a paint stripe on seeds 1–600 had a region standing
-/// out; the background of those looked at kept 6 or 7 points of 24–40). Then no region
-/// stands out (a quantised road, whose background has no spread at all,
-/// still lets everything above its level stand out).
+/// that can say what stands out of it: 12, 48 points of road, 7 mm at the LSS's spacing.
+/// Fewer are a strip of pavement beside a coating over the rest of the view, whose own
+/// valleys are most of the sample: the strip stood out whole of its few calm points, was
+/// kept out of every level's spread, and its valleys read as cracks against what was left
+/// (issue #16, session 26: 38 of the 54 false readings beside a paint stripe on seeds
+/// 1–600 had a region standing out; the backgrounds looked at kept 6 or 7 points of
+/// 24–40). Then no region stands out — but on a quantised road, whose background has no
+/// spread at all, everything above its level still does.
 const BACKGROUND_KEPT: f32 = 12.0;
 
 /// Blocks of the test for smooth stretches ([`sample_off_smooth`]): 32 points, 4.7 mm of a
@@ -3096,7 +3096,7 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(
 /// mean thinned the road's deepest 5 % and narrowed its spread until a valley of the
 /// texture beside it cleared the road's floor (issue #16, session 26: the same textures
 /// with the band's points left as texture read 13 false cracks of 1 000 where the band
-/// made 45; `sealed` 4.5 / 5.2 / 5.6 → 4.0 / 4.5 / 5.2 % false on the seed sets 1, 1001,
+/// made 45; `sealed` 4.5 / 5.2 / 5.6 → 4.0 / 4.6 / 5.2 % false on the seed sets 1, 1001,
 /// 3001 of 1 000, 3 crack profiles of 78 000 gained and 3 lost). A smooth block alone, or
 /// one rougher than the noise, is as often a calm patch of texture or a tined road's
 /// mortar (all smooth blocks left out cost `tined` 0.4–0.9 points). And the band lies at
