@@ -3084,7 +3084,7 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(
     (
         m,
         coated,
-        coated | flush_seal::<SB>(q, o, &variance[..blocks], smooth, still),
+        coated | flush_seal(&variance[..blocks], &mean[..blocks], smooth, still),
     )
 }
 
@@ -3104,27 +3104,19 @@ fn sample_blocks<const SB: usize, const EVERY: usize>(
 /// mean level and within-block spread) — a flat binder beside coarse stones is as smooth
 /// and still, but it is the road's floor, which the floor test is there to see (without
 /// the level, 19 of 50 gaps between rounded stones on a binder read as cracks).
-fn flush_seal<const SB: usize>(
-    q: &[f32],
-    o: &[f32],
-    variance: &[f32],
-    smooth: u32,
-    still: u32,
-) -> u32 {
+///
+/// `level` is the blocks' level in the depression (deeper is larger), as [`coatings`] leaves
+/// it whenever two still blocks lie in a row — the least a flush seal needs.
+fn flush_seal(variance: &[f32], level: &[f32], smooth: u32, still: u32) -> u32 {
     let two_in_a_row = |m: u32| m & ((m >> 1) | (m << 1));
     let candidates = two_in_a_row(smooth & still);
     if candidates == 0 {
         return 0;
     }
-    // A block's level in the depression (q + o: deeper is larger).
-    let level = |b: usize| {
-        let r = b * SB..(b + 1) * SB;
-        (q[r.clone()].iter().sum::<f32>() + o[r].iter().sum::<f32>()) / SB as f32
-    };
     let (mut sum, mut var, mut k) = (0f32, 0f32, 0usize);
     for (b, &v) in variance.iter().enumerate() {
         if smooth & (1 << b) == 0 {
-            sum += level(b);
+            sum += level[b];
             var += v;
             k += 1;
         }
@@ -3135,7 +3127,7 @@ fn flush_seal<const SB: usize>(
     let (mean, rms) = (sum / k as f32, libm::sqrtf(var / k as f32));
     let mut flush = 0u32;
     for b in 0..variance.len() {
-        if candidates & (1 << b) != 0 && level(b) - mean <= rms {
+        if candidates & (1 << b) != 0 && level[b] - mean <= rms {
             flush |= 1 << b;
         }
     }
