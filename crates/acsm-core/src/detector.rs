@@ -1342,10 +1342,23 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             .map(|i| median3(orig[i - 1], orig[i], orig[i + 1]))
             .fold(f32::NEG_INFINITY, f32::max);
         // The road's RMS height beside the crack, as far again as the notch on each side,
-        // about a straight line on each side (a tilt, a roll or a step is not roughness).
+        // about a straight line on each side (a tilt, a roll or a step is not roughness) —
+        // and on the crack's side of a step: a line through a pothole's edge measures the
+        // edge (session 27: beside a 5–10 mm step the roughness read 3–8 times the
+        // texture's RMS, and `pothole-step` cracks fell to `min_depth_rms`; 94.5 / 94.3 /
+        // 94.7 → 96.3 / 96.1 / 96.9 % read on the seed sets 1, 1001 and 3001 of 1 000). The
+        // step lies within half a block of `s` (see [`step_in`]).
         let rms = {
             let reach = NOTCH * b;
-            let (r_lo, r_hi) = (rl.saturating_sub(reach), (rh + reach).min(n - 1));
+            let (mut r_lo, mut r_hi) = (rl.saturating_sub(reach), (rh + reach).min(n - 1));
+            if let Some((s, _)) = step {
+                let guard = folded(STEP_BLOCK, fold) / 2;
+                if s <= rl {
+                    r_lo = r_lo.max((s + guard).min(rl));
+                } else if s > rh {
+                    r_hi = r_hi.min(s.saturating_sub(guard + 1).max(rh));
+                }
+            }
             let (sl, kl) = line_sse(q, o, r_lo.min(rl)..rl);
             let (sr, kr) = line_sse(q, o, rh + 1..r_hi.max(rh + 1) + 1);
             libm::sqrt((sl + sr) / (kl + kr).saturating_sub(4).max(1) as f64)

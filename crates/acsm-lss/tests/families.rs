@@ -208,7 +208,10 @@ fn look_alikes_beside_the_crack_are_not_taken_for_it() {
     for (name, least) in [
         // Of two cracks the deeper (session 16: 99.0 %, none read the second, on these seeds).
         ("second-crack", 0.97),
-        ("pothole-step", 0.88),
+        // Beside a pothole's edge (session 27: 94.5 % on these seeds since the road's
+        // roughness is measured on the crack's side of the edge; 96.1–96.9 % on three seed
+        // sets of 1 000, 94.3–94.7 % before).
+        ("pothole-step", 0.92),
         ("paint-edge", 0.95),
         ("cut-by-view", 0.88),
     ] {

@@ -975,6 +975,53 @@ fn a_crack_between_a_pothole_edge_and_the_end_of_the_view_is_found() {
     );
 }
 
+/// The road's roughness beside a crack is measured on the crack's side of a pothole's
+/// edge: a line fitted through the edge measures the edge (session 27: 3–8 times the
+/// texture's RMS beside a 5–10 mm step, and cracks fell to `min_depth_rms`). AR(1) texture
+/// (RMS 0.2–0.4 mm), a crack 3–10 mm wide and 4–8 RMS deep on a pothole's floor, its rim
+/// 5–10 mm high 2–8 mm past the crack's wall on either side: 174 of 200 read and 81 of
+/// them rougher than 2 RMS with the line through the edge, 196 and 1 now.
+#[test]
+fn the_roughness_beside_a_crack_is_measured_on_its_side_of_a_step() {
+    let mut rng = Rng(0x57E9);
+    let cfg = DetectorConfig::default();
+    let (mut found, mut rough, cases) = (0, 0, 200);
+    for _ in 0..cases {
+        let sigma = 0.2 + 0.2 * rng.uniform();
+        let mut h = surface(&base(sigma), &mut rng);
+        let (w, d) = (
+            3.0 + 7.0 * rng.uniform(),
+            sigma * (4.0 + 4.0 * rng.uniform()),
+        );
+        let centre = -15.0 + 30.0 * rng.uniform();
+        let side = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+        let step_at = centre + side * (0.5 * w + 2.0 + 6.0 * rng.uniform());
+        let rise = 5.0 + 5.0 * rng.uniform();
+        for (i, v) in h.iter_mut().enumerate() {
+            let x = (i as f64 - 255.5) * SPACING;
+            if (x - step_at) * side > 0.0 {
+                *v += rise as f32;
+            }
+        }
+        cut_crack(&mut h, SPACING, centre, w, d);
+        if let Some(c) = detect(&cfg, &h, SPACING).unwrap().crack() {
+            if (c.offset_mm - centre).abs() <= 1.5_f64.max(0.5 * w) {
+                found += 1;
+                rough += (c.roughness_mm > 2.0 * sigma) as usize;
+            }
+        }
+    }
+    eprintln!("beside a step: {found} of {cases} read, {rough} of them rougher than 2 RMS");
+    assert!(
+        found * 100 >= cases * 97,
+        "{found} of {cases} cracks beside a step read"
+    );
+    assert!(
+        rough * 50 <= found,
+        "{rough} of {found} read the step as roughness"
+    );
+}
+
 /// Issue #16, the sealed crack: the background's sample leaves out the blocks of a band
 /// smoother than the texture around it, and only those; a smooth road with a crack (nothing
 /// smoother than its median block) and a profile of fewer than three blocks are taken whole.
