@@ -704,6 +704,18 @@ const FEW: usize = 3;
 /// this share of `min_depth_rms` RMS heights (below the road between them by all of it).
 const RIM_DEPTH_SHARE: f64 = 0.5;
 
+/// A crack has two walls: its floor lies below the road on its lower side by at least this
+/// share of its depth below the road on the higher. A valley at the foot of a slope — the
+/// pavement's beside a paint stripe's edge, the texture's own where its long waves fall
+/// away — has one wall and a floor that runs out into the lower road; a faulted crack's
+/// lower side is at most half its depth down (session 27, on the seed sets 1, 1001 and
+/// 3001 of 1 000: `none-paint-stripe` 6.8 / 7.2 / 6.1 → 5.4 / 5.5 / 4.9 % false,
+/// `none-overband` −0.1 to −0.3 points, 5 crack profiles of 78 000 fewer; at 0.3 and 0.5
+/// (without the flanks' step guard) 44 and 99 false fewer for 6 and 50 cracks; the
+/// independent generator's `overband` 5.0 / 6.0 → 4.5 / 5.0 %, no crack profile of its
+/// families lost).
+const LOW_WALL_SHARE: f64 = 0.4;
+
 /// Where a notch lies: between two flanks, or against an end of the field of view with its
 /// one flank inside (a crack the view cuts: its far wall is out of sight).
 #[derive(Clone, Copy, Default, PartialEq, Eq, Debug)]
@@ -1328,10 +1340,22 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         let fl = (FLANK * b).min(rl).min(n - 1 - rh).max(1);
         // The road under the crack: between the flanks' means, interpolated to the floor's
         // middle (a tilted road is deeper on one side).
-        let (left_road, right_road) = (raw(rl - fl..rl), raw(rh + 1..rh + 1 + fl));
+        // Each on the crack's side of a step, as the roughness below (a flank across a
+        // pothole's edge is the other level: session 27, `pothole-step` 96.3 / 96.1 / 96.9 →
+        // 98.0 / 97.5 / 97.5 % on the seed sets 1, 1001 and 3001 of 1 000), but a point.
+        let (mut l0, mut r1) = (rl - fl, rh + 1 + fl);
+        if let Some((s, _)) = step {
+            let guard = folded(STEP_BLOCK, fold) / 2;
+            if s <= rl {
+                l0 = l0.max((s + guard).min(rl - 1));
+            } else if s > rh {
+                r1 = r1.min(s.saturating_sub(guard).max(rh + 2));
+            }
+        }
+        let (left_road, right_road) = (raw(l0..rl), raw(rh + 1..r1));
         let (xl, xr, xc) = (
-            rl as f64 - 0.5 * (fl + 1) as f64,
-            rh as f64 + 0.5 * (fl + 1) as f64,
+            0.5 * (l0 + rl - 1) as f64,
+            0.5 * (rh + r1) as f64,
             0.5 * (lo + hi) as f64,
         );
         let road = left_road + (right_road - left_road) * (xc - xl) / (xr - xl);
@@ -1373,6 +1397,11 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
         // `sealed` −0.3 to −0.5 %, no crack family more than 0.1 % either way).
         let shallow = floor - left_road.max(right_road);
         if !(shallow >= cfg.min_depth_mm && shallow >= RIM_DEPTH_SHARE * cfg.min_depth_rms * rms) {
+            continue;
+        }
+        // And a wall on each side: the floor below the lower road by at least
+        // [`LOW_WALL_SHARE`] of its depth below the higher.
+        if !(shallow >= LOW_WALL_SHARE * (floor - left_road.min(right_road))) {
             continue;
         }
         let times = if on_binder {

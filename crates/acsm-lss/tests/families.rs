@@ -208,10 +208,10 @@ fn look_alikes_beside_the_crack_are_not_taken_for_it() {
     for (name, least) in [
         // Of two cracks the deeper (session 16: 99.0 %, none read the second, on these seeds).
         ("second-crack", 0.97),
-        // Beside a pothole's edge (session 27: 94.5 % on these seeds since the road's
-        // roughness is measured on the crack's side of the edge; 96.1–96.9 % on three seed
-        // sets of 1 000, 94.3–94.7 % before).
-        ("pothole-step", 0.92),
+        // Beside a pothole's edge (session 27: 97.0 % on these seeds since the road's
+        // roughness and its level beside the crack are measured on the crack's side of the
+        // edge; 97.5–98.0 % on three seed sets of 1 000, 94.3–94.7 % before).
+        ("pothole-step", 0.94),
         ("paint-edge", 0.95),
         ("cut-by-view", 0.88),
     ] {
@@ -269,11 +269,13 @@ fn crack_free_profiles_are_mostly_no_crack() {
         // edge, a calm block between still ones is the coating's and no pavement block may
         // lie deeper than a coating is thick (session 25); 6.1–7.2 % since nothing may
         // stand out of a background of fewer than 12 points, the strip's few calm ones
-        // (session 26; 6.5 % on these seeds). The limit this holds: what is left are stripes
+        // (session 26; 6.5 % on these seeds); 4.9–5.5 % since a crack must have a wall on
+        // each side, the valley at the foot of a slope has one (session 27; 5.0 % on these
+        // seeds). The limit this holds: what is left are stripes
         // the coating test does not find (a pavement stretch too short, or more than 3 mm
         // below the stripe: the strip read whole as a crack the view cuts) and the strip's
         // own valleys scored in the few notches it holds.
-        ("none-paint-stripe", 0.09),
+        ("none-paint-stripe", 0.07),
         // An overbanded seal, 30–100 mm of sealant 0.5–3 mm above the road over a sealed
         // crack (session 25): 18.0–18.9 % false on three seed sets of 1 000 when the family
         // came, 7.8–9.1 % since (10.5 % on these seeds), 7.2–8.5 % since nothing may stand

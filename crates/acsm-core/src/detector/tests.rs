@@ -1022,6 +1022,57 @@ fn the_roughness_beside_a_crack_is_measured_on_its_side_of_a_step() {
     );
 }
 
+/// A crack has two walls (`LOW_WALL_SHARE`): a valley whose floor runs out into a road
+/// lower than the one it fell from — one wall and a ramp — is no crack, and a faulted crack,
+/// its far side down by up to half its depth, still is. AR(1) texture (RMS 0.1–0.2 mm), a
+/// box 4–10 mm wide and 1–3 mm deep; beyond it the road lies lower by 80–90 % of the depth
+/// (one wall) or by 0–50 % (faulted): without the rule 83 of 200 one-walled valleys read,
+/// with it 14; the faulted cracks 197 of 200 either way.
+#[test]
+fn a_valley_with_one_wall_is_no_crack_but_a_faulted_crack_is() {
+    let mut rng = Rng(0xFA17);
+    let cfg = DetectorConfig::default();
+    let (mut one_walled, mut faulted, cases) = (0, 0, 200);
+    for k in 0..2 * cases {
+        let sigma = 0.1 + 0.1 * rng.uniform();
+        let mut h = surface(&base(sigma), &mut rng);
+        let (w, d) = (4.0 + 6.0 * rng.uniform(), 1.0 + 2.0 * rng.uniform());
+        let centre = -15.0 + 30.0 * rng.uniform();
+        let side = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+        let one_wall = k % 2 == 0;
+        let drop = d * if one_wall {
+            0.8 + 0.1 * rng.uniform()
+        } else {
+            0.5 * rng.uniform()
+        };
+        for (i, v) in h.iter_mut().enumerate() {
+            let x = (i as f64 - 255.5) * SPACING;
+            if (x - centre) * side > 0.5 * w {
+                *v -= drop as f32;
+            }
+        }
+        cut_crack(&mut h, SPACING, centre, w, d);
+        let read = detect(&cfg, &h, SPACING)
+            .unwrap()
+            .crack()
+            .is_some_and(|c| (c.offset_mm - centre).abs() <= 1.5_f64.max(0.5 * w));
+        if one_wall {
+            one_walled += read as usize;
+        } else {
+            faulted += read as usize;
+        }
+    }
+    eprintln!("of {cases}: one wall {one_walled} read, faulted {faulted} read");
+    assert!(
+        one_walled * 10 <= cases,
+        "{one_walled} of {cases} one-walled valleys read"
+    );
+    assert!(
+        faulted * 100 >= cases * 97,
+        "{faulted} of {cases} faulted cracks read"
+    );
+}
+
 /// Issue #16, the sealed crack: the background's sample leaves out the blocks of a band
 /// smoother than the texture around it, and only those; a smooth road with a crack (nothing
 /// smoother than its median block) and a profile of fewer than three blocks are taken whole.
