@@ -975,6 +975,16 @@ fn a_crack_between_a_pothole_edge_and_the_end_of_the_view_is_found() {
     );
 }
 
+/// Every point of `h` (512 over 75 mm) past `at_mm` on `side` (±1) raised by `by_mm`: a
+/// pothole's rim, a fault.
+fn raise_beyond(h: &mut [f32], at_mm: f64, side: f64, by_mm: f64) {
+    for (i, v) in h.iter_mut().enumerate() {
+        if ((i as f64 - 255.5) * SPACING - at_mm) * side > 0.0 {
+            *v += by_mm as f32;
+        }
+    }
+}
+
 /// The road's roughness beside a crack is measured on the crack's side of a pothole's
 /// edge: a line fitted through the edge measures the edge (session 27: 3–8 times the
 /// texture's RMS beside a 5–10 mm step, and cracks fell to `min_depth_rms`). AR(1) texture
@@ -996,13 +1006,7 @@ fn the_roughness_beside_a_crack_is_measured_on_its_side_of_a_step() {
         let centre = -15.0 + 30.0 * rng.uniform();
         let side = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
         let step_at = centre + side * (0.5 * w + 2.0 + 6.0 * rng.uniform());
-        let rise = 5.0 + 5.0 * rng.uniform();
-        for (i, v) in h.iter_mut().enumerate() {
-            let x = (i as f64 - 255.5) * SPACING;
-            if (x - step_at) * side > 0.0 {
-                *v += rise as f32;
-            }
-        }
+        raise_beyond(&mut h, step_at, side, 5.0 + 5.0 * rng.uniform());
         cut_crack(&mut h, SPACING, centre, w, d);
         if let Some(c) = detect(&cfg, &h, SPACING).unwrap().crack() {
             if (c.offset_mm - centre).abs() <= 1.5_f64.max(0.5 * w) {
@@ -1045,12 +1049,7 @@ fn a_valley_with_one_wall_is_no_crack_but_a_faulted_crack_is() {
         } else {
             0.5 * rng.uniform()
         };
-        for (i, v) in h.iter_mut().enumerate() {
-            let x = (i as f64 - 255.5) * SPACING;
-            if (x - centre) * side > 0.5 * w {
-                *v -= drop as f32;
-            }
-        }
+        raise_beyond(&mut h, centre + side * 0.5 * w, side, -drop);
         cut_crack(&mut h, SPACING, centre, w, d);
         let read = detect(&cfg, &h, SPACING)
             .unwrap()
