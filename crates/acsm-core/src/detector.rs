@@ -710,8 +710,8 @@ const RIM_DEPTH_SHARE: f64 = 0.5;
 /// away — has one wall and a floor that runs out into the lower road; a faulted crack's
 /// lower side is at most half its depth down (session 27, on the seed sets 1, 1001 and
 /// 3001 of 1 000: `none-paint-stripe` 6.8 / 7.2 / 6.1 → 5.4 / 5.5 / 4.9 % false,
-/// `none-overband` −0.1 to −0.3 points, 5 crack profiles of 78 000 fewer; at 0.3 and 0.5
-/// (without the flanks' step guard) 44 and 99 false fewer for 6 and 50 cracks; the
+/// `none-overband` −0.1 to −0.3 points, 5 crack profiles of 78 000 fewer; at 0.5 and 0.6
+/// another 30 and 86 false readings fewer for 25 and 92 cracks fewer, one for one; the
 /// independent generator's `overband` 5.0 / 6.0 → 4.5 / 5.0 %, no crack profile of its
 /// families lost).
 const LOW_WALL_SHARE: f64 = 0.4;
