@@ -49,6 +49,29 @@ fn white_profile() -> Vec<f32> {
         .collect()
 }
 
+/// [`white_profile`] without its crack.
+fn crack_free_profile() -> Vec<f32> {
+    white_profile()
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            let x = (i as f32 - 255.5) * (75.0 / 511.0);
+            if (x - 7.0).abs() < 3.0 { v + 6.0 } else { v }
+        })
+        .collect()
+}
+
+/// A crack-free road with three runs of 4 dropped points whose neighbours differ by 1 mm
+/// (as a wall's shadow's do): the detector's second look.
+fn shadowed_profile() -> Vec<f32> {
+    let mut h = crack_free_profile();
+    for at in [100, 250, 400] {
+        h[at..at + 4].fill(f32::NAN);
+        h[at + 4] += 1.0;
+    }
+    h
+}
+
 fn benches(c: &mut Criterion) {
     let prof = profile();
     let spacing = 75.0 / 511.0;
@@ -63,6 +86,23 @@ fn benches(c: &mut Criterion) {
     let white = white_profile();
     g.bench_function("detect_white_noise", |b| {
         b.iter(|| detect_with(&mut scratch, &det, black_box(&white), spacing))
+    });
+    // The detector's worst case but for the second opinion: nothing found, and runs of
+    // dropped points that may be shadows, so the profile is looked at twice (session 28).
+    let shadowed = shadowed_profile();
+    assert!(
+        detect_with(&mut scratch, &det, &shadowed, spacing)
+            .unwrap()
+            .crack()
+            .is_none()
+    );
+    g.bench_function("detect_shadows_no_crack", |b| {
+        b.iter(|| detect_with(&mut scratch, &det, black_box(&shadowed), spacing))
+    });
+    // The same road with nothing dropped: one look.
+    let road = crack_free_profile();
+    g.bench_function("detect_no_crack", |b| {
+        b.iter(|| detect_with(&mut scratch, &det, black_box(&road), spacing))
     });
     // The detector it replaced (issue #16), in the same run.
     let gradient = DetectorConfig {

@@ -56,10 +56,12 @@ def test_cracks_of_the_independent_families_are_found(groove, gradient, family, 
 
 
 # A hairline crack (1–2 mm wide, up to 12 mm deep) is mostly in the camera's shadow: its
-# floor is no reading, and bridged over it is gone. Half are found (as many as the
-# gradient method): the limit this asserts.
-def test_a_hairline_crack_in_the_cameras_shadow_is_found_half_the_time(groove):
-    assert rate(groove["hairline-spectral"], "found") >= 0.4
+# floor is no reading, and bridged over by a line it is gone. Half were found (as many as
+# the gradient method) until a shadow was looked at again held at its floor's level where
+# nothing else was found (session 28): three in four since, the limit this asserts.
+def test_a_hairline_crack_in_the_cameras_shadow_is_found_three_times_in_four(groove, gradient):
+    assert rate(groove["hairline-spectral"], "found") >= 0.65
+    assert groove["hairline-spectral"]["found"] > gradient["hairline-spectral"]["found"]
 
 
 @pytest.mark.parametrize("family,at_most", [

@@ -9,7 +9,9 @@
 //! morphology:
 //!
 //! 1. dropped points (NaN, ±inf, or heights beyond ±[`MAX_HEIGHT_MM`]) are bridged by linear
-//!    interpolation; a profile with fewer than half its points valid is "no crack"; another
+//!    interpolation (where that finds nothing, a run that may be a wall's shadow is held at
+//!    its lower neighbour's level and the profile looked at again: a hairline crack is
+//!    mostly shadow); a profile with fewer than half its points valid is "no crack"; another
 //!    sensor's profile is looked at on the [`REFERENCE_POINTS`] its rules were set on
 //!    (resampled over the same view, folded from twice them, or a half or a quarter of them
 //!    taken as a fold of the reference);
@@ -407,7 +409,8 @@ pub fn detect_with(
     cfg.check()?;
     let Scratch { h: h_all, work } = scratch;
     let h = &mut h_all[..n];
-    let valid = bridge(heights_mm, h);
+    let rise = shadow_rise(spacing_mm);
+    let (valid, shadows) = bridge(heights_mm, h, Bridge::Line, rise);
     let needed = n.div_ceil(2);
     if valid < needed {
         return Ok(Detection::NoCrack(NoCrack::TooFewValidPoints {
@@ -417,148 +420,26 @@ pub fn detect_with(
     }
     Ok(match cfg.method {
         Method::Groove => {
-            // The groove method needs road beside a crack (its notch's flank); a crack whose
-            // wall is within a few millimetres of the end of the field of view — as at a
-            // sharp turn, just before the tracker turns with it — and a steep-walled crack
-            // on a texture rough at every scale are what the gradient method's per-point
-            // edges still see. So when the groove method finds nothing, the gradient method
-            // looks at the same profile, despiked the same way (its own median takes only
-            // single points).
-            // Folded (`fold`): the groove method looks at the means of `fold` points, a
-            // profile of n / fold at fold × the spacing (a profile too short to fold is
-            // taken whole), its spikes counted on it. The last n mod fold points are left
-            // out, so the folded profile's centre lies `shift` before the view's: its
-            // offsets are moved back by it.
-            // At the reference spacing (a sensor of other points or view: its profile
-            // resampled first, see [`resampled_points`]), then folded.
-            let rn = resampled_points(n);
-            let r_spacing = if rn == n {
-                spacing_mm
-            } else {
-                (n - 1) as f64 * spacing_mm / (rn - 1) as f64
-            };
-            let spike_points = if rn != n {
-                let src = &mut work.orig[..n];
-                src.copy_from_slice(&h_all[..n]);
-                resample(src, &mut h_all[..rn]);
-                // The same millimetres of spike (at least a point where there were any).
-                libm::ceil(cfg.spike_points as f64 * spacing_mm / r_spacing - 1e-6) as u32
-            } else {
-                cfg.spike_points
-            };
-            let h = &mut h_all[..rn];
-            let (fold, lengths) = look(rn, cfg.fold);
-            let (qn, qs, shift) = if fold > 1 {
-                let qn = rn / fold;
-                (
-                    qn,
-                    r_spacing * fold as f64,
-                    (rn - fold * qn) as f64 * 0.5 * r_spacing,
-                )
-            } else {
-                (rn, r_spacing, 0.0)
-            };
-            let found = if fold > 1 {
-                for k in 0..qn {
-                    h[k] = h[fold * k..fold * k + fold].iter().sum::<f32>() / fold as f32;
-                }
-                let folded_cfg = DetectorConfig {
-                    spike_points: spike_points.div_ceil(fold as u32),
-                    fold: lengths as u32,
-                    ..*cfg
-                };
-                let moved = |c: CrackReading| CrackReading {
-                    offset_mm: c.offset_mm - shift,
-                    ..c
-                };
-                match groove(&folded_cfg, &mut h[..qn], work, qs) {
-                    Detection::Crack(c) => Detection::Crack(moved(c)),
-                    Detection::NoCrack(NoCrack::Twins { reading, twin }) => {
-                        Detection::NoCrack(NoCrack::Twins {
-                            reading: moved(reading),
-                            twin: moved(twin),
-                        })
+            let found = groove_method(h_all, work, cfg, heights_mm, spacing_mm, Bridge::Line);
+            // A second look where nothing was found and points were dropped between read
+            // ones: a run the camera did not see may be a narrow crack's floor in its wall's
+            // shadow. A shadowed point lies below the camera's ray past the rim that hides it
+            // — below the line between the run's neighbours, which the first look bridged
+            // (the shallowest surface the shadow allows, and a hairline crack's depth cut to
+            // the little of its wall in sight). The second look holds the run at its lower
+            // neighbour's level: the floor seen last runs on under the shadow (issue #16,
+            // session 28: the independent generator's hairline cracks, 1–2 mm wide and
+            // mostly hidden, 51.0 → 75.0 % on seeds 1–200 and 49.5 → 71.0 % on 5001–5200).
+            // Only where the first found no groove at all: as the one look (session 20) it
+            // lost tined concrete's cracks among its tines, seen whole, and made wrong picks
+            // beside dark runs; and two like grooves (twins) are a judgement on grooves seen.
+            match found {
+                Detection::NoCrack(NoCrack::NoEdgePair) if shadows > 0 => {
+                    bridge(heights_mm, &mut h_all[..n], Bridge::Floor, rise);
+                    match groove_method(h_all, work, cfg, heights_mm, spacing_mm, Bridge::Floor) {
+                        c @ Detection::Crack(_) => c,
+                        _ => found,
                     }
-                    d => d,
-                }
-            } else {
-                groove(
-                    &DetectorConfig {
-                        fold: lengths as u32,
-                        spike_points,
-                        ..*cfg
-                    },
-                    h,
-                    work,
-                    qs,
-                )
-            };
-            // A weak reading (a score under SECOND_OPINION, a confidence under 0.85) gets a
-            // second opinion too: a texture valley that just passes can stand beside a real
-            // crack too near the end for a notch (seen over the serial rig at a 45° turn: a
-            // reading at −5 mm, score 2.9, while the crack lay at +33 mm).
-            if found.crack().is_some_and(|c| c.score >= SECOND_OPINION) {
-                return Ok(found);
-            }
-            // The profile again as the groove method was given it (it worked in place):
-            // bridged afresh only when a second opinion is wanted, not copied every time
-            // (into the groove method's arrays: it is done with them).
-            let copy = &mut work.orig[..n];
-            bridge(heights_mm, copy);
-            // Spikes out as the groove method takes them — runs of up to `spike_points`
-            // (at least pairs: its own median takes single points) — by an opening and a
-            // closing of that element: a run of 3 or 4 outliers near an end of the view had
-            // read as a crack there at confidence 1.0 (issue #16's convention, broken; found
-            // by the independent profiles of `tests/python/profile_physics.py`: 21 of 300
-            // crack-free spectral profiles with specular spikes read one).
-            let rs = cfg.spike_points.div_ceil(2).max(1) as usize;
-            let (a, o) = (&mut work.a[..n], &mut work.o[..n]);
-            extreme::<false>(copy, rs, a);
-            extreme::<true>(a, 2 * rs, o);
-            extreme::<false>(o, rs, copy);
-            let other = gradient::detect(cfg, copy, &mut work.o, spacing_mm);
-            let half_fov = 0.5 * (n - 1) as f64 * spacing_mm;
-            // Not where the groove method's depression (the top-hat, road at 0) has a row
-            // of like notches: the tining of a concrete road, one of whose grooves the
-            // view cuts.
-            let q = &h[..qn];
-            let in_a_row = |e: &CrackReading| {
-                let at = |mm: f64| {
-                    libm::round((mm + shift) / qs + 0.5 * (qn - 1) as f64)
-                        .clamp(0.0, (qn - 1) as f64) as usize
-                };
-                let (lo, hi) = (
-                    at(e.offset_mm - 0.5 * e.width_mm),
-                    at(e.offset_mm + 0.5 * e.width_mm),
-                );
-                let peak = q[lo..=hi].iter().fold(0f32, |a, &v| pick::<true>(a, v));
-                matches!(
-                    row_or_twin(q, lo, hi, 0.0, peak, e.width_mm / qs),
-                    Some(Kinship::Row)
-                )
-            };
-            // No narrower than a spike either: a run that touches an end of the view is
-            // beyond any opening's reach (its clipped window holds nothing but the run).
-            let spike_mm = (cfg.spike_points as f64 + 1.0) * spacing_mm;
-            let near_end = |e: &CrackReading| {
-                e.confidence >= 0.5
-                    && e.width_mm >= spike_mm
-                    && e.offset_mm.abs() + 1.5 * e.width_mm + 2.0 >= half_fov
-                    && !in_a_row(e)
-            };
-            match (found.crack(), other.crack()) {
-                (None, Some(e)) if near_end(e) => other,
-                (None, _) => found,
-                // Its own, confident reading elsewhere, of a crack too near the end of the
-                // field of view for a notch (less than its width and 2 mm of road beside
-                // it): the gradient method's. Elsewhere the weak groove reading stands —
-                // on sloped walls the gradient method's confident readings are often texture.
-                (Some(g), Some(e))
-                    if near_end(e)
-                        && (e.offset_mm - g.offset_mm).abs()
-                            > g.width_mm.max(e.width_mm).max(1.5) =>
-                {
-                    other
                 }
                 _ => found,
             }
@@ -566,6 +447,163 @@ pub fn detect_with(
         Method::Gradient => gradient::detect(cfg, h, &mut work.o, spacing_mm),
         Method::Report => report::detect(cfg, h, spacing_mm),
     })
+}
+
+/// The groove method, then the gradient method's second opinion, on the profile `h_all`
+/// holds bridged (`heights_mm` bridged the same way, `how`, for the second opinion).
+fn groove_method(
+    h_all: &mut [f32],
+    work: &mut Work,
+    cfg: &DetectorConfig,
+    heights_mm: &[f32],
+    spacing_mm: f64,
+    how: Bridge,
+) -> Detection {
+    let n = heights_mm.len();
+    // The groove method needs road beside a crack (its notch's flank); a crack whose
+    // wall is within a few millimetres of the end of the field of view — as at a
+    // sharp turn, just before the tracker turns with it — and a steep-walled crack
+    // on a texture rough at every scale are what the gradient method's per-point
+    // edges still see. So when the groove method finds nothing, the gradient method
+    // looks at the same profile, despiked the same way (its own median takes only
+    // single points).
+    // Folded (`fold`): the groove method looks at the means of `fold` points, a
+    // profile of n / fold at fold × the spacing (a profile too short to fold is
+    // taken whole), its spikes counted on it. The last n mod fold points are left
+    // out, so the folded profile's centre lies `shift` before the view's: its
+    // offsets are moved back by it.
+    // At the reference spacing (a sensor of other points or view: its profile
+    // resampled first, see [`resampled_points`]), then folded.
+    let rn = resampled_points(n);
+    let r_spacing = if rn == n {
+        spacing_mm
+    } else {
+        (n - 1) as f64 * spacing_mm / (rn - 1) as f64
+    };
+    let spike_points = if rn != n {
+        let src = &mut work.orig[..n];
+        src.copy_from_slice(&h_all[..n]);
+        resample(src, &mut h_all[..rn]);
+        // The same millimetres of spike (at least a point where there were any).
+        libm::ceil(cfg.spike_points as f64 * spacing_mm / r_spacing - 1e-6) as u32
+    } else {
+        cfg.spike_points
+    };
+    let h = &mut h_all[..rn];
+    let (fold, lengths) = look(rn, cfg.fold);
+    let (qn, qs, shift) = if fold > 1 {
+        let qn = rn / fold;
+        (
+            qn,
+            r_spacing * fold as f64,
+            (rn - fold * qn) as f64 * 0.5 * r_spacing,
+        )
+    } else {
+        (rn, r_spacing, 0.0)
+    };
+    let found = if fold > 1 {
+        for k in 0..qn {
+            h[k] = h[fold * k..fold * k + fold].iter().sum::<f32>() / fold as f32;
+        }
+        let folded_cfg = DetectorConfig {
+            spike_points: spike_points.div_ceil(fold as u32),
+            fold: lengths as u32,
+            ..*cfg
+        };
+        let moved = |c: CrackReading| CrackReading {
+            offset_mm: c.offset_mm - shift,
+            ..c
+        };
+        match groove(&folded_cfg, &mut h[..qn], work, qs) {
+            Detection::Crack(c) => Detection::Crack(moved(c)),
+            Detection::NoCrack(NoCrack::Twins { reading, twin }) => {
+                Detection::NoCrack(NoCrack::Twins {
+                    reading: moved(reading),
+                    twin: moved(twin),
+                })
+            }
+            d => d,
+        }
+    } else {
+        groove(
+            &DetectorConfig {
+                fold: lengths as u32,
+                spike_points,
+                ..*cfg
+            },
+            h,
+            work,
+            qs,
+        )
+    };
+    // A weak reading (a score under SECOND_OPINION, a confidence under 0.85) gets a
+    // second opinion too: a texture valley that just passes can stand beside a real
+    // crack too near the end for a notch (seen over the serial rig at a 45° turn: a
+    // reading at −5 mm, score 2.9, while the crack lay at +33 mm).
+    if found.crack().is_some_and(|c| c.score >= SECOND_OPINION) {
+        return found;
+    }
+    // The profile again as the groove method was given it (it worked in place):
+    // bridged afresh only when a second opinion is wanted, not copied every time
+    // (into the groove method's arrays: it is done with them).
+    let copy = &mut work.orig[..n];
+    bridge(heights_mm, copy, how, shadow_rise(spacing_mm));
+    // Spikes out as the groove method takes them — runs of up to `spike_points`
+    // (at least pairs: its own median takes single points) — by an opening and a
+    // closing of that element: a run of 3 or 4 outliers near an end of the view had
+    // read as a crack there at confidence 1.0 (issue #16's convention, broken; found
+    // by the independent profiles of `tests/python/profile_physics.py`: 21 of 300
+    // crack-free spectral profiles with specular spikes read one).
+    let rs = cfg.spike_points.div_ceil(2).max(1) as usize;
+    let (a, o) = (&mut work.a[..n], &mut work.o[..n]);
+    extreme::<false>(copy, rs, a);
+    extreme::<true>(a, 2 * rs, o);
+    extreme::<false>(o, rs, copy);
+    let other = gradient::detect(cfg, copy, &mut work.o, spacing_mm);
+    let half_fov = 0.5 * (n - 1) as f64 * spacing_mm;
+    // Not where the groove method's depression (the top-hat, road at 0) has a row
+    // of like notches: the tining of a concrete road, one of whose grooves the
+    // view cuts.
+    let q = &h[..qn];
+    let in_a_row = |e: &CrackReading| {
+        let at = |mm: f64| {
+            libm::round((mm + shift) / qs + 0.5 * (qn - 1) as f64).clamp(0.0, (qn - 1) as f64)
+                as usize
+        };
+        let (lo, hi) = (
+            at(e.offset_mm - 0.5 * e.width_mm),
+            at(e.offset_mm + 0.5 * e.width_mm),
+        );
+        let peak = q[lo..=hi].iter().fold(0f32, |a, &v| pick::<true>(a, v));
+        matches!(
+            row_or_twin(q, lo, hi, 0.0, peak, e.width_mm / qs),
+            Some(Kinship::Row)
+        )
+    };
+    // No narrower than a spike either: a run that touches an end of the view is
+    // beyond any opening's reach (its clipped window holds nothing but the run).
+    let spike_mm = (cfg.spike_points as f64 + 1.0) * spacing_mm;
+    let near_end = |e: &CrackReading| {
+        e.confidence >= 0.5
+            && e.width_mm >= spike_mm
+            && e.offset_mm.abs() + 1.5 * e.width_mm + 2.0 >= half_fov
+            && !in_a_row(e)
+    };
+    match (found.crack(), other.crack()) {
+        (None, Some(e)) if near_end(e) => other,
+        (None, _) => found,
+        // Its own, confident reading elsewhere, of a crack too near the end of the
+        // field of view for a notch (less than its width and 2 mm of road beside
+        // it): the gradient method's. Elsewhere the weak groove reading stands —
+        // on sloped walls the gradient method's confident readings are often texture.
+        (Some(g), Some(e))
+            if near_end(e)
+                && (e.offset_mm - g.offset_mm).abs() > g.width_mm.max(e.width_mm).max(1.5) =>
+        {
+            other
+        }
+        _ => found,
+    }
 }
 
 #[inline]
@@ -577,12 +615,49 @@ fn usable(v: f32) -> bool {
     v.to_bits() & 0x7FFF_FFFF <= MAX_HEIGHT_MM.to_bits()
 }
 
-/// Copies `heights` into `h`, bridging every dropped or unusable point linearly between its
-/// usable neighbours (and holding the end values beyond the first and last); returns how
-/// many points were usable.
-fn bridge(heights: &[f32], h: &mut [f32]) -> usize {
+/// How [`bridge`] fills a run of dropped points between two read ones.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Bridge {
+    /// The line between the neighbours.
+    Line,
+    /// The lower neighbour's level where the run may be a wall's shadow — its neighbours
+    /// differ by at least the `rise` given a point between them, as the camera's ray past
+    /// the rim that hides it falls ([`shadow_rise`], [`detect_with`]) — and the line
+    /// elsewhere.
+    Floor,
+}
+
+/// How far apart, at least, a shadow's neighbours lie in height a point between them: a
+/// camera's ray past the rim that hides a run falls `cot θ` (θ its angle off the laser) along
+/// the line — 1.7 at 30° — but the spot's blur and a grid coarser than the surface take up to
+/// half of that from the points beside the run (the independent generator's 30° camera:
+/// over hairline cracks its shadows' neighbours rise 0.4–1.0 a point; a dark run on a road
+/// rises by the texture's few tenths whatever its length).
+fn shadow_rise(spacing_mm: f64) -> f32 {
+    SHADOW_SLOPE * spacing_mm as f32
+}
+
+/// The least slope between a shadow's neighbours (see [`shadow_rise`]): 0.5 (measured,
+/// session 28: at 1, the slope of a 45° camera's ray, the independent hairline cracks read
+/// 64.5 % against 71–75 %, with no false reading fewer; at 0.3 a crack-free road's dark runs
+/// read more).
+const SHADOW_SLOPE: f32 = 0.5;
+
+/// The fewest dropped points a shadow is looked for in: a single one's floor and line differ
+/// by half its neighbours' difference, nothing a crack's depth turns on — but a groove's
+/// reading can (a tine's twin, session 28: one dropped point on a tine's wall made a tined
+/// road's twins a crack 20 mm off).
+const SHADOW_POINTS: usize = 2;
+
+/// Copies `heights` into `h`, bridging every dropped or unusable point between its usable
+/// neighbours as `how` says (and holding the end values beyond the first and last); returns
+/// how many points were usable and how many runs of dropped points between usable ones may
+/// be a shadow (their neighbours differ by at least `rise` a point between them,
+/// [`shadow_rise`]).
+fn bridge(heights: &[f32], h: &mut [f32], how: Bridge, rise: f32) -> (usize, usize) {
     let n = heights.len();
     let mut valid = 0usize;
+    let mut runs = 0usize;
     let mut last_valid: Option<usize> = None;
     let mut i = 0;
     while i < n {
@@ -603,9 +678,15 @@ fn bridge(heights: &[f32], h: &mut [f32]) -> usize {
             match last_valid {
                 Some(j) if j + 1 < i => {
                     let (a, b) = (h[j], v);
-                    let span = (i - j) as f32;
-                    for (k, slot) in h[j + 1..i].iter_mut().enumerate() {
-                        *slot = a + (b - a) * (k + 1) as f32 / span;
+                    let shadow = i - j > SHADOW_POINTS && (a - b).abs() >= rise * (i - j) as f32;
+                    runs += shadow as usize;
+                    if shadow && how == Bridge::Floor {
+                        h[j + 1..i].fill(pick::<false>(a, b));
+                    } else {
+                        let span = (i - j) as f32;
+                        for (k, slot) in h[j + 1..i].iter_mut().enumerate() {
+                            *slot = a + (b - a) * (k + 1) as f32 / span;
+                        }
                     }
                 }
                 None => h[..i].fill(v),
@@ -624,7 +705,7 @@ fn bridge(heights: &[f32], h: &mut [f32]) -> usize {
         }
         None => h.fill(0.0),
     }
-    valid
+    (valid, runs)
 }
 
 /// Lanes of the bridging check.

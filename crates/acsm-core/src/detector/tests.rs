@@ -1072,6 +1072,98 @@ fn a_valley_with_one_wall_is_no_crack_but_a_faulted_crack_is() {
     );
 }
 
+/// What a laser-line head's camera, `camera_deg` off the laser in the line's plane and
+/// looking from +x, does not see of `h`: a point with a higher one beyond it above the ray
+/// from it to the camera (a ray cast on the sensor's points). Those are dropped (NaN).
+fn shadowed(h: &mut [f32], camera_deg: f64) {
+    let rise = (SPACING / camera_deg.to_radians().tan()) as f32;
+    // The highest ray from beyond, carried back a point at a time.
+    let mut ray = f32::NEG_INFINITY;
+    let mut hidden = vec![false; h.len()];
+    for i in (0..h.len()).rev() {
+        ray -= rise;
+        hidden[i] = h[i] < ray;
+        ray = ray.max(h[i]);
+    }
+    for (v, &dark) in h.iter_mut().zip(&hidden) {
+        if dark {
+            *v = f32::NAN;
+        }
+    }
+}
+
+/// The first look alone: the dropped points bridged by lines, as before the shadow's second
+/// look ([`detect_with`]).
+fn first_look(h: &[f32]) -> Detection {
+    let cfg = DetectorConfig::default();
+    let mut scratch = Scratch::new();
+    let Scratch { h: h_all, work } = &mut scratch;
+    bridge(h, &mut h_all[..h.len()], Bridge::Line, 0.0);
+    groove_method(h_all, work, &cfg, h, SPACING, Bridge::Line)
+}
+
+/// A hairline crack (a V 1–2 mm wide, 3–10 mm deep) in AR(1) texture (RMS 0.2–0.4 mm) seen
+/// by a camera 30° off the laser is mostly shadow: its floor and the wall beyond are dropped,
+/// and the line bridged across them leaves a dip a few tenths deep. Held at the floor's
+/// level, the shadow is the crack (issue #16, session 28): 84 of 200 read by the first look,
+/// 157 with the second (140 with [`SHADOW_SLOPE`] 1, 159 if every dropped run of 2 or more
+/// were taken for a shadow). And a crack-free texture with dark runs (2–12 points, 1 in 60
+/// of its points starts one) reads no more false cracks for it: 1 of 200 either way (4 if
+/// every run were a shadow, 2 at a slope of 0.3 — a dark run's ends differ by the texture's
+/// few tenths, however long it is).
+#[test]
+fn a_hairline_crack_in_its_wall_s_shadow_is_read() {
+    let mut rng = Rng(0x4A1E);
+    let cfg = DetectorConfig::default();
+    let (mut before, mut after, cases) = (0, 0, 200);
+    for _ in 0..cases {
+        let sigma = 0.2 + 0.2 * rng.uniform();
+        let mut h = surface(&base(sigma), &mut rng);
+        let (w, d) = (1.0 + rng.uniform(), 3.0 + 7.0 * rng.uniform());
+        let centre = -25.0 + 50.0 * rng.uniform();
+        cut_v(&mut h, centre, w, d);
+        shadowed(&mut h, 30.0);
+        let hit = |d: Detection| {
+            d.crack()
+                .is_some_and(|c| (c.offset_mm - centre).abs() <= 1.5_f64.max(0.5 * w))
+        };
+        before += hit(first_look(&h)) as usize;
+        after += hit(detect(&cfg, &h, SPACING).unwrap()) as usize;
+    }
+    let (mut false_before, mut false_after) = (0, 0);
+    for _ in 0..cases {
+        let sigma = 0.2 + 0.2 * rng.uniform();
+        let mut h = surface(&base(sigma), &mut rng);
+        let mut i = 0;
+        while i < h.len() {
+            if rng.uniform() < 1.0 / 60.0 {
+                let run = 2 + (11.0 * rng.uniform()) as usize;
+                h[i..(i + run).min(512)].fill(f32::NAN);
+                i += run;
+            }
+            i += 1;
+        }
+        false_before += first_look(&h).crack().is_some() as usize;
+        false_after += detect(&cfg, &h, SPACING).unwrap().crack().is_some() as usize;
+    }
+    eprintln!(
+        "hairline cracks in shadow: {before} → {after} of {cases} read; \
+         dark runs, no crack: {false_before} → {false_after} false"
+    );
+    assert!(
+        after * 100 >= cases * 65,
+        "{after} of {cases} hairline cracks read"
+    );
+    assert!(
+        after >= before + cases / 4,
+        "{before} → {after}: the shadow's look adds little"
+    );
+    assert!(
+        false_after <= false_before,
+        "dark runs: {false_before} → {false_after} false"
+    );
+}
+
 /// Issue #16, the sealed crack: the background's sample leaves out the blocks of a band
 /// smoother than the texture around it, and only those; a smooth road with a crack (nothing
 /// smoother than its median block) and a profile of fewer than three blocks are taken whole.
