@@ -36,6 +36,10 @@ pub enum Kind {
     CutByView,
     /// A crack on a coarse texture (RMS 0.8–1.5 mm): open-graded or chip seal.
     Coarse(TextureKind),
+    /// A hairline crack: a V 1–2 mm wide and 3–10 mm deep (at least 3 RMS) in dense-graded
+    /// asphalt, seen by a camera 15–35° off the laser from either side ([`Effect::Occlusion`])
+    /// — mostly the camera's shadow: its floor and the wall beyond are no reading.
+    Hairline,
     /// A forked crack ([`Section::Branched`]: two branches side by side, 6–20 mm over both)
     /// on dense-graded asphalt.
     Branched,
@@ -166,6 +170,10 @@ pub const FAMILIES: &[Family] = &[
     Family {
         name: "dense+each-half",
         kind: Kind::Dense(None, Effect::EachHalf),
+    },
+    Family {
+        name: "hairline",
+        kind: Kind::Hairline,
     },
     Family {
         name: "second-crack",
@@ -379,6 +387,13 @@ impl Family {
                     10.0,
                 );
                 scan.second_crack_scale = between(&mut rng, 0.3, 0.7);
+            }
+            Kind::Hairline => {
+                dense(&mut scan, &mut rng);
+                scan.section = Section::V;
+                w = between(&mut rng, 1.0, 2.0);
+                d = between(&mut rng, (3.0 * scan.roughness_mm).max(3.0), 10.0);
+                apply(Effect::Occlusion, &mut scan, &mut rng);
             }
             Kind::PotholeStep | Kind::PaintEdge | Kind::CutByView => {
                 dense(&mut scan, &mut rng);

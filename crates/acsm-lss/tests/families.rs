@@ -201,6 +201,16 @@ fn sensor_effects_are_survived() {
     }
 }
 
+/// A hairline crack, mostly the camera's shadow (session 28): 74.5 % of these 200 read
+/// before a shadow was looked at again held at its floor's level, 90.0 % since (seed sets
+/// 1 / 1001 / 3001 of 1 000: 74.3 / 74.0 / 74.5 → 91.3 / 91.7 / 90.6 %).
+#[test]
+fn hairline_cracks_in_the_camera_s_shadow_are_found() {
+    let f = run("hairline", |_| true);
+    assert!(f.hit_rate() >= 0.87, "hairline: {:.3}", f.hit_rate());
+    assert!(f.wrong <= 6, "hairline: {} wrong picks", f.wrong);
+}
+
 /// Look-alikes beside the crack: the larger of two cracks, a pothole step, a paint edge;
 /// and a crack the end of the view cuts, read on its side (no texture valley elsewhere).
 #[test]
