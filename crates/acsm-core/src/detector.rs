@@ -436,8 +436,14 @@ pub fn detect_with(
             match found {
                 Detection::NoCrack(NoCrack::NoEdgePair) if shadows > 0 => {
                     bridge(heights_mm, &mut h_all[..n], Bridge::Floor, rise);
+                    // And what it reads is the shadow: a reading clear of every shadow is the
+                    // first look's road seen with other statistics, no new evidence (seed set
+                    // 1 of 1 000: 3 of the 4 false readings the second look made on
+                    // `none-each-half`, 2 wrong picks of 171 hairline cracks gained).
                     match groove_method(h_all, work, cfg, heights_mm, spacing_mm, Bridge::Floor) {
-                        c @ Detection::Crack(_) => c,
+                        Detection::Crack(c) if on_a_shadow(heights_mm, spacing_mm, rise, &c) => {
+                            Detection::Crack(c)
+                        }
                         _ => found,
                     }
                 }
@@ -642,6 +648,38 @@ fn shadow_rise(spacing_mm: f64) -> f32 {
 /// 64.5 % against 71–75 %, with no false reading fewer; at 0.3 a crack-free road's dark runs
 /// read more).
 const SHADOW_SLOPE: f32 = 0.5;
+
+/// Whether `c`'s span, and [`SHADOW_REACH_MM`] beside it, holds a run of dropped points that
+/// may be a shadow (as [`bridge`] counts them).
+fn on_a_shadow(heights: &[f32], spacing_mm: f64, rise: f32, c: &CrackReading) -> bool {
+    let n = heights.len();
+    let at = |mm: f64| mm / spacing_mm + 0.5 * (n - 1) as f64;
+    let reach = 0.5 * c.width_mm + SHADOW_REACH_MM;
+    let (lo, hi) = (at(c.offset_mm - reach), at(c.offset_mm + reach));
+    let mut last_valid: Option<usize> = None;
+    for (i, &v) in heights.iter().enumerate() {
+        if !usable(v) {
+            continue;
+        }
+        if let Some(j) = last_valid {
+            // The run j+1..i lies within the span if it overlaps it.
+            if i - j > SHADOW_POINTS
+                && (heights[j] - v).abs() >= rise * (i - j) as f32
+                && ((j + 1) as f64) <= hi
+                && ((i - 1) as f64) >= lo
+            {
+                return true;
+            }
+        }
+        last_valid = Some(i);
+    }
+    false
+}
+
+/// How far beside a second look's reading its shadow may end: half a millimetre (a crack's
+/// walls are placed where the floor held at its level meets the road: at the shadow's
+/// ends, within the despiking's rounding).
+const SHADOW_REACH_MM: f64 = 0.5;
 
 /// The fewest dropped points a shadow is looked for in: a single one's floor and line differ
 /// by half its neighbours' difference, nothing a crack's depth turns on — but a groove's

@@ -56,9 +56,10 @@ pub enum Kind {
     /// No crack in view, on the dense-graded texture of the crack families (correlation
     /// 2–8 mm: longer than `none-dense`'s 1–5 mm, so its valleys are wider).
     NoCrackDenseGraded,
-    /// The same seen by a bowed line ([`Effect::Bow`]): the road's texture curved by the
-    /// sensor, no crack.
-    NoCrackBowed,
+    /// The same seen through a sensor effect: a bowed line ([`Effect::Bow`], the road's
+    /// texture curved by the sensor), or each effect with probability ½
+    /// ([`Effect::EachHalf`]: what the sensor's own faults read as), or one of them.
+    NoCrackSensed(Effect),
     /// No crack; two adjacent outliers 4–6 mm down (a dirt speck, a multipath pair).
     TwoOutliers,
     /// A sealed crack: a smooth band flush with the road.
@@ -221,7 +222,11 @@ pub const FAMILIES: &[Family] = &[
     },
     Family {
         name: "none-bowed",
-        kind: Kind::NoCrackBowed,
+        kind: Kind::NoCrackSensed(Effect::Bow),
+    },
+    Family {
+        name: "none-each-half",
+        kind: Kind::NoCrackSensed(Effect::EachHalf),
     },
     Family {
         name: "none-open-graded",
@@ -333,7 +338,7 @@ impl Family {
             self.kind,
             Kind::NoCrack(_)
                 | Kind::NoCrackDenseGraded
-                | Kind::NoCrackBowed
+                | Kind::NoCrackSensed(_)
                 | Kind::TwoOutliers
                 | Kind::Sealed
                 | Kind::Overband
@@ -460,9 +465,9 @@ impl Family {
                 d = 5.0;
                 in_view = false;
             }
-            Kind::NoCrackBowed => {
+            Kind::NoCrackSensed(effect) => {
                 dense(&mut scan, &mut rng);
-                apply(Effect::Bow, &mut scan, &mut rng);
+                apply(effect, &mut scan, &mut rng);
                 w = 6.0;
                 d = 5.0;
                 in_view = false;

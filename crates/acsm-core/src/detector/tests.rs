@@ -1164,6 +1164,40 @@ fn a_hairline_crack_in_its_wall_s_shadow_is_read() {
     );
 }
 
+/// The second look reads only a shadow: a reading is on one if a run of 2 or more dropped
+/// points whose ends differ by half their distance lies within its span and half a
+/// millimetre beside it — not a single dropped point, not a run whose ends are level, not a
+/// shadow a millimetre away.
+#[test]
+fn a_second_look_s_reading_lies_on_a_shadow() {
+    let rise = shadow_rise(SPACING);
+    let mut h = vec![0f32; 512];
+    let at = |mm: f64| (mm / SPACING + 255.5).round() as usize;
+    // A shadow 4 points long at +10 mm (its ends 1 mm apart), a level dark run at −10 mm
+    // and a single dropped point beside a 1 mm drop at 0.
+    let s = at(10.0);
+    h[s..s + 4].fill(f32::NAN);
+    h[s + 4] = -1.0;
+    let d = at(-10.0);
+    h[d..d + 4].fill(f32::NAN);
+    h[at(0.0)] = f32::NAN;
+    h[at(0.0) + 1] = -1.0;
+    let reading = |offset_mm: f64, width_mm: f64| CrackReading {
+        offset_mm,
+        width_mm,
+        depth_mm: 1.0,
+        confidence: 0.9,
+        score: 5.0,
+        roughness_mm: 0.1,
+    };
+    let run_mm = 4.0 * SPACING;
+    assert!(on_a_shadow(&h, SPACING, rise, &reading(10.0 + 0.5 * run_mm, 1.0)));
+    assert!(on_a_shadow(&h, SPACING, rise, &reading(10.0 - 0.9, 1.0)));
+    assert!(!on_a_shadow(&h, SPACING, rise, &reading(10.0 - 1.5, 1.0)));
+    assert!(!on_a_shadow(&h, SPACING, rise, &reading(-10.0 + 0.5 * run_mm, 1.0)));
+    assert!(!on_a_shadow(&h, SPACING, rise, &reading(0.0, 1.0)));
+}
+
 /// Issue #16, the sealed crack: the background's sample leaves out the blocks of a band
 /// smoother than the texture around it, and only those; a smooth road with a crack (nothing
 /// smoother than its median block) and a profile of fewer than three blocks are taken whole.
