@@ -520,7 +520,7 @@ fn groove_method(
             offset_mm: c.offset_mm - shift,
             ..c
         };
-        match groove(&folded_cfg, &mut h[..qn], work, qs) {
+        match groove(&folded_cfg, &mut h[..qn], work, qs, heights_mm) {
             Detection::Crack(c) => Detection::Crack(moved(c)),
             Detection::NoCrack(NoCrack::Twins { reading, twin }) => {
                 Detection::NoCrack(NoCrack::Twins {
@@ -540,6 +540,7 @@ fn groove_method(
             h,
             work,
             qs,
+            heights_mm,
         )
     };
     // A weak reading (a score under SECOND_OPINION, a confidence under 0.85) gets a
@@ -675,6 +676,55 @@ fn on_a_shadow(heights: &[f32], spacing_mm: f64, rise: f32, c: &CrackReading) ->
     }
     false
 }
+
+/// How many of the sensor's height quanta ([`quantum_of`]) a crack's floor lies below its
+/// road, at least: 2 (at 1.5, 24 of the 58 false readings 2 takes out stay; at 2.5, 20 more
+/// go for 6 crack profiles more lost).
+const QUANTUM_DEPTH: f64 = 2.0;
+
+/// The sensor's height quantum, if its heights lie on one: the least step between read
+/// neighbours, where nine in ten of the steps are whole multiples of it (to 5 %); else 0.
+fn quantum_of(heights: &[f32]) -> f32 {
+    let least = least_step(heights, usize::MAX);
+    if !least.is_finite() {
+        return 0.0;
+    }
+    let inv = 1.0 / least;
+    let (mut steps, mut whole) = (0usize, 0usize);
+    for d in steps_of(heights) {
+        steps += 1;
+        // d ≥ least > 0: the nearest whole multiple by truncation of d/least + ½.
+        let k = (d * inv + 0.5) as u32 as f32;
+        whole += ((d - k * least).abs() <= 0.05 * least) as usize;
+    }
+    if steps >= 16 && whole * 10 >= steps * 9 {
+        least
+    } else {
+        0.0
+    }
+}
+
+/// The steps between read neighbours of more than 10⁻⁴ mm.
+fn steps_of(heights: &[f32]) -> impl Iterator<Item = f32> + '_ {
+    heights.windows(2).filter_map(|w| {
+        let d = (w[1] - w[0]).abs();
+        (usable(w[0]) && usable(w[1]) && d > 1e-4).then_some(d)
+    })
+}
+
+/// The least of the first `count` [`steps_of`] (∞ if none): at least the quantum of heights
+/// that lie on one, each step being a whole number of quanta — so a floor two of these deep
+/// is two quanta deep, and [`quantum_of`] need not be found (on the M4F its pass over the
+/// profile was a fifth of the detector's work, issue #15).
+fn least_step(heights: &[f32], count: usize) -> f32 {
+    steps_of(heights)
+        .take(count)
+        .fold(f32::INFINITY, |m, d| if d < m { d } else { m })
+}
+
+/// How many steps [`least_step`] bounds the quantum by before a candidate's depth is
+/// weighed against it.
+const QUANTUM_BOUND_STEPS: usize = 32;
 
 /// How far beside a second look's reading its shadow may end: half a millimetre (a crack's
 /// walls are placed where the floor held at its level meets the road: at the shadow's
@@ -865,8 +915,15 @@ struct Notch {
 /// (1.5: 93 %, but open-graded 6 → 7 % false; 3: 83 %).
 const BORDER_PENALTY: f32 = 2.0;
 
-/// The groove detector, steps 2–6 of the module docs, on a bridged profile `h`.
-fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64) -> Detection {
+/// The groove detector, steps 2–6 of the module docs, on a bridged profile `h`
+/// (`sensor_heights`: the profile as the sensor gave it, for its height quantum).
+fn groove(
+    cfg: &DetectorConfig,
+    h: &mut [f32],
+    work: &mut Work,
+    spacing_mm: f64,
+    sensor_heights: &[f32],
+) -> Detection {
     let n = h.len();
     let Work {
         orig,
@@ -1326,6 +1383,8 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
     // work (the median M4F cycle +720 instructions). The first reading that passes, and its
     // walls' span:
     let mut first: Option<(CrackReading, usize, usize)> = None;
+    // The sensor's height quantum, found when a candidate first needs it.
+    let mut quantum: Option<f32> = None;
     // Two grooves found to be twins are that at every width: their spans (none: empty).
     let mut twin_spans = [(1usize, 0usize); 2];
     // The first groove found to be one of twins, and its twin.
@@ -1507,6 +1566,19 @@ fn groove(cfg: &DetectorConfig, h: &mut [f32], work: &mut Work, spacing_mm: f64)
             libm::sqrt((sl + sr) / (kl + kr).saturating_sub(4).max(1) as f64)
         };
         if !(floor - road >= cfg.min_depth_mm && floor - road >= cfg.min_depth_rms * rms) {
+            continue;
+        }
+        // And two of the sensor's height quanta: on a quantised profile any dip that crosses
+        // a rounding boundary shows a whole quantum deep, so a valley one quantum down may
+        // be none (session 28: the crack-free dense-graded road quantised at 0.1–0.4 mm read
+        // 3.1 / 3.5 / 4.3 % false on the seed sets 1 / 1001 / 3001 of 1 000, 1.4 / 1.5 / 2.2 %
+        // with this; `none-each-half` 4.6 / 4.3 / 7.1 → 3.6 / 4.1 / 6.0 %; 0 / 2 / 1 crack
+        // profiles of the 27 000 of each set lost).
+        if !(floor - road >= QUANTUM_DEPTH * least_step(sensor_heights, QUANTUM_BOUND_STEPS) as f64)
+            && !(floor - road
+                >= QUANTUM_DEPTH
+                    * *quantum.get_or_insert_with(|| quantum_of(sensor_heights)) as f64)
+        {
             continue;
         }
         // And below the lower of the two roads: a notch at the foot of a raised edge (a paint

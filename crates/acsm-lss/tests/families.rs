@@ -254,10 +254,12 @@ fn crack_free_profiles_are_mostly_no_crack() {
         // that misses an end is not taken out: the droop it leaves is the texture's).
         ("none-bowed", 0.08),
         // The same texture through each sensor effect with probability ½ (session 28):
-        // 4.5 / 4.2 / 6.9 % false on three seed sets of 1 000 (4.5 % on these seeds) — far
+        // 4.5 / 4.2 / 6.9 % false on three seed sets of 1 000 (4.5 % on these seeds, 3.5 % now) — far
         // over the 1 % goal; by effect alone (1 000 each, seed set 1 / 1001 / 3001) the
         // quantisation's 0.1–0.4 mm terraces 3.1–4.3 %, the bow 4.9–5.8 %, the others
-        // 0.9–2.9 %. The shadow's second look adds 1 / 1 / 2 of 1 000.
+        // 0.9–2.9 %. The shadow's second look adds 1 / 1 / 2 of 1 000; a crack two of the
+        // sensor's quanta deep (`QUANTUM_DEPTH`) takes 3.6 / 4.1 / 6.0 % (quantisation alone
+        // 1.4 / 1.5 / 2.2 %).
         ("none-each-half", 0.07),
         ("two-outliers", 0.04),
         ("none-open-graded", 0.10),

@@ -1191,11 +1191,87 @@ fn a_second_look_s_reading_lies_on_a_shadow() {
         roughness_mm: 0.1,
     };
     let run_mm = 4.0 * SPACING;
-    assert!(on_a_shadow(&h, SPACING, rise, &reading(10.0 + 0.5 * run_mm, 1.0)));
+    assert!(on_a_shadow(
+        &h,
+        SPACING,
+        rise,
+        &reading(10.0 + 0.5 * run_mm, 1.0)
+    ));
     assert!(on_a_shadow(&h, SPACING, rise, &reading(10.0 - 0.9, 1.0)));
     assert!(!on_a_shadow(&h, SPACING, rise, &reading(10.0 - 1.5, 1.0)));
-    assert!(!on_a_shadow(&h, SPACING, rise, &reading(-10.0 + 0.5 * run_mm, 1.0)));
+    assert!(!on_a_shadow(
+        &h,
+        SPACING,
+        rise,
+        &reading(-10.0 + 0.5 * run_mm, 1.0)
+    ));
     assert!(!on_a_shadow(&h, SPACING, rise, &reading(0.0, 1.0)));
+}
+
+/// On a quantised sensor a valley one quantum deep may be none (`QUANTUM_DEPTH`): AR(1)
+/// texture (RMS 0.2–0.4 mm, correlation 2–8 mm) quantised at 0.1–0.4 mm reads fewer false
+/// cracks than the same heights dithered off the grid by a micrometre (which the detector
+/// cannot tell from an unquantised sensor's), and a crack on it — a box 3–15 mm wide and at
+/// least 3 RMS and 1 mm deep — is read as often. (300 roads: 16 false dithered, 7 on the
+/// grid; 200 cracks: 188 read either way.)
+#[test]
+fn a_valley_one_quantum_deep_is_no_crack() {
+    let mut rng = Rng(0x0A47);
+    let cfg = DetectorConfig::default();
+    let quantised = |rng: &mut Rng, crack: bool| {
+        let sigma = 0.2 + 0.2 * rng.uniform();
+        let mut s = base(sigma);
+        s.corr_mm = 2.0 + 6.0 * rng.uniform();
+        let mut h = surface(&s, rng);
+        let (centre, w) = (-25.0 + 50.0 * rng.uniform(), 3.0 + 12.0 * rng.uniform());
+        if crack {
+            cut_crack(
+                &mut h,
+                SPACING,
+                centre,
+                w,
+                (3.0 * sigma).max(1.0) * (1.0 + rng.uniform()),
+            );
+        }
+        let q = (0.1 + 0.3 * rng.uniform()) as f32;
+        for v in h.iter_mut() {
+            *v = (*v / q).round() * q;
+        }
+        let dithered: Vec<f32> = h.iter().map(|&v| v + 1e-3 * rng.uniform() as f32).collect();
+        (h, dithered, centre, w)
+    };
+    let (mut false_on_grid, mut false_dithered) = (0, 0);
+    for _ in 0..300 {
+        let (h, d, _, _) = quantised(&mut rng, false);
+        assert!(quantum_of(&h) > 0.0 && quantum_of(&d) == 0.0);
+        false_on_grid += detect(&cfg, &h, SPACING).unwrap().crack().is_some() as usize;
+        false_dithered += detect(&cfg, &d, SPACING).unwrap().crack().is_some() as usize;
+    }
+    let (mut read_on_grid, mut read_dithered) = (0, 0);
+    for _ in 0..200 {
+        let (h, d, centre, w) = quantised(&mut rng, true);
+        let hit = |x: &[f32]| {
+            detect(&cfg, x, SPACING)
+                .unwrap()
+                .crack()
+                .is_some_and(|c| (c.offset_mm - centre).abs() <= 1.5_f64.max(0.5 * w))
+                as usize
+        };
+        read_on_grid += hit(&h);
+        read_dithered += hit(&d);
+    }
+    eprintln!(
+        "quantised roads: {false_dithered} → {false_on_grid} false of 300; cracks \
+         {read_dithered} → {read_on_grid} of 200"
+    );
+    assert!(
+        false_on_grid * 2 <= false_dithered,
+        "{false_dithered} → {false_on_grid} false"
+    );
+    assert!(
+        read_on_grid + 2 >= read_dithered,
+        "{read_dithered} → {read_on_grid} cracks"
+    );
 }
 
 /// Issue #16, the sealed crack: the background's sample leaves out the blocks of a band
