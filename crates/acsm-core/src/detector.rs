@@ -74,7 +74,8 @@
 //!   the candidates, i.e. of the texture's own valleys; `confidence` is the calibrated
 //!   probability that the reading is the crack (see [`confidence`]);
 //! - `MIN_POINTS..=MAX_POINTS` points, `f32` heights (the sensor's own resolution is far
-//!   coarser than `f32`'s), spacing positive and finite.
+//!   coarser than `f32`'s), spacing within [`MIN_SPACING_MM`]..=[`MAX_SPACING_MM`] (a
+//!   nanometre to a kilometre).
 //!
 //! [`Method::Gradient`] (today's detector until issue #16) and [`Method::Report`] (§3.2's
 //! rule as written) are kept for comparison: `docs/results.md` measures all three.
@@ -85,6 +86,12 @@ use core::fmt;
 pub const MAX_POINTS: usize = 1024;
 /// Shortest profile worth analysing.
 pub const MIN_POINTS: usize = 16;
+/// The least point spacing a profile may have (a nanometre), and the most (a kilometre):
+/// positive, finite and far from the subnormal numbers, where a spacing of 8e−323 mm kept
+/// a few bits and a reading's width came out wider than the view (found by the detector's
+/// fuzz target, session 28).
+pub const MIN_SPACING_MM: f64 = 1e-6;
+pub const MAX_SPACING_MM: f64 = 1e6;
 
 /// Which detector runs (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -298,7 +305,10 @@ impl fmt::Display for ProfileError {
                 f,
                 "profile has {len} points; the detector takes {min}..={max}"
             ),
-            Self::Spacing(s) => write!(f, "point spacing {s} mm must be positive and finite"),
+            Self::Spacing(s) => write!(
+                f,
+                "point spacing {s} mm must lie in {MIN_SPACING_MM:e}..={MAX_SPACING_MM:e} mm"
+            ),
             Self::Config {
                 key,
                 value,
@@ -403,7 +413,7 @@ pub fn detect_with(
             max: MAX_POINTS,
         });
     }
-    if !(spacing_mm.is_finite() && spacing_mm > 0.0) {
+    if !(MIN_SPACING_MM..=MAX_SPACING_MM).contains(&spacing_mm) {
         return Err(ProfileError::Spacing(spacing_mm));
     }
     cfg.check()?;

@@ -6,7 +6,8 @@
 //! wider than it — and, from the groove method, within its width limits.
 #![no_main]
 use acsm_core::detector::{
-    detect, Detection, DetectorConfig, Method, ProfileError, MAX_POINTS, MIN_POINTS,
+    detect, Detection, DetectorConfig, Method, ProfileError, MAX_POINTS, MAX_SPACING_MM,
+    MIN_POINTS, MIN_SPACING_MM,
 };
 use libfuzzer_sys::fuzz_target;
 
@@ -53,7 +54,7 @@ fuzz_target!(|data: &[u8]| {
         }
         Err(ProfileError::Spacing(s)) => {
             assert!((MIN_POINTS..=MAX_POINTS).contains(&n));
-            assert!(!(s.is_finite() && s > 0.0));
+            assert!(!(MIN_SPACING_MM..=MAX_SPACING_MM).contains(&s));
         }
         Err(e @ ProfileError::Config { .. }) => panic!("a configuration in range refused: {e}"),
         Ok(Detection::NoCrack(_)) => {}

@@ -284,6 +284,13 @@ fn bad_profiles_are_errors() {
         detect(&DetectorConfig::default(), &[0.0; 64], 0.0),
         Err(ProfileError::Spacing(0.0))
     );
+    // Subnormal (the fuzz target's 8e−323 mm read a crack wider than the view) and absurd.
+    for s in [8e-323, 1e-9, 1e9, f64::NAN, f64::INFINITY, -0.1] {
+        assert!(matches!(
+            detect(&DetectorConfig::default(), &[0.0; 64], s),
+            Err(ProfileError::Spacing(_))
+        ));
+    }
 }
 
 /// Regressions of the property test, replayed by name: a step on the crack floor (texture)

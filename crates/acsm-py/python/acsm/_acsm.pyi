@@ -106,7 +106,7 @@ def detect_crack(
     profile looked at again, and a crack it finds there is read if it lies on such a run — a
     hairline crack is mostly shadow. Where the heights lie on a grid (a quantised sensor:
     nine in ten steps between read neighbours whole multiples of the least), a groove's floor
-    lies at least two quanta below its road. 16 to 1024 points; point i of n lies at (i − (n−1)/2)·spacing_mm
+    lies at least two quanta below its road. 16 to 1024 points, spacing_mm 1e-6 to 1e6; point i of n lies at (i − (n−1)/2)·spacing_mm
     along the scan line from the sensor centre, so offset_mm > 0 is a crack left of the
     heading. Fewer than half the points valid: no crack. Methods: "groove" (default, a
     morphological top-hat and a multi-scale notch, issue #16), "gradient" (per-point edges,
