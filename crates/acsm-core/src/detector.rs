@@ -660,6 +660,13 @@ fn shadow_rise(spacing_mm: f64) -> f32 {
 /// read more).
 const SHADOW_SLOPE: f32 = 0.5;
 
+/// Whether the dropped points between read neighbours `a` and `b`, `apart` points from each
+/// other, may be a wall's shadow: [`SHADOW_POINTS`] or more of them, and the neighbours
+/// `rise` a point apart in height at least ([`shadow_rise`]).
+fn may_be_shadow(a: f32, b: f32, apart: usize, rise: f32) -> bool {
+    apart > SHADOW_POINTS && (a - b).abs() >= rise * apart as f32
+}
+
 /// Whether `c`'s span, and [`SHADOW_REACH_MM`] beside it, holds a run of dropped points that
 /// may be a shadow (as [`bridge`] counts them).
 fn on_a_shadow(heights: &[f32], spacing_mm: f64, rise: f32, c: &CrackReading) -> bool {
@@ -674,8 +681,7 @@ fn on_a_shadow(heights: &[f32], spacing_mm: f64, rise: f32, c: &CrackReading) ->
         }
         if let Some(j) = last_valid {
             // The run j+1..i lies within the span if it overlaps it.
-            if i - j > SHADOW_POINTS
-                && (heights[j] - v).abs() >= rise * (i - j) as f32
+            if may_be_shadow(heights[j], v, i - j, rise)
                 && ((j + 1) as f64) <= hi
                 && ((i - 1) as f64) >= lo
             {
@@ -776,7 +782,7 @@ fn bridge(heights: &[f32], h: &mut [f32], how: Bridge, rise: f32) -> (usize, usi
             match last_valid {
                 Some(j) if j + 1 < i => {
                     let (a, b) = (h[j], v);
-                    let shadow = i - j > SHADOW_POINTS && (a - b).abs() >= rise * (i - j) as f32;
+                    let shadow = may_be_shadow(a, b, i - j, rise);
                     runs += shadow as usize;
                     if shadow && how == Bridge::Floor {
                         h[j + 1..i].fill(pick::<false>(a, b));
