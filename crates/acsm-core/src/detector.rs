@@ -884,6 +884,11 @@ const RELIABLE: usize = 16;
 /// ... and to raise the spread it takes from the level below (a long-waved texture's wider
 /// notches vary more than its narrower ones).
 const FEW: usize = 3;
+/// A level whose notch spans more than 1/FEW_INDEPENDENT of the profile has no two notches
+/// clear of each other: its spread is extrapolated from the level below as well as
+/// measured. Spans double from level to level, so that is at most one level, the widest:
+/// at the LSS's 512 points a span of 448 points, a centre of 28 mm.
+const FEW_INDEPENDENT: usize = 2;
 
 /// A crack's floor lies below the lower of the roads at its two rims by `min_depth_mm` and
 /// this share of `min_depth_rms` RMS heights (below the road between them by all of it).
@@ -1309,6 +1314,24 @@ fn groove(
             )
         } else {
             (mean_before, spread_before.max(1e-4))
+        };
+        // A level none of whose notches lies clear of another (FEW_INDEPENDENT) measures its
+        // spread on a few overlapping notches, all of them most of the view: it says little
+        // of how much a notch that wide varies on this road. The spread is never less than
+        // the level below's grown by √2: past the aggregate's size a road's relief grows as
+        // its unevenness does (ISO 8608: a displacement PSD falling as n⁻², a Brownian
+        // profile, whose means over windows of a width differ by ∝ √width), so a notch twice
+        // as wide varies √2 times as much. Taking the level below's as it is read a bowed or
+        // long-waved road's widest notch as a crack (issue #16, session 30, seed sets 1 /
+        // 1001 / 3001 of 1 000: `none-bowed` 49 / 49 / 58 → 36 / 39 / 45 false,
+        // `none-each-half` 36 / 41 / 60 → 32 / 38 / 55; 69 of 989 false readings fewer, one
+        // crack reading of 78 969 more; `docs/results.md`). Growing the next level's too
+        // (a 14 mm centre) took 166 false readings for 98 crack readings, and 16 of the
+        // independent generator's 7 200 cracks for 12 of its 2 400 crack-free profiles.
+        let spread = if count > 0 && n < FEW_INDEPENDENT * span {
+            spread.max(spread_before * core::f32::consts::SQRT_2)
+        } else {
+            spread
         };
         mean_before = mean;
         // The next valley of this width, clear of the best: a crack stands out of the

@@ -251,8 +251,10 @@ fn crack_free_profiles_are_mostly_no_crack() {
         // The same texture seen by a bowed line (0.3–2 mm, session 23): 13.5–14.3 % false on
         // three seed sets of 1 000 before the bow came out with the tilt, 5.0–5.6 % since —
         // what is left are bows whose parabola the texture's own long waves spoil (a fit
-        // that misses an end is not taken out: the droop it leaves is the texture's).
-        ("none-bowed", 0.08),
+        // that misses an end is not taken out: the droop it leaves is the texture's); 3.6–4.5 %
+        // since the widest notch's spread is grown from the level below's (session 30; 5.5 →
+        // 4.0 % on these seeds).
+        ("none-bowed", 0.06),
         // The same texture through each sensor effect with probability ½ (session 28):
         // 4.5 / 4.2 / 6.9 % false on three seed sets of 1 000 (4.5 % on these seeds, 3.5 % now) — far
         // over the 1 % goal; by effect alone (1 000 each, seed set 1 / 1001 / 3001) the

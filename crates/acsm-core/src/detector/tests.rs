@@ -1347,8 +1347,9 @@ fn a_smooth_band_is_left_out_of_the_background_and_nothing_else() {
 /// at the mean thinned the road's deepest 5 % and narrowed its spread until the texture's
 /// own valleys beside it cleared the floor. The same AR(1) textures (correlation 2–8 mm,
 /// RMS 0.2–0.4 mm) with and without a band 20–30 mm wide over a fifth to three fifths of the
-/// view: the band adds at most 4 in 100 false cracks (8 of 400 without it, 22 with it;
-/// 30 while the band was road); a calm patch of texture is no band, nor a flat binder.
+/// view: 22 false cracks of 400 with it, 30 while the band was road (8 without it, 3 since
+/// the widest notch's spread is grown from the level below's, session 30 — the band's 22
+/// the same); a calm patch of texture is no band, nor a flat binder.
 #[test]
 fn a_flush_seal_is_no_road_for_the_floor_test() {
     let mut rng = Rng(2026);
@@ -1377,7 +1378,7 @@ fn a_flush_seal_is_no_road_for_the_floor_test() {
     }
     eprintln!("false cracks of {cases}: {plain} on the textures, {banded} with a flush band");
     assert!(
-        banded <= plain + cases / 25,
+        banded <= 25 && plain <= 10,
         "{banded} false cracks of {cases} with a flush band, {plain} without"
     );
     // The band's blocks are found, and no calm block of the plain texture.
@@ -2557,4 +2558,63 @@ fn the_coating_test_finds_an_overband_past_calm_pavement_stones_and_troughs_but_
     let mut crack_variance = variance;
     crack_variance[12] = 0.04;
     assert_eq!(coated_blocks(&crack_variance, &crack), 0);
+}
+
+/// A road whose relief grows with the length looked at — dense texture over a Brownian long
+/// wave, the unevenness of ISO 8608 (a displacement PSD ∝ n⁻²) — varies most over the
+/// widest notch, of which a 75 mm view holds no two clear of each other: its spread is
+/// grown from the level below's by √2, not taken as it is (issue #16, session 30: 28 of
+/// these 300 crack-free profiles read a crack before, 22 since; what is left are narrower
+/// valleys of the wave). Cracks 10–25 mm wide on the same roads are still read (299 either
+/// way).
+#[test]
+fn a_long_waved_road_s_widest_notches_are_no_crack_and_a_wide_crack_on_one_is_read() {
+    let mut rng = Rng(3030);
+    let cases = 300;
+    let (mut falses, mut read) = (0, 0);
+    for _ in 0..cases {
+        let s = Surface {
+            corr_mm: 1.0 + 3.0 * rng.uniform(),
+            ..base(0.1 + 0.2 * rng.uniform())
+        };
+        // The wave's RMS change over the whole view, 0.5–2 mm.
+        let step = (0.5 + 1.5 * rng.uniform()) / (s.n as f64).sqrt();
+        let wave = |h: &mut Vec<f32>, rng: &mut Rng| {
+            let mut w = 0.0;
+            for v in h.iter_mut() {
+                w += step * rng.gauss();
+                *v += w as f32;
+            }
+        };
+        let mut clear = surface(&s, &mut rng);
+        wave(&mut clear, &mut rng);
+        if let Some(c) = detect(&DetectorConfig::default(), &clear, SPACING)
+            .unwrap()
+            .crack()
+        {
+            falses += 1;
+            eprintln!("step {step:.3} mm, no crack: read {c:?}");
+        }
+        let mut h = surface(&s, &mut rng);
+        wave(&mut h, &mut rng);
+        let width = 10.0 + 15.0 * rng.uniform();
+        let centre = (37.5 - width / 2.0 - 5.0) * (2.0 * rng.uniform() - 1.0);
+        cut_crack(&mut h, SPACING, centre, width, 3.0 + 3.0 * rng.uniform());
+        match detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            Some(c) if (c.offset_mm - centre).abs() <= 0.5 * width => read += 1,
+            other => eprintln!("step {step:.3} mm, {width:.1} mm at {centre:.1}: {other:?}"),
+        }
+    }
+    eprintln!("long-waved: {falses} false of {cases}, {read} of {cases} wide cracks read");
+    assert!(
+        falses <= 24,
+        "{falses} of {cases} crack-free long-waved profiles read a crack"
+    );
+    assert!(
+        read >= cases - 4,
+        "{read} of {cases} wide cracks on a long-waved road read"
+    );
 }
