@@ -1327,7 +1327,7 @@ fn groove(
         // `none-each-half` 36 / 41 / 60 → 32 / 38 / 55; 69 of 989 false readings fewer, one
         // crack reading of 78 969 more; `docs/results.md`). Growing the next level's too
         // (a 14 mm centre) took 166 false readings for 98 crack readings, and 16 of the
-        // independent generator's 7 200 cracks for 12 of its 2 400 crack-free profiles.
+        // independent generator's 7 200 cracks for 12 of its 4 400 crack-free profiles.
         let spread = if count > 0 && n < FEW_INDEPENDENT * span {
             spread.max(spread_before * core::f32::consts::SQRT_2)
         } else {
