@@ -2338,9 +2338,10 @@ fn a_crack_on_a_steep_roll_is_read_and_a_step_stays_a_step() {
 fn a_bowed_line_is_no_crack_and_a_crack_seen_by_one_is_read() {
     let mut rng = Rng(2312);
     let cases = 80;
-    let (mut falses, mut read) = (0, 0);
-    for k in 0..cases {
+    let mut k = 0;
+    let (falses, read) = false_and_read(cases, || {
         let bow = (0.8 + 1.2 * rng.uniform()) * if k % 2 == 0 { 1.0 } else { -1.0 };
+        k += 1;
         let s = Surface {
             corr_mm: 1.0 + 3.0 * rng.uniform(),
             // curve·x² at either end (x = ±37.5 mm) is the bow.
@@ -2348,25 +2349,12 @@ fn a_bowed_line_is_no_crack_and_a_crack_seen_by_one_is_read() {
             ..base(0.1 + 0.15 * rng.uniform())
         };
         let clear = surface(&s, &mut rng);
-        if let Some(c) = detect(&DetectorConfig::default(), &clear, SPACING)
-            .unwrap()
-            .crack()
-        {
-            falses += 1;
-            eprintln!("bow {bow:.2} mm, no crack: read {c:?}");
-        }
         let mut h = surface(&s, &mut rng);
         let width = 4.0 + 8.0 * rng.uniform();
         let centre = 25.0 * (2.0 * rng.uniform() - 1.0);
         cut_crack(&mut h, SPACING, centre, width, 2.0 + 3.0 * rng.uniform());
-        match detect(&DetectorConfig::default(), &h, SPACING)
-            .unwrap()
-            .crack()
-        {
-            Some(c) if (c.offset_mm - centre).abs() <= 0.5 * width => read += 1,
-            other => eprintln!("bow {bow:.2} mm, {width:.1} mm at {centre:.1}: {other:?}"),
-        }
-    }
+        (clear, h, centre, width, format!("bow {bow:.2} mm"))
+    });
     eprintln!("bowed: {falses} false of {cases}, {read} of {cases} cracks read");
     assert!(
         falses <= 8,
@@ -2560,6 +2548,30 @@ fn the_coating_test_finds_an_overband_past_calm_pavement_stones_and_troughs_but_
     assert_eq!(coated_blocks(&crack_variance, &crack), 0);
 }
 
+/// Over `cases` draws of a crack-free profile, the same road with a crack, the crack's centre
+/// and width and a label for what was drawn: how many crack-free profiles the default
+/// detector reads a crack on, and on how many cracked ones it reads the crack (within half
+/// its width).
+fn false_and_read(
+    cases: usize,
+    mut draw: impl FnMut() -> (Vec<f32>, Vec<f32>, f64, f64, String),
+) -> (usize, usize) {
+    let cfg = DetectorConfig::default();
+    let (mut falses, mut read) = (0, 0);
+    for _ in 0..cases {
+        let (clear, cracked, centre, width, what) = draw();
+        if let Some(c) = detect(&cfg, &clear, SPACING).unwrap().crack() {
+            falses += 1;
+            eprintln!("{what}, no crack: read {c:?}");
+        }
+        match detect(&cfg, &cracked, SPACING).unwrap().crack() {
+            Some(c) if (c.offset_mm - centre).abs() <= 0.5 * width => read += 1,
+            other => eprintln!("{what}, {width:.1} mm at {centre:.1}: {other:?}"),
+        }
+    }
+    (falses, read)
+}
+
 /// A road whose relief grows with the length looked at — dense texture over a Brownian long
 /// wave, the unevenness of ISO 8608 (a displacement PSD ∝ n⁻²) — varies most over the
 /// widest notch, of which a 75 mm view holds no two clear of each other: its spread is
@@ -2571,8 +2583,7 @@ fn the_coating_test_finds_an_overband_past_calm_pavement_stones_and_troughs_but_
 fn a_long_waved_road_s_widest_notches_are_no_crack_and_a_wide_crack_on_one_is_read() {
     let mut rng = Rng(3030);
     let cases = 300;
-    let (mut falses, mut read) = (0, 0);
-    for _ in 0..cases {
+    let (falses, read) = false_and_read(cases, || {
         let s = Surface {
             corr_mm: 1.0 + 3.0 * rng.uniform(),
             ..base(0.1 + 0.2 * rng.uniform())
@@ -2588,26 +2599,13 @@ fn a_long_waved_road_s_widest_notches_are_no_crack_and_a_wide_crack_on_one_is_re
         };
         let mut clear = surface(&s, &mut rng);
         wave(&mut clear, &mut rng);
-        if let Some(c) = detect(&DetectorConfig::default(), &clear, SPACING)
-            .unwrap()
-            .crack()
-        {
-            falses += 1;
-            eprintln!("step {step:.3} mm, no crack: read {c:?}");
-        }
         let mut h = surface(&s, &mut rng);
         wave(&mut h, &mut rng);
         let width = 10.0 + 15.0 * rng.uniform();
         let centre = (37.5 - width / 2.0 - 5.0) * (2.0 * rng.uniform() - 1.0);
         cut_crack(&mut h, SPACING, centre, width, 3.0 + 3.0 * rng.uniform());
-        match detect(&DetectorConfig::default(), &h, SPACING)
-            .unwrap()
-            .crack()
-        {
-            Some(c) if (c.offset_mm - centre).abs() <= 0.5 * width => read += 1,
-            other => eprintln!("step {step:.3} mm, {width:.1} mm at {centre:.1}: {other:?}"),
-        }
-    }
+        (clear, h, centre, width, format!("step {step:.3} mm"))
+    });
     eprintln!("long-waved: {falses} false of {cases}, {read} of {cases} wide cracks read");
     assert!(
         falses <= 24,
