@@ -667,6 +667,11 @@ fn may_be_shadow(a: f32, b: f32, apart: usize, rise: f32) -> bool {
     apart > SHADOW_POINTS && (a - b).abs() >= rise * apart as f32
 }
 
+/// How far beside a second look's reading its shadow may end: half a millimetre (a crack's
+/// walls are placed where the floor held at its level meets the road: at the shadow's
+/// ends, within the despiking's rounding).
+const SHADOW_REACH_MM: f64 = 0.5;
+
 /// Whether `c`'s span, and [`SHADOW_REACH_MM`] beside it, holds a run of dropped points that
 /// may be a shadow (as [`bridge`] counts them).
 fn on_a_shadow(heights: &[f32], spacing_mm: f64, rise: f32, c: &CrackReading) -> bool {
@@ -741,11 +746,6 @@ fn least_step(heights: &[f32], count: usize) -> f32 {
 /// How many steps [`least_step`] bounds the quantum by before a candidate's depth is
 /// weighed against it.
 const QUANTUM_BOUND_STEPS: usize = 32;
-
-/// How far beside a second look's reading its shadow may end: half a millimetre (a crack's
-/// walls are placed where the floor held at its level meets the road: at the shadow's
-/// ends, within the despiking's rounding).
-const SHADOW_REACH_MM: f64 = 0.5;
 
 /// The fewest dropped points a shadow is looked for in: a single one's floor and line differ
 /// by half its neighbours' difference, nothing a crack's depth turns on — but a groove's
@@ -1422,8 +1422,9 @@ fn groove(
     // work (the median M4F cycle +720 instructions). The first reading that passes, and its
     // walls' span:
     let mut first: Option<(CrackReading, usize, usize)> = None;
-    // The sensor's height quantum, found when a candidate first needs it.
-    let mut quantum: Option<f32> = None;
+    // A bound on the sensor's height quantum and the quantum itself, each found when a
+    // candidate first needs it.
+    let (mut least, mut quantum): (Option<f32>, Option<f32>) = (None, None);
     // Two grooves found to be twins are that at every width: their spans (none: empty).
     let mut twin_spans = [(1usize, 0usize); 2];
     // The first groove found to be one of twins, and its twin.
@@ -1613,7 +1614,10 @@ fn groove(
         // 3.1 / 3.5 / 4.3 % false on the seed sets 1 / 1001 / 3001 of 1 000, 1.4 / 1.5 / 2.2 %
         // with this; `none-each-half` 4.6 / 4.3 / 7.1 → 3.6 / 4.1 / 6.0 %; 0 / 2 / 1 crack
         // profiles of the 27 000 of each set lost).
-        if !(floor - road >= QUANTUM_DEPTH * least_step(sensor_heights, QUANTUM_BOUND_STEPS) as f64)
+        if !(floor - road
+            >= QUANTUM_DEPTH
+                * *least.get_or_insert_with(|| least_step(sensor_heights, QUANTUM_BOUND_STEPS))
+                    as f64)
             && !(floor - road
                 >= QUANTUM_DEPTH
                     * *quantum.get_or_insert_with(|| quantum_of(sensor_heights)) as f64)
