@@ -816,20 +816,26 @@ fn bridge(heights: &[f32], h: &mut [f32], how: Bridge, rise: f32) -> (usize, usi
 const LANES: usize = 8;
 
 /// Calibration of [`confidence`]: (score, share of readings at that score that were the
-/// crack), measured by `cargo run --release -p acsm-lss --example detector_families -- 400 1
-/// --calibrate` over every family of `acsm_lss::families` (seeds 1–400; 9 877 readings,
-/// session 16: with the fork, the row and the unshrunk widest spreads), pooled to be
-/// monotone; checked on seeds 1001–1200 in `docs/results.md`.
-pub const CALIBRATION: [(f64, f64); 9] = [
-    (2.5, 0.938),
-    (3.0, 0.977),
-    (3.5, 0.977),
-    (4.0, 0.984),
-    (5.0, 0.984),
-    (6.0, 0.996),
-    (8.0, 0.996),
-    (12.0, 0.996),
-    (20.0, 0.997),
+/// crack), measured by `cargo run --release -p acsm-lss --example detector_families -- 1000 1
+/// --calibrate` over every family of `acsm_lss::families` (seeds 1–1000, 26 642 readings,
+/// session 31): each band's share placed at its readings' mean score (a band's share is its
+/// middle's, not its start's: placed at the start, linear interpolation read a band's
+/// readings above their share), the lowest band's held from `min_score`'s 2.5, pooled to be
+/// monotone. Session 16's knots, taken before the floor, coating, bow, shadow and quantum
+/// rules, had drifted: on the held-out seed sets 1001–2000 and 3001–4000 readings of
+/// confidence 0.94 were the crack 87–88 % of the time and of 0.977 94–95 %; with these every
+/// band is within 1.5 points (`docs/results.md`, "The confidence taken again").
+pub const CALIBRATION: [(f64, f64); 10] = [
+    (2.5, 0.900),
+    (2.87, 0.900),
+    (3.25, 0.955),
+    (3.75, 0.965),
+    (4.5, 0.988),
+    (5.5, 0.988),
+    (7.0, 0.990),
+    (9.9, 0.994),
+    (15.8, 0.994),
+    (20.0, 0.996),
 ];
 
 /// The probability that a reading of this `score` is the crack: [`CALIBRATION`]
@@ -1690,7 +1696,9 @@ fn groove(
             offset_mm: (centre - (n - 1) as f64 * 0.5) * spacing_mm,
             width_mm,
             depth_mm: depth,
-            confidence: if weak {
+            confidence: if on_binder {
+                BINDER_CONFIDENCE
+            } else if weak {
                 DEEP_CONFIDENCE
             } else {
                 confidence(nt.z as f64)
@@ -1749,11 +1757,16 @@ fn groove(
 /// of its own, which a texture's valley seldom gives (issue #16: shallow V grooves on dense
 /// texture score 1–2.5, their notch's mean shared with the texture's valleys of that width).
 /// Chosen on development seeds 1–400 among 0.7–0.9 and 2–5 (`docs/results.md`).
-const DEEP_SCORE_SHARE: f64 = 0.8;
+pub const DEEP_SCORE_SHARE: f64 = 0.8;
 const DEEP_FLOOR: f32 = 4.0;
-/// The confidence of such a reading: 150 of the 160 read on the development seeds were the
-/// crack, at every score between (`--calibrate` of `detector_families` checks it).
-const DEEP_CONFIDENCE: f64 = 0.94;
+/// The confidence of such a reading, and of a reading on a binder floor
+/// ([`BINDER_SCORE_SHARE`]): the shares of them that were the crack, measured as
+/// [`CALIBRATION`] is (seeds 1–1000: 586 deep readings, 87.2 % the crack; 192 on a binder,
+/// 92.2 %). Session 11's 0.94 (150 of 160 on seeds 1–400) had become 87–88 % on the held-out
+/// seed sets, most of the difference the crack-free look-alikes' valleys that the coating
+/// and sealed-band families added since.
+const DEEP_CONFIDENCE: f64 = 0.87;
+const BINDER_CONFIDENCE: f64 = 0.92;
 /// On a road with a binder floor ([`binder_floor`]) a notch scoring less still — down to
 /// this share of `min_score` — is read when its floor lies [`BINDER_FLOOR`] times
 /// `min_floor_margin` below the binder's: stones on a binder (open-graded, chip seal) give
@@ -1762,7 +1775,7 @@ const DEEP_CONFIDENCE: f64 = 0.94;
 /// (issue #16). Dense textures have no such floor (below). On the development seeds 1–400,
 /// 38 of the 38 readings this adds were the crack, so they take the deep notch's
 /// confidence; open-graded 93.2 → 97.2 %, chip seal 93.2 → 96.5 %, no false reading more.
-const BINDER_SCORE_SHARE: f64 = 0.2;
+pub const BINDER_SCORE_SHARE: f64 = 0.2;
 const BINDER_FLOOR: f32 = 3.0;
 /// A binder floor: at least [`BINDER_GAPS`] runs of [`BINDER_RUN`] points or more of the
 /// road below its [`BINDER_LEVEL`] quantile of depression (the gaps), whose deepest points

@@ -5,7 +5,10 @@
 //!   cargo run --release -p acsm-lss --example detector_families -- [PROFILES] [FIRST_SEED] [--calibrate]
 //!
 //! `--calibrate` prints the share of the groove detector's readings that were the crack, per
-//! band of score, pooled to be monotone: the knots of `acsm_core::detector::CALIBRATION`;
+//! band of score at the band's mean score, pooled to be monotone: the knots of
+//! `acsm_core::detector::CALIBRATION` (and the shares of the readings under `min_score`, the
+//! binder floor's and the deep notches' confidences); every run ends with the reliability of
+//! the confidence as it is;
 //! `--scores` the quantiles of the score of right and wrong readings per family;
 //! `--only=NAME,NAME` restricts the table to those families; `--points=N` and `--fov=MM`
 //! sample the scan line as another sensor would (default 512 over 75 mm), `--max-width=MM`
@@ -171,69 +174,38 @@ fn main() {
         }
     }
     if calibrate {
-        // The share of readings that were the crack, per bin of score, made monotone by
-        // pooling adjacent violators: the knots of `acsm_core::detector::CALIBRATION`.
-        let knots = [2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 12.0, 20.0, f64::INFINITY];
-        let mut bins: Vec<(f64, f64, f64)> = Vec::new(); // (lower knot, hits, n)
-        for w in knots.windows(2) {
-            let inside: Vec<bool> = all
-                .iter()
-                .filter(|r| r.0 >= w[0] && r.0 < w[1])
-                .map(|r| r.2)
-                .collect();
-            let hits = inside.iter().filter(|&&y| y).count() as f64;
-            bins.push((w[0], hits, inside.len() as f64));
+        // The knots of `acsm_core::detector::CALIBRATION` and the weak readings' confidences.
+        let min_score = DetectorConfig::default().min_score;
+        let (knots, [binder, deep]) = acsm_lss::families::calibration(&all, min_score);
+        println!("\ncalibration knots (score, share that were the crack, readings in the band):");
+        for (at, share, n) in &knots {
+            println!("    ({at:.2}, {share:.3}), // {n} readings");
         }
-        // Pool adjacent violators.
-        let mut pooled: Vec<(Vec<f64>, f64, f64)> = Vec::new();
-        for &(k, h, n) in &bins {
-            pooled.push((vec![k], h, n));
-            while pooled.len() > 1 {
-                let l = pooled.len();
-                let (a, b) = (&pooled[l - 2], &pooled[l - 1]);
-                if a.1 / a.2.max(1.0) > b.1 / b.2.max(1.0) {
-                    let mut ks = a.0.clone();
-                    ks.extend(&b.0);
-                    let merged = (ks, a.1 + b.1, a.2 + b.2);
-                    pooled.truncate(l - 2);
-                    pooled.push(merged);
-                } else {
-                    break;
-                }
-            }
-        }
-        println!("\ncalibration knots (score at bin start, share that were the crack, readings):");
-        for (ks, h, n) in &pooled {
-            for k in ks {
-                println!("    ({k:.1}, {:.3}), // {n} readings", h / n.max(1.0));
-            }
-        }
+        println!(
+            "on a binder floor (BINDER_CONFIDENCE): {:.3} of {} readings; deep notches (DEEP_CONFIDENCE): {:.3} of {}",
+            binder.0, binder.1, deep.0, deep.1
+        );
     }
     println!("\ncurrent confidence, reliability over every family:");
     reliability(&all, |_| f64::NAN);
 }
 
-/// Observed share of readings that were the crack, per confidence bin.
+/// Observed share of readings that were the crack, per band of confidence (finer near 1,
+/// where most readings lie).
 fn reliability(r: &[(f64, f64, bool)], conf: impl Fn(f64) -> f64) {
-    println!("| confidence | readings | were the crack |");
-    println!("|---|---|---|");
-    for k in 0..10 {
-        let (lo, hi) = (k as f64 / 10.0, (k + 1) as f64 / 10.0);
-        let inside: Vec<bool> = r
-            .iter()
-            .filter_map(|&(s, c, y)| {
-                let c = if conf(s).is_nan() { c } else { conf(s) };
-                (c >= lo && (c < hi || (k == 9 && c <= 1.0))).then_some(y)
-            })
-            .collect();
-        if inside.is_empty() {
-            continue;
-        }
-        let yes = inside.iter().filter(|&&y| y).count();
+    println!("| confidence | readings | mean confidence | were the crack |");
+    println!("|---|---|---|---|");
+    let with: Vec<(f64, f64, bool)> = r
+        .iter()
+        .map(|&(s, c, y)| (s, if conf(s).is_nan() { c } else { conf(s) }, y))
+        .collect();
+    let edges = [
+        0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.97, 0.98, 0.99, 0.995, 1.0,
+    ];
+    for (lo, hi, n, mean, share) in acsm_lss::families::reliability(&with, &edges) {
         println!(
-            "| {lo:.1}–{hi:.1} | {} | {:.1} % |",
-            inside.len(),
-            100.0 * yes as f64 / inside.len() as f64
+            "| {lo:.3}–{hi:.3} | {n} | {mean:.3} | {:.1} % |",
+            100.0 * share
         );
     }
 }

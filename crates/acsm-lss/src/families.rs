@@ -724,6 +724,96 @@ impl Figures {
     }
 }
 
+/// Bands of score the groove detector's confidence is calibrated on
+/// ([`acsm_core::detector::CALIBRATION`]): from the default `min_score` up.
+pub const CALIBRATION_BANDS: [f64; 10] = [2.5, 2.75, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 12.0, 20.0];
+
+/// The calibration a set of readings (score, confidence, was the crack) gives: per band of
+/// [`CALIBRATION_BANDS`], (the mean score of its readings — the band's start for the lowest
+/// and the last, open-ended band —, the share that were the crack, readings), adjacent bands
+/// pooled until the shares rise with the score; and, as (share, readings), those of the
+/// readings under `min_score`: on a binder floor (under
+/// [`acsm_core::detector::DEEP_SCORE_SHARE`] of it), then deep notches (up to it).
+pub fn calibration(
+    readings: &[(f64, f64, bool)],
+    min_score: f64,
+) -> (Vec<(f64, f64, usize)>, [(f64, usize); 2]) {
+    let share =
+        |r: &[&(f64, f64, bool)]| r.iter().filter(|x| x.2).count() as f64 / r.len().max(1) as f64;
+    let mut bands: Vec<(Vec<f64>, usize, usize)> = Vec::new(); // (positions, hits, n)
+    let last = CALIBRATION_BANDS.len() - 1;
+    for (k, &lo) in CALIBRATION_BANDS.iter().enumerate() {
+        let hi = CALIBRATION_BANDS
+            .get(k + 1)
+            .copied()
+            .unwrap_or(f64::INFINITY);
+        let inside: Vec<&(f64, f64, bool)> =
+            readings.iter().filter(|r| r.0 >= lo && r.0 < hi).collect();
+        let at = if k == 0 || k == last || inside.is_empty() {
+            lo
+        } else {
+            inside.iter().map(|r| r.0).sum::<f64>() / inside.len() as f64
+        };
+        let hits = inside.iter().filter(|r| r.2).count();
+        bands.push((vec![at], hits, inside.len()));
+        // Pool adjacent violators.
+        while bands.len() > 1 {
+            let l = bands.len();
+            let rate = |b: &(Vec<f64>, usize, usize)| b.1 as f64 / b.2.max(1) as f64;
+            if rate(&bands[l - 2]) <= rate(&bands[l - 1]) {
+                break;
+            }
+            let b = bands.pop().expect("two bands");
+            let a = bands.last_mut().expect("two bands");
+            a.0.extend(b.0);
+            a.1 += b.1;
+            a.2 += b.2;
+        }
+    }
+    let knots = bands
+        .iter()
+        .flat_map(|(at, h, n)| {
+            at.iter()
+                .map(move |&x| (x, *h as f64 / (*n).max(1) as f64, *n))
+        })
+        .collect();
+    let deep_from = acsm_core::detector::DEEP_SCORE_SHARE * min_score;
+    let binder: Vec<_> = readings.iter().filter(|r| r.0 < deep_from).collect();
+    let deep: Vec<_> = readings
+        .iter()
+        .filter(|r| r.0 >= deep_from && r.0 < min_score)
+        .collect();
+    (
+        knots,
+        [(share(&binder), binder.len()), (share(&deep), deep.len())],
+    )
+}
+
+/// Per band of confidence `[lo, hi)` (the last closed), the readings' count, mean
+/// confidence and share that were the crack: how well the confidence is calibrated.
+pub fn reliability(
+    readings: &[(f64, f64, bool)],
+    edges: &[f64],
+) -> Vec<(f64, f64, usize, f64, f64)> {
+    edges
+        .windows(2)
+        .enumerate()
+        .filter_map(|(k, w)| {
+            let closed = k + 2 == edges.len();
+            let inside: Vec<_> = readings
+                .iter()
+                .filter(|r| r.1 >= w[0] && (r.1 < w[1] || (closed && r.1 <= w[1])))
+                .collect();
+            (!inside.is_empty()).then(|| {
+                let n = inside.len();
+                let conf = inside.iter().map(|r| r.1).sum::<f64>() / n as f64;
+                let share = inside.iter().filter(|r| r.2).count() as f64 / n as f64;
+                (w[0], w[1], n, conf, share)
+            })
+        })
+        .collect()
+}
+
 /// Runs `cfg`'s detector over `profiles` profiles of `family` from `first_seed`, keeping the
 /// profiles that pass `keep` (e.g. a slope and depth filter).
 pub fn evaluate(

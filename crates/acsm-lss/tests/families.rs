@@ -329,3 +329,39 @@ fn two_adjacent_outliers_make_no_false_crack() {
     let g = evaluate(fam, &gradient, FIRST, PROFILES, |_| true);
     assert!(g.confident_outlier_false >= PROFILES * 9 / 10, "{g:?}");
 }
+
+/// Issue #16: the confidence is calibrated — on these held-out seeds, over every family, the
+/// readings of each band of confidence (with readings enough to say) were the crack about as
+/// often as their confidence says, and the uncertain ones (under 0.98, a tenth of the
+/// readings: the weak routes and the low scores) as a whole within 2 points. The knots were
+/// measured on seeds 1–1000; those of session 16 read these seeds' uncertain readings 5.5
+/// points too confident (0.958 against 90.3 % the crack).
+#[test]
+fn the_confidence_says_how_often_a_reading_is_the_crack() {
+    let mut all = Vec::new();
+    for fam in acsm_lss::families::FAMILIES {
+        all.extend(evaluate(fam, &DetectorConfig::default(), FIRST, PROFILES, |_| true).readings);
+    }
+    let edges = [0.8, 0.9, 0.95, 0.97, 0.98, 0.99, 0.995, 1.0];
+    for (lo, hi, n, mean, share) in acsm_lss::families::reliability(&all, &edges) {
+        eprintln!("confidence {lo}–{hi}: {n} readings, mean {mean:.3}, {share:.3} the crack");
+        // Three binomial standard errors and a point.
+        let allowed = 3.0 * (mean * (1.0 - mean) / n as f64).sqrt() + 0.01;
+        if n >= 100 {
+            assert!(
+                (share - mean).abs() <= allowed,
+                "{lo}–{hi}: {mean:.3} against {share:.3} of {n}"
+            );
+        }
+    }
+    let uncertain: Vec<_> = all.iter().copied().filter(|r| r.1 < 0.98).collect();
+    let [(_, _, n, mean, share)] = acsm_lss::families::reliability(&uncertain, &[0.0, 0.98])[..]
+    else {
+        panic!("no uncertain readings");
+    };
+    assert!(n >= 200, "{n} uncertain readings");
+    assert!(
+        (share - mean).abs() <= 0.02,
+        "under 0.98: {mean:.3} against {share:.3} of {n}"
+    );
+}
