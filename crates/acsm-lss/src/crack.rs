@@ -328,6 +328,18 @@ impl Crack {
             .map_or(0.0, |s| s.start_mm + s.length_mm())
     }
 
+    /// The arc length to the end of the last segment that shows (width > 0): where the crack
+    /// ends for a sensor, and for sealing — trailing gaps (a crack file's last segments at
+    /// width 0, a rough crack that ends in one of its gaps) are no crack to follow. The whole
+    /// length if no segment shows.
+    pub fn visible_length_mm(&self) -> f64 {
+        self.segments
+            .iter()
+            .rev()
+            .find(|g| g.visible())
+            .map_or(self.length_mm(), |g| g.start_mm + g.length_mm())
+    }
+
     pub fn start(&self) -> Point {
         self.segments[0].a
     }
@@ -436,6 +448,20 @@ mod tests {
         assert!((c.length_mm() - (300.0 + 10.0f64.hypot(100.0) - 100.0)).abs() < 1e-9);
         let back = Crack::parse_csv(&c.to_csv()).unwrap();
         assert_eq!(back.segments.len(), 3);
+    }
+
+    #[test]
+    fn the_visible_length_ends_at_the_last_segment_that_shows() {
+        let c = |csv: &str| Crack::parse_csv(csv).unwrap();
+        // An inner gap counts, a trailing one does not.
+        let inner = c("x_mm,y_mm,width_mm\n0,0,6\n100,0,0\n200,0,4\n300,0,4\n");
+        assert!((inner.visible_length_mm() - 300.0).abs() < 1e-9);
+        let trailing = c("x_mm,y_mm,width_mm\n0,0,6\n100,0,0\n200,0,4\n300,0,0\n400,0,0\n");
+        assert!((trailing.visible_length_mm() - 300.0).abs() < 1e-9);
+        assert!((trailing.length_mm() - 400.0).abs() < 1e-9);
+        // Nothing shows: the whole length.
+        let none = c("x_mm,y_mm,width_mm\n0,0,0\n100,0,0\n");
+        assert!((none.visible_length_mm() - 100.0).abs() < 1e-9);
     }
 
     #[test]

@@ -199,6 +199,10 @@ pub fn run(o: &RigOptions, recorder: &mut dyn Recorder) -> Result<RigSummary, Ri
     s.rms_offset_mm = offsets.rms_mm();
     s.max_offset_mm = offsets.max_mm();
     s.followed_mm = offsets.followed_mm(length);
-    s.completed = offsets.reached_end(length, cfg.run.end_tolerance_mm);
+    // To where the crack last shows (see `sim::run_on_road`).
+    s.completed = offsets.reached_end(
+        length.min(o.crack.visible_length_mm()),
+        cfg.run.end_tolerance_mm,
+    );
     Ok(s)
 }

@@ -45,8 +45,10 @@ pub struct Summary {
     pub duration_s: f64,
     pub mean_speed_mm_s: f64,
     pub crack_length_mm: f64,
-    /// How much of the crack, from its start, the robot can reach (Fig E.3): all of it, or
-    /// up to where it leaves the workspace; `completed` means this part was followed.
+    /// How much of the crack, from its start, the robot can reach (Fig E.3) and a sensor can
+    /// see: all of it, up to where it leaves the workspace, or up to the end of its last
+    /// segment that shows (a crack that ends in a gap); `completed` means this part was
+    /// followed.
     #[serde(default)]
     pub reachable_mm: f64,
     /// Where and why the crack leaves the workspace, if it does.
@@ -439,7 +441,10 @@ pub fn run_on_road(
     if let Some(e) = &exit {
         recorder.event(0.0, &format!("notice: {e}"));
     }
-    let reachable = reach.reachable_mm;
+    // The end to reach: the workspace's, and no further than the crack shows (a crack that
+    // ends in a gap ended where it was last seen: rough seeds 1105 and 1025 stopped there
+    // and were counted short of the invisible end).
+    let reachable = reach.reachable_mm.min(crack.visible_length_mm());
     let mut lss = LssPc::new(cfg, seed, marks)?;
     let (mut program, unplanned) = Program::new(crack, marks, cfg, seed, &start, recorder)?;
     if let Program::Report {

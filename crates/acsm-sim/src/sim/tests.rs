@@ -128,15 +128,18 @@ fn a_crack_resuming_to_the_side_is_found_by_the_search() {
     assert!(after < 5.0, "after the search: {after}");
 }
 
-/// A crack that simply ends: the search is bounded (10 steps of 10 mm each side, App. G),
-/// stays in the workspace, and ends in no_crack.
+/// A crack that stops for longer than a search reaches (its last 10 mm 700 mm on: a crack
+/// that ends in a gap ends where it was last seen, and a run that gets there is complete):
+/// the search is bounded (10 steps of 10 mm each side, App. G), stays in the workspace, and
+/// ends in no_crack.
 #[test]
 fn a_crack_that_ends_is_searched_for_then_given_up() {
     use acsm_core::geometry::Point;
     let crack = Crack::from_rows(&[
         (Point::new(0.0, 0.0), 6.0, 10.0),
         (Point::new(300.0, 0.0), 0.0, 10.0),
-        (Point::new(1000.0, 0.0), 0.0, 10.0),
+        (Point::new(1000.0, 0.0), 6.0, 10.0),
+        (Point::new(1010.0, 0.0), 6.0, 10.0),
     ]);
     let out = run(&crack, &SimConfig::default(), 1, &mut NoRecorder).unwrap();
     let s = &out.summary;
@@ -656,4 +659,21 @@ fn a_start_shifted_by_the_slide_is_arrived_at() {
     let s = go_mode("rough-voc", 1, 427, &mut Capture::default()).summary;
     assert!(!matches!(s.end, EndReason::Timeout), "{s:?}");
     assert!(s.duration_s < 20.0, "{s:?}");
+}
+
+/// A crack that ends in a gap ends where it was last seen: the run that follows it there
+/// completed (SPEC §2.2 `completed`: "reached the crack's end"), with the visible part as
+/// the reachable length — as rough seeds 1105 (chip-seal scan) and 1025 (physical scan),
+/// whose last 22–26 mm are a gap, were not.
+#[test]
+fn a_crack_that_ends_in_a_gap_is_completed_at_its_last_visible_point() {
+    let crack = Crack::parse_csv("x_mm,y_mm,width_mm\n0,0,6\n600,0,0\n660,0,0\n").unwrap();
+    assert!((crack.visible_length_mm() - 600.0).abs() < 1e-9);
+    assert!((crack.length_mm() - 660.0).abs() < 1e-9);
+    let s = run(&crack, &SimConfig::default(), 1, &mut NoRecorder)
+        .unwrap()
+        .summary;
+    assert!(s.completed, "{s:?}");
+    assert!((s.reachable_mm - 600.0).abs() < 1e-9, "{s:?}");
+    assert!(s.followed_mm < 645.0, "the gap's end is not reached: {s:?}");
 }
