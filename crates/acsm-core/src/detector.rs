@@ -1435,6 +1435,20 @@ fn groove(
     let mut twin_spans = [(1usize, 0usize); 2];
     // The first groove found to be one of twins, and its twin.
     let mut twins: Option<(CrackReading, CrackReading)> = None;
+    // Beside a coating, pavement narrower than the top-hat's element (`max_width_mm`) lies
+    // under an opening that hangs from the coating's top: the strip stands out of the
+    // background as a whole and its notches are left out of every spread, so a score there
+    // says nothing of the strip's own texture (a 0.7 mm valley scored 18.6 against the
+    // 0.024 mm the few notches left measured, `none-overband` seed 63). A reading on so little
+    // road is read as a deep notch is — its floor [`DEEP_FLOOR`] margins below the road's,
+    // never against an end of the view — or not at all (issue #16, session 31: seed sets 1,
+    // 1001, 3001 of 1 000 `none-overband` 86 / 81 / 74 → 80 / 77 / 70 false,
+    // `none-paint-stripe` 54 / 55 / 49 → 45 / 53 / 41, 3 of 81 000 crack profiles lost; at a
+    // bound of 30 / 50 mm −26 / −42 false readings for −1 / −12).
+    let short_road = coated != 0
+        && cfg.min_floor_margin > 0.0
+        && ((n - coated.count_ones() as usize * smooth_block) as f64 * spacing_mm)
+            < cfg.max_width_mm;
     for nt in notches.iter() {
         if !(nt.z as f64 >= BINDER_SCORE_SHARE * cfg.min_score) {
             break;
@@ -1447,7 +1461,7 @@ fn groove(
         // that (down to BINDER_SCORE_SHARE) only on a binder floor, cut below it.
         // (Without the floor test, `min_floor_margin = 0`, there is no such evidence.)
         let on_binder = !(nt.z as f64 >= DEEP_SCORE_SHARE * cfg.min_score);
-        let weak = !(nt.z as f64 >= cfg.min_score);
+        let weak = !(nt.z as f64 >= cfg.min_score) || short_road;
         if weak && !(cfg.min_floor_margin > 0.0) {
             break;
         }
@@ -1759,10 +1773,10 @@ fn groove(
 /// Chosen on development seeds 1–400 among 0.7–0.9 and 2–5 (`docs/results.md`).
 pub const DEEP_SCORE_SHARE: f64 = 0.8;
 const DEEP_FLOOR: f32 = 4.0;
-/// The confidence of such a reading, and of a reading on a binder floor
-/// ([`BINDER_SCORE_SHARE`]): the shares of them that were the crack, measured as
-/// [`CALIBRATION`] is (seeds 1–1000: 586 deep readings, 87.2 % the crack; 192 on a binder,
-/// 92.2 %). Session 11's 0.94 (150 of 160 on seeds 1–400) had become 87–88 % on the held-out
+/// The confidence of such a reading (and of one read so on the short road beside a
+/// coating), and of a reading on a binder floor ([`BINDER_SCORE_SHARE`]): the shares of them
+/// that were the crack, measured as [`CALIBRATION`] is (seeds 1–1000: 586 deep readings,
+/// 87.2 % the crack — with the short road's, 653 and 87.0 % —; 192 on a binder, 92.2 %). Session 11's 0.94 (150 of 160 on seeds 1–400) had become 87–88 % on the held-out
 /// seed sets, most of the difference the crack-free look-alikes' valleys that the coating
 /// and sealed-band families added since.
 const DEEP_CONFIDENCE: f64 = 0.87;

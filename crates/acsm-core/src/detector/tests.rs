@@ -2033,6 +2033,51 @@ fn a_strip_beside_a_stripe_lets_nothing_stand_out_of_its_few_calm_points() {
     );
 }
 
+/// An overbanded seal — sealant squeegeed 40–60 mm wide over a crack, its top 0.5–3 mm
+/// above the road's mean and smooth to the sensor's noise — leaves less pavement in view than
+/// the top-hat's element (`max_width_mm`, 40 mm): that pavement lies under an opening that
+/// hangs from the band, stands out whole and leaves every spread, so a valley of its texture
+/// is read only as a deep notch is, by its floor (issue #16, session 31; `groove`'s
+/// `short_road`). Of these 300 views (a long-waved texture, correlation 2–8 mm) 5 read a
+/// crack before, 3 since: two weak readings (confidence 0.87) and a band whose pavement
+/// blocks lie more than `COATING_BLOCK_MM` below it, which no coating test finds.
+#[test]
+fn the_pavement_beside_an_overband_reads_only_deep_notches() {
+    let mut rng = Rng(3131);
+    let cases = 300;
+    let mut valleys = 0;
+    for _ in 0..cases {
+        let sigma = 0.2 + 0.2 * rng.uniform();
+        let texture = Surface {
+            corr_mm: 2.0 + 6.0 * rng.uniform(),
+            noise: 0.02 + 0.03 * rng.uniform(),
+            ..base(sigma)
+        };
+        let mut h = surface(&texture, &mut rng);
+        let width = 40.0 + 20.0 * rng.uniform();
+        let centre = (37.5 - 0.5 * width) * (2.0 * rng.uniform() - 1.0);
+        let height = 0.5 + 2.5 * rng.uniform();
+        for (i, v) in h.iter_mut().enumerate() {
+            let x = (i as f64 - 255.5) * SPACING;
+            if (x - centre).abs() < 0.5 * width {
+                *v = (height + 0.02 * rng.gauss()) as f32;
+            }
+        }
+        if let Some(c) = detect(&DetectorConfig::default(), &h, SPACING)
+            .unwrap()
+            .crack()
+        {
+            eprintln!("band {width:.1} mm at {centre:.1}, {height:.1} mm high: {c:?}");
+            valleys += 1;
+        }
+    }
+    eprintln!("{valleys} of {cases} overbanded views read a crack");
+    assert!(
+        valleys <= 3,
+        "{valleys} of {cases} overbanded views read a crack"
+    );
+}
+
 proptest! {
     /// The blocks' median without a sort is the sorted middle, ties and all (a few distinct
     /// values make many ties).
