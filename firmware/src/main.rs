@@ -55,7 +55,10 @@ fn ticks(from: u32, to: u32) -> u32 {
     from.wrapping_sub(to) & 0x00FF_FFFF
 }
 
-/// `n` turns of a two-instruction loop (subs, bne): 2n instructions.
+/// `n` turns of a two-instruction loop (subs, bne): 2n instructions. Never inlined: a trace
+/// names it, and `scripts/m4f_profile.py` leaves it out (inlined into `main`, its 2 M
+/// instructions were counted as the firmware's own loop).
+#[inline(never)]
 fn spin(n: u32) {
     // SAFETY: a register countdown; touches no memory.
     unsafe {
