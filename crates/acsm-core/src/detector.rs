@@ -1776,9 +1776,10 @@ const DEEP_FLOOR: f32 = 4.0;
 /// The confidence of such a reading (and of one read so on the short road beside a
 /// coating), and of a reading on a binder floor ([`BINDER_SCORE_SHARE`]): the shares of them
 /// that were the crack, measured as [`CALIBRATION`] is (seeds 1–1000: 586 deep readings,
-/// 87.2 % the crack — with the short road's, 653 and 87.0 % —; 192 on a binder, 92.2 %). Session 11's 0.94 (150 of 160 on seeds 1–400) had become 87–88 % on the held-out
-/// seed sets, most of the difference the crack-free look-alikes' valleys that the coating
-/// and sealed-band families added since.
+/// 87.2 % the crack, or 653 and 87.0 % with the short road's; 192 on a binder, 92.2 %).
+/// Session 11's 0.94 (150 of 160 on seeds 1–400) had become 87–88 % on the held-out seed
+/// sets, most of the difference the crack-free look-alikes' valleys that the coating and
+/// sealed-band families added since.
 const DEEP_CONFIDENCE: f64 = 0.87;
 const BINDER_CONFIDENCE: f64 = 0.92;
 /// On a road with a binder floor ([`binder_floor`]) a notch scoring less still — down to
@@ -1787,8 +1788,9 @@ const BINDER_CONFIDENCE: f64 = 0.92;
 /// every gap between two stones a notch as deep as a crack's, which scores a V groove of
 /// their width at 0.5–2, but the gaps' floors are the binder and a crack is cut below it
 /// (issue #16). Dense textures have no such floor (below). On the development seeds 1–400,
-/// 38 of the 38 readings this adds were the crack, so they take the deep notch's
-/// confidence; open-graded 93.2 → 97.2 %, chip seal 93.2 → 96.5 %, no false reading more.
+/// 38 of the 38 readings this adds were the crack (they took the deep notch's confidence
+/// until session 31 measured their own, [`BINDER_CONFIDENCE`]); open-graded 93.2 → 97.2 %,
+/// chip seal 93.2 → 96.5 %, no false reading more.
 pub const BINDER_SCORE_SHARE: f64 = 0.2;
 const BINDER_FLOOR: f32 = 3.0;
 /// A binder floor: at least [`BINDER_GAPS`] runs of [`BINDER_RUN`] points or more of the
