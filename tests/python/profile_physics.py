@@ -409,18 +409,20 @@ def hit(case: Case, reading: Optional[dict]) -> bool:
 
 def measure(detect: Callable[[np.ndarray, float], Optional[dict]], seeds: range,
             families: Optional[list[str]] = None) -> dict[str, dict]:
-    """Per family: found (crack families) or false (clear ones) counts over `seeds`, and
-    for hits the offset errors."""
+    """Per family: found (crack families) or false (clear ones) counts over `seeds`, for
+    hits the offset errors, and (confidence, was the crack) of every reading."""
     out = {}
     for name, make in {**CRACK_FAMILIES, **CLEAR_FAMILIES}.items():
         if families is not None and name not in families:
             continue
-        found, false, confident_false, errors, n = 0, 0, 0, [], 0
+        found, false, confident_false, errors, n, readings = 0, 0, 0, [], 0, []
         for seed in seeds:
             rng = np.random.default_rng([hash_name(name), seed])
             case = make(rng)
             r = detect(case.heights_mm, case.spacing_mm)
             n += 1
+            if r is not None:
+                readings.append((r["confidence"], hit(case, r)))
             if case.truth is None:
                 false += r is not None
                 confident_false += r is not None and r["confidence"] >= 0.5
@@ -428,7 +430,7 @@ def measure(detect: Callable[[np.ndarray, float], Optional[dict]], seeds: range,
                 found += 1
                 errors.append(abs(r["offset_mm"] - case.truth.offset_mm))
         out[name] = dict(n=n, found=found, false=false, confident_false=confident_false,
-                         errors=np.array(errors))
+                         errors=np.array(errors), readings=readings)
     return out
 
 

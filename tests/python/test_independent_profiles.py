@@ -121,3 +121,16 @@ def test_the_generator_is_physical():
             assert abs(width - 5.0 * np.tan(np.radians(30.0))) < 0.3
         else:
             assert not np.isnan(h).any()
+
+
+def test_the_confidence_is_calibrated_on_the_independent_profiles(groove):
+    """Issue #16's calibrated confidence on profiles its table was not measured on (the
+    knots come from the emulator's families, seeds 1–1000): the readings under 0.98 — the
+    weak routes and the low scores, an eighth of them — were the crack as often as their
+    mean confidence says, within 2 points (seeds 1–100: 0.924 against 93.5 % of 230;
+    session 16's table, before session 31, read 0.957 against 92.9 % of 183)."""
+    uncertain = [(c, y) for f in groove.values() for c, y in f["readings"] if c < 0.98]
+    assert len(uncertain) >= 150, len(uncertain)
+    mean = np.mean([c for c, _ in uncertain])
+    share = np.mean([y for _, y in uncertain])
+    assert abs(mean - share) <= 0.02, (mean, share, len(uncertain))
